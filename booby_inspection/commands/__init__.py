@@ -1,0 +1,1 @@
+"""Sub-commands of the ``booby-inspection`` CLI (see booby_inspection.cli)."""

@@ -1,0 +1,1 @@
+"""ROS-free core: numpy, scipy and scikit-learn only; never imports rclpy."""

@@ -1,0 +1,161 @@
+"""Mission configuration: one ROS-parameter YAML file read by the CLI and by every node.
+
+The file has the ROS 2 parameter layout (``/**: ros__parameters: {...}`` and/or
+``<node_name>: ros__parameters: {...}``); the core reads the same keys the nodes
+declare, so a mission run in-process and over ROS uses identical settings.
+"""
+
+from dataclasses import asdict, dataclass, fields
+import os
+
+import yaml
+
+from .errors import ConfigError
+
+PACKAGE = 'booby_inspection'
+
+
+def package_share():
+    """The folder that holds config/ and maps/: the ROS share dir, else the source tree."""
+    here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    if os.path.isdir(os.path.join(here, 'config')):
+        return here
+    try:  # installed by colcon / apt: share/booby_inspection
+        from ament_index_python.packages import get_package_share_directory
+        return get_package_share_directory(PACKAGE)
+    except Exception:  # noqa: B902 - any failure means "not installed that way"
+        return here
+
+
+def resolve_path(path, base=None):
+    """Resolve a data path: absolute, relative to cwd if it exists, else to the package share."""
+    path = os.path.expanduser(os.fspath(path))
+    if os.path.isabs(path):
+        return path
+    if base is not None and os.path.exists(os.path.join(base, path)):
+        return os.path.join(base, path)
+    if os.path.exists(path):
+        return os.path.abspath(path)
+    return os.path.join(package_share(), path)
+
+
+def default_config_path():
+    """The bundled mission config: share/booby_inspection/config/mission.yaml."""
+    return os.path.join(package_share(), 'config', 'mission.yaml')
+
+
+def load_ros_params(path, node_name=None):
+    """Flat ``{name: value}`` from a ROS parameter YAML (``/**`` merged with ``node_name``)."""
+    try:
+        with open(path, encoding='utf-8') as f:
+            doc = yaml.safe_load(f) or {}
+    except FileNotFoundError:
+        raise ConfigError(f'config file not found: {path}') from None
+    except (OSError, yaml.YAMLError) as exc:
+        raise ConfigError(f'cannot read config {path}: {" ".join(str(exc).split())}') from None
+    if not isinstance(doc, dict):
+        raise ConfigError(f'config {path} must map node names to ros__parameters')
+    params = {}
+    for key in ['/**'] + ([node_name, '/' + node_name] if node_name else []):
+        section = doc.get(key)
+        if section is None:
+            continue
+        if not isinstance(section, dict) or not isinstance(section.get('ros__parameters'), dict):
+            raise ConfigError(f'config {path}: section {key!r} needs a ros__parameters mapping')
+        params.update(_flatten(section['ros__parameters']))
+    return params
+
+
+def _flatten(tree, prefix=''):
+    out = {}
+    for key, value in tree.items():
+        name = f'{prefix}{key}'
+        if isinstance(value, dict):
+            out.update(_flatten(value, name + '.'))
+        else:
+            out[name] = value
+    return out
+
+
+@dataclass
+class MissionConfig:
+    """Every setting of a mission. Units: m, s, J. Defaults are the paper's (Tables 2, 6)."""
+
+    map: str = 'maps/sprinkler_floor.yaml'
+    depot: tuple = (250, 250)            # grid (row, col) of the take-off cell
+    uavs: int = 8
+    severity: str = 'advanced'
+    seed: int = 1
+    scenarios_file: str = 'config/scenarios.yaml'
+    speed: float = 1.0                   # m/s
+    energy_rate: float = 5.8             # mu, J/s while flying or hovering
+    battery_capacity: float = 2430.0     # delta_m, J
+    battery_reserve: float = 0.0         # J kept beyond the energy to reach the depot
+    dwell_time: float = 0.0              # s spent inspecting a cell on arrival
+    zones_k: int = 7                     # k-means zones; 0 means "auto"
+    zones_k_max: int = 12                # upper k tried by auto
+    zones_n_init: int = 4                # k-means restarts
+    temp_request_threshold: float = 0.7  # X: uninspected fraction above which temps are asked
+    leave_threshold: float = 0.3         # uninspected fraction below which a primary may leave
+    fitness_w_defects: float = 2.0       # Eq. 8 weight of D_num
+    fitness_w_cost: float = 1.0          # Eq. 8 weight of Cost (m)
+
+    def validate(self):
+        """Raise ConfigError on impossible values; return self."""
+        checks = [
+            (self.uavs >= 1, f'uavs must be >= 1, got {self.uavs}'),
+            (self.speed > 0, f'speed must be > 0 m/s, got {self.speed}'),
+            (self.energy_rate > 0, f'energy_rate must be > 0 J/s, got {self.energy_rate}'),
+            (self.battery_capacity > 0, 'battery_capacity must be > 0 J'),
+            (0 <= self.battery_reserve < self.battery_capacity,
+             'battery_reserve must be in [0, battery_capacity)'),
+            (self.dwell_time >= 0, 'dwell_time must be >= 0 s'),
+            (self.zones_k >= 0, 'zones_k must be >= 1, or 0 for auto'),
+            (self.zones_k_max >= 2, 'zones_k_max must be >= 2'),
+            (0 <= self.temp_request_threshold <= 1, 'temp_request_threshold must be in [0, 1]'),
+            (0 <= self.leave_threshold <= 1, 'leave_threshold must be in [0, 1]'),
+            (len(tuple(self.depot)) == 2, 'depot must be [row, col]'),
+        ]
+        for ok, message in checks:
+            if not ok:
+                raise ConfigError(message)
+        return self
+
+    @classmethod
+    def from_params(cls, params):
+        """Build from a flat parameter dict; unknown keys are ignored (they belong to nodes)."""
+        known = {f.name: f for f in fields(cls)}
+        values = {}
+        for name, value in params.items():
+            if name not in known:
+                continue
+            default = known[name].default
+            try:
+                if isinstance(default, tuple):
+                    value = tuple(int(v) for v in value)
+                elif isinstance(default, bool):
+                    value = bool(value)
+                elif isinstance(default, int):
+                    value = int(value)
+                elif isinstance(default, float):
+                    value = float(value)
+                else:
+                    value = str(value)
+            except (TypeError, ValueError):
+                raise ConfigError(f'config value {name}={value!r} is not a valid '
+                                  f'{type(default).__name__}') from None
+            values[name] = value
+        return cls(**values).validate()
+
+    @classmethod
+    def load(cls, path=None, node_name=None, **overrides):
+        """Load from a ROS parameter YAML (the bundled one by default), then apply overrides."""
+        params = load_ros_params(path or default_config_path(), node_name)
+        params.update({k: v for k, v in overrides.items() if v is not None})
+        return cls.from_params(params)
+
+    def as_dict(self):
+        """Plain dict (JSON-ready)."""
+        out = asdict(self)
+        out['depot'] = list(self.depot)
+        return out

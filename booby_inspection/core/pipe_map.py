@@ -1,0 +1,145 @@
+"""The pipe-network map: an occupancy grid whose occupied cells hold pipe.
+
+Grid convention (same as a nav2 map image): ``grid[row, col]`` with row 0 at the
+*top* of the image. Metric coordinates follow the map frame of nav2/ROS: the
+``origin`` (m) is the lower-left corner of the lower-left cell, x grows with the
+column and y grows *upwards* (with decreasing row). Cell centres are used for all
+distances. Network cells are numbered 0..N-1 in row-major order.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import ndimage
+from scipy.spatial import cKDTree
+
+from .errors import MapError
+
+# 4-neighbour directions in a fixed order (N, E, S, W) as (d_row, d_col); the
+# index in this tuple is the "heading" used by the planner's default mode.
+DIRS4 = ((-1, 0), (0, 1), (1, 0), (0, -1))
+DIRS8 = DIRS4 + ((-1, 1), (1, 1), (1, -1), (-1, -1))
+
+
+@dataclass
+class PipeMap:
+    """A pipe network on a square-cell grid.
+
+    Attributes:
+        occupied: bool array (H, W); True where a cell holds pipe.
+        resolution: cell edge length (m).
+        origin: (x, y, yaw) of the lower-left corner of the grid (m, m, rad).
+        name: a label for reports.
+
+    """
+
+    occupied: np.ndarray
+    resolution: float = 0.5
+    origin: tuple = (0.0, 0.0, 0.0)
+    name: str = 'map'
+    _tree: object = field(default=None, init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        occ = np.asarray(self.occupied, dtype=bool)
+        if occ.ndim != 2 or occ.shape[0] == 0 or occ.shape[1] == 0:
+            raise MapError(f'map grid must be a non-empty 2-D array, got shape {occ.shape}')
+        if not np.isfinite(self.resolution) or self.resolution <= 0:
+            raise MapError(f'map resolution must be a positive number of metres, '
+                           f'got {self.resolution!r}')
+        self.occupied = occ
+        self.resolution = float(self.resolution)
+        self.origin = tuple(float(v) for v in (list(self.origin) + [0.0, 0.0, 0.0])[:3])
+        rows, cols = np.nonzero(occ)
+        if rows.size == 0:
+            raise MapError(f'map {self.name!r} has no network cells (no occupied pixels)')
+        self.cells = np.stack([rows, cols], axis=1).astype(np.int32)
+        self.index_of = np.full(occ.shape, -1, dtype=np.int32)
+        self.index_of[rows, cols] = np.arange(rows.size, dtype=np.int32)
+        self.xy = self.cell_to_xy(rows, cols)
+        self.neighbours4 = self._neighbour_table(DIRS4)
+        self.neighbours8 = self._neighbour_table(DIRS8)
+
+    # -- sizes ---------------------------------------------------------------
+    @property
+    def shape(self):
+        """(H, W): grid rows and columns."""
+        return self.occupied.shape
+
+    @property
+    def n_cells(self):
+        """Number of network cells N."""
+        return int(self.cells.shape[0])
+
+    # -- coordinates ---------------------------------------------------------
+    def cell_to_xy(self, row, col):
+        """Metric centre (m) of grid cell(s) ``(row, col)``; arrays broadcast, shape (..., 2)."""
+        row = np.asarray(row, dtype=float)
+        col = np.asarray(col, dtype=float)
+        height = self.occupied.shape[0]
+        x = self.origin[0] + (col + 0.5) * self.resolution
+        y = self.origin[1] + (height - 1 - row + 0.5) * self.resolution
+        return np.stack([x, y], axis=-1)
+
+    def xy_to_cell(self, x, y):
+        """Grid ``(row, col)`` containing metric point (x, y) in m (may lie off the grid)."""
+        height = self.occupied.shape[0]
+        col = int(np.floor((x - self.origin[0]) / self.resolution))
+        row = height - 1 - int(np.floor((y - self.origin[1]) / self.resolution))
+        return row, col
+
+    def on_grid(self, row, col):
+        """Whether ``(row, col)`` lies on the grid."""
+        height, width = self.occupied.shape
+        return 0 <= row < height and 0 <= col < width
+
+    def distance(self, i, j):
+        """Straight-line distance (m) between network cells i and j."""
+        d = self.xy[i] - self.xy[j]
+        return float(np.hypot(d[0], d[1]))
+
+    # -- topology ------------------------------------------------------------
+    def _neighbour_table(self, dirs):
+        height, width = self.occupied.shape
+        table = np.full((self.n_cells, len(dirs)), -1, dtype=np.int32)
+        rows, cols = self.cells[:, 0], self.cells[:, 1]
+        for k, (dr, dc) in enumerate(dirs):
+            r, c = rows + dr, cols + dc
+            ok = (r >= 0) & (r < height) & (c >= 0) & (c < width)
+            table[ok, k] = self.index_of[r[ok], c[ok]]
+        return table
+
+    def components(self):
+        """Connected components of the network (8-connectivity).
+
+        Returns:
+            (count, labels): labels is an int array (N,) with values 0..count-1.
+
+        """
+        labels, count = ndimage.label(self.occupied, structure=np.ones((3, 3), dtype=int))
+        per_cell = labels[self.cells[:, 0], self.cells[:, 1]] - 1
+        return int(count), per_cell.astype(np.int32)
+
+    def bounding_box(self):
+        """(row_min, col_min, row_max, col_max) of the network cells, inclusive."""
+        lo = self.cells.min(axis=0)
+        hi = self.cells.max(axis=0)
+        return int(lo[0]), int(lo[1]), int(hi[0]), int(hi[1])
+
+    # -- queries -------------------------------------------------------------
+    @property
+    def tree(self):
+        """A k-d tree over the network cells' metric centres (built on first use)."""
+        if self._tree is None:
+            self._tree = cKDTree(self.xy)
+        return self._tree
+
+    def nearest_cell(self, x, y):
+        """Index of the network cell nearest to metric point (x, y) in m."""
+        _, idx = self.tree.query([x, y])
+        return int(idx)
+
+    def cell_index(self, row, col):
+        """Network index of grid cell ``(row, col)``, or -1 when it holds no pipe / is off-grid."""
+        if not self.on_grid(row, col):
+            return -1
+        return int(self.index_of[row, col])

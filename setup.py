@@ -1,0 +1,69 @@
+"""Packaging for booby_inspection (ament_python)."""
+
+from glob import glob
+import os
+
+from setuptools import find_packages, setup
+
+PACKAGE = 'booby_inspection'
+
+
+def tree(folder):
+    """Return data_files entries installing `folder` under share/<pkg>/, keeping sub-folders."""
+    entries = {}
+    for path in glob(os.path.join(folder, '**', '*'), recursive=True):
+        if os.path.isfile(path):
+            target = os.path.join('share', PACKAGE, os.path.dirname(path))
+            entries.setdefault(target, []).append(path)
+    return sorted(entries.items())
+
+
+# Executables: each is found by `ros2 run booby_inspection <name>` through
+# lib/booby_inspection/<name> (see setup.cfg).
+CONSOLE_SCRIPTS = [
+    'booby-inspection = booby_inspection.cli:main',
+]
+
+setup(
+    name=PACKAGE,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'test.*']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
+        ('share/' + PACKAGE, ['package.xml']),
+    ] + tree('config') + tree('maps'),
+    install_requires=[
+        # ROS 2 (rclpy, message packages) deliberately absent: a ROS install
+        # provides them; requirements-ros.txt pins the wheels otherwise.
+        'setuptools',
+        'numpy>=1.24',
+        'scipy>=1.10',
+        'scikit-learn>=1.3',
+        'matplotlib>=3.7',
+        'PyYAML>=6.0',
+        'Pillow>=9.0',
+        'tqdm>=4.60',
+    ],
+    extras_require={
+        'test': [
+            'pytest>=7',
+            'hypothesis>=6.80',
+            'flake8>=7',
+            'flake8-builtins',
+            'flake8-comprehensions',
+            'flake8-docstrings',
+            'flake8-import-order',
+            'flake8-quotes',
+            'pydocstyle',
+            'colcon-core',
+            'colcon-ros',
+            'colcon-python-setup-py',
+        ],
+    },
+    zip_safe=True,
+    maintainer='booby_inspection developers',
+    maintainer_email='dev@booby-inspection.invalid',
+    description='Multi-UAV pipe-network inspection with the booby heuristic, on ROS 2 Jazzy.',
+    license='Apache-2.0',
+    entry_points={'console_scripts': CONSOLE_SCRIPTS},
+)
