@@ -1,0 +1,22 @@
+# Mission parameters, read by every node (ROS parameter file) and by the CLI.
+# Units: m, s, J. Paper values: Table 2 (energy), Table 6 (booby), Table 3 (severity).
+/**:
+  ros__parameters:
+    map: maps/sprinkler_floor.yaml     # nav2 map YAML; relative paths: cwd, then package share
+    depot: [250, 250]                  # take-off grid cell [row, col]
+    uavs: 8
+    severity: advanced                 # a preset of scenarios_file
+    seed: 1
+    scenarios_file: config/scenarios.yaml
+    speed: 1.0                         # m/s
+    energy_rate: 5.8                   # mu, J/s
+    battery_capacity: 2430.0           # delta_m, J
+    battery_reserve: 0.0               # J kept beyond the return-to-depot energy
+    dwell_time: 0.0                    # s of inspection per cell
+    zones_k: 7                         # k-means zones (0 = choose k automatically)
+    zones_k_max: 12
+    zones_n_init: 4
+    temp_request_threshold: 0.7        # X
+    leave_threshold: 0.3
+    fitness_w_defects: 2.0             # Eq. 8 w1
+    fitness_w_cost: 1.0                # Eq. 8 w2
