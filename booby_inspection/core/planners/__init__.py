@@ -1,0 +1,1 @@
+"""Planners: the booby heuristic and the paper's baselines, all as Policy objects."""

@@ -1,0 +1,128 @@
+"""The one planner interface every planner plugs into (online policies and offline plans).
+
+The simulator (and, over ROS, each ``uav`` node) calls, for UAV ``u``:
+
+- ``reset(ctx)`` once before t = 0 (initialisation: zoning, plan optimisation...);
+- ``decide(u, now)`` whenever ``u`` is idle: it returns the next target network
+  cell (which must be free: uninspected and unreserved), ``WAIT`` (ask again at
+  the next event) or ``FINISH`` (fly back to the depot and land);
+- ``on_inspected(u, cell, defect, now)`` right after ``u`` inspected ``cell``;
+- ``status(u)`` for reports: ``(role, zone)`` or None.
+
+Offline planners (ACO, PSO) compute per-UAV cell sequences in ``reset`` and fly
+them through :class:`PlanPolicy`, so their plans obey the same world rules and
+are scored by the same metrics as the online ones.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+WAIT = -1
+FINISH = -2
+
+
+@dataclass
+class MissionContext:
+    """What a planner may know: the map, the world record, the depot, the fleet, a seeded rng.
+
+    Attributes:
+        map: the PipeMap.
+        world: the World record (inspected/reserved; defects stay hidden).
+        depot: grid (row, col) of the depot.
+        depot_xy: metric (x, y) of the depot (m).
+        energy: the EnergyModel.
+        n_uavs: fleet size U.
+        rng: numpy Generator reserved for the planner (seeded from the mission seed).
+        config: the MissionConfig.
+        fleet: the fleet positions (see :class:`FleetView`).
+
+    """
+
+    map: object
+    world: object
+    depot: tuple
+    depot_xy: np.ndarray
+    energy: object
+    n_uavs: int
+    rng: np.random.Generator
+    config: object
+    fleet: object
+
+
+class FleetView:
+    """Current positions of the UAVs: a network cell, or the depot (cell -1)."""
+
+    def __init__(self, pipe_map, depot, n_uavs):
+        self._map = pipe_map
+        self._depot = tuple(int(v) for v in depot)
+        self.cell = np.full(n_uavs, -1, dtype=np.int64)
+
+    def grid(self, uav):
+        """Grid (row, col) of ``uav``'s position."""
+        c = self.cell[uav]
+        if c < 0:
+            return self._depot
+        r, col = self._map.cells[c]
+        return int(r), int(col)
+
+    def xy(self, uav):
+        """Metric (x, y) of ``uav``'s position (m)."""
+        c = self.cell[uav]
+        if c < 0:
+            return self._map.cell_to_xy(*self._depot)
+        return self._map.xy[c]
+
+
+class Policy:
+    """Base class of planners; see the module docstring for the call protocol."""
+
+    name = 'policy'
+
+    def reset(self, ctx):
+        """Initialise for a mission (called once, before t = 0)."""
+        self.ctx = ctx
+
+    def decide(self, uav, now):
+        """Next target cell for idle ``uav`` at time ``now`` (s), or WAIT / FINISH."""
+        raise NotImplementedError
+
+    def on_inspected(self, uav, cell, defect, now):
+        """Feedback after ``uav`` inspected ``cell`` at ``now`` (s); ``defect`` is what it saw."""
+
+    def status(self, uav):
+        """``(role, zone)`` of ``uav`` for reports, or None when the planner has no roles."""
+        return None
+
+
+class PlanPolicy(Policy):
+    """Flies fixed per-UAV cell sequences (an offline plan) under the world rules.
+
+    Cells already inspected are skipped; a cell reserved by another UAV makes the
+    UAV wait. With a partition of the network (each cell in one sequence) neither
+    happens, and the flight is exactly the plan.
+    """
+
+    name = 'plan'
+
+    def __init__(self, plans):
+        self.plans = [list(map(int, p)) for p in plans]
+        self._next = [0] * len(self.plans)
+
+    def reset(self, ctx):
+        """Check the plan has one sequence per UAV."""
+        super().reset(ctx)
+        if len(self.plans) != ctx.n_uavs:
+            raise ValueError(f'plan has {len(self.plans)} sequences for {ctx.n_uavs} UAVs')
+        self._next = [0] * len(self.plans)
+
+    def decide(self, uav, now):
+        """Next unvisited cell of this UAV's sequence."""
+        plan = self.plans[uav]
+        world = self.ctx.world
+        while self._next[uav] < len(plan) and world.inspected[plan[self._next[uav]]]:
+            self._next[uav] += 1
+        if self._next[uav] >= len(plan):
+            return FINISH
+        cell = plan[self._next[uav]]
+        return cell if world.is_free(cell) else WAIT

@@ -1,0 +1,159 @@
+"""MissionResult: what a mission did, the paper's five metrics, and lower bounds.
+
+One schema for the in-process simulator and the ROS ``metrics`` node. Units:
+seconds (s), metres (m), joules (J). Metrics (paper section 5.2, DESIGN section 4):
+
+- ``mean_detection_time``: mean over defects of the time of their first inspection;
+- ``total_distance``: sum of the UAVs' tour lengths (battery-swap trips included,
+  the final flight back to the depot excluded; it is in ``return_distance``);
+- ``max_tour_length``: the longest single tour;
+- ``running_time``: planner time (initialisation + every decision), with
+  ``wall_time`` the whole run;
+- ``avg_energy``: total consumed energy over the tours / U.
+
+Lower bounds, so a reader sees how far a plan is from the physical limit:
+total distance >= (N - U) * cell size; makespan >= that / U / v; mean detection
+time >= mean over defects of (depot-to-defect distance / v).
+"""
+
+from dataclasses import asdict, dataclass, field
+import json
+import math
+
+import numpy as np
+
+SCHEMA_VERSION = 1
+METRIC_NAMES = ('mean_detection_time', 'total_distance', 'max_tour_length',
+                'running_time', 'avg_energy')
+
+
+@dataclass
+class UavTour:
+    """One UAV's mission: inspected cells in order with their times, and its totals."""
+
+    name: str
+    cells: list = field(default_factory=list)        # network indices, in inspection order
+    times: list = field(default_factory=list)        # s, inspection time of each cell
+    waypoints: list = field(default_factory=list)    # cells flown to, -1 = depot (swap trips)
+    distance: float = 0.0                            # m, tour (without the final return)
+    energy: float = 0.0                              # J, consumed over the tour
+    swaps: int = 0                                   # battery swaps at the depot
+    return_distance: float = 0.0                     # m, final flight back to the depot
+    roles: list = field(default_factory=list)        # [time s, role, zone] on each change
+
+
+@dataclass
+class MissionResult:
+    """A mission's record and metrics; ``to_json``/``from_json`` round-trip it."""
+
+    planner: str
+    map_name: str
+    n_cells: int
+    n_uavs: int
+    severity: str
+    seed: int
+    cell_size: float
+    speed: float
+    depot: list
+    defects: list          # [{'cell', 'row', 'col', 'time', 'uav'}]
+    tours: list            # [UavTour]
+    planning_time: float   # s, planner initialisation
+    decision_time: float   # s, sum of per-decision planner time
+    decisions: int
+    wall_time: float       # s, whole run
+    makespan: float        # s, time of the last inspection
+    config: dict = field(default_factory=dict)
+    schema: int = SCHEMA_VERSION
+
+    # -- metrics -------------------------------------------------------------
+    @property
+    def running_time(self):
+        """Planner time (s): initialisation plus all decisions."""
+        return self.planning_time + self.decision_time
+
+    def metrics(self):
+        """The five paper metrics plus makespan and counts, as a dict."""
+        times = [d['time'] for d in self.defects]
+        found = [t for t in times if t is not None and not math.isnan(t)]
+        distances = [t.distance for t in self.tours]
+        total = float(sum(distances))
+        return {
+            'mean_detection_time': float(np.mean(found)) if found else float('nan'),
+            'total_distance': total,
+            'max_tour_length': float(max(distances)) if distances else 0.0,
+            'running_time': self.running_time,
+            'avg_energy': float(sum(t.energy for t in self.tours)) / max(1, self.n_uavs),
+            'makespan': self.makespan,
+            'wall_time': self.wall_time,
+            'defects_found': len(found),
+            'defects_total': len(times),
+            'battery_swaps': int(sum(t.swaps for t in self.tours)),
+            'return_distance': float(sum(t.return_distance for t in self.tours)),
+            'mean_decision_us': 1e6 * self.decision_time / max(1, self.decisions),
+        }
+
+    def bounds(self):
+        """Lower bounds of total distance (m), makespan (s) and mean detection time (s)."""
+        dist = max(0, self.n_cells - self.n_uavs) * self.cell_size
+        depot_detect = [d['depot_distance'] / self.speed for d in self.defects]
+        return {
+            'total_distance': dist,
+            'makespan': dist / max(1, self.n_uavs) / self.speed,
+            'mean_detection_time': float(np.mean(depot_detect)) if depot_detect else 0.0,
+        }
+
+    def bound_ratios(self):
+        """Metric / lower bound for each bounded metric (>= 1; 1 is the physical limit)."""
+        m = self.metrics()
+        out = {}
+        for name, bound in self.bounds().items():
+            out[name] = m[name] / bound if bound > 0 else float('nan')
+        return out
+
+    # -- persistence ---------------------------------------------------------
+    def to_dict(self):
+        """JSON-ready dict (record, metrics, bounds)."""
+        out = asdict(self)
+        out['metrics'] = self.metrics()
+        out['bounds'] = self.bounds()
+        out['bound_ratios'] = self.bound_ratios()
+        return out
+
+    def to_json(self, path):
+        """Write the result as JSON to ``path`` (blocks on file I/O)."""
+        with open(path, 'w', encoding='utf-8') as f:
+            json.dump(_clean(self.to_dict()), f, indent=1)
+        return path
+
+    @classmethod
+    def from_dict(cls, data):
+        """Rebuild from :meth:`to_dict` output (derived keys are ignored)."""
+        data = dict(data)
+        if data.get('schema') != SCHEMA_VERSION:
+            raise ValueError(f'unsupported MissionResult schema {data.get("schema")!r}')
+        for key in ('metrics', 'bounds', 'bound_ratios'):
+            data.pop(key, None)
+        data['tours'] = [UavTour(**t) for t in data['tours']]
+        for d in data['defects']:
+            if d.get('time') is None:
+                d['time'] = float('nan')
+        return cls(**data)
+
+    @classmethod
+    def from_json(cls, path):
+        """Load a result written by :meth:`to_json`."""
+        with open(path, encoding='utf-8') as f:
+            return cls.from_dict(json.load(f))
+
+
+def _clean(obj):
+    """NaN -> None and numpy scalars -> Python, recursively, for strict JSON."""
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        return None if math.isnan(obj) else float(obj)
+    return obj

@@ -1,0 +1,199 @@
+"""Deterministic discrete-event mission simulator (ROS-free).
+
+All UAVs start at the depot at t = 0. The next event is always the earliest
+arrival (ties: lowest UAV index). On an arrival the UAV inspects its cell (after
+``dwell`` s), the planner is told what it saw, and the planner picks the UAV's
+next target; UAVs that were told to WAIT are asked again, in index order, after
+every event. Flights are straight lines at constant speed; the battery rule of
+:mod:`.energy` inserts depot swap trips. The mission ends when every network
+cell is inspected; each UAV then flies back to the depot (reported apart).
+
+``run_mission`` blocks until the mission ends; it takes about 10-50 us of
+simulator time per inspected cell plus the planner's own time.
+"""
+
+import heapq
+import time as _time
+
+import numpy as np
+
+from .energy import EnergyModel
+from .policy import FINISH, FleetView, MissionContext, WAIT
+from .result import MissionResult, UavTour
+from .world import World, WorldRuleError
+
+
+class SimulationStuck(RuntimeError):
+    """Every UAV waits, none flies, and cells remain: a planner that cannot finish."""
+
+
+def planner_rng(seed):
+    """The planner's numpy Generator for mission ``seed`` (independent of the defects')."""
+    return np.random.default_rng(np.random.SeedSequence([int(seed), 0xB00B1]))
+
+
+class Simulator:
+    """One mission: a map, its depot, hidden defects, a policy and a fleet size.
+
+    Args:
+        pipe_map: the PipeMap.
+        depot: grid (row, col) of the depot (need not be a network cell).
+        defect_cells: network indices of the hidden defects.
+        policy: a :class:`~.policy.Policy`.
+        config: a MissionConfig (energy, seed, planner parameters).
+        n_uavs: fleet size U (default ``config.uavs``).
+        uav_names: names for reports (default cf1..cfU).
+        severity: label recorded in the result.
+
+    """
+
+    def __init__(self, pipe_map, depot, defect_cells, policy, config, n_uavs=None,
+                 uav_names=None, severity=''):
+        self.map = pipe_map
+        self.depot = (int(depot[0]), int(depot[1]))
+        self.depot_xy = pipe_map.cell_to_xy(*self.depot)
+        self.policy = policy
+        self.config = config
+        self.n = int(n_uavs if n_uavs is not None else config.uavs)
+        if self.n < 1:
+            raise ValueError('a mission needs at least one UAV')
+        self.names = list(uav_names) if uav_names else [f'cf{i + 1}' for i in range(self.n)]
+        self.severity = severity
+        mask = np.zeros(pipe_map.n_cells, dtype=bool)
+        mask[np.asarray(defect_cells, dtype=np.int64)] = True
+        self.world = World(pipe_map, mask)
+        self.energy_model = EnergyModel.from_config(config)
+        self.fleet = FleetView(pipe_map, self.depot, self.n)
+
+    def run(self):
+        """Fly the whole mission; returns a MissionResult (blocks)."""
+        wall0 = _time.perf_counter()
+        n = self.n
+        world = self.world
+        em = self.energy_model
+        tours = [UavTour(name) for name in self.names]
+        energy = np.full(n, em.capacity)
+        target = np.full(n, -1, dtype=np.int64)
+        done = np.zeros(n, dtype=bool)
+        last_status = [None] * n
+        events = []
+        waiting = set()
+        decision_time = 0.0
+        decisions = 0
+        makespan = 0.0
+
+        ctx = MissionContext(
+            map=self.map, world=world, depot=self.depot, depot_xy=self.depot_xy,
+            energy=em, n_uavs=n, rng=planner_rng(self.config.seed), config=self.config,
+            fleet=self.fleet)
+        t0 = _time.perf_counter()
+        self.policy.reset(ctx)
+        planning_time = _time.perf_counter() - t0
+
+        def note_status(u, now):
+            status = self.policy.status(u)
+            if status != last_status[u]:
+                last_status[u] = status
+                if status is not None:
+                    tours[u].roles.append([float(now), status[0], int(status[1])])
+
+        def finish(u):
+            here = self.fleet.xy(u)
+            tours[u].return_distance = float(np.hypot(*(here - self.depot_xy)))
+            self.fleet.cell[u] = -1
+            done[u] = True
+            waiting.discard(u)
+
+        def dispatch(u, now):
+            nonlocal decision_time, decisions
+            t = _time.perf_counter()
+            choice = self.policy.decide(u, now)
+            decision_time += _time.perf_counter() - t
+            decisions += 1
+            note_status(u, now)
+            if choice == WAIT:
+                waiting.add(u)
+                return
+            waiting.discard(u)
+            if choice == FINISH:
+                finish(u)
+                return
+            cell = int(choice)
+            world.reserve(cell, u)
+            here = self.fleet.xy(u)
+            goal = self.map.xy[cell]
+            via_depot, dist = em.plan_move(here, goal, self.depot_xy, energy[u])
+            tour = tours[u]
+            if via_depot:
+                tour.swaps += 1
+                tour.waypoints.append(-1)
+                energy[u] = em.capacity - em.energy(float(np.hypot(*(goal - self.depot_xy))))
+            else:
+                energy[u] -= em.energy(dist)
+            tour.waypoints.append(cell)
+            tour.distance += dist
+            tour.energy += em.energy(dist) + em.rate * em.dwell
+            energy[u] -= em.rate * em.dwell
+            if energy[u] < -1e-6:
+                raise WorldRuleError(f'UAV {u} battery below zero ({energy[u]:.3f} J)')
+            target[u] = cell
+            self.fleet.cell[u] = cell  # in flight: known by where it is going
+            heapq.heappush(events, (now + em.flight_time(dist) + em.dwell, u))
+
+        for u in range(n):
+            dispatch(u, 0.0)
+        while True:
+            if world.complete:
+                break
+            if not events:
+                if waiting:
+                    raise SimulationStuck(
+                        f'{self.policy.name}: {world.n_uninspected} cells left, UAVs '
+                        f'{sorted(waiting)} wait and none flies')
+                raise SimulationStuck(f'{self.policy.name}: every UAV finished with '
+                                      f'{world.n_uninspected} cells uninspected')
+            now, u = heapq.heappop(events)
+            cell = int(target[u])
+            target[u] = -1
+            self.fleet.cell[u] = cell
+            defect = world.inspect(cell, u, now)
+            tours[u].cells.append(cell)
+            tours[u].times.append(float(now))
+            makespan = now
+            t = _time.perf_counter()
+            self.policy.on_inspected(u, cell, defect, now)
+            decision_time += _time.perf_counter() - t
+            if world.complete:
+                break
+            dispatch(u, now)
+            for w in sorted(waiting):
+                if w in waiting:
+                    dispatch(w, now)
+        # Mission over. No flight is pending: each one targets an uninspected cell.
+        for u in range(n):
+            if not done[u]:
+                note_status(u, makespan)
+                finish(u)
+
+        cells, times, by = world.detections()
+        defects = []
+        for c, t_det, b in zip(cells.tolist(), times.tolist(), by.tolist()):
+            row, col = self.map.cells[c]
+            defects.append({
+                'cell': int(c), 'row': int(row), 'col': int(col),
+                'time': float(t_det), 'uav': int(b),
+                'depot_distance': float(np.hypot(*(self.map.xy[c] - self.depot_xy))),
+            })
+        return MissionResult(
+            planner=self.policy.name, map_name=self.map.name, n_cells=self.map.n_cells,
+            n_uavs=n, severity=self.severity, seed=int(self.config.seed),
+            cell_size=self.map.resolution, speed=em.speed, depot=list(self.depot),
+            defects=defects, tours=tours, planning_time=planning_time,
+            decision_time=decision_time, decisions=decisions,
+            wall_time=_time.perf_counter() - wall0, makespan=float(makespan),
+            config=self.config.as_dict())
+
+
+def run_mission(pipe_map, depot, defect_cells, policy, config, **kwargs):
+    """Build a :class:`Simulator` and run it; returns the MissionResult (blocks)."""
+    return Simulator(pipe_map, depot, defect_cells, policy, config, **kwargs).run()
