@@ -143,3 +143,51 @@ class PipeMap:
         if not self.on_grid(row, col):
             return -1
         return int(self.index_of[row, col])
+
+
+def check_depot(pipe_map, depot):
+    """Validate a depot grid cell ``(row, col)``; returns it as a tuple of ints.
+
+    Raises:
+        MapError: if it is not two integers or lies off the grid.
+
+    """
+    try:
+        row, col = (int(v) for v in depot)
+    except (TypeError, ValueError):
+        raise MapError(f'depot must be a grid cell [row, col], got {depot!r}') from None
+    if not pipe_map.on_grid(row, col):
+        height, width = pipe_map.shape
+        raise MapError(f'depot ({row}, {col}) is off the {height} x {width} grid of map '
+                       f'{pipe_map.name!r} (rows 0..{height - 1}, cols 0..{width - 1})')
+    return row, col
+
+
+def farthest_cell(pipe_map, depot):
+    """(index, distance in m) of the network cell farthest in a straight line from the depot."""
+    row, col = check_depot(pipe_map, depot)
+    d = np.hypot(*(pipe_map.xy - pipe_map.cell_to_xy(row, col)).T)
+    i = int(np.argmax(d))
+    return i, float(d[i])
+
+
+def check_reachable(pipe_map, depot, max_range_m):
+    """Check every network cell lies within ``max_range_m`` (m, straight line) of the depot.
+
+    ``max_range_m`` is the one-way range: half the distance a full battery flies
+    (battery J / energy rate J/s * speed m/s / 2).
+
+    Returns:
+        the largest depot-to-cell distance (m).
+
+    Raises:
+        MapError: for a depot off the grid, or naming the farthest cell when out of range.
+
+    """
+    i, dist = farthest_cell(pipe_map, depot)
+    if dist > max_range_m:
+        row, col = (int(v) for v in pipe_map.cells[i])
+        raise MapError(f'network cell ({row}, {col}) is {dist:.1f} m from depot '
+                       f'{tuple(int(v) for v in depot)}, beyond the {max_range_m:.1f} m a full '
+                       f'battery can reach and return from')
+    return dist

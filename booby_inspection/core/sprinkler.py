@@ -2,7 +2,7 @@
 
 The layout follows a light-hazard tree system (NFPA 13 style). A *riser* (3x3 cells) stands
 in a central spine corridor; the *feed main* (2 cells wide) runs along that corridor; one
-*cross main* per wing runs from it along a perpendicular corridor to the far exterior wall.
+*cross main* (2 cells wide) per wing runs from it along a perpendicular corridor to the far exterior wall.
 The floor is split into wings, each a corridor with a strip of rooms on either side; rooms
 differ in size, and each room is covered by its own *branch lines* at sprinkler spacing
 (3-4.5 m), evenly spaced with half a spacing to the walls, carrying *heads* (a plus-shaped
@@ -27,10 +27,10 @@ HEAD_SPACING_M = (3.0, 4.5)     # distance between heads along a branch line (m)
 CORRIDOR_M = 2.0                # corridor width (m)
 ROOM_DEPTH_M = (6.0, 10.0)      # corridor to exterior wall (m)
 ROOM_LENGTH_M = (5.0, 14.0)     # room length along its corridor (m)
-BUILDING_FRACTION = ((0.50, 0.58), (0.60, 0.70))  # footprint / map, (rows, cols)
+BUILDING_FRACTION = ((0.42, 0.50), (0.52, 0.62))  # footprint / map, (rows, cols)
 P_OTHER_ORIENTATION = 0.3       # share of rooms with branch lines parallel to the cross main
 P_OPEN_HALL = 0.15              # share of half-wings that are a single open hall
-P_SETBACK = 0.35                # share of end half-wings shortened (building outline)
+P_SETBACK = 0.5                 # share of end half-wings shortened (building outline)
 MIN_SIZE = 16                   # smallest grid edge (cells) that holds a floor
 
 
@@ -114,7 +114,7 @@ class _Floor:
             cross = col + left + corridor // 2
             main_cols.append(cross)
             strips = ((col, col + left), (col + left + corridor, col + wing_w))
-            end_wing = k in (0, len(wings) - 1) and len(wings) > 2
+            end_wing = k in (0, len(wings) - 1) and len(wings) > 1
             for top, (ra, rb) in zip((True, False), halves):
                 if end_wing and rng.random() < P_SETBACK:
                     cut = int((rb - ra) * rng.uniform(0.3, 0.7))
@@ -148,7 +148,7 @@ class _Floor:
                     else:
                         reach += self.room_branches(*room, strip, cross, spacing, heads)
                     start += length
-        self.plan.vline(cross, min(reach), max(reach))
+        self.plan.vline(cross, min(reach), max(reach), thick=2)
 
     def room_branches(self, ra, rb, strip, cross, spacing, head_spacing):
         """Branch lines perpendicular to the cross main; returns the rows they tee off at."""

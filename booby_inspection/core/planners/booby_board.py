@@ -1,0 +1,131 @@
+"""The booby mission board: zone states, role table and the join/temporary requests.
+
+This is the state the UAVs share (over ROS it is replicated on every node). Every
+change goes through one of the ``op_*`` methods and is appended to ``log`` as a
+plain tuple ``(op, *args)``, so another replica reaches the same state by
+``apply(op)`` in the same order. Reads are plain attributes.
+
+Zone states (DESIGN section 4): *available* = no primary and not inspected;
+*inspected* = every cell inspected.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class Request:
+    """A join (``kind='join'``) or temporary (``kind='temp'``) request of a primary."""
+
+    rid: int
+    kind: str
+    primary: int
+    zone: int
+    taken_by: int = -1
+    withdrawn: bool = False
+
+    @property
+    def open(self):
+        """Neither taken nor withdrawn."""
+        return self.taken_by < 0 and not self.withdrawn
+
+
+class MissionBoard:
+    """Shared booby state for a zoning of the map and a fleet of ``n_uavs``."""
+
+    def __init__(self, zoning, n_uavs):
+        self.zoning = zoning
+        k = zoning.k
+        self.primary_of = np.full(k, -1, dtype=np.int64)     # zone -> its primary UAV
+        self.remaining = zoning.sizes.astype(np.int64).copy()  # uninspected cells per zone
+        self.defects_found = np.zeros(k, dtype=np.int64)     # D_num per zone
+        self.role = ['none'] * n_uavs                         # uav -> role
+        self.zone_of_uav = [-1] * n_uavs                      # uav -> zone it works in
+        self.requests = {}                                    # rid -> Request
+        self.log = []
+        self._next_rid = 0
+
+    # -- reads ---------------------------------------------------------------
+    def available(self, zone):
+        """No primary and not inspected."""
+        return self.primary_of[zone] < 0 and self.remaining[zone] > 0
+
+    def inspected(self, zone):
+        """Every cell of ``zone`` inspected."""
+        return self.remaining[zone] == 0
+
+    def available_zones(self):
+        """Ids of the available zones."""
+        return np.flatnonzero((self.primary_of < 0) & (self.remaining > 0))
+
+    def all_inspected(self):
+        """Every zone inspected."""
+        return not self.remaining.any()
+
+    def uninspected_fraction(self, zone):
+        """Uninspected cells / zone size."""
+        return self.remaining[zone] / self.zoning.sizes[zone]
+
+    def has_secondary(self, zone):
+        """Whether a secondary UAV works in ``zone``."""
+        return any(r == 'secondary' and z == zone
+                   for r, z in zip(self.role, self.zone_of_uav))
+
+    def open_requests(self, kind):
+        """Open requests of ``kind`` whose zone is not inspected, oldest first (FIFO)."""
+        return [r for r in self.requests.values()
+                if r.kind == kind and r.open and self.remaining[r.zone] > 0]
+
+    # -- operations (each logged) --------------------------------------------
+    def apply(self, op):
+        """Apply a logged operation tuple from another replica."""
+        name, *args = op
+        getattr(self, 'op_' + name)(*args)
+
+    def _log(self, *op):
+        self.log.append(op)
+
+    def op_role(self, uav, role, zone):
+        """``uav`` now has ``role`` in ``zone`` (-1: none); a primary claims the zone."""
+        old_role, old_zone = self.role[uav], self.zone_of_uav[uav]
+        if old_role == 'primary' and old_zone >= 0 and self.primary_of[old_zone] == uav:
+            self.primary_of[old_zone] = -1
+        if role == 'primary':
+            if self.primary_of[zone] >= 0 and self.primary_of[zone] != uav:
+                raise ValueError(f'zone {zone} already has primary {self.primary_of[zone]}')
+            self.primary_of[zone] = uav
+        self.role[uav] = role
+        self.zone_of_uav[uav] = zone
+        self._log('role', uav, role, zone)
+
+    def op_post(self, kind, primary, zone):
+        """A new open request; returns its id."""
+        rid = self._next_rid
+        self._next_rid += 1
+        self.requests[rid] = Request(rid, kind, primary, zone)
+        self._log('post', kind, primary, zone)
+        return rid
+
+    def op_take(self, rid, uav):
+        """``uav`` takes request ``rid`` (which must be open)."""
+        req = self.requests[rid]
+        if not req.open:
+            raise ValueError(f'request {rid} is not open')
+        req.taken_by = uav
+        self._log('take', rid, uav)
+
+    def op_withdraw(self, primary):
+        """Withdraw every open request of ``primary``."""
+        for req in self.requests.values():
+            if req.primary == primary and req.open:
+                req.withdrawn = True
+        self._log('withdraw', primary)
+
+    def op_inspected(self, cell, defect):
+        """``cell`` was inspected (``defect``: it held one)."""
+        zone = int(self.zoning.labels[cell])
+        self.remaining[zone] -= 1
+        if defect:
+            self.defects_found[zone] += 1
+        self._log('inspected', cell, defect)

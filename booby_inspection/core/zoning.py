@@ -1,0 +1,104 @@
+"""Zones: k-means clustering of the network cells' coordinates (paper section 4.3.1).
+
+Clustering uses the map only: defects are unknown a priori (paper section 3.1;
+its remark in 5.2.1 that zones follow the defects contradicts that). ``k = 0``
+("auto") scores k = 2..k_max with three internal indices and picks the best.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from sklearn.cluster import KMeans
+from sklearn.metrics import calinski_harabasz_score, davies_bouldin_score, silhouette_score
+
+from .errors import ConfigError
+
+
+@dataclass
+class Zoning:
+    """A partition of the N network cells into k zones.
+
+    Attributes:
+        labels: int array (N,), zone of each cell (0..k-1).
+        sizes: int array (k,), cells per zone.
+        centroids: float array (k, 2), metric centre of each zone (m).
+        members: list of k int arrays, the cells of each zone (ascending).
+        scores: for k = auto, {k: {'silhouette', 'calinski_harabasz', 'davies_bouldin'}}.
+
+    """
+
+    labels: np.ndarray
+    sizes: np.ndarray
+    centroids: np.ndarray
+    members: list
+    scores: dict = None
+
+    @property
+    def k(self):
+        """Number of zones."""
+        return int(self.sizes.size)
+
+
+def kmeans_labels(xy, k, seed, n_init=4):
+    """K-means labels (N,) of points ``xy`` (m) into ``k`` clusters; deterministic for a seed."""
+    k = min(int(k), len(xy))
+    if k <= 1:
+        return np.zeros(len(xy), dtype=np.int32)
+    model = KMeans(n_clusters=k, n_init=n_init, random_state=int(seed) % (2 ** 31))
+    return model.fit_predict(xy).astype(np.int32)
+
+
+def score_k(xy, k_values, seed, n_init=4, sample=3000):
+    """Internal indices per k: silhouette (on a seeded sample; higher is better),
+    Calinski-Harabasz (higher is better) and Davies-Bouldin (lower is better).
+    """
+    scores = {}
+    for k in k_values:
+        if k < 2 or k >= len(xy):
+            continue
+        labels = kmeans_labels(xy, k, seed, n_init)
+        scores[int(k)] = {
+            'silhouette': float(silhouette_score(
+                xy, labels, sample_size=min(sample, len(xy)), random_state=int(seed) % 2 ** 31)),
+            'calinski_harabasz': float(calinski_harabasz_score(xy, labels)),
+            'davies_bouldin': float(davies_bouldin_score(xy, labels)),
+        }
+    return scores
+
+
+def best_k(scores):
+    """The k with the lowest rank sum over the three indices (ties: higher silhouette)."""
+    if not scores:
+        raise ConfigError('no k could be scored (the map has too few cells)')
+    ks = sorted(scores)
+
+    def ranks(key, reverse):
+        order = sorted(ks, key=lambda k: scores[k][key], reverse=reverse)
+        return {k: i for i, k in enumerate(order)}
+
+    sil = ranks('silhouette', True)
+    ch = ranks('calinski_harabasz', True)
+    db = ranks('davies_bouldin', False)
+    return min(ks, key=lambda k: (sil[k] + ch[k] + db[k], -scores[k]['silhouette'], k))
+
+
+def make_zones(pipe_map, k=7, seed=0, n_init=4, k_max=12):
+    """Cluster ``pipe_map``'s network cells into zones; ``k = 0`` chooses k automatically."""
+    xy = pipe_map.xy
+    scores = None
+    if k == 0:
+        scores = score_k(xy, range(2, k_max + 1), seed, n_init)
+        k = best_k(scores)
+    labels = kmeans_labels(xy, k, seed, n_init)
+    # Relabel so that zone ids are dense and ordered by first cell (stable across runs).
+    _, first = np.unique(labels, return_index=True)
+    order = np.argsort(first)
+    remap = np.empty(labels.max() + 1, dtype=np.int32)
+    remap[np.unique(labels)[order]] = np.arange(order.size, dtype=np.int32)
+    labels = remap[labels]
+    kk = int(labels.max()) + 1
+    sizes = np.bincount(labels, minlength=kk)
+    centroids = np.stack([xy[labels == z].mean(axis=0) for z in range(kk)])
+    members = [np.flatnonzero(labels == z) for z in range(kk)]
+    return Zoning(labels=labels, sizes=sizes, centroids=centroids, members=members,
+                  scores=scores)
