@@ -82,7 +82,7 @@ class MissionConfig:
     """Every setting of a mission. Units: m, s, J. Defaults are the paper's (Tables 2, 6)."""
 
     map: str = 'maps/sprinkler_floor.yaml'
-    depot: tuple = (250, 250)            # grid (row, col) of the take-off cell
+    depot: tuple = (-1, -1)              # grid (row, col) of the take-off cell; -1 -1: the map's
     uavs: int = 8
     severity: str = 'advanced'
     seed: int = 1

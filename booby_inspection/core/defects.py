@@ -1,4 +1,5 @@
-"""Hidden-defect scenarios: seeded hotspots of corrosion on the pipe network (paper Table 3).
+"""
+Hidden-defect scenarios: seeded hotspots of corrosion on the pipe network (paper Table 3).
 
 A severity preset gives the number of hotspots, the defects per hotspot and the hotspot
 radius (cells). Drawing a scenario, all from one numpy Generator seeded with ``seed``:
@@ -40,14 +41,13 @@ CENTRE_TRIES = 50          # random centre draws before searching all eligible c
 
 
 def load_presets(path=None):
-    """Severity presets ``{name: {hotspots, defects_per_hotspot, radius_cells}}``.
+    """
+    Severity presets ``{name: {hotspots, defects_per_hotspot, radius_cells}}``.
 
-    Args:
-        path: a YAML file with a ``severities:`` mapping; None gives the built-in
-            paper presets. Presets in the file are added to (or replace) the built-in ones.
+    :param path: a YAML file with a ``severities:`` mapping; None gives the built-in
+        paper presets. Presets in the file are added to (or replace) the built-in ones.
 
-    Raises:
-        ScenarioError: for an unreadable file or a preset with missing/invalid values.
+    :raises ScenarioError: for an unreadable file or a preset with missing/invalid values.
 
     """
     presets = {name: dict(p) for name, p in DEFAULT_PRESETS.items()}
@@ -85,17 +85,17 @@ def _check_preset(name, preset, source):
 
 @dataclass
 class DefectScenario:
-    """Hidden defects on a map's network cells.
+    """
+    Hidden defects on a map's network cells.
 
-    Attributes:
-        severity: preset name.
-        seed: seed of the numpy Generator that drew it.
-        radius_cells: hotspot radius (cells).
-        hotspots: int array (H,) of hotspot-centre network cell indices.
-        defects: int array (D,) of defect network cell indices, sorted, unique.
-        defect_hotspot: int array (D,): for each defect, its hotspot's position in hotspots.
-        n_cells: network cells N of the map it was drawn on (0 if unknown).
-        map_name: name of that map.
+    :ivar severity: preset name.
+    :ivar seed: seed of the numpy Generator that drew it.
+    :ivar radius_cells: hotspot radius (cells).
+    :ivar hotspots: int array (H,) of hotspot-centre network cell indices.
+    :ivar defects: int array (D,) of defect network cell indices, sorted, unique.
+    :ivar defect_hotspot: int array (D,): for each defect, its hotspot's position in hotspots.
+    :ivar n_cells: network cells N of the map it was drawn on (0 if unknown).
+    :ivar map_name: name of that map.
 
     """
 
@@ -162,7 +162,8 @@ class DefectScenario:
                        n_cells=int(data.get('n_cells', 0)),
                        map_name=str(data.get('map_name', '')))
         except (TypeError, ValueError):
-            raise ScenarioError('scenario fields must be numbers / lists of cell indices') from None
+            raise ScenarioError('scenario fields must be numbers or lists of cell indices') \
+                from None
 
     def check_map(self, pipe_map):
         """Raise ScenarioError unless this scenario fits ``pipe_map``'s network; return self."""
@@ -195,7 +196,7 @@ def load_scenario(path):
 
 
 def resolve_preset(severity, presets=None):
-    """The preset dict for ``severity``; ScenarioError listing the known ones if unknown."""
+    """Return the preset dict for ``severity``; ScenarioError listing the known ones if unknown."""
     presets = DEFAULT_PRESETS if presets is None else presets
     if severity not in presets:
         raise ScenarioError(f'unknown severity {severity!r}; known: {", ".join(sorted(presets))}')
@@ -203,16 +204,15 @@ def resolve_preset(severity, presets=None):
 
 
 def make_scenario(pipe_map, severity='advanced', seed=0, presets=None):
-    """Draw a defect scenario on ``pipe_map`` (see the module docstring for the method).
+    """
+    Draw a defect scenario on ``pipe_map`` (see the module docstring for the method).
 
-    Args:
-        pipe_map: the PipeMap.
-        severity: a preset name of ``presets``.
-        seed: integer seed; the same map, severity and seed give the same scenario.
-        presets: ``{name: preset}`` as from ``load_presets``; None for the paper's.
+    :param pipe_map: the PipeMap.
+    :param severity: a preset name of ``presets``.
+    :param seed: integer seed; the same map, severity and seed give the same scenario.
+    :param presets: ``{name: preset}`` as from ``load_presets``; None for the paper's.
 
-    Raises:
-        ScenarioError: for an unknown severity or one the map cannot hold.
+    :raises ScenarioError: for an unknown severity or one the map cannot hold.
 
     """
     preset = resolve_preset(severity, presets)
@@ -247,7 +247,7 @@ def _free_within(tree, free, cell_xy, radius):
 
 
 def _draw_centre(rng, pipe_map, tree, free, taken, per_hot, radius, severity, k):
-    """A random network cell, not yet a centre, whose radius holds per_hot free cells."""
+    """Draw a random network cell, not yet a centre, whose radius holds per_hot free cells."""
     n = pipe_map.n_cells
     for _ in range(CENTRE_TRIES):
         c = int(rng.integers(n))

@@ -1,4 +1,5 @@
-"""Map files in the nav2 map_server format: a YAML description plus a PGM/PNG image.
+"""
+Map files in the nav2 map_server format: a YAML description plus a PGM/PNG image.
 
 YAML keys (as nav2): ``image`` (path relative to the YAML), ``resolution`` (m/cell),
 ``origin`` ([x, y, yaw], m and rad), ``negate`` (0/1), ``occupied_thresh`` and
@@ -19,10 +20,10 @@ REQUIRED_KEYS = ('image', 'resolution', 'origin', 'negate', 'occupied_thresh', '
 
 
 def load_map(yaml_path):
-    """Load a map from a nav2 map YAML file (blocks on file I/O).
+    """
+    Load a map from a nav2 map YAML file (blocks on file I/O).
 
-    Raises:
-        MapError: with a one-line reason for any unreadable or invalid input.
+    :raises MapError: with a one-line reason for any unreadable or invalid input.
 
     """
     try:
@@ -33,7 +34,8 @@ def load_map(yaml_path):
     except (OSError, yaml.YAMLError) as exc:
         raise MapError(f'cannot read map YAML {yaml_path}: {_one_line(exc)}') from None
     if not isinstance(meta, dict):
-        raise MapError(f'map YAML {yaml_path} must be a mapping of keys, got {type(meta).__name__}')
+        raise MapError(f'map YAML {yaml_path} must be a mapping of keys, '
+                       f'got {type(meta).__name__}')
     missing = [k for k in REQUIRED_KEYS if k not in meta]
     if missing:
         raise MapError(f'map YAML {yaml_path} lacks key(s): {", ".join(missing)}')

@@ -1,4 +1,5 @@
-"""The pipe-network map: an occupancy grid whose occupied cells hold pipe.
+"""
+The pipe-network map: an occupancy grid whose occupied cells hold pipe.
 
 Grid convention (same as a nav2 map image): ``grid[row, col]`` with row 0 at the
 *top* of the image. Metric coordinates follow the map frame of nav2/ROS: the
@@ -23,13 +24,13 @@ DIRS8 = DIRS4 + ((-1, 1), (1, 1), (1, -1), (-1, -1))
 
 @dataclass
 class PipeMap:
-    """A pipe network on a square-cell grid.
+    """
+    A pipe network on a square-cell grid.
 
-    Attributes:
-        occupied: bool array (H, W); True where a cell holds pipe.
-        resolution: cell edge length (m).
-        origin: (x, y, yaw) of the lower-left corner of the grid (m, m, rad).
-        name: a label for reports.
+    :ivar occupied: bool array (H, W); True where a cell holds pipe.
+    :ivar resolution: cell edge length (m).
+    :ivar origin: (x, y, yaw) of the lower-left corner of the grid (m, m, rad).
+    :ivar name: a label for reports.
 
     """
 
@@ -67,7 +68,7 @@ class PipeMap:
 
     @property
     def n_cells(self):
-        """Number of network cells N."""
+        """Return the number of network cells N."""
         return int(self.cells.shape[0])
 
     # -- coordinates ---------------------------------------------------------
@@ -93,7 +94,7 @@ class PipeMap:
         return 0 <= row < height and 0 <= col < width
 
     def distance(self, i, j):
-        """Straight-line distance (m) between network cells i and j."""
+        """Return the straight-line distance in m between network cells ``i`` and ``j``."""
         d = self.xy[i] - self.xy[j]
         return float(np.hypot(d[0], d[1]))
 
@@ -109,10 +110,10 @@ class PipeMap:
         return table
 
     def components(self):
-        """Connected components of the network (8-connectivity).
+        """
+        Label the connected components of the network (8-connectivity).
 
-        Returns:
-            (count, labels): labels is an int array (N,) with values 0..count-1.
+        :returns: (count, labels): labels is an int array (N,) with values 0..count-1.
 
         """
         labels, count = ndimage.label(self.occupied, structure=np.ones((3, 3), dtype=int))
@@ -128,7 +129,7 @@ class PipeMap:
     # -- queries -------------------------------------------------------------
     @property
     def tree(self):
-        """A k-d tree over the network cells' metric centres (built on first use)."""
+        """Return a k-d tree over the network cells' metric centres in m (built on first use)."""
         if self._tree is None:
             self._tree = cKDTree(self.xy)
         return self._tree
@@ -146,10 +147,10 @@ class PipeMap:
 
 
 def check_depot(pipe_map, depot):
-    """Validate a depot grid cell ``(row, col)``; returns it as a tuple of ints.
+    """
+    Validate a depot grid cell ``(row, col)``; returns it as a tuple of ints.
 
-    Raises:
-        MapError: if it is not two integers or lies off the grid.
+    :raises MapError: if it is not two integers or lies off the grid.
 
     """
     try:
@@ -172,16 +173,15 @@ def farthest_cell(pipe_map, depot):
 
 
 def check_reachable(pipe_map, depot, max_range_m):
-    """Check every network cell lies within ``max_range_m`` (m, straight line) of the depot.
+    """
+    Check every network cell lies within ``max_range_m`` (m, straight line) of the depot.
 
     ``max_range_m`` is the one-way range: half the distance a full battery flies
     (battery J / energy rate J/s * speed m/s / 2).
 
-    Returns:
-        the largest depot-to-cell distance (m).
+    :returns: the largest depot-to-cell distance (m).
 
-    Raises:
-        MapError: for a depot off the grid, or naming the farthest cell when out of range.
+    :raises MapError: for a depot off the grid, or naming the farthest cell when out of range.
 
     """
     i, dist = farthest_cell(pipe_map, depot)

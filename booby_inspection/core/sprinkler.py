@@ -1,8 +1,10 @@
-"""Seeded generator of fire-sprinkler pipe maps: the reflected ceiling plan of a building floor.
+"""
+Seeded generator of fire-sprinkler pipe maps: the reflected ceiling plan of a building floor.
 
 The layout follows a light-hazard tree system (NFPA 13 style). A *riser* (3x3 cells) stands
 in a central spine corridor; the *feed main* (2 cells wide) runs along that corridor; one
-*cross main* (2 cells wide) per wing runs from it along a perpendicular corridor to the far exterior wall.
+*cross main* (2 cells wide) per wing runs from it along a perpendicular corridor to the
+far exterior wall.
 The floor is split into wings, each a corridor with a strip of rooms on either side; rooms
 differ in size, and each room is covered by its own *branch lines* at sprinkler spacing
 (3-4.5 m), evenly spaced with half a spacing to the walls, carrying *heads* (a plus-shaped
@@ -176,19 +178,17 @@ class _Floor:
 
 
 def generate_sprinkler_map(height=500, width=500, resolution=0.5, seed=0):
-    """Generate a sprinkler floor plan as a pipe map.
+    """
+    Generate a sprinkler floor plan as a pipe map.
 
-    Args:
-        height: grid rows (cells), at least 16.
-        width: grid columns (cells), at least 16.
-        resolution: cell edge (m); design lengths are in metres.
-        seed: integer seed of the numpy Generator; same arguments give the same map.
+    :param height: grid rows (cells), at least 16.
+    :param width: grid columns (cells), at least 16.
+    :param resolution: cell edge (m); design lengths are in metres.
+    :param seed: integer seed of the numpy Generator; same arguments give the same map.
 
-    Returns:
-        (PipeMap, (row, col)): the map (origin 0, 0) and the riser's grid cell (the depot).
+    :returns: (PipeMap, (row, col)): the map (origin 0, 0) and the riser's grid cell (the depot).
 
-    Raises:
-        MapError: for a grid smaller than 16 x 16 cells or a non-positive resolution.
+    :raises MapError: for a grid smaller than 16 x 16 cells or a non-positive resolution.
 
     """
     height, width, seed = int(height), int(width), int(seed)

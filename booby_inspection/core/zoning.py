@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 from sklearn.cluster import KMeans
 from sklearn.metrics import calinski_harabasz_score, davies_bouldin_score, silhouette_score
+from threadpoolctl import threadpool_limits
 
 from .errors import ConfigError
 
@@ -45,7 +46,10 @@ def kmeans_labels(xy, k, seed, n_init=4):
     if k <= 1:
         return np.zeros(len(xy), dtype=np.int32)
     model = KMeans(n_clusters=k, n_init=n_init, random_state=int(seed) % (2 ** 31))
-    return model.fit_predict(xy).astype(np.int32)
+    # One thread: on 2-D points of this size, thread start-up costs more than it
+    # saves (measured 30 ms single-threaded against 50-300 ms with two threads).
+    with threadpool_limits(1):
+        return model.fit_predict(xy).astype(np.int32)
 
 
 def score_k(xy, k_values, seed, n_init=4, sample=3000):

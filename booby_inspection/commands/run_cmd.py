@@ -1,0 +1,63 @@
+"""``booby-inspection run``: fly one mission in the in-process simulator.
+
+Prints the five paper metrics with their lower-bound ratios, writes the
+MissionResult JSON and a PNG (zones, UAV paths, defects with detection times).
+"""
+
+import os
+
+HELP = 'fly one mission in-process with a chosen planner; print metrics, write JSON and PNG'
+
+
+def add_arguments(parser):
+    """Register the options of ``run``."""
+    parser.add_argument('--planner', default='booby',
+                        help='booby, aco, pso, ota or random (default: booby)')
+    parser.add_argument('--uavs', type=int, help='fleet size U (default: config uavs)')
+    parser.add_argument('--severity', help='defect preset: simple, average, advanced or a '
+                        'custom one of the scenarios file (default: config severity)')
+    parser.add_argument('--seed', type=int, help='mission seed: defects, zones, roles '
+                        '(default: config seed)')
+    parser.add_argument('--map', help='nav2 map YAML (default: config map, the bundled floor)')
+    parser.add_argument('--depot', type=int, nargs=2, metavar=('ROW', 'COL'),
+                        help='depot grid cell (default: config depot, else the map\'s own)')
+    parser.add_argument('--config', help='ROS parameter YAML (default: the bundled '
+                        'config/mission.yaml)')
+    parser.add_argument('--out', default='results',
+                        help='folder for the result JSON and PNG (default: results)')
+    parser.add_argument('--no-plot', action='store_true', help='skip the PNG')
+
+
+def run(args):
+    """Run the mission; returns the exit status."""
+    from ..core.config import load_ros_params, MissionConfig, default_config_path
+    from ..core.mission_setup import load_mission
+    from ..core.planners.registry import make_planner
+    from ..core.simulator import Simulator
+    from ..report import metrics_table
+
+    config_path = args.config or default_config_path()
+    params = load_ros_params(config_path)
+    overrides = {'uavs': args.uavs, 'severity': args.severity, 'seed': args.seed,
+                 'map': args.map}
+    params.update({k: v for k, v in overrides.items() if v is not None})
+    config = MissionConfig.from_params(params)
+    setup = load_mission(config, depot=args.depot)
+    policy = make_planner(args.planner, params)
+    sim = Simulator(setup.map, setup.depot, setup.scenario.defects, policy, config,
+                    severity=config.severity)
+    result = sim.run()
+    print(f'{args.planner} on {setup.map.name} ({setup.map.n_cells} cells), U = {config.uavs}, '
+          f'{config.severity} ({len(setup.scenario.defects)} defects), seed {config.seed}')
+    print(metrics_table(result))
+    os.makedirs(args.out, exist_ok=True)
+    stem = os.path.join(args.out, f'{args.planner}_U{config.uavs}_{config.severity}_'
+                                  f's{config.seed}')
+    result.to_json(stem + '.json')
+    print(f'result: {stem}.json')
+    if not args.no_plot:
+        from ..mission_plot import render_mission_png
+        render_mission_png(stem + '.png', setup.map, result, setup.scenario,
+                           zoning=getattr(policy, 'zoning', None))
+        print(f'picture: {stem}.png')
+    return 0

@@ -1,0 +1,312 @@
+"""ACO baseline: Dorigo's Ant System for the multi-UAV inspection plan (paper section 5.1).
+
+Parameters (paper Table 4): alpha = 1, beta = 5, rho = 0.5, Q = 1, ants = U; stop
+after ``patience`` = 30 iterations without improvement or 1000 iterations.
+
+Each ant builds a complete plan: every network cell in exactly one UAV's
+sequence, all UAVs starting at the depot with a full battery. Cost = total flown
+distance of all UAVs (m), battery-swap detours included (the simulator's rule,
+tracked move by move while the ant builds, so it equals
+:func:`.plan_tools.tour_length` of each sequence).
+
+Design choices (see docs/planners.md):
+
+- Split of the cells among the U UAVs: the ant's U UAVs extend *concurrently in
+  order of tour length*: in each construction round, every UAV whose tour
+  (true flown length) is within ``balance_slack`` m of the ant's shortest one
+  adds a cell. This is "the UAV with the shortest tour extends next" batched,
+  i.e. the order in which the fleet really flies: tours stay balanced (short
+  makespan, early detections) and the total distance is what the pheromone
+  learns. Two UAVs of one ant choosing the same cell in a round: the lower index
+  takes it, the other chooses again in the next round.
+- Candidate lists: an ant at cell i chooses among the unvisited of i's
+  ``candidates`` (k = 16) nearest cells (k-d tree) with probability
+  proportional to tau^alpha * eta^beta, eta = 1 / d; when all are visited it takes the
+  nearest unvisited cell (first among the 64 nearest, else an exact vectorised
+  search over the ant's unvisited cells). The depot is an extra node with its own
+  candidate list, so the first legs are learnt as well.
+- Pheromone lives on candidate edges only (an (N + 1, k) array), with
+  evaporation tau <- (1 - rho) tau and an Ant System deposit Q / L_a by every ant
+  a on each candidate edge it used; tau_0 = ants / L_nn (L_nn: the
+  nearest-neighbour plan's cost), the usual Ant System start.
+- Speed: all ants and all their UAVs step in lockstep as numpy arrays, so an
+  iteration takes about (max tour length / cell size) rounds of O(ants * U * k)
+  vectorised work, not a Python step per cell per ant.
+
+The best plan is flown by :class:`~..policy.PlanPolicy`, so detection times and
+energy are measured by the simulator like every other planner's.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .plan_tools import (check_range, nearest_neighbour_order, OfflinePlanPolicy,
+                         plan_lengths, read_params, SearchParams, split_balanced,
+                         StopRule)
+from ..errors import ConfigError
+
+_FALLBACK_K = 64
+_ENERGY_EPS = 1e-9
+
+
+@dataclass
+class AcoParams(SearchParams):
+    """Ant System parameters; defaults are the paper's (Table 4).
+
+    Attributes:
+        alpha: pheromone exponent.
+        beta: heuristic (1 / distance) exponent.
+        rho: evaporation rate per iteration, in (0, 1].
+        q: deposit constant Q (m; an ant deposits Q / L, L its cost in m).
+        ants: ants per iteration; 0 means U (the fleet size).
+        candidates: candidate-list size k (nearest cells).
+        balance_slack: tour-length window (m) within which UAVs extend together.
+        max_iterations: iteration cap.
+        patience: stop after this many iterations without improvement.
+
+    """
+
+    alpha: float = 1.0
+    beta: float = 5.0
+    rho: float = 0.5
+    q: float = 1.0
+    ants: int = 0
+    candidates: int = 16
+    balance_slack: float = 1.0
+
+    @classmethod
+    def from_params(cls, params):
+        """Read ``aco.*`` keys of a flat parameter dict (missing keys keep the defaults)."""
+        return read_params(cls, 'aco', params)
+
+    def validate(self):
+        """Raise ConfigError on impossible values; return self."""
+        self._check('aco')
+        checks = [
+            (self.alpha >= 0, 'aco.alpha must be >= 0'),
+            (self.beta >= 0, 'aco.beta must be >= 0'),
+            (0 < self.rho <= 1, 'aco.rho must be in (0, 1]'),
+            (self.q > 0, 'aco.q must be > 0'),
+            (self.ants >= 0, 'aco.ants must be >= 0 (0 = U)'),
+            (self.candidates >= 1, 'aco.candidates must be >= 1'),
+            (self.balance_slack >= 0, 'aco.balance_slack must be >= 0 m'),
+        ]
+        for ok, message in checks:
+            if not ok:
+                raise ConfigError(f'{message}, got {self}')
+        return self
+
+
+class AntSystem:
+    """The Ant System search over one map, depot and fleet (call :meth:`run`).
+
+    Args:
+        pipe_map: the PipeMap.
+        depot_xy: metric (x, y) of the depot (m).
+        energy_model: the EnergyModel.
+        n_uavs: fleet size U.
+        params: AcoParams.
+        rng: numpy Generator.
+        depot: grid (row, col) of the depot (for the nearest-neighbour start).
+
+    """
+
+    def __init__(self, pipe_map, depot_xy, energy_model, n_uavs, params, rng, depot):
+        self.map = pipe_map
+        self.params = params
+        self.rng = rng
+        self.em = energy_model
+        self.n_uavs = int(n_uavs)
+        self.n_ants = int(params.ants) or self.n_uavs
+        self.depot = tuple(depot)
+        xy = pipe_map.xy
+        n = pipe_map.n_cells
+        self.n = n
+        self.depot_xy = np.asarray(depot_xy, dtype=float).reshape(2)
+        self.back = check_range(xy, self.depot_xy, energy_model)
+        self.xy_ext = np.vstack([xy, self.depot_xy[None, :]])
+        self.back_ext = np.append(self.back, 0.0)
+        k = max(1, min(int(params.candidates), n - 1)) if n > 1 else 1
+        self.k = k
+        tree = pipe_map.tree
+        # Candidate table (N + 1, k): the cell's k nearest other cells; row N is the depot.
+        # Missing neighbours (tiny maps) point at node N, which counts as visited.
+        if n > 1:
+            d_c, i_c = tree.query(xy, k=k + 1)
+            d_c, i_c = d_c[:, 1:].reshape(n, k), i_c[:, 1:].reshape(n, k)
+        else:
+            d_c, i_c = np.full((1, 1), np.inf), np.full((1, 1), n)
+        d_d, i_d = tree.query(self.depot_xy, k=k)
+        d_d, i_d = np.asarray(d_d, dtype=float).reshape(1, k), np.asarray(i_d).reshape(1, k)
+        self.cand = np.vstack([i_c, i_d]).astype(np.int64)
+        dist = np.vstack([d_c, d_d])
+        dist = np.where(np.isfinite(dist), np.maximum(dist, 0.25 * pipe_map.resolution), np.inf)
+        self.eta_beta = np.where(np.isfinite(dist), (1.0 / dist) ** params.beta, 0.0)
+        kf = max(1, min(_FALLBACK_K, n - 1)) if n > 1 else 1
+        if n > 1:
+            _, i_f = tree.query(xy, k=kf + 1)
+            i_f = i_f[:, 1:].reshape(n, kf)
+        else:
+            i_f = np.full((1, kf), n)
+        self.fallback = np.vstack([i_f, np.full((1, kf), n)]).astype(np.int64)
+        self.tau = None
+        self.n_brute = 0
+        self.n_rounds = 0
+
+    # -- one ant colony iteration -----------------------------------------------
+    def construct(self, weights):
+        """Let every ant build a full plan with edge ``weights`` (N + 1, k).
+
+        Returns:
+            (costs, agents, cells, prev, slots): per-ant cost (m), and the move log:
+            agent (ant * U + uav), target cell, node it came from, candidate slot
+            used (-1 when the move was a fallback).
+
+        """
+        n, k, n_uav, n_ant = self.n, self.k, self.n_uavs, self.n_ants
+        em = self.em
+        rate_v = em.rate / em.speed
+        dwell_e = em.rate * em.dwell
+        m_all = n_ant * n_uav
+        ant_of = np.repeat(np.arange(n_ant), n_uav)
+        cur = np.full(m_all, n, dtype=np.int64)
+        energy = np.full(m_all, em.capacity)
+        length = np.zeros(m_all)
+        visited = np.zeros((n_ant, n + 1), dtype=bool)
+        visited[:, n] = True
+        remaining = np.full(n_ant, n, dtype=np.int64)
+        slack = self.params.balance_slack
+        log_agent, log_cell, log_prev, log_slot = [], [], [], []
+        cand_tab, fb_tab = self.cand, self.fallback
+        xy_ext, back_ext = self.xy_ext, self.back_ext
+        while True:
+            live = remaining > 0
+            self.n_rounds += 1
+            if not live.any():
+                break
+            minlen = length.reshape(n_ant, n_uav).min(axis=1)
+            mv = np.flatnonzero(live[ant_of] & (length <= minlen[ant_of] + slack))
+            c = cur[mv]
+            a = ant_of[mv]
+            cand = cand_tab[c]
+            avail = ~visited[a[:, None], cand]
+            w = weights[c] * avail
+            cw = np.cumsum(w, axis=1)
+            tot = cw[:, -1]
+            r = self.rng.random(mv.size) * tot
+            slot = np.minimum((cw <= r[:, None]).sum(axis=1), k - 1)
+            has = avail.any(axis=1)
+            idx = np.arange(mv.size)
+            bad = has & ((tot <= 0) | ~avail[idx, slot])
+            if bad.any():
+                # Zero total weight (pheromone underflow) or a rounding overshoot:
+                # the nearest available candidate (lists are sorted by distance).
+                slot[bad] = np.argmax(avail[bad], axis=1)
+            target = cand[idx, slot]
+            slot = np.where(has, slot, -1)
+            none = np.flatnonzero(~has)
+            if none.size:
+                target[none] = self._fallback(c[none], a[none], visited)
+            # One cell per ant per round: the first agent (lowest index) wins a conflict.
+            key = a * (n + 1) + target
+            _, first = np.unique(key, return_index=True)
+            if first.size != mv.size:
+                mv, c, a, target, slot = mv[first], c[first], a[first], target[first], slot[first]
+            # Battery rule of EnergyModel.plan_move, vectorised.
+            here = xy_ext[c]
+            goal = xy_ext[target]
+            direct = np.hypot(goal[:, 0] - here[:, 0], goal[:, 1] - here[:, 1])
+            back = back_ext[target]
+            e_left = energy[mv]
+            need = rate_v * direct + dwell_e + rate_v * back + em.reserve
+            via = need > e_left + _ENERGY_EPS
+            dist = np.where(via, back_ext[c] + back, direct)
+            energy[mv] = np.where(via, em.capacity - rate_v * back, e_left - rate_v * dist) - dwell_e
+            length[mv] += dist
+            visited[a, target] = True
+            remaining -= np.bincount(a, minlength=n_ant)
+            cur[mv] = target
+            log_agent.append(mv)
+            log_cell.append(target)
+            log_prev.append(c)
+            log_slot.append(slot)
+        costs = length.reshape(n_ant, n_uav).sum(axis=1)
+        return (costs, np.concatenate(log_agent), np.concatenate(log_cell),
+                np.concatenate(log_prev), np.concatenate(log_slot))
+
+    def _fallback(self, nodes, ants, visited):
+        """Nearest unvisited cell for agents whose candidates are all visited."""
+        ext = self.fallback[nodes]
+        free = ~visited[ants[:, None], ext]
+        got = free.any(axis=1)
+        out = ext[np.arange(nodes.size), np.argmax(free, axis=1)]
+        miss = np.flatnonzero(~got)
+        if miss.size:
+            xy = self.map.xy
+            for ant in np.unique(ants[miss]):
+                sel = miss[ants[miss] == ant]
+                unv = np.flatnonzero(~visited[ant, :self.n])
+                p = self.xy_ext[nodes[sel]]
+                d2 = ((xy[unv, 0][None, :] - p[:, 0:1]) ** 2
+                      + (xy[unv, 1][None, :] - p[:, 1:2]) ** 2)
+                out[sel] = unv[np.argmin(d2, axis=1)]
+                self.n_brute += sel.size
+        return out
+
+    def _plan_of(self, ant, agents, cells):
+        """Per-UAV cell sequences of ``ant`` from the move log."""
+        sel = (agents // self.n_uavs) == ant
+        ag, ce = agents[sel], cells[sel]
+        return [ce[ag == ant * self.n_uavs + u] for u in range(self.n_uavs)]
+
+    def run(self):
+        """Search until the stop rule; returns (best plan, StopRule)."""
+        p = self.params
+        rule = StopRule(p.patience, p.max_iterations)
+        nn_plan = split_balanced(nearest_neighbour_order(self.map, self.depot), self.map.xy,
+                                 self.depot_xy, self.n_uavs)
+        l_nn = float(plan_lengths(nn_plan, self.map.xy, self.depot_xy, self.em).sum())
+        tau0 = self.n_ants / max(l_nn, 1e-9)
+        self.tau = np.full(self.cand.shape, tau0)
+        self.tau[self.cand == self.n] = 0.0
+        best_plan = None
+        rows = self.cand.shape[0] * self.k
+        while True:
+            tau_a = self.tau if p.alpha == 1.0 else self.tau ** p.alpha
+            costs, agents, cells, prev, slots = self.construct(tau_a * self.eta_beta)
+            best = int(np.argmin(costs))
+            if costs[best] < rule.best * (1.0 - 1e-12):
+                best_plan = self._plan_of(best, agents, cells)
+            # Ant System update: evaporation, then every ant deposits Q / L on its edges.
+            used = slots >= 0
+            flat = prev[used] * self.k + slots[used]
+            amount = (p.q / costs)[agents[used] // self.n_uavs]
+            self.tau *= (1.0 - p.rho)
+            self.tau += np.bincount(flat, weights=amount, minlength=rows).reshape(self.tau.shape)
+            if not rule.update(costs[best]):
+                break
+        return best_plan, rule
+
+
+class AcoPolicy(OfflinePlanPolicy):
+    """Ant System baseline (paper section 5.1); flies its best plan via PlanPolicy.
+
+    Args:
+        params: flat parameter dict (``aco.*`` keys) or an AcoParams; None = paper values.
+
+    After ``reset``: ``history`` (best cost so far per iteration, m), ``iterations``,
+    ``best_cost`` (m) and ``plans``.
+    """
+
+    name = 'aco'
+
+    def __init__(self, params=None):
+        super().__init__()
+        self.params = params if isinstance(params, AcoParams) else AcoParams.from_params(params)
+
+    def optimise(self, ctx):
+        """Run the Ant System on ``ctx`` (seeded from ``ctx.rng``)."""
+        search = AntSystem(ctx.map, ctx.depot_xy, ctx.energy, ctx.n_uavs, self.params,
+                           ctx.rng, ctx.depot)
+        return search.run()

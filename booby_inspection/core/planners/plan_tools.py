@@ -1,0 +1,276 @@
+"""Shared tools of the offline planners (ACO, PSO): true tour length, splitting, stop rule.
+
+Units: metres (m), seconds (s), joules (J). A *plan* is one sequence of network
+cell indices per UAV; every UAV starts at the depot with a full battery and the
+plan is flown by :class:`~..policy.PlanPolicy` under the world rules.
+
+:func:`tour_length` reproduces the simulator's flown distance of one sequence,
+battery-swap detours included (the rule of :meth:`~..energy.EnergyModel.plan_move`:
+before a move, if the energy left after it could not bring the UAV back to the
+depot, the UAV flies via the depot and swaps its battery). It is vectorised: the
+energy between two swaps is a prefix sum, so the next swap is found with a
+search over a short window of the sequence, not a Python step per cell.
+"""
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from ..errors import ConfigError
+from ..policy import PlanPolicy
+from ..spatial_index import LiveCellIndex
+
+# The simulator's tolerance in the battery test (EnergyModel.plan_move).
+_ENERGY_EPS = 1e-9
+
+
+def flight_profile(seq_xy, depot_xy, energy_model):
+    """Flown distance (m) and battery-swap steps of one UAV flying ``seq_xy`` from the depot.
+
+    Args:
+        seq_xy: float array (n, 2): metric centres (m) of the cells, in flight order.
+        depot_xy: (x, y) of the depot (m).
+        energy_model: the EnergyModel (speed m/s, rate J/s, capacity J, reserve J, dwell s).
+
+    Returns:
+        (distance, swaps): the total flown distance (m) without the final return to
+        the depot, and the int array of the steps whose leg goes via the depot.
+
+    Raises:
+        ConfigError: when a cell lies beyond a full battery's range.
+
+    """
+    p = np.asarray(seq_xy, dtype=float).reshape(-1, 2)
+    n = p.shape[0]
+    if n == 0:
+        return 0.0, np.zeros(0, dtype=np.int64)
+    em = energy_model
+    depot = np.asarray(depot_xy, dtype=float).reshape(2)
+    back = np.hypot(p[:, 0] - depot[0], p[:, 1] - depot[1])
+    direct = np.empty(n)
+    direct[0] = back[0]
+    direct[1:] = np.hypot(np.diff(p[:, 0]), np.diff(p[:, 1]))
+    e_back = em.rate * back / em.speed
+    dwell = em.rate * em.dwell
+    if np.any(2.0 * e_back + dwell + em.reserve > em.capacity + _ENERGY_EPS):
+        far = float(back.max())
+        raise ConfigError(f'cell at {far:.1f} m from the depot is out of battery range '
+                          f'(at most {em.max_radius:.1f} m with {em.capacity:g} J)')
+    # S[i]: energy used by steps 0..i when none swaps; A[i] = S[i] + energy home from i.
+    s = np.cumsum(em.rate * direct / em.speed + dwell)
+    a = s + e_back
+    eb_max = float(e_back.max())
+    swaps = []
+    thr = em.capacity - em.reserve + _ENERGY_EPS   # swap at i  <=>  A[i] > thr
+    start = 0
+    while start < n:
+        lo = max(start, int(np.searchsorted(s, thr - eb_max, side='right')))
+        hi = min(n, int(np.searchsorted(s, thr, side='right')) + 1)
+        if lo >= hi:
+            if lo >= n:
+                break
+            hi = min(n, lo + 1)
+        window = a[lo:hi] > thr
+        if window.any():
+            i = lo + int(np.argmax(window))
+        else:
+            if hi >= n:
+                break
+            # Not in the window: cannot happen with exact arithmetic; scan on safely.
+            rest = np.flatnonzero(a[hi:] > thr)
+            if rest.size == 0:
+                break
+            i = hi + int(rest[0])
+        swaps.append(i)
+        # After a swap at i the energy is capacity - e_back[i] - dwell.
+        thr = em.capacity - em.reserve + _ENERGY_EPS + s[i] - e_back[i] - dwell
+        start = i + 1
+    swaps = np.asarray(swaps, dtype=np.int64)
+    total = float(direct.sum())
+    if swaps.size:
+        total += float((back[swaps - 1] + back[swaps] - direct[swaps]).sum())
+    return total, swaps
+
+
+def tour_length(seq_xy, depot_xy, energy_model):
+    """Distance (m) the simulator flies for one UAV's sequence, battery-swap detours included.
+
+    The final flight back to the depot is not included (as in the tour metrics).
+    """
+    return flight_profile(seq_xy, depot_xy, energy_model)[0]
+
+
+def plan_lengths(plans, xy, depot_xy, energy_model):
+    """Float array (U,): the true flown length (m) of each UAV's sequence of ``plans``."""
+    return np.array([tour_length(xy[np.asarray(p, dtype=np.int64)], depot_xy, energy_model)
+                     for p in plans], dtype=float)
+
+
+def split_balanced(order, xy, depot_xy, n_parts):
+    """Cut a giant tour into ``n_parts`` contiguous pieces of about equal along-tour length.
+
+    The along-tour length counts the legs between consecutive cells of ``order``
+    plus, for the first cell, the leg from the depot; cut points are where the
+    cumulative length crosses k / n_parts of the total. Every cell lands in
+    exactly one piece (pieces may be empty when there are fewer cells than parts).
+
+    Returns:
+        list of ``n_parts`` int arrays (network cell indices).
+
+    """
+    order = np.asarray(order, dtype=np.int64)
+    n = order.size
+    if n == 0:
+        return [order.copy() for _ in range(n_parts)]
+    p = xy[order]
+    legs = np.empty(n)
+    legs[0] = np.hypot(*(p[0] - np.asarray(depot_xy, dtype=float)))
+    legs[1:] = np.hypot(np.diff(p[:, 0]), np.diff(p[:, 1]))
+    cum = np.cumsum(legs)
+    targets = cum[-1] * np.arange(1, n_parts) / n_parts
+    cuts = np.searchsorted(cum, targets, side='left')
+    cuts = np.maximum.accumulate(np.clip(cuts, 0, n))
+    return np.split(order, cuts)
+
+
+def nearest_neighbour_order(pipe_map, depot):
+    """A giant tour: from the depot, repeatedly the nearest not yet taken cell (int array, N).
+
+    Uses the live-cell spatial index, so each step is a cheap exact nearest query.
+    """
+    n = pipe_map.n_cells
+    index = LiveCellIndex(np.arange(n), pipe_map.cells[:, 0], pipe_map.cells[:, 1])
+    out = np.empty(n, dtype=np.int64)
+    row, col = int(depot[0]), int(depot[1])
+    cells = pipe_map.cells.tolist()
+    for t in range(n):
+        c = index.nearest(row, col)
+        out[t] = c
+        index.discard(c)
+        row, col = cells[c]
+    return out
+
+
+class StopRule:
+    """The paper's termination: ``patience`` iterations without improvement, or ``max_iterations``.
+
+    Call :meth:`update` once per iteration with that iteration's best cost (m);
+    it returns True while the search should go on. ``history`` holds the best
+    cost so far after each iteration, ``iteration_best`` each iteration's own best.
+    """
+
+    def __init__(self, patience, max_iterations):
+        self.patience = int(patience)
+        self.max_iterations = int(max_iterations)
+        self.best = float('inf')
+        self.history = []
+        self.iteration_best = []
+        self.last_improvement = -1
+
+    def update(self, cost):
+        """Record one iteration's best ``cost``; True when another iteration should run."""
+        cost = float(cost)
+        it = len(self.history)
+        self.iteration_best.append(cost)
+        if cost < self.best * (1.0 - 1e-12):
+            self.best = cost
+            self.last_improvement = it
+        self.history.append(self.best)
+        done = len(self.history)
+        stale = done - 1 - self.last_improvement
+        return done < self.max_iterations and stale < self.patience
+
+    @property
+    def iterations(self):
+        """Iterations run so far."""
+        return len(self.history)
+
+
+def read_params(cls, prefix, params):
+    """Build dataclass ``cls`` from flat ROS parameters ``'<prefix>.<field>'`` (others ignored).
+
+    Raises:
+        ConfigError: for a value of the wrong type.
+
+    """
+    params = params or {}
+    values = {}
+    for f in fields(cls):
+        key = f'{prefix}.{f.name}'
+        if key not in params:
+            continue
+        value = params[key]
+        kind = type(f.default)
+        try:
+            if kind is bool:
+                value = bool(value)
+            elif kind is int:
+                if isinstance(value, float) and not value.is_integer():
+                    raise ValueError
+                value = int(value)
+            elif kind is float:
+                value = float(value)
+            else:
+                value = str(value)
+        except (TypeError, ValueError):
+            raise ConfigError(f'planner parameter {key}={value!r} is not a valid '
+                              f'{kind.__name__}') from None
+        values[f.name] = value
+    return cls(**values).validate()
+
+
+@dataclass
+class SearchParams:
+    """Stop rule shared by ACO and PSO (paper section 5.1)."""
+
+    max_iterations: int = 1000
+    patience: int = 30
+
+    def _check(self, prefix):
+        if self.max_iterations < 1:
+            raise ConfigError(f'{prefix}.max_iterations must be >= 1, got {self.max_iterations}')
+        if self.patience < 1:
+            raise ConfigError(f'{prefix}.patience must be >= 1, got {self.patience}')
+
+
+class OfflinePlanPolicy(PlanPolicy):
+    """A planner that optimises per-UAV cell sequences in ``reset`` and then flies them.
+
+    Subclasses implement ``optimise(ctx)`` returning ``(plans, stop_rule)``. After
+    ``reset``: ``self.plans`` (the flown plan), ``self.history`` (best cost so far
+    per iteration, m), ``self.iterations`` and ``self.best_cost`` (m).
+    """
+
+    name = 'offline'
+
+    def __init__(self):
+        super().__init__([])
+        self.history = []
+        self.iteration_best = []
+        self.iterations = 0
+        self.best_cost = float('nan')
+
+    def optimise(self, ctx):
+        """Return ``(plans, stop_rule)`` for ``ctx`` (a MissionContext)."""
+        raise NotImplementedError
+
+    def reset(self, ctx):
+        """Run the optimisation (seeded from ``ctx.rng``), then fly the best plan."""
+        plans, rule = self.optimise(ctx)
+        self.plans = [list(map(int, p)) for p in plans]
+        self.history = list(rule.history)
+        self.iteration_best = list(rule.iteration_best)
+        self.iterations = rule.iterations
+        self.best_cost = rule.best
+        super().reset(ctx)
+
+
+def check_range(xy, depot_xy, energy_model):
+    """ConfigError when a full battery cannot serve some cell of ``xy`` (m) and come back."""
+    back = np.hypot(xy[:, 0] - depot_xy[0], xy[:, 1] - depot_xy[1])
+    em = energy_model
+    need = 2.0 * em.rate * back / em.speed + em.rate * em.dwell + em.reserve
+    if back.size and np.any(need > em.capacity + _ENERGY_EPS):
+        raise ConfigError(f'cell at {float(back.max()):.1f} m from the depot is out of battery '
+                          f'range (at most {em.max_radius:.1f} m with {em.capacity:g} J)')
+    return back

@@ -1,0 +1,33 @@
+"""Readable text summaries of a MissionResult (used by ``run`` and ``mission``)."""
+
+ROWS = (
+    ('mean_detection_time', 'mean detection time', 's'),
+    ('total_distance', 'total travelled distance', 'm'),
+    ('max_tour_length', 'maximum tour length', 'm'),
+    ('running_time', 'running time (planner)', 's'),
+    ('avg_energy', 'average consumed energy', 'J'),
+    ('makespan', 'makespan (last inspection)', 's'),
+    ('wall_time', 'wall time (whole run)', 's'),
+)
+
+
+def metrics_table(result):
+    """A fixed-width table of the five paper metrics, extras and bound ratios."""
+    m = result.metrics()
+    ratios = result.bound_ratios()
+    bounds = result.bounds()
+    lines = [f'{"metric":<30}{"value":>14}  unit  {"lower bound":>12}  ratio']
+    for key, label, unit in ROWS:
+        value = m[key]
+        if key in bounds:
+            extra = f'{bounds[key]:>12.1f}  {ratios[key]:5.2f}'
+        else:
+            extra = ''
+        lines.append(f'{label:<30}{value:>14.3f}  {unit:<4}  {extra}')
+    lines.append(f'{"defects found":<30}{m["defects_found"]:>14d}  of {m["defects_total"]}')
+    lines.append(f'{"battery swaps":<30}{m["battery_swaps"]:>14d}')
+    lines.append(f'{"final return to depot":<30}{m["return_distance"]:>14.1f}  m     '
+                 '(not in the tour metrics)')
+    lines.append(f'{"decisions":<30}{result.decisions:>14d}  '
+                 f'({m["mean_decision_us"]:.1f} us each)')
+    return '\n'.join(lines)

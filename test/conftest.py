@@ -1,0 +1,67 @@
+"""Shared pytest fixtures: the repository root and a private ROS domain per test."""
+
+import hashlib
+import itertools
+import os
+from pathlib import Path
+
+import pytest
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+
+# ROS_DOMAIN_ID values handed out to tests: 1..101 (0, the default, is left to
+# whatever else runs on the machine; above 101 the DDS ports can clash on Linux).
+_DOMAIN_MIN, _DOMAIN_COUNT = 1, 101
+_counter = itertools.count()
+
+
+def _run_offset():
+    """
+    Spread concurrent pytest runs on one host over the domain range.
+
+    The same for every xdist worker of one run (they share PYTEST_XDIST_TESTRUNUID,
+    or else have the controller as parent); BOOBY_ROS_DOMAIN_OFFSET overrides it.
+    """
+    if os.environ.get('BOOBY_ROS_DOMAIN_OFFSET'):
+        return int(os.environ['BOOBY_ROS_DOMAIN_OFFSET'])
+    run_id = os.environ.get('PYTEST_XDIST_TESTRUNUID')
+    if not run_id:
+        run_id = str(os.getppid() if os.environ.get('PYTEST_XDIST_WORKER') else os.getpid())
+    return int(hashlib.sha256(run_id.encode()).hexdigest(), 16) % _DOMAIN_COUNT
+
+
+def next_ros_domain_id():
+    """
+    Return a ROS_DOMAIN_ID in 1..101 that no other test of this run holds right now.
+
+    Worker ``gwN`` of ``W`` xdist workers takes N, N + W, N + 2W, ... so parallel
+    workers never pick the same id until the range wraps around.
+    """
+    worker = os.environ.get('PYTEST_XDIST_WORKER', 'gw0')
+    index = int(worker[2:]) if worker[2:].isdigit() else 0
+    workers = max(1, int(os.environ.get('PYTEST_XDIST_WORKER_COUNT', '1') or 1))
+    slot = index + workers * next(_counter) + _run_offset()
+    return _DOMAIN_MIN + slot % _DOMAIN_COUNT
+
+
+@pytest.fixture(scope='session')
+def repo_root():
+    """Return the source tree root (the folder holding setup.py), as a Path."""
+    return REPO_ROOT
+
+
+@pytest.fixture
+def ros_domain_id(monkeypatch):
+    """
+    Give the test its own ROS_DOMAIN_ID and keep DDS discovery on this host.
+
+    Sets ROS_DOMAIN_ID and ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST in os.environ
+    (undone after the test), so rclpy contexts created in the test and child
+    processes started with the inherited environment use them. Returns the id.
+    """
+    domain_id = next_ros_domain_id()
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(domain_id))
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    monkeypatch.delenv('ROS_STATIC_PEERS', raising=False)
+    monkeypatch.delenv('ROS_LOCALHOST_ONLY', raising=False)
+    return domain_id

@@ -1,0 +1,28 @@
+"""Small random pipe-like maps for property-based tests."""
+
+import numpy as np
+
+from booby_inspection.core.pipe_map import PipeMap
+
+
+def line_map(seed, height=24, width=24, lines=5):
+    """A connected map of random horizontal/vertical pipe runs hung off one main."""
+    rng = np.random.default_rng(seed)
+    grid = np.zeros((height, width), dtype=bool)
+    main = int(rng.integers(1, height - 1))
+    grid[main, 1:width - 1] = True
+    for _ in range(lines):
+        col = int(rng.integers(1, width - 1))
+        lo, hi = sorted(rng.integers(0, height, size=2))
+        grid[min(lo, main):max(hi, main) + 1, col] = True
+    for _ in range(lines // 2):  # short stubs (sprinkler heads)
+        r, c = rng.integers(0, height), rng.integers(1, width - 1)
+        if grid[r, c]:
+            grid[r, max(0, c - 2):c + 3] = True
+    return PipeMap(grid, resolution=0.5, name=f'lines{seed}'), (main, width // 2)
+
+
+def battery_for(pipe_map, depot, factor, rate=5.8):
+    """A capacity (J) of ``factor`` times a round trip to the farthest cell at ``rate`` J/m."""
+    far = np.hypot(*(pipe_map.xy - pipe_map.cell_to_xy(*depot)).T).max()
+    return factor * 2 * far * rate + 1e-6

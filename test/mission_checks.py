@@ -1,0 +1,46 @@
+"""Invariant checks on a finished mission, shared by the core and planner tests."""
+
+import math
+
+import numpy as np
+
+
+def replay_energy(result, pipe_map, energy_model):
+    """Re-fly every tour's waypoints; return the lowest battery level (J) ever reached."""
+    depot_xy = pipe_map.cell_to_xy(*result.depot)
+    lowest = energy_model.capacity
+    for tour in result.tours:
+        here = depot_xy
+        level = energy_model.capacity
+        for cell in tour.waypoints:
+            goal = depot_xy if cell < 0 else pipe_map.xy[cell]
+            level -= energy_model.energy(math.dist(here, goal))
+            lowest = min(lowest, level)
+            if cell < 0:
+                level = energy_model.capacity
+            else:
+                level -= energy_model.rate * energy_model.dwell
+                lowest = min(lowest, level)
+                # After any arrival the UAV must still be able to get home.
+                back = energy_model.energy(math.dist(goal, depot_xy))
+                lowest = min(lowest, level - back)
+            here = goal
+    return lowest
+
+
+def assert_mission_invariants(result, pipe_map, defect_cells, energy_model):
+    """Exactly-once, every defect found, no shared cell, battery never empty."""
+    visited = np.concatenate([np.asarray(t.cells, dtype=np.int64) for t in result.tours])
+    assert np.array_equal(np.sort(visited), np.arange(pipe_map.n_cells)), 'not exactly-once'
+    flown = [c for t in result.tours for c in t.waypoints if c >= 0]
+    assert len(flown) == len(set(flown)) == pipe_map.n_cells, 'a cell was targeted twice'
+    assert sorted(d['cell'] for d in result.defects) == sorted(int(c) for c in defect_cells)
+    assert all(math.isfinite(d['time']) for d in result.defects), 'a defect was not found'
+    by_cell = {c: (u, t) for u, tour in enumerate(result.tours)
+               for c, t in zip(tour.cells, tour.times)}
+    for d in result.defects:
+        assert by_cell[d['cell']] == (d['uav'], d['time'])
+    assert replay_energy(result, pipe_map, energy_model) >= -1e-6, 'battery ran empty'
+    for tour in result.tours:
+        assert all(b >= a for a, b in zip(tour.times, tour.times[1:])), 'time went backwards'
+        assert tour.swaps == sum(1 for c in tour.waypoints if c < 0)
