@@ -1,4 +1,5 @@
-"""The ``booby-inspection`` command line: one sub-command per module in ``commands/``.
+"""
+The ``booby-inspection`` command line: one sub-command per module in ``commands/``.
 
 Each command module exposes ``HELP`` (one line), ``add_arguments(parser)`` and
 ``run(args) -> int``. Bad user input (BoobyInputError) ends in a one-line error
@@ -20,7 +21,7 @@ COMMANDS = {
 
 
 def build_parser():
-    """The argparse parser with every sub-command registered."""
+    """Build the argparse parser with every sub-command registered."""
     parser = argparse.ArgumentParser(
         prog='booby-inspection',
         description='Plan, simulate and evaluate multi-UAV pipe-network inspections '

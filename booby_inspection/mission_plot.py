@@ -6,7 +6,8 @@ from .plotting import _pyplot, draw_depot, draw_network
 
 
 def render_mission_png(path, pipe_map, result, scenario=None, zoning=None, dpi=140):
-    """Write a two-panel PNG of ``result`` to ``path`` (blocks on file I/O).
+    """
+    Write a two-panel PNG of ``result`` to ``path`` (blocks on file I/O).
 
     Left: zones (if ``zoning``), the UAVs' flown paths (battery-swap trips dashed
     through the depot). Right: defects coloured by detection time (s) over the

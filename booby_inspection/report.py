@@ -12,7 +12,7 @@ ROWS = (
 
 
 def metrics_table(result):
-    """A fixed-width table of the five paper metrics, extras and bound ratios."""
+    """Format a fixed-width table of the five paper metrics, extras and bound ratios."""
     m = result.metrics()
     ratios = result.bound_ratios()
     bounds = result.bounds()

@@ -1,12 +1,11 @@
 """Small random pipe-like maps for property-based tests."""
 
-import numpy as np
-
 from booby_inspection.core.pipe_map import PipeMap
+import numpy as np
 
 
 def line_map(seed, height=24, width=24, lines=5):
-    """A connected map of random horizontal/vertical pipe runs hung off one main."""
+    """Build a connected map of random horizontal/vertical pipe runs hung off one main."""
     rng = np.random.default_rng(seed)
     grid = np.zeros((height, width), dtype=bool)
     main = int(rng.integers(1, height - 1))
@@ -23,6 +22,6 @@ def line_map(seed, height=24, width=24, lines=5):
 
 
 def battery_for(pipe_map, depot, factor, rate=5.8):
-    """A capacity (J) of ``factor`` times a round trip to the farthest cell at ``rate`` J/m."""
+    """Return a capacity (J): ``factor`` round trips to the farthest cell at ``rate`` J/m."""
     far = np.hypot(*(pipe_map.xy - pipe_map.cell_to_xy(*depot)).T).max()
     return factor * 2 * far * rate + 1e-6

@@ -1,9 +1,5 @@
 """The booby heuristic: Eqs. 5-9, central control, role state machines, invariants."""
 
-from hypothesis import given, settings, strategies as st
-import numpy as np
-import pytest
-
 from booby_inspection.core.config import MissionConfig
 from booby_inspection.core.energy import EnergyModel
 from booby_inspection.core.pipe_map import PipeMap
@@ -13,8 +9,11 @@ from booby_inspection.core.planners.booby_rules import (
     join_fitness, role_split, temp_quota, temp_rounds)
 from booby_inspection.core.simulator import run_mission
 from booby_inspection.core.zoning import best_k, make_zones, score_k
-from mission_checks import assert_mission_invariants
+from hypothesis import given, settings, strategies as st
 from maps_for_tests import battery_for, line_map
+from mission_checks import assert_mission_invariants
+import numpy as np
+import pytest
 
 
 # -- equations --------------------------------------------------------------
@@ -206,7 +205,8 @@ def test_hand_worked_single_primary_on_a_line():
     result = run_mission(pipe_map, (0, 0), [], BoobyPolicy(), cfg)
     expected = list(range(f, 5)) + list(range(f - 1, -1, -1))
     assert result.tours[0].cells == expected
-    dist = 0.5 * (f + 1) + 0.5 * (4 - f) + (0.5 * (4 - f + 1) if f > 0 else 0) + 0.5 * max(0, f - 1)
+    dist = (0.5 * (f + 1) + 0.5 * (4 - f) + (0.5 * (4 - f + 1) if f > 0 else 0)
+            + 0.5 * max(0, f - 1))
     assert result.tours[0].distance == pytest.approx(dist)
     assert result.tours[0].roles == [[0.0, PRIMARY, 0]]
 

@@ -1,9 +1,5 @@
 """The discrete-event simulator, world rules and battery model, with OTA and a fixed plan."""
 
-from hypothesis import given, settings, strategies as st
-import numpy as np
-import pytest
-
 from booby_inspection.core.config import MissionConfig
 from booby_inspection.core.energy import EnergyModel
 from booby_inspection.core.errors import ConfigError
@@ -13,8 +9,11 @@ from booby_inspection.core.policy import FINISH, PlanPolicy, Policy
 from booby_inspection.core.result import MissionResult
 from booby_inspection.core.simulator import run_mission, SimulationStuck
 from booby_inspection.core.world import World, WorldRuleError
-from mission_checks import assert_mission_invariants
+from hypothesis import given, settings, strategies as st
 from maps_for_tests import battery_for, line_map
+from mission_checks import assert_mission_invariants
+import numpy as np
+import pytest
 
 
 def line_of_five():

@@ -1,4 +1,5 @@
-"""``booby-inspection run``: fly one mission in the in-process simulator.
+"""
+``booby-inspection run``: fly one mission in the in-process simulator.
 
 Prints the five paper metrics with their lower-bound ratios, writes the
 MissionResult JSON and a PNG (zones, UAV paths, defects with detection times).
@@ -20,7 +21,7 @@ def add_arguments(parser):
                         '(default: config seed)')
     parser.add_argument('--map', help='nav2 map YAML (default: config map, the bundled floor)')
     parser.add_argument('--depot', type=int, nargs=2, metavar=('ROW', 'COL'),
-                        help='depot grid cell (default: config depot, else the map\'s own)')
+                        help="depot grid cell (default: config depot, else the map's own)")
     parser.add_argument('--config', help='ROS parameter YAML (default: the bundled '
                         'config/mission.yaml)')
     parser.add_argument('--out', default='results',

@@ -1,4 +1,5 @@
-"""Mission configuration: one ROS-parameter YAML file read by the CLI and by every node.
+"""
+Mission configuration: one ROS-parameter YAML file read by the CLI and by every node.
 
 The file has the ROS 2 parameter layout (``/**: ros__parameters: {...}`` and/or
 ``<node_name>: ros__parameters: {...}``); the core reads the same keys the nodes
@@ -16,7 +17,7 @@ PACKAGE = 'booby_inspection'
 
 
 def package_share():
-    """The folder that holds config/ and maps/: the ROS share dir, else the source tree."""
+    """Return the folder that holds config/ and maps/: the ROS share dir, else the source tree."""
     here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     if os.path.isdir(os.path.join(here, 'config')):
         return here
@@ -40,7 +41,7 @@ def resolve_path(path, base=None):
 
 
 def default_config_path():
-    """The bundled mission config: share/booby_inspection/config/mission.yaml."""
+    """Return the bundled mission config: share/booby_inspection/config/mission.yaml."""
     return os.path.join(package_share(), 'config', 'mission.yaml')
 
 
@@ -81,7 +82,7 @@ def _flatten(tree, prefix=''):
 class MissionConfig:
     """Every setting of a mission. Units: m, s, J. Defaults are the paper's (Tables 2, 6)."""
 
-    map: str = 'maps/sprinkler_floor.yaml'
+    map: str = 'maps/sprinkler_floor.yaml'  # noqa: A003
     depot: tuple = (-1, -1)              # grid (row, col) of the take-off cell; -1 -1: the map's
     uavs: int = 8
     severity: str = 'advanced'

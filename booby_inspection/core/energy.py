@@ -1,4 +1,5 @@
-"""Flight and battery model (paper Table 2, Eq. 4; DESIGN section 3).
+"""
+Flight and battery model (paper Table 2, Eq. 4; DESIGN section 3).
 
 Flight is a straight line at constant speed v (m/s); energy is mu (J/s) per second
 of flight or dwell, so a leg of d metres costs ``mu * d / v`` joules. A UAV never
@@ -45,14 +46,13 @@ class EnergyModel:
         return max(0.0, usable * self.speed / (2.0 * self.rate))
 
     def plan_move(self, here, target, depot, energy_left):
-        """Decide how to fly from ``here`` to ``target`` (metric (x, y) pairs, m).
+        """
+        Decide how to fly from ``here`` to ``target`` (metric (x, y) pairs, m).
 
-        Returns:
-            (via_depot, distance): whether the move goes through the depot for a
-            battery swap, and the total flown distance (m).
+        :returns: ``(via_depot, distance)``: whether the move goes through the depot
+            for a battery swap, and the total flown distance (m).
 
-        Raises:
-            ConfigError: when even a full battery cannot serve ``target``.
+        :raises ConfigError: when even a full battery cannot serve ``target``.
 
         """
         direct = math.dist(here, target)

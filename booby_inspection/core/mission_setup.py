@@ -1,4 +1,5 @@
-"""Everything a mission needs from a config: map, depot, defect scenario, checks.
+"""
+Everything a mission needs from a config: map, depot, defect scenario, checks.
 
 Shared by the CLI (in-process runs, sweeps) and the ROS nodes, so both build the
 very same world from the same config and seed.
@@ -13,6 +14,7 @@ from .defects import load_presets, make_scenario
 from .energy import EnergyModel
 from .errors import MapError
 from .map_io import load_map
+from .pipe_map import check_depot, check_reachable
 
 
 @dataclass
@@ -20,7 +22,7 @@ class MissionSetup:
     """A loaded mission: config, map, depot (row, col), defect scenario, energy model."""
 
     config: object
-    map: object
+    map: object  # noqa: A003
     depot: tuple
     scenario: object
     energy: object
@@ -28,7 +30,7 @@ class MissionSetup:
 
 
 def map_depot(yaml_path):
-    """The optional ``depot: [row, col]`` key of a map YAML (nav2 ignores it), or None."""
+    """Return the optional ``depot: [row, col]`` key of a map YAML (nav2 ignores it), or None."""
     try:
         with open(yaml_path, encoding='utf-8') as f:
             meta = yaml.safe_load(f)
@@ -44,27 +46,9 @@ def map_depot(yaml_path):
     return row, col
 
 
-def check_depot(pipe_map, depot):
-    """MapError unless ``depot`` (row, col) lies on the grid."""
-    row, col = depot
-    if not pipe_map.on_grid(row, col):
-        h, w = pipe_map.shape
-        raise MapError(f'depot ({row}, {col}) is off the {h}x{w} grid of map {pipe_map.name!r}')
-
-
-def check_range(pipe_map, depot, energy):
-    """MapError naming the farthest cell when a full battery cannot serve every cell."""
-    import numpy as np
-    d = np.hypot(*(pipe_map.xy - pipe_map.cell_to_xy(*depot)).T)
-    far = int(np.argmax(d))
-    if d[far] > energy.max_radius + 1e-9:
-        r, c = pipe_map.cells[far]
-        raise MapError(f'cell ({r}, {c}) is {d[far]:.1f} m from the depot, beyond the '
-                       f'{energy.max_radius:.1f} m a full battery can serve and return from')
-
-
 def load_mission(config, depot=None):
-    """Load the map, depot and scenario that ``config`` (a MissionConfig) names (blocks on I/O).
+    """
+    Load the map, depot and scenario that ``config`` (a MissionConfig) names (blocks on I/O).
 
     The depot is ``depot`` if given, else ``config.depot`` unless that is
     (-1, -1), which means the map YAML's own ``depot`` key.
@@ -78,10 +62,9 @@ def load_mission(config, depot=None):
             if depot is None:
                 raise MapError(f'map {map_path} has no depot key: give the depot '
                                '(config depot: [row, col] or --depot ROW COL)')
-    depot = (int(depot[0]), int(depot[1]))
-    check_depot(pipe_map, depot)
+    depot = check_depot(pipe_map, depot)
     energy = EnergyModel.from_config(config)
-    check_range(pipe_map, depot, energy)
+    check_reachable(pipe_map, depot, energy.max_radius)
     presets = load_presets(resolve_path(config.scenarios_file))
     scenario = make_scenario(pipe_map, config.severity, config.seed, presets)
     return MissionSetup(config=config, map=pipe_map, depot=depot, scenario=scenario,

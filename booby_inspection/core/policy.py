@@ -1,4 +1,5 @@
-"""The one planner interface every planner plugs into (online policies and offline plans).
+"""
+The one planner interface every planner plugs into (online policies and offline plans).
 
 The simulator (and, over ROS, each ``uav`` node) calls, for UAV ``u``:
 
@@ -24,22 +25,22 @@ FINISH = -2
 
 @dataclass
 class MissionContext:
-    """What a planner may know: the map, the world record, the depot, the fleet, a seeded rng.
+    """
+    What a planner may know: the map, the world record, the depot, the fleet, a seeded rng.
 
-    Attributes:
-        map: the PipeMap.
-        world: the World record (inspected/reserved; defects stay hidden).
-        depot: grid (row, col) of the depot.
-        depot_xy: metric (x, y) of the depot (m).
-        energy: the EnergyModel.
-        n_uavs: fleet size U.
-        rng: numpy Generator reserved for the planner (seeded from the mission seed).
-        config: the MissionConfig.
-        fleet: the fleet positions (see :class:`FleetView`).
+    :ivar map: the PipeMap.
+    :ivar world: the World record (inspected/reserved; defects stay hidden).
+    :ivar depot: grid (row, col) of the depot.
+    :ivar depot_xy: metric (x, y) of the depot (m).
+    :ivar energy: the EnergyModel.
+    :ivar n_uavs: fleet size U.
+    :ivar rng: numpy Generator reserved for the planner (seeded from the mission seed).
+    :ivar config: the MissionConfig.
+    :ivar fleet: the fleet positions (see :class:`FleetView`).
 
     """
 
-    map: object
+    map: object  # noqa: A003
     world: object
     depot: tuple
     depot_xy: np.ndarray
@@ -84,7 +85,7 @@ class Policy:
         self.ctx = ctx
 
     def decide(self, uav, now):
-        """Next target cell for idle ``uav`` at time ``now`` (s), or WAIT / FINISH."""
+        """Return the next target cell for idle ``uav`` at time ``now`` (s), or WAIT / FINISH."""
         raise NotImplementedError
 
     def on_inspected(self, uav, cell, defect, now):
@@ -96,7 +97,8 @@ class Policy:
 
 
 class PlanPolicy(Policy):
-    """Flies fixed per-UAV cell sequences (an offline plan) under the world rules.
+    """
+    Fly fixed per-UAV cell sequences (an offline plan) under the world rules.
 
     Cells already inspected are skipped; a cell reserved by another UAV makes the
     UAV wait. With a partition of the network (each cell in one sequence) neither
@@ -117,7 +119,7 @@ class PlanPolicy(Policy):
         self._next = [0] * len(self.plans)
 
     def decide(self, uav, now):
-        """Next unvisited cell of this UAV's sequence."""
+        """Return the next unvisited cell of this UAV's sequence."""
         plan = self.plans[uav]
         world = self.ctx.world
         while self._next[uav] < len(plan) and world.inspected[plan[self._next[uav]]]:

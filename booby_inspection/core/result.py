@@ -1,4 +1,5 @@
-"""MissionResult: what a mission did, the paper's five metrics, and lower bounds.
+"""
+MissionResult: what a mission did, the paper's five metrics, and lower bounds.
 
 One schema for the in-process simulator and the ROS ``metrics`` node. Units:
 seconds (s), metres (m), joules (J). Metrics (paper section 5.2, DESIGN section 4):
@@ -72,7 +73,7 @@ class MissionResult:
         return self.planning_time + self.decision_time
 
     def metrics(self):
-        """The five paper metrics plus makespan and counts, as a dict."""
+        """Return the five paper metrics plus makespan and counts, as a dict."""
         times = [d['time'] for d in self.defects]
         found = [t for t in times if t is not None and not math.isnan(t)]
         distances = [t.distance for t in self.tours]
@@ -147,7 +148,7 @@ class MissionResult:
 
 
 def _clean(obj):
-    """NaN -> None and numpy scalars -> Python, recursively, for strict JSON."""
+    """Convert NaN -> None and numpy scalars -> Python, recursively, for strict JSON."""
     if isinstance(obj, dict):
         return {k: _clean(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):

@@ -1,4 +1,5 @@
-"""Deterministic discrete-event mission simulator (ROS-free).
+"""
+Deterministic discrete-event mission simulator (ROS-free).
 
 All UAVs start at the depot at t = 0. The next event is always the earliest
 arrival (ties: lowest UAV index). On an arrival the UAV inspects its cell (after
@@ -28,22 +29,22 @@ class SimulationStuck(RuntimeError):
 
 
 def planner_rng(seed):
-    """The planner's numpy Generator for mission ``seed`` (independent of the defects')."""
+    """Return the planner's numpy Generator for mission ``seed`` (independent of the defects')."""
     return np.random.default_rng(np.random.SeedSequence([int(seed), 0xB00B1]))
 
 
 class Simulator:
-    """One mission: a map, its depot, hidden defects, a policy and a fleet size.
+    """
+    One mission: a map, its depot, hidden defects, a policy and a fleet size.
 
-    Args:
-        pipe_map: the PipeMap.
-        depot: grid (row, col) of the depot (need not be a network cell).
-        defect_cells: network indices of the hidden defects.
-        policy: a :class:`~.policy.Policy`.
-        config: a MissionConfig (energy, seed, planner parameters).
-        n_uavs: fleet size U (default ``config.uavs``).
-        uav_names: names for reports (default cf1..cfU).
-        severity: label recorded in the result.
+    :param pipe_map: the PipeMap.
+    :param depot: grid (row, col) of the depot (need not be a network cell).
+    :param defect_cells: network indices of the hidden defects.
+    :param policy: a :class:`~.policy.Policy`.
+    :param config: a MissionConfig (energy, seed, planner parameters).
+    :param n_uavs: fleet size U (default ``config.uavs``).
+    :param uav_names: names for reports (default cf1..cfU).
+    :param severity: label recorded in the result.
 
     """
 

@@ -1,4 +1,5 @@
-"""Nearest *live* cell queries over a changing set of grid cells.
+"""
+Nearest *live* cell queries over a changing set of grid cells.
 
 A count pyramid (a complete quadtree stored level by level): level 0 marks each
 live cell, level k counts the live cells in each 2^k × 2^k block. Removing or
@@ -16,13 +17,13 @@ import numpy as np
 
 
 class LiveCellIndex:
-    """The live subset of a fixed set of cells, with nearest-live-cell queries.
+    """
+    The live subset of a fixed set of cells, with nearest-live-cell queries.
 
-    Args:
-        ids: int array (M,) of the cells' ids (e.g. network indices).
-        rows: int array (M,) grid rows of those cells.
-        cols: int array (M,) grid columns of those cells.
-        live: optional bool array (M,); all live by default.
+    :param ids: int array (M,) of the cells' ids (e.g. network indices).
+    :param rows: int array (M,) grid rows of those cells.
+    :param cols: int array (M,) grid columns of those cells.
+    :param live: optional bool array (M,); all live by default.
 
     """
 
@@ -55,7 +56,7 @@ class LiveCellIndex:
         self._size = int(live.sum())
 
     def __len__(self):
-        """Number of live cells."""
+        """Return the number of live cells."""
         return self._size
 
     def __contains__(self, cell_id):
@@ -105,7 +106,8 @@ class LiveCellIndex:
             child_counts = counts[k1]
             for ci in (2 * i, 2 * i + 1):
                 lo_r = ci * span
-                dr = lo_r - r if r < lo_r else (r - (lo_r + span - 1) if r > lo_r + span - 1 else 0)
+                dr = lo_r - r if r < lo_r else (
+                    r - (lo_r + span - 1) if r > lo_r + span - 1 else 0)
                 for cj in (2 * j, 2 * j + 1):
                     if child_counts[ci * width + cj] == 0:
                         continue

@@ -1,4 +1,5 @@
-"""The authoritative mission record: exactly-once inspection and cell reservations.
+"""
+The authoritative mission record: exactly-once inspection and cell reservations.
 
 Every planner and the ROS ``world`` node go through this one object, so the
 world rules (DESIGN section 3) hold the same way for all of them:
@@ -23,11 +24,11 @@ class WorldRuleError(RuntimeError):
 
 
 class World:
-    """Inspection record over the N network cells of ``pipe_map``.
+    """
+    Inspection record over the N network cells of ``pipe_map``.
 
-    Args:
-        pipe_map: the PipeMap.
-        defect_mask: bool array (N,), True where a hidden defect is.
+    :param pipe_map: the PipeMap.
+    :param defect_mask: bool array (N,), True where a hidden defect is.
 
     """
 
@@ -54,7 +55,7 @@ class World:
     # -- queries -------------------------------------------------------------
     @property
     def n_defects(self):
-        """Number of hidden defects."""
+        """Return the number of hidden defects."""
         return int(self._defect.sum())
 
     def is_free(self, cell):
@@ -67,7 +68,7 @@ class World:
         return self.n_uninspected == 0
 
     def nearest_free(self, row, col):
-        """The free cell nearest to grid point (row, col) anywhere on the map, or -1."""
+        """Return the free cell nearest to grid point (row, col) anywhere on the map, or -1."""
         return self.free_index.nearest(row, col)
 
     # -- rules ---------------------------------------------------------------
@@ -92,9 +93,12 @@ class World:
                 listener.cell_returned(cell)
 
     def inspect(self, cell, uav, time):
-        """Inspect ``cell`` on ``uav``'s arrival at ``time`` (s); returns whether it holds a defect.
+        """
+        Inspect ``cell`` on ``uav``'s arrival at ``time`` (s).
 
         The cell must be reserved by ``uav`` and not yet inspected (exactly-once).
+
+        :returns: whether the cell holds a defect.
         """
         if self.inspected[cell]:
             raise WorldRuleError(f'cell {cell} inspected twice (first by UAV '
@@ -109,7 +113,11 @@ class World:
         return bool(self._defect[cell])
 
     def detections(self):
-        """(defect cells, detection times s, detecting UAVs) for every defect, NaN/-1 if unfound."""
+        """
+        Return (defect cells, detection times s, detecting UAVs) for every defect.
+
+        Detection time is NaN and detecting UAV -1 for a defect not found.
+        """
         cells = np.flatnonzero(self._defect)
         return cells, self.inspected_at[cells], self.inspected_by[cells]
 

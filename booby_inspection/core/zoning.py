@@ -1,4 +1,5 @@
-"""Zones: k-means clustering of the network cells' coordinates (paper section 4.3.1).
+"""
+Zones: k-means clustering of the network cells' coordinates (paper section 4.3.1).
 
 Clustering uses the map only: defects are unknown a priori (paper section 3.1;
 its remark in 5.2.1 that zones follow the defects contradicts that). ``k = 0``
@@ -17,14 +18,14 @@ from .errors import ConfigError
 
 @dataclass
 class Zoning:
-    """A partition of the N network cells into k zones.
+    """
+    A partition of the N network cells into k zones.
 
-    Attributes:
-        labels: int array (N,), zone of each cell (0..k-1).
-        sizes: int array (k,), cells per zone.
-        centroids: float array (k, 2), metric centre of each zone (m).
-        members: list of k int arrays, the cells of each zone (ascending).
-        scores: for k = auto, {k: {'silhouette', 'calinski_harabasz', 'davies_bouldin'}}.
+    :ivar labels: int array (N,), zone of each cell (0..k-1).
+    :ivar sizes: int array (k,), cells per zone.
+    :ivar centroids: float array (k, 2), metric centre of each zone (m).
+    :ivar members: list of k int arrays, the cells of each zone (ascending).
+    :ivar scores: for k = auto, {k: {'silhouette', 'calinski_harabasz', 'davies_bouldin'}}.
 
     """
 
@@ -36,7 +37,7 @@ class Zoning:
 
     @property
     def k(self):
-        """Number of zones."""
+        """Return the number of zones."""
         return int(self.sizes.size)
 
 
@@ -53,7 +54,10 @@ def kmeans_labels(xy, k, seed, n_init=4):
 
 
 def score_k(xy, k_values, seed, n_init=4, sample=3000):
-    """Internal indices per k: silhouette (on a seeded sample; higher is better),
+    """
+    Score each k with three internal indices.
+
+    The indices per k: silhouette (on a seeded sample; higher is better),
     Calinski-Harabasz (higher is better) and Davies-Bouldin (lower is better).
     """
     scores = {}
@@ -71,7 +75,7 @@ def score_k(xy, k_values, seed, n_init=4, sample=3000):
 
 
 def best_k(scores):
-    """The k with the lowest rank sum over the three indices (ties: higher silhouette)."""
+    """Return the k with the lowest rank sum over the three indices (ties: higher silhouette)."""
     if not scores:
         raise ConfigError('no k could be scored (the map has too few cells)')
     ks = sorted(scores)

@@ -1,4 +1,5 @@
-"""The booby-inspired heuristic (paper section 4.3; DESIGN section 4).
+"""
+The booby-inspired heuristic (paper section 4.3; DESIGN section 4).
 
 Central control (``BoobyPolicy.reset``) clusters the map into zones, splits the
 fleet into ceil(U/2) primaries and floor(U/2) secondaries, and gives the primaries
@@ -82,12 +83,12 @@ class AgentState:
 
 
 class BoobyAgent:
-    """The role state machine of one UAV (DESIGN section 4).
+    """
+    The role state machine of one UAV (DESIGN section 4).
 
-    Args:
-        uav: its index.
-        shared: the :class:`BoobyShared` state (board, zones, indices, world, fleet).
-        rng: its own numpy Generator.
+    :param uav: its index.
+    :param shared: the :class:`BoobyShared` state (board, zones, indices, world, fleet).
+    :param rng: its own numpy Generator.
 
     """
 
@@ -135,7 +136,7 @@ class BoobyAgent:
 
     # -- options -------------------------------------------------------------
     def nearest_available_zone(self):
-        """The available zone whose centroid is nearest to this UAV, or -1."""
+        """Return the available zone whose centroid is nearest to this UAV, or -1."""
         board = self.s.board
         avail = board.available_zones()
         if avail.size == 0:
@@ -149,7 +150,7 @@ class BoobyAgent:
         return -1
 
     def best_join(self):
-        """The open join request of highest Eq. 8 fitness, or None."""
+        """Return the open join request of highest Eq. 8 fitness, or None."""
         s = self.s
         best, best_fit = None, None
         here = s.fleet.xy(self.uav)
@@ -164,14 +165,14 @@ class BoobyAgent:
         return best
 
     def first_temp(self):
-        """The oldest open temporary request (FIFO) of another primary, or None."""
+        """Return the oldest open temporary request (FIFO) of another primary, or None."""
         for req in self.s.board.open_requests('temp'):
             if req.primary != self.uav:
                 return req
         return None
 
     def nearest_uninspected_zone(self):
-        """The uninspected zone nearest this UAV (by centroid), or -1."""
+        """Return the uninspected zone nearest this UAV (by centroid), or -1."""
         board = self.s.board
         here = self.s.fleet.xy(self.uav)
         _, order = self.s.centroid_tree.query(here, k=board.zoning.k)
@@ -328,7 +329,8 @@ def central_rng(seed):
 
 
 def initial_assignment(zoning, n_uavs, seed):
-    """Central control: [(uav, role, zone)] for every UAV (paper section 4.3.1).
+    """
+    Central control: [(uav, role, zone)] for every UAV (paper section 4.3.1).
 
     ceil(U/2) primaries, taken in random order, get the zones by decreasing size
     (ties: lower zone id); primaries left over and the floor(U/2) others are
@@ -377,7 +379,7 @@ class BoobyPolicy(Policy):
 
     @property
     def board(self):
-        """The shared MissionBoard."""
+        """Return the shared MissionBoard."""
         return self.shared.board
 
     def decide(self, uav, now):

@@ -1,4 +1,5 @@
-"""The booby mission board: zone states, role table and the join/temporary requests.
+"""
+The booby mission board: zone states, role table and the join/temporary requests.
 
 This is the state the UAVs share (over ROS it is replicated on every node). Every
 change goes through one of the ``op_*`` methods and is appended to ``log`` as a
@@ -26,7 +27,7 @@ class Request:
     withdrawn: bool = False
 
     @property
-    def open(self):
+    def open(self):  # noqa: A003
         """Neither taken nor withdrawn."""
         return self.taken_by < 0 and not self.withdrawn
 
@@ -100,7 +101,7 @@ class MissionBoard:
         self._log('role', uav, role, zone)
 
     def op_post(self, kind, primary, zone):
-        """A new open request; returns its id."""
+        """Post a new open request; return its id."""
         rid = self._next_rid
         self._next_rid += 1
         self.requests[rid] = Request(rid, kind, primary, zone)

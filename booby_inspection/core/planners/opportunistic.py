@@ -9,7 +9,7 @@ class OpportunisticPolicy(Policy):
     name = 'ota'
 
     def decide(self, uav, now):
-        """The free cell nearest to ``uav`` (spatial index, no scan), WAIT or FINISH."""
+        """Return the free cell nearest to ``uav`` (spatial index, no scan), WAIT or FINISH."""
         world = self.ctx.world
         if world.complete:
             return FINISH

@@ -6,7 +6,8 @@ from ..policy import FINISH, Policy, WAIT
 
 
 class RandomPolicy(Policy):
-    """Uniformly random uninspected, unreserved cell (paper section 5.1, [35]).
+    """
+    Uniformly random uninspected, unreserved cell (paper section 5.1, [35]).
 
     Free cells are kept in an array with swap-remove, so a draw is O(1).
     """
@@ -43,7 +44,7 @@ class RandomPolicy(Policy):
         self._size += 1
 
     def decide(self, uav, now):
-        """A uniformly random free cell, WAIT or FINISH."""
+        """Return a uniformly random free cell, WAIT or FINISH."""
         if self.ctx.world.complete:
             return FINISH
         if self._size == 0:
