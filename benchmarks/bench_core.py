@@ -1,4 +1,5 @@
-"""Benchmark the in-process booby mission: mission time, decision latency, scaling.
+"""
+Benchmark the in-process booby mission: mission time, decision latency, scaling.
 
 Prints three tables (figures, not pass/fail):
 1. the bundled default map, U in {2, 8, 16} x the three severities: whole-mission
@@ -15,14 +16,13 @@ import argparse
 import math
 import time
 
-import numpy as np
-
 from booby_inspection.core.config import MissionConfig
 from booby_inspection.core.defects import make_scenario
 from booby_inspection.core.mission_setup import load_mission
 from booby_inspection.core.planners.booby import BoobyPolicy
 from booby_inspection.core.simulator import Simulator
 from booby_inspection.core.sprinkler import generate_sprinkler_map
+import numpy as np
 
 
 def fly(pipe_map, depot, defects, cfg, repeat):
@@ -40,7 +40,7 @@ def fly(pipe_map, depot, defects, cfg, repeat):
 
 def main(argv=None):
     """Run the benchmark tables."""
-    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser = argparse.ArgumentParser(description=__doc__.strip().split('\n\n')[0])
     parser.add_argument('--quick', action='store_true', help='fewer sizes and fleets')
     parser.add_argument('--repeat', type=int, default=3, help='runs per cell, best kept')
     args = parser.parse_args(argv)

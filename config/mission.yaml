@@ -20,3 +20,20 @@
     leave_threshold: 0.3
     fitness_w_defects: 2.0             # Eq. 8 w1
     fitness_w_cost: 1.0                # Eq. 8 w2
+    # Baseline planners (paper section 5.1, Tables 4 and 5); see docs/planners.md.
+    aco:
+      alpha: 1.0                       # pheromone exponent
+      beta: 5.0                        # heuristic (1/d) exponent
+      rho: 0.5                         # evaporation per iteration
+      q: 1.0                           # deposit Q (an ant adds Q / L, L in m)
+      ants: 0                          # 0 = U
+      candidates: 16                   # candidate list: k nearest cells
+      split: giant                     # giant (one tour cut into U pieces) | concurrent
+      balance_slack: 1.0               # m, concurrent split only
+      max_iterations: 1000
+      patience: 30                     # stop after this many iterations without improvement
+    pso:
+      particles: 0                     # 0 = U
+      init: nn                         # nn (nearest-neighbour seeded) | random (paper)
+      max_iterations: 1000
+      patience: 30

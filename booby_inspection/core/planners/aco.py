@@ -47,6 +47,7 @@ from .plan_tools import (check_range, nearest_neighbour_order, OfflinePlanPolicy
 from ..errors import ConfigError
 
 _FALLBACK_K = 64
+SPLITS = ('giant', 'concurrent')
 _ENERGY_EPS = 1e-9
 
 
@@ -74,6 +75,7 @@ class AcoParams(SearchParams):
     ants: int = 0
     candidates: int = 16
     balance_slack: float = 1.0
+    split: str = 'giant'
 
     @classmethod
     def from_params(cls, params):
@@ -91,6 +93,7 @@ class AcoParams(SearchParams):
             (self.ants >= 0, 'aco.ants must be >= 0 (0 = U)'),
             (self.candidates >= 1, 'aco.candidates must be >= 1'),
             (self.balance_slack >= 0, 'aco.balance_slack must be >= 0 m'),
+            (self.split in SPLITS, f'aco.split must be one of {", ".join(SPLITS)}'),
         ]
         for ok, message in checks:
             if not ok:
@@ -155,8 +158,8 @@ class AntSystem:
         self.n_rounds = 0
 
     # -- one ant colony iteration -----------------------------------------------
-    def construct(self, weights):
-        """Let every ant build a full plan with edge ``weights`` (N + 1, k).
+    def construct(self, weights, n_uav):
+        """Let every ant build a full plan of ``n_uav`` tours with edge ``weights`` (N + 1, k).
 
         Returns:
             (costs, agents, cells, prev, slots): per-ant cost (m), and the move log:
@@ -164,7 +167,7 @@ class AntSystem:
             used (-1 when the move was a fallback).
 
         """
-        n, k, n_uav, n_ant = self.n, self.k, self.n_uavs, self.n_ants
+        n, k, n_ant = self.n, self.k, self.n_ants
         em = self.em
         rate_v = em.rate / em.speed
         dwell_e = em.rate * em.dwell
@@ -235,6 +238,57 @@ class AntSystem:
         return (costs, np.concatenate(log_agent), np.concatenate(log_cell),
                 np.concatenate(log_prev), np.concatenate(log_slot))
 
+    def construct_giant(self, weights):
+        """Let every ant build one giant tour over all cells with edge ``weights`` (N + 1, k).
+
+        The lean path of :meth:`construct` for one tour per ant: all ants take
+        exactly N steps in lockstep, no conflicts, no battery bookkeeping (the
+        cost is computed on the split tours).
+
+        Returns:
+            (agents, cells, prev, slots): the move log, as :meth:`construct`'s.
+
+        """
+        n, k, n_ant = self.n, self.k, self.n_ants
+        stride = n + 1
+        visited = np.zeros(n_ant * stride, dtype=bool)
+        visited[n::stride] = True
+        base = np.arange(n_ant) * stride
+        ants = np.arange(n_ant)
+        cur = np.full(n_ant, n, dtype=np.int64)
+        log_cell = np.empty((n, n_ant), dtype=np.int64)
+        log_prev = np.empty((n, n_ant), dtype=np.int64)
+        log_slot = np.empty((n, n_ant), dtype=np.int64)
+        cand_tab = self.cand
+        last = k - 1
+        draws = self.rng.random((n, n_ant))
+        for step in range(n):
+            cand = cand_tab[cur]
+            avail = ~visited[base[:, None] + cand]
+            cw = np.cumsum(weights[cur] * avail, axis=1)
+            tot = cw[:, last]
+            slot = np.minimum((cw <= (draws[step] * tot)[:, None]).sum(axis=1), last)
+            ok = avail[ants, slot] & (tot > 0)
+            target = cand[ants, slot]
+            if not ok.all():
+                bad = np.flatnonzero(~ok)
+                has = avail[bad].any(axis=1)
+                hb = bad[has]
+                slot[hb] = np.argmax(avail[hb], axis=1)
+                target[hb] = cand[hb, slot[hb]]
+                nb = bad[~has]
+                if nb.size:
+                    slot[nb] = -1
+                    target[nb] = self._fallback(cur[nb], nb, visited.reshape(n_ant, stride))
+            visited[base + target] = True
+            log_cell[step] = target
+            log_prev[step] = cur
+            log_slot[step] = slot
+            cur = target
+        agents = np.broadcast_to(ants, (n, n_ant))
+        return (agents.T.reshape(-1), log_cell.T.reshape(-1), log_prev.T.reshape(-1),
+                log_slot.T.reshape(-1))
+
     def _fallback(self, nodes, ants, visited):
         """Nearest unvisited cell for agents whose candidates are all visited."""
         ext = self.fallback[nodes]
@@ -254,11 +308,15 @@ class AntSystem:
                 self.n_brute += sel.size
         return out
 
-    def _plan_of(self, ant, agents, cells):
-        """Per-UAV cell sequences of ``ant`` from the move log."""
-        sel = (agents // self.n_uavs) == ant
-        ag, ce = agents[sel], cells[sel]
-        return [ce[ag == ant * self.n_uavs + u] for u in range(self.n_uavs)]
+    def _plans(self, agents, cells, n_uav):
+        """Per-ant lists of per-UAV cell sequences from the move log."""
+        order = np.argsort(agents, kind='stable')
+        ag, ce = agents[order], cells[order]
+        bounds = np.searchsorted(ag, np.arange(self.n_ants * n_uav + 1))
+        tours = [ce[bounds[i]:bounds[i + 1]] for i in range(self.n_ants * n_uav)]
+        if n_uav == 1:
+            return [split_balanced(t, self.map.xy, self.depot_xy, self.n_uavs) for t in tours]
+        return [tours[a * n_uav:(a + 1) * n_uav] for a in range(self.n_ants)]
 
     def run(self):
         """Search until the stop rule; returns (best plan, StopRule)."""
@@ -274,14 +332,22 @@ class AntSystem:
         rows = self.cand.shape[0] * self.k
         while True:
             tau_a = self.tau if p.alpha == 1.0 else self.tau ** p.alpha
-            costs, agents, cells, prev, slots = self.construct(tau_a * self.eta_beta)
+            n_uav = 1 if p.split == 'giant' else self.n_uavs
+            if n_uav == 1:
+                agents, cells, prev, slots = self.construct_giant(tau_a * self.eta_beta)
+            else:
+                costs, agents, cells, prev, slots = self.construct(tau_a * self.eta_beta, n_uav)
+            plans = self._plans(agents, cells, n_uav)
+            if n_uav == 1:
+                costs = np.array([plan_lengths(pl, self.map.xy, self.depot_xy, self.em).sum()
+                                  for pl in plans])
             best = int(np.argmin(costs))
             if costs[best] < rule.best * (1.0 - 1e-12):
-                best_plan = self._plan_of(best, agents, cells)
+                best_plan = plans[best]
             # Ant System update: evaporation, then every ant deposits Q / L on its edges.
             used = slots >= 0
             flat = prev[used] * self.k + slots[used]
-            amount = (p.q / costs)[agents[used] // self.n_uavs]
+            amount = (p.q / costs)[agents[used] // n_uav]
             self.tau *= (1.0 - p.rho)
             self.tau += np.bincount(flat, weights=amount, minlength=rows).reshape(self.tau.shape)
             if not rule.update(costs[best]):
