@@ -3,7 +3,7 @@
 /**:
   ros__parameters:
     map: maps/sprinkler_floor.yaml     # nav2 map YAML; relative paths: cwd, then package share
-    depot: [225, 250]                  # take-off grid cell [row, col] (the riser)
+    depot: [-1, -1]                    # take-off grid cell [row, col]; -1 -1: the map YAML's depot
     uavs: 8
     severity: advanced                 # a preset of scenarios_file
     seed: 1

@@ -8,3 +8,6 @@ origin:
 negate: 0
 occupied_thresh: 0.65
 free_thresh: 0.25
+depot:
+- 30
+- 26

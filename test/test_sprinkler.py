@@ -6,7 +6,7 @@ import time
 from booby_inspection.commands.map_cmd import default_range_m
 from booby_inspection.core.config import MissionConfig, package_share
 from booby_inspection.core.errors import MapError
-from booby_inspection.core.map_io import load_map
+from booby_inspection.core.map_io import load_map, read_map_depot
 from booby_inspection.core.pipe_map import check_reachable
 from booby_inspection.core.sprinkler import generate_sprinkler_map
 import numpy as np
@@ -76,14 +76,17 @@ def test_bundled_maps_match_the_generator(name, size, seed, lo, hi):
     assert pipe_map.resolution == 0.5
 
 
-def test_default_config_depot_is_the_riser_and_reaches_everything():
+def test_default_map_depot_is_the_riser_and_reaches_everything():
     cfg = MissionConfig.load()
+    assert tuple(cfg.depot) == (-1, -1)  # the config defers to the map's own depot
+    path = os.path.join(package_share(), cfg.map)
     start = time.perf_counter()
-    pipe_map = load_map(os.path.join(package_share(), cfg.map))
+    pipe_map = load_map(path)
     elapsed = time.perf_counter() - start
     print(f'loaded {cfg.map} ({pipe_map.n_cells} cells) in {elapsed * 1000:.0f} ms')
     assert elapsed < 3.0
     _, riser = generate_sprinkler_map(500, 500, seed=0)
-    assert tuple(cfg.depot) == riser
+    depot = read_map_depot(path)
+    assert depot == riser
     range_m = (cfg.battery_capacity - cfg.battery_reserve) / cfg.energy_rate * cfg.speed / 2
-    assert check_reachable(pipe_map, cfg.depot, range_m) <= range_m
+    assert check_reachable(pipe_map, depot, range_m) <= range_m

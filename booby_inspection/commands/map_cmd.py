@@ -69,7 +69,7 @@ def _generate(args):
     pipe_map, depot = generate_sprinkler_map(args.size[0], args.size[1], args.resolution,
                                              args.seed)
     check_reachable(pipe_map, depot, default_range_m())
-    save_map(pipe_map, args.out)
+    save_map(pipe_map, args.out, depot=depot)
     count, _ = pipe_map.components()
     print(f'wrote {args.out}: {pipe_map.shape[0]} x {pipe_map.shape[1]} cells of '
           f'{pipe_map.resolution:g} m, {pipe_map.n_cells} network cells, {count} component(s), '

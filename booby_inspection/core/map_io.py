@@ -75,8 +75,13 @@ def _read_image(path):
         raise MapError(f'cannot read map image {path}: {_one_line(exc)}') from None
 
 
-def save_map(pipe_map, yaml_path, image_name=None):
-    """Write ``pipe_map`` as YAML + PGM (pipe black, free white); returns the YAML path."""
+def save_map(pipe_map, yaml_path, image_name=None, depot=None):
+    """
+    Write ``pipe_map`` as YAML + PGM (pipe black, free white); returns the YAML path.
+
+    ``depot`` (grid ``(row, col)``), when given, is stored as an extra ``depot`` key,
+    which nav2's map_server ignores and :func:`read_map_depot` reads back.
+    """
     yaml_path = os.fspath(yaml_path)
     folder = os.path.dirname(os.path.abspath(yaml_path))
     os.makedirs(folder, exist_ok=True)
@@ -93,9 +98,32 @@ def save_map(pipe_map, yaml_path, image_name=None):
         'occupied_thresh': 0.65,
         'free_thresh': 0.25,
     }
+    if depot is not None:
+        meta['depot'] = [int(depot[0]), int(depot[1])]
     with open(yaml_path, 'w', encoding='utf-8') as f:
         yaml.safe_dump(meta, f, sort_keys=False)
     return yaml_path
+
+
+def read_map_depot(yaml_path):
+    """
+    Return the optional ``depot: [row, col]`` of a map YAML as a tuple, or None.
+
+    :raises MapError: when the key is there but is not two integers.
+    """
+    try:
+        with open(yaml_path, encoding='utf-8') as f:
+            meta = yaml.safe_load(f)
+    except (OSError, yaml.YAMLError):
+        return None
+    depot = meta.get('depot') if isinstance(meta, dict) else None
+    if depot is None:
+        return None
+    try:
+        row, col = (int(v) for v in depot)
+    except (TypeError, ValueError):
+        raise MapError(f'map YAML {yaml_path}: depot must be [row, col]') from None
+    return row, col
 
 
 def _one_line(exc):

@@ -7,13 +7,11 @@ very same world from the same config and seed.
 
 from dataclasses import dataclass
 
-import yaml
-
 from .config import resolve_path
 from .defects import load_presets, make_scenario
 from .energy import EnergyModel
 from .errors import MapError
-from .map_io import load_map
+from .map_io import load_map, read_map_depot
 from .pipe_map import check_depot, check_reachable
 
 
@@ -29,23 +27,6 @@ class MissionSetup:
     map_path: str
 
 
-def map_depot(yaml_path):
-    """Return the optional ``depot: [row, col]`` key of a map YAML (nav2 ignores it), or None."""
-    try:
-        with open(yaml_path, encoding='utf-8') as f:
-            meta = yaml.safe_load(f)
-    except (OSError, yaml.YAMLError):
-        return None
-    depot = meta.get('depot') if isinstance(meta, dict) else None
-    if depot is None:
-        return None
-    try:
-        row, col = (int(v) for v in depot)
-    except (TypeError, ValueError):
-        raise MapError(f'map YAML {yaml_path}: depot must be [row, col]') from None
-    return row, col
-
-
 def load_mission(config, depot=None):
     """
     Load the map, depot and scenario that ``config`` (a MissionConfig) names (blocks on I/O).
@@ -58,7 +39,7 @@ def load_mission(config, depot=None):
     if depot is None:
         depot = tuple(config.depot)
         if depot[0] < 0 and depot[1] < 0:
-            depot = map_depot(map_path)
+            depot = read_map_depot(map_path)
             if depot is None:
                 raise MapError(f'map {map_path} has no depot key: give the depot '
                                '(config depot: [row, col] or --depot ROW COL)')
