@@ -2,10 +2,9 @@
 
 import json
 
-import pytest
-
 from booby_inspection.cli import main
 from booby_inspection.core.result import MissionResult
+import pytest
 
 
 @pytest.mark.parametrize('planner', ['booby', 'ota', 'random'])

@@ -181,7 +181,7 @@ class AntSystem:
         remaining = np.full(n_ant, n, dtype=np.int64)
         slack = self.params.balance_slack
         log_agent, log_cell, log_prev, log_slot = [], [], [], []
-        cand_tab, fb_tab = self.cand, self.fallback
+        cand_tab = self.cand
         xy_ext, back_ext = self.xy_ext, self.back_ext
         while True:
             live = remaining > 0
@@ -225,7 +225,8 @@ class AntSystem:
             need = rate_v * direct + dwell_e + rate_v * back + em.reserve
             via = need > e_left + _ENERGY_EPS
             dist = np.where(via, back_ext[c] + back, direct)
-            energy[mv] = np.where(via, em.capacity - rate_v * back, e_left - rate_v * dist) - dwell_e
+            left = np.where(via, em.capacity - rate_v * back, e_left - rate_v * dist)
+            energy[mv] = left - dwell_e
             length[mv] += dist
             visited[a, target] = True
             remaining -= np.bincount(a, minlength=n_ant)

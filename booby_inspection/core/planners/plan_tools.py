@@ -134,7 +134,7 @@ def split_balanced(order, xy, depot_xy, n_parts):
 
 
 def nearest_neighbour_order(pipe_map, depot):
-    """A giant tour: from the depot, repeatedly the nearest not yet taken cell (int array, N).
+    """Return a giant tour (int array N): from the depot, always the nearest cell not yet taken.
 
     Uses the live-cell spatial index, so each step is a cheap exact nearest query.
     """
@@ -266,7 +266,7 @@ class OfflinePlanPolicy(PlanPolicy):
 
 
 def check_range(xy, depot_xy, energy_model):
-    """ConfigError when a full battery cannot serve some cell of ``xy`` (m) and come back."""
+    """Return the cells' depot distances (m); ConfigError if a battery cannot serve one."""
     back = np.hypot(xy[:, 0] - depot_xy[0], xy[:, 1] - depot_xy[1])
     em = energy_model
     need = 2.0 * em.rate * back / em.speed + em.rate * em.dwell + em.reserve
