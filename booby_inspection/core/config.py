@@ -9,9 +9,9 @@ declare, so a mission run in-process and over ROS uses identical settings.
 from dataclasses import asdict, dataclass, fields
 import os
 
-import yaml
 
 from .errors import ConfigError
+from .yaml_file import read_yaml
 
 PACKAGE = 'booby_inspection'
 
@@ -47,13 +47,7 @@ def default_config_path():
 
 def load_ros_params(path, node_name=None):
     """Flat ``{name: value}`` from a ROS parameter YAML (``/**`` merged with ``node_name``)."""
-    try:
-        with open(path, encoding='utf-8') as f:
-            doc = yaml.safe_load(f) or {}
-    except FileNotFoundError:
-        raise ConfigError(f'config file not found: {path}') from None
-    except (OSError, yaml.YAMLError) as exc:
-        raise ConfigError(f'cannot read config {path}: {" ".join(str(exc).split())}') from None
+    doc = read_yaml(path, ConfigError, 'config file') or {}
     if not isinstance(doc, dict):
         raise ConfigError(f'config {path} must map node names to ros__parameters')
     params = {}

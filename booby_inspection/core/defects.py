@@ -25,9 +25,9 @@ import os
 import numpy as np
 from scipy.signal import fftconvolve
 from scipy.spatial import cKDTree
-import yaml
 
 from .errors import ScenarioError
+from .yaml_file import read_yaml
 
 DEFAULT_PRESETS = {
     'simple': {'hotspots': 3, 'defects_per_hotspot': 10, 'radius_cells': 30},
@@ -53,13 +53,7 @@ def load_presets(path=None):
     presets = {name: dict(p) for name, p in DEFAULT_PRESETS.items()}
     if path is None:
         return presets
-    try:
-        with open(path, encoding='utf-8') as f:
-            doc = yaml.safe_load(f)
-    except FileNotFoundError:
-        raise ScenarioError(f'scenario presets file not found: {path}') from None
-    except (OSError, yaml.YAMLError) as exc:
-        raise ScenarioError(f'cannot read presets {path}: {" ".join(str(exc).split())}') from None
+    doc = read_yaml(path, ScenarioError, 'scenario presets file')
     if not isinstance(doc, dict) or not isinstance(doc.get('severities'), dict):
         raise ScenarioError(f'presets file {path} needs a "severities:" mapping')
     for name, preset in doc['severities'].items():

@@ -15,6 +15,7 @@ import yaml
 
 from .errors import MapError
 from .pipe_map import PipeMap
+from .yaml_file import read_yaml
 
 REQUIRED_KEYS = ('image', 'resolution', 'origin', 'negate', 'occupied_thresh', 'free_thresh')
 
@@ -26,13 +27,7 @@ def load_map(yaml_path):
     :raises MapError: with a one-line reason for any unreadable or invalid input.
 
     """
-    try:
-        with open(yaml_path, encoding='utf-8') as f:
-            meta = yaml.safe_load(f)
-    except FileNotFoundError:
-        raise MapError(f'map file not found: {yaml_path}') from None
-    except (OSError, yaml.YAMLError) as exc:
-        raise MapError(f'cannot read map YAML {yaml_path}: {_one_line(exc)}') from None
+    meta = read_yaml(yaml_path, MapError, 'map file')
     if not isinstance(meta, dict):
         raise MapError(f'map YAML {yaml_path} must be a mapping of keys, '
                        f'got {type(meta).__name__}')

@@ -1,0 +1,21 @@
+"""Read a YAML file with a one-line, user-facing error for every way it can fail."""
+
+import yaml
+
+
+def read_yaml(path, error, what):
+    """
+    Return the parsed content of YAML file ``path`` (blocks on file I/O).
+
+    :param error: the BoobyInputError subclass to raise.
+    :param what: how the message names the file, e.g. ``'map YAML'``.
+    :raises error: when the file is missing or unreadable or is not valid YAML.
+    """
+    try:
+        with open(path, encoding='utf-8') as f:
+            return yaml.safe_load(f)
+    except FileNotFoundError:
+        raise error(f'{what} not found: {path}') from None
+    except (OSError, yaml.YAMLError) as exc:
+        reason = ' '.join(str(exc).split()) or type(exc).__name__
+        raise error(f'cannot read {what} {path}: {reason}') from None
