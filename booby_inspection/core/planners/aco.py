@@ -1,4 +1,5 @@
-"""ACO baseline: Dorigo's Ant System for the multi-UAV inspection plan (paper section 5.1).
+"""
+ACO baseline: Dorigo's Ant System for the multi-UAV inspection plan (paper section 5.1).
 
 Parameters (paper Table 4): alpha = 1, beta = 5, rho = 0.5, Q = 1, ants = U; stop
 after ``patience`` = 30 iterations without improvement or 1000 iterations.
@@ -53,18 +54,18 @@ _ENERGY_EPS = 1e-9
 
 @dataclass
 class AcoParams(SearchParams):
-    """Ant System parameters; defaults are the paper's (Table 4).
+    """
+    Ant System parameters; defaults are the paper's (Table 4).
 
-    Attributes:
-        alpha: pheromone exponent.
-        beta: heuristic (1 / distance) exponent.
-        rho: evaporation rate per iteration, in (0, 1].
-        q: deposit constant Q (m; an ant deposits Q / L, L its cost in m).
-        ants: ants per iteration; 0 means U (the fleet size).
-        candidates: candidate-list size k (nearest cells).
-        balance_slack: tour-length window (m) within which UAVs extend together.
-        max_iterations: iteration cap.
-        patience: stop after this many iterations without improvement.
+    :ivar alpha: pheromone exponent.
+    :ivar beta: heuristic (1 / distance) exponent.
+    :ivar rho: evaporation rate per iteration, in (0, 1].
+    :ivar q: deposit constant Q (m; an ant deposits Q / L, L its cost in m).
+    :ivar ants: ants per iteration; 0 means U (the fleet size).
+    :ivar candidates: candidate-list size k (nearest cells).
+    :ivar balance_slack: tour-length window (m) within which UAVs extend together.
+    :ivar max_iterations: iteration cap.
+    :ivar patience: stop after this many iterations without improvement.
 
     """
 
@@ -102,16 +103,16 @@ class AcoParams(SearchParams):
 
 
 class AntSystem:
-    """The Ant System search over one map, depot and fleet (call :meth:`run`).
+    """
+    The Ant System search over one map, depot and fleet (call :meth:`run`).
 
-    Args:
-        pipe_map: the PipeMap.
-        depot_xy: metric (x, y) of the depot (m).
-        energy_model: the EnergyModel.
-        n_uavs: fleet size U.
-        params: AcoParams.
-        rng: numpy Generator.
-        depot: grid (row, col) of the depot (for the nearest-neighbour start).
+    :param pipe_map: the PipeMap.
+    :param depot_xy: metric (x, y) of the depot (m).
+    :param energy_model: the EnergyModel.
+    :param n_uavs: fleet size U.
+    :param params: AcoParams.
+    :param rng: numpy Generator.
+    :param depot: grid (row, col) of the depot (for the nearest-neighbour start).
 
     """
 
@@ -159,12 +160,12 @@ class AntSystem:
 
     # -- one ant colony iteration -----------------------------------------------
     def construct(self, weights, n_uav):
-        """Let every ant build a full plan of ``n_uav`` tours with edge ``weights`` (N + 1, k).
+        """
+        Let every ant build a full plan of ``n_uav`` tours with edge ``weights`` (N + 1, k).
 
-        Returns:
-            (costs, agents, cells, prev, slots): per-ant cost (m), and the move log:
-            agent (ant * U + uav), target cell, node it came from, candidate slot
-            used (-1 when the move was a fallback).
+        :returns: ``(costs, agents, cells, prev, slots)``: per-ant cost (m), and the
+            move log: agent (ant * U + uav), target cell, node it came from,
+            candidate slot used (-1 when the move was a fallback).
 
         """
         n, k, n_ant = self.n, self.k, self.n_ants
@@ -240,14 +241,14 @@ class AntSystem:
                 np.concatenate(log_prev), np.concatenate(log_slot))
 
     def construct_giant(self, weights):
-        """Let every ant build one giant tour over all cells with edge ``weights`` (N + 1, k).
+        """
+        Let every ant build one giant tour over all cells with edge ``weights`` (N + 1, k).
 
         The lean path of :meth:`construct` for one tour per ant: all ants take
         exactly N steps in lockstep, no conflicts, no battery bookkeeping (the
         cost is computed on the split tours).
 
-        Returns:
-            (agents, cells, prev, slots): the move log, as :meth:`construct`'s.
+        :returns: (agents, cells, prev, slots): the move log, as :meth:`construct`'s.
 
         """
         n, k, n_ant = self.n, self.k, self.n_ants
@@ -357,10 +358,10 @@ class AntSystem:
 
 
 class AcoPolicy(OfflinePlanPolicy):
-    """Ant System baseline (paper section 5.1); flies its best plan via PlanPolicy.
+    """
+    Ant System baseline (paper section 5.1); flies its best plan via PlanPolicy.
 
-    Args:
-        params: flat parameter dict (``aco.*`` keys) or an AcoParams; None = paper values.
+    :param params: flat parameter dict (``aco.*`` keys) or an AcoParams; None = paper values.
 
     After ``reset``: ``history`` (best cost so far per iteration, m), ``iterations``,
     ``best_cost`` (m) and ``plans``.

@@ -1,4 +1,5 @@
-"""Shared tools of the offline planners (ACO, PSO): true tour length, splitting, stop rule.
+"""
+Shared tools of the offline planners (ACO, PSO): true tour length, splitting, stop rule.
 
 Units: metres (m), seconds (s), joules (J). A *plan* is one sequence of network
 cell indices per UAV; every UAV starts at the depot with a full battery and the
@@ -25,19 +26,17 @@ _ENERGY_EPS = 1e-9
 
 
 def flight_profile(seq_xy, depot_xy, energy_model):
-    """Flown distance (m) and battery-swap steps of one UAV flying ``seq_xy`` from the depot.
+    """
+    Return the flown distance (m) and swap steps of one UAV flying ``seq_xy`` from the depot.
 
-    Args:
-        seq_xy: float array (n, 2): metric centres (m) of the cells, in flight order.
-        depot_xy: (x, y) of the depot (m).
-        energy_model: the EnergyModel (speed m/s, rate J/s, capacity J, reserve J, dwell s).
+    :param seq_xy: float array (n, 2): metric centres (m) of the cells, in flight order.
+    :param depot_xy: (x, y) of the depot (m).
+    :param energy_model: the EnergyModel (speed m/s, rate J/s, capacity J, reserve J, dwell s).
 
-    Returns:
-        (distance, swaps): the total flown distance (m) without the final return to
-        the depot, and the int array of the steps whose leg goes via the depot.
+    :returns: ``(distance, swaps)``: the total flown distance (m) without the final
+        return to the depot, and the int array of the steps whose leg goes via the depot.
 
-    Raises:
-        ConfigError: when a cell lies beyond a full battery's range.
+    :raises ConfigError: when a cell lies beyond a full battery's range.
 
     """
     p = np.asarray(seq_xy, dtype=float).reshape(-1, 2)
@@ -93,7 +92,8 @@ def flight_profile(seq_xy, depot_xy, energy_model):
 
 
 def tour_length(seq_xy, depot_xy, energy_model):
-    """Distance (m) the simulator flies for one UAV's sequence, battery-swap detours included.
+    """
+    Distance (m) the simulator flies for one UAV's sequence, battery-swap detours included.
 
     The final flight back to the depot is not included (as in the tour metrics).
     """
@@ -107,15 +107,15 @@ def plan_lengths(plans, xy, depot_xy, energy_model):
 
 
 def split_balanced(order, xy, depot_xy, n_parts):
-    """Cut a giant tour into ``n_parts`` contiguous pieces of about equal along-tour length.
+    """
+    Cut a giant tour into ``n_parts`` contiguous pieces of about equal along-tour length.
 
     The along-tour length counts the legs between consecutive cells of ``order``
     plus, for the first cell, the leg from the depot; cut points are where the
     cumulative length crosses k / n_parts of the total. Every cell lands in
     exactly one piece (pieces may be empty when there are fewer cells than parts).
 
-    Returns:
-        list of ``n_parts`` int arrays (network cell indices).
+    :returns: list of ``n_parts`` int arrays (network cell indices).
 
     """
     order = np.asarray(order, dtype=np.int64)
@@ -134,7 +134,8 @@ def split_balanced(order, xy, depot_xy, n_parts):
 
 
 def nearest_neighbour_order(pipe_map, depot):
-    """Return a giant tour (int array N): from the depot, always the nearest cell not yet taken.
+    """
+    Return a giant tour (int array N): from the depot, always the nearest cell not yet taken.
 
     Uses the live-cell spatial index, so each step is a cheap exact nearest query.
     """
@@ -152,7 +153,8 @@ def nearest_neighbour_order(pipe_map, depot):
 
 
 class StopRule:
-    """The paper's termination: ``patience`` iterations without improvement, or ``max_iterations``.
+    """
+    The paper's termination: ``patience`` iterations without improvement, or ``max_iterations``.
 
     Call :meth:`update` once per iteration with that iteration's best cost (m);
     it returns True while the search should go on. ``history`` holds the best
@@ -182,15 +184,15 @@ class StopRule:
 
     @property
     def iterations(self):
-        """Iterations run so far."""
+        """Return the number of iterations run so far."""
         return len(self.history)
 
 
 def read_params(cls, prefix, params):
-    """Build dataclass ``cls`` from flat ROS parameters ``'<prefix>.<field>'`` (others ignored).
+    """
+    Build dataclass ``cls`` from flat ROS parameters ``'<prefix>.<field>'`` (others ignored).
 
-    Raises:
-        ConfigError: for a value of the wrong type.
+    :raises ConfigError: for a value of the wrong type.
 
     """
     params = params or {}
@@ -234,7 +236,8 @@ class SearchParams:
 
 
 class OfflinePlanPolicy(PlanPolicy):
-    """A planner that optimises per-UAV cell sequences in ``reset`` and then flies them.
+    """
+    A planner that optimises per-UAV cell sequences in ``reset`` and then flies them.
 
     Subclasses implement ``optimise(ctx)`` returning ``(plans, stop_rule)``. After
     ``reset``: ``self.plans`` (the flown plan), ``self.history`` (best cost so far
