@@ -1,4 +1,5 @@
-"""booby_inspection: multi-UAV pipe-network inspection with the booby heuristic.
+"""
+booby_inspection: multi-UAV pipe-network inspection with the booby heuristic.
 
 `booby_inspection.core` is the ROS-free planner core (maps, defects, zoning, planners,
 simulator, metrics); `booby_inspection.nodes` holds the thin rclpy wrappers.
