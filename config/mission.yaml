@@ -13,6 +13,7 @@
     battery_capacity: 2430.0           # delta_m, J
     battery_reserve: 0.0               # J kept beyond the return-to-depot energy
     dwell_time: 0.0                    # s of inspection per cell
+    loss_detection_delay: 2.0          # s until a lost UAV is noticed (heartbeat timeout)
     zones_k: 7                         # k-means zones (0 = choose k automatically)
     zones_k_max: 12
     zones_n_init: 4

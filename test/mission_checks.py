@@ -32,7 +32,12 @@ def assert_mission_invariants(result, pipe_map, defect_cells, energy_model):
     """Exactly-once, every defect found, no shared cell, battery never empty."""
     visited = np.concatenate([np.asarray(t.cells, dtype=np.int64) for t in result.tours])
     assert np.array_equal(np.sort(visited), np.arange(pipe_map.n_cells)), 'not exactly-once'
-    flown = [c for t in result.tours for c in t.waypoints if c >= 0]
+    flown = []
+    for t in result.tours:
+        reached = [c for c in t.waypoints if c >= 0]
+        if t.lost_at is not None and reached and (not t.cells or reached[-1] != t.cells[-1]):
+            reached = reached[:-1]  # lost on the way: that cell was never reached
+        flown.extend(reached)
     assert len(flown) == len(set(flown)) == pipe_map.n_cells, 'a cell was targeted twice'
     assert sorted(d['cell'] for d in result.defects) == sorted(int(c) for c in defect_cells)
     assert all(math.isfinite(d['time']) for d in result.defects), 'a defect was not found'

@@ -126,3 +126,38 @@ def test_dwell_time_delays_detection_and_costs_energy():
                        MissionConfig(uavs=1, dwell_time=2.0))
     assert slow.defects[0]['time'] == pytest.approx(base.defects[0]['time'] + 5 * 2.0)
     assert slow.tours[0].energy == pytest.approx(base.tours[0].energy + 5 * 2.0 * 5.8)
+
+
+# -- UAV loss (failure schedule) ----------------------------------------------
+def test_lost_uav_stops_and_its_reserved_cell_is_flown_by_another():
+    # Two UAVs on the line; UAV1 dies at t = 0.6 s on its way to c1 (arrival 1.0 s).
+    pipe_map = line_of_five()
+    result = run_mission(pipe_map, (0, 0), [1], OpportunisticPolicy(), MissionConfig(uavs=2),
+                         failures={1: 0.6}, loss_detection_delay=0.5)
+    a, b = result.tours
+    assert b.lost_at == pytest.approx(0.6) and b.cells == []
+    assert b.distance == pytest.approx(0.6)      # flown until the loss, not the whole leg
+    assert sorted(a.cells) == [0, 1, 2, 3, 4]    # the survivor inspects everything
+    # c1 stays reserved until the loss is detected at 1.1 s, so UAV0 takes c2 first.
+    assert a.cells[:3] == [0, 2, 3]
+    assert b.return_distance == 0.0
+
+
+def test_losing_every_uav_is_reported():
+    with pytest.raises(SimulationStuck, match='lost'):
+        run_mission(line_of_five(), (0, 0), [], OpportunisticPolicy(), MissionConfig(uavs=1),
+                    failures={0: 0.7})
+
+
+def test_a_lost_uavs_plan_is_handed_to_a_survivor():
+    pipe_map = line_of_five()
+    result = run_mission(pipe_map, (0, 0), [4], PlanPolicy([[0, 1], [2, 3, 4]]),
+                         MissionConfig(uavs=2), failures={1: 1.0})
+    assert result.tours[1].cells == []
+    assert result.tours[0].cells == [0, 1, 2, 3, 4]
+
+
+def test_failure_schedule_is_validated():
+    with pytest.raises(ValueError, match='failure schedule'):
+        run_mission(line_of_five(), (0, 0), [], OpportunisticPolicy(), MissionConfig(uavs=2),
+                    failures={5: 1.0})

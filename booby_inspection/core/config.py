@@ -87,6 +87,7 @@ class MissionConfig:
     battery_capacity: float = 2430.0     # delta_m, J
     battery_reserve: float = 0.0         # J kept beyond the energy to reach the depot
     dwell_time: float = 0.0              # s spent inspecting a cell on arrival
+    loss_detection_delay: float = 2.0    # s from a UAV's loss until the fleet knows of it
     zones_k: int = 7                     # k-means zones; 0 means "auto"
     zones_k_max: int = 12                # upper k tried by auto
     zones_n_init: int = 4                # k-means restarts
@@ -105,6 +106,7 @@ class MissionConfig:
             (0 <= self.battery_reserve < self.battery_capacity,
              'battery_reserve must be in [0, battery_capacity)'),
             (self.dwell_time >= 0, 'dwell_time must be >= 0 s'),
+            (self.loss_detection_delay >= 0, 'loss_detection_delay must be >= 0 s'),
             (self.zones_k >= 0, 'zones_k must be >= 1, or 0 for auto'),
             (self.zones_k_max >= 2, 'zones_k_max must be >= 2'),
             (0 <= self.temp_request_threshold <= 1, 'temp_request_threshold must be in [0, 1]'),

@@ -91,6 +91,14 @@ class Policy:
     def on_inspected(self, uav, cell, defect, now):
         """Feedback after ``uav`` inspected ``cell`` at ``now`` (s); ``defect`` is what it saw."""
 
+    def on_uav_lost(self, uav, now):
+        """
+        Handle the fleet learning at ``now`` (s) that ``uav`` is lost.
+
+        The simulator has already released the UAV's reserved cell; planners give
+        back whatever else the UAV held (roles, zones, requests, planned cells).
+        """
+
     def status(self, uav):
         """``(role, zone)`` of ``uav`` for reports, or None when the planner has no roles."""
         return None
@@ -117,6 +125,23 @@ class PlanPolicy(Policy):
         if len(self.plans) != ctx.n_uavs:
             raise ValueError(f'plan has {len(self.plans)} sequences for {ctx.n_uavs} UAVs')
         self._next = [0] * len(self.plans)
+        self._lost = set()
+
+    def on_uav_lost(self, uav, now):
+        """
+        Repair the plan: hand the lost UAV's unvisited cells to a survivor.
+
+        The survivor with the fewest cells left takes them, appended in their
+        planned order (a fixed plan has no better notion of who is near).
+        """
+        left = [c for c in self.plans[uav][self._next[uav]:] if not self.ctx.world.inspected[c]]
+        self.plans[uav] = []
+        self._next[uav] = 0
+        self._lost.add(uav)
+        alive = [u for u in range(len(self.plans)) if u not in self._lost]
+        if left and alive:
+            heir = min(alive, key=lambda u: (len(self.plans[u]) - self._next[u], u))
+            self.plans[heir].extend(left)
 
     def decide(self, uav, now):
         """Return the next unvisited cell of this UAV's sequence."""

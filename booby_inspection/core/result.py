@@ -41,6 +41,7 @@ class UavTour:
     swaps: int = 0                                   # battery swaps at the depot
     return_distance: float = 0.0                     # m, final flight back to the depot
     roles: list = field(default_factory=list)        # [time s, role, zone] on each change
+    lost_at: float = None                            # s, when the UAV was lost (None: never)
 
 
 @dataclass

@@ -49,7 +49,7 @@ class Simulator:
     """
 
     def __init__(self, pipe_map, depot, defect_cells, policy, config, n_uavs=None,
-                 uav_names=None, severity=''):
+                 uav_names=None, severity='', failures=None, loss_detection_delay=None):
         self.map = pipe_map
         self.depot = (int(depot[0]), int(depot[1]))
         self.depot_xy = pipe_map.cell_to_xy(*self.depot)
@@ -65,6 +65,14 @@ class Simulator:
         self.world = World(pipe_map, mask)
         self.energy_model = EnergyModel.from_config(config)
         self.fleet = FleetView(pipe_map, self.depot, self.n)
+        self.failures = {int(u): float(t) for u, t in (failures or {}).items()}
+        for u, t in self.failures.items():
+            if not 0 <= u < self.n or not t >= 0:
+                raise ValueError(f'failure schedule entry {u}: {t} needs a UAV index in '
+                                 f'0..{self.n - 1} and a time >= 0 s')
+        self.loss_detection_delay = float(
+            config.loss_detection_delay if loss_detection_delay is None
+            else loss_detection_delay)
 
     def run(self):
         """Fly the whole mission; returns a MissionResult (blocks)."""
@@ -75,6 +83,8 @@ class Simulator:
         tours = [UavTour(name) for name in self.names]
         energy = np.full(n, em.capacity)
         target = np.full(n, -1, dtype=np.int64)
+        leg = np.zeros((n, 3))  # start time s, arrival time s, distance m of the current leg
+        alive = np.ones(n, dtype=bool)
         done = np.zeros(n, dtype=bool)
         last_status = [None] * n
         events = []
@@ -98,12 +108,28 @@ class Simulator:
                 if status is not None:
                     tours[u].roles.append([float(now), status[0], int(status[1])])
 
-        def finish(u):
+        home_at = np.zeros(n)  # s, when a finished UAV is back at the depot
+
+        def finish(u, now):
             here = self.fleet.xy(u)
             tours[u].return_distance = float(np.hypot(*(here - self.depot_xy)))
+            home_at[u] = now + em.flight_time(tours[u].return_distance)
             self.fleet.cell[u] = -1
             done[u] = True
             waiting.discard(u)
+
+        def take_off_again(u, now):
+            # A landed UAV re-tasked (after a loss): its flight home was part of the
+            # mission after all, and it left with a fresh battery.
+            tour = tours[u]
+            tour.distance += tour.return_distance
+            tour.energy += em.energy(tour.return_distance)
+            tour.return_distance = 0.0
+            tour.waypoints.append(-1)
+            tour.swaps += 1
+            energy[u] = em.capacity
+            done[u] = False
+            return max(now, home_at[u])
 
         def dispatch(u, now):
             nonlocal decision_time, decisions
@@ -117,8 +143,11 @@ class Simulator:
                 return
             waiting.discard(u)
             if choice == FINISH:
-                finish(u)
+                if not done[u]:
+                    finish(u, now)
                 return
+            if done[u]:
+                now = take_off_again(u, now)
             cell = int(choice)
             world.reserve(cell, u)
             here = self.fleet.xy(u)
@@ -139,21 +168,64 @@ class Simulator:
                 raise WorldRuleError(f'UAV {u} battery below zero ({energy[u]:.3f} J)')
             target[u] = cell
             self.fleet.cell[u] = cell  # in flight: known by where it is going
-            heapq.heappush(events, (now + em.flight_time(dist) + em.dwell, u))
+            arrival = now + em.flight_time(dist) + em.dwell
+            leg[u] = (now, arrival, dist)
+            heapq.heappush(events, (arrival, u, _ARRIVE))
 
+        def lose(u, now):
+            # The UAV stops dead: the unflown part of its leg is not counted.
+            alive[u] = False
+            done[u] = True
+            waiting.discard(u)
+            tours[u].lost_at = float(now)
+            if target[u] >= 0 and leg[u, 1] > leg[u, 0]:
+                unflown = leg[u, 2] * (leg[u, 1] - now) / (leg[u, 1] - leg[u, 0])
+                tours[u].distance -= unflown
+                tours[u].energy -= em.energy(unflown)
+            heapq.heappush(events, (now + self.loss_detection_delay, u, _DETECT))
+
+        def detect_loss(u, now):
+            # The fleet learns of the loss: its reservation and roles are given back.
+            if target[u] >= 0:
+                world.release(int(target[u]), u)
+                target[u] = -1
+            t = _time.perf_counter()
+            self.policy.on_uav_lost(u, now)
+            nonlocal decision_time
+            decision_time += _time.perf_counter() - t
+            note_status(u, now)
+
+        for u, t_fail in sorted(self.failures.items()):
+            heapq.heappush(events, (t_fail, u, _FAIL))
         for u in range(n):
             dispatch(u, 0.0)
         while True:
             if world.complete:
                 break
             if not events:
+                if not alive.any():
+                    raise SimulationStuck(f'{self.policy.name}: every UAV was lost with '
+                                          f'{world.n_uninspected} cells uninspected')
                 if waiting:
                     raise SimulationStuck(
                         f'{self.policy.name}: {world.n_uninspected} cells left, UAVs '
                         f'{sorted(waiting)} wait and none flies')
                 raise SimulationStuck(f'{self.policy.name}: every UAV finished with '
                                       f'{world.n_uninspected} cells uninspected')
-            now, u = heapq.heappop(events)
+            now, u, kind = heapq.heappop(events)
+            if kind == _FAIL:
+                if not done[u]:  # a UAV already home and landed is not lost
+                    lose(u, now)
+                continue
+            if kind == _DETECT:
+                detect_loss(u, now)
+                # Waiting UAVs, and landed ones, may now have work.
+                for w in range(n):
+                    if alive[w] and (w in waiting or done[w]):
+                        dispatch(w, now)
+                continue
+            if not alive[u]:
+                continue  # the arrival of a UAV lost on the way never happens
             cell = int(target[u])
             target[u] = -1
             self.fleet.cell[u] = cell
@@ -170,11 +242,11 @@ class Simulator:
             for w in sorted(waiting):
                 if w in waiting:
                     dispatch(w, now)
-        # Mission over. No flight is pending: each one targets an uninspected cell.
+        # Mission over. No flight of a live UAV is pending: each targets an uninspected cell.
         for u in range(n):
             if not done[u]:
                 note_status(u, makespan)
-                finish(u)
+                finish(u, makespan)
 
         cells, times, by = world.detections()
         defects = []
@@ -193,6 +265,9 @@ class Simulator:
             decision_time=decision_time, decisions=decisions,
             wall_time=_time.perf_counter() - wall0, makespan=float(makespan),
             config=self.config.as_dict())
+
+
+_FAIL, _ARRIVE, _DETECT = 0, 1, 2
 
 
 def run_mission(pipe_map, depot, defect_cells, policy, config, **kwargs):

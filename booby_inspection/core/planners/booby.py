@@ -44,7 +44,7 @@ from ..policy import FINISH, Policy, WAIT
 from ..spatial_index import LiveCellIndex
 from ..zoning import make_zones
 
-PRIMARY, SECONDARY, TEMPORARY, IDLE, DONE = 'primary', 'secondary', 'temporary', 'idle', 'done'
+PRIMARY, SECONDARY, TEMPORARY, IDLE, LOST = 'primary', 'secondary', 'temporary', 'idle', 'lost'
 
 
 @dataclass
@@ -390,6 +390,18 @@ class BoobyPolicy(Policy):
         """Record the inspection on the board, then tell ``uav``'s agent."""
         self.shared.board.op_inspected(cell, defect)
         self.agents[uav].on_inspected(cell, defect)
+
+    def on_uav_lost(self, uav, now):
+        """
+        Give back what lost ``uav`` held: its open requests and its zone.
+
+        A zone whose primary is lost becomes available again, so the next UAV
+        that looks for work takes it as primary.
+        """
+        board = self.shared.board
+        board.op_withdraw(uav)
+        board.op_role(uav, LOST, -1)
+        self.agents[uav].st = AgentState(role=LOST)
 
     def status(self, uav):
         """(role, zone) of ``uav``."""
