@@ -55,7 +55,7 @@ def test_a_lost_primarys_zone_gets_a_new_primary():
     assert result.tours[primary].roles[-1][1] == LOST
     later_primaries = [u for u, t in enumerate(result.tours) if u != primary and any(
         role == PRIMARY and z == zone and time >= 6.0 for time, role, z in t.roles)]
-    assert later_primaries, 'nobody took over the lost primary\'s zone'
+    assert later_primaries, "nobody took over the lost primary's zone"
     assert sum(len(t.cells) for t in result.tours) == pipe_map.n_cells
 
 
