@@ -58,7 +58,10 @@ setup(
             'colcon-core',
             'colcon-ros',
             'colcon-python-setup-py',
+            'dask[distributed]',
         ],
+        # `booby-inspection sweep --scheduler ADDRESS` on a Dask cluster.
+        'dask': ['dask[distributed]'],
     },
     zip_safe=True,
     maintainer='booby_inspection developers',

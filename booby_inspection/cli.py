@@ -17,6 +17,8 @@ COMMANDS = {
     'map': 'map_cmd',
     'scenario': 'scenario_cmd',
     'run': 'run_cmd',
+    'sweep': 'sweep_cmd',
+    'report': 'report_cmd',
 }
 
 

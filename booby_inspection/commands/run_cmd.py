@@ -31,23 +31,12 @@ def add_arguments(parser):
 
 def run(args):
     """Run the mission; returns the exit status."""
-    from ..core.config import load_ros_params, MissionConfig, default_config_path
-    from ..core.mission_setup import load_mission
-    from ..core.planners.registry import make_planner
-    from ..core.simulator import Simulator
+    from ..evaluation.runner import run_one
     from ..report import metrics_table
 
-    config_path = args.config or default_config_path()
-    params = load_ros_params(config_path)
-    overrides = {'uavs': args.uavs, 'severity': args.severity, 'seed': args.seed,
-                 'map': args.map}
-    params.update({k: v for k, v in overrides.items() if v is not None})
-    config = MissionConfig.from_params(params)
-    setup = load_mission(config, depot=args.depot)
-    policy = make_planner(args.planner, params)
-    sim = Simulator(setup.map, setup.depot, setup.scenario.defects, policy, config,
-                    severity=config.severity)
-    result = sim.run()
+    mission = run_one(args.planner, uavs=args.uavs, severity=args.severity, seed=args.seed,
+                      map_path=args.map, config_path=args.config, depot=args.depot)
+    result, setup, config = mission.result, mission.setup, mission.setup.config
     print(f'{args.planner} on {setup.map.name} ({setup.map.n_cells} cells), U = {config.uavs}, '
           f'{config.severity} ({len(setup.scenario.defects)} defects), seed {config.seed}')
     print(metrics_table(result))
@@ -59,6 +48,6 @@ def run(args):
     if not args.no_plot:
         from ..mission_plot import render_mission_png
         render_mission_png(stem + '.png', setup.map, result, setup.scenario,
-                           zoning=getattr(policy, 'zoning', None))
+                           zoning=getattr(mission.policy, 'zoning', None))
         print(f'picture: {stem}.png')
     return 0

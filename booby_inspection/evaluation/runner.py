@@ -1,0 +1,156 @@
+"""
+Fly one mission from (planner, U, severity, seed, map, params): shared by ``run`` and sweeps.
+
+:func:`run_one` is what ``booby-inspection run`` does; :func:`run_task` is the
+picklable unit of work a sweep sends to a process pool or a Dask worker: it
+flies one :class:`~.profiles.Task` and returns its small summary record (and
+the full MissionResult dict when asked).
+"""
+
+from dataclasses import dataclass
+import hashlib
+import json
+import os
+import socket
+
+from ..core.config import default_config_path, load_ros_params, MissionConfig, resolve_path
+from ..core.mission_setup import load_mission
+from ..core.planners.registry import make_planner
+from ..core.result import _clean
+from ..core.simulator import Simulator
+
+RECORD_VERSION = 1
+
+
+@dataclass
+class MissionRun:
+    """
+    One flown mission.
+
+    :ivar result: the MissionResult.
+    :ivar setup: the MissionSetup (map, depot, scenario).
+    :ivar policy: the planner object after the mission (e.g. booby's ``zoning``).
+    :ivar params: the flat parameter dict the mission used.
+
+    """
+
+    result: object
+    setup: object
+    policy: object
+    params: dict
+
+
+def mission_params(config_path=None, params=None, **overrides):
+    """
+    Return the flat mission parameters: the config file, then ``params``, then overrides.
+
+    ``overrides`` set to None are ignored (``uavs``, ``severity``, ``seed``, ``map``...).
+    """
+    out = load_ros_params(config_path or default_config_path())
+    out.update(params or {})
+    out.update({k: v for k, v in overrides.items() if v is not None})
+    return out
+
+
+def run_one(planner, uavs=None, severity=None, seed=None, map_path=None, params=None,
+            config_path=None, depot=None):
+    """
+    Fly one mission in the in-process simulator (blocks: 0.1 s to about 30 s).
+
+    :param planner: planner name (booby, aco, pso, ota, random).
+    :param uavs: fleet size U (None: the config's).
+    :param severity: defect preset (None: the config's).
+    :param seed: mission seed (None: the config's).
+    :param map_path: nav2 map YAML (None: the config's map).
+    :param params: flat parameter overrides applied over the config file.
+    :param config_path: ROS parameter YAML (None: the bundled config/mission.yaml).
+    :param depot: grid (row, col) of the depot (None: config, else the map's own).
+    :returns: a :class:`MissionRun`.
+    :raises BoobyInputError: for a bad planner name, map, preset or config value.
+    """
+    flat = mission_params(config_path, params, uavs=uavs, severity=severity, seed=seed,
+                          map=map_path)
+    config = MissionConfig.from_params(flat)
+    setup = load_mission(config, depot=depot)
+    policy = make_planner(planner, flat)
+    sim = Simulator(setup.map, setup.depot, setup.scenario.defects, policy, config,
+                    severity=config.severity)
+    return MissionRun(result=sim.run(), setup=setup, policy=policy, params=flat)
+
+
+def sweep_settings(profile, map_override=None):
+    """
+    Return what, besides the key and seed, decides a sweep run's outcome.
+
+    A dict with the resolved map path, the flat parameters (config file plus the
+    profile's overrides, without the per-run uavs/severity/seed) and their
+    fingerprint: runs stored under another fingerprint are not comparable.
+    """
+    flat = mission_params(profile.config, profile.params)
+    map_path = map_override or profile.map or flat.get('map')
+    flat['map'] = resolve_path(map_path)
+    for key in ('uavs', 'severity', 'seed'):
+        flat.pop(key, None)
+    flat = {k: flat[k] for k in sorted(flat)}
+    # Content, not paths: a clone elsewhere or a copied results folder resumes fine.
+    content = {k: v for k, v in flat.items() if k not in ('map', 'scenarios_file')}
+    blob = json.dumps({'params': content, 'map_sha': _file_sha(flat['map']),
+                       'scenarios_sha': _file_sha(resolve_path(flat['scenarios_file']))},
+                      sort_keys=True, default=str)
+    return {'map': flat['map'], 'params': flat,
+            'fingerprint': hashlib.sha256(blob.encode()).hexdigest()[:16]}
+
+
+def _file_sha(path):
+    """Return the sha256 of a YAML file and of the image it names (a map's), if any."""
+    import yaml
+    digest = hashlib.sha256()
+    try:
+        with open(path, 'rb') as f:
+            text = f.read()
+        digest.update(text)
+        doc = yaml.safe_load(text)
+        image = doc.get('image') if isinstance(doc, dict) else None
+        if isinstance(image, str):
+            with open(os.path.join(os.path.dirname(path), image), 'rb') as f:
+                digest.update(f.read())
+    except Exception:  # noqa: B902 - unreadable map: load_mission reports it clearly
+        pass
+    return digest.hexdigest()
+
+
+def run_task(task, settings, keep_result=False):
+    """
+    Fly one sweep task and return its record (runs in a worker process or thread).
+
+    :param task: a :class:`~.profiles.Task`.
+    :param settings: the dict of :func:`sweep_settings` (map, params, fingerprint).
+    :param keep_result: also return the full MissionResult dict under ``'result'``.
+    :returns: ``{'record': {...}, 'result': dict or None}``; the record holds the
+        key, seed, the five metrics (s, m, m, s, J), bound ratios, makespan (s),
+        wall time (s) and defects found.
+    """
+    run = run_one(task.planner, uavs=task.uavs, severity=task.severity, seed=task.seed,
+                  params=settings['params'])
+    result = run.result
+    metrics = result.metrics()
+    record = {
+        'version': RECORD_VERSION,
+        'key': task.key,
+        'planner': task.planner,
+        'uavs': task.uavs,
+        'severity': task.severity,
+        'run': task.run,
+        'seed': task.seed,
+        'map': result.map_name,
+        'n_cells': result.n_cells,
+        'fingerprint': settings['fingerprint'],
+        'metrics': metrics,
+        'bounds': result.bounds(),
+        'bound_ratios': result.bound_ratios(),
+        'decisions': result.decisions,
+        'host': socket.gethostname(),
+        'pid': os.getpid(),
+    }
+    return {'record': _clean(record),
+            'result': _clean(result.to_dict()) if keep_result else None}

@@ -1,0 +1,338 @@
+"""The evaluation sweep: profiles, parallel runs, resume, Dask, figures, Table 7, claims."""
+
+import csv
+import json
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+from booby_inspection.cli import main
+from booby_inspection.core.errors import ConfigError
+from booby_inspection.evaluation.aggregate import RunTable
+from booby_inspection.evaluation.claims import evaluate_claims, trend, VERDICTS
+from booby_inspection.evaluation.figures import FIGURES, metric_figure
+from booby_inspection.evaluation.profiles import load_profile, profile_from_dict
+from booby_inspection.evaluation.report import build_report
+from booby_inspection.evaluation.store import RunStore
+from booby_inspection.evaluation.sweep import run_sweep
+import pytest
+import yaml
+
+PLANNERS = ['booby', 'aco', 'pso', 'ota', 'random']
+# Small map, 2 runs, short ACO/PSO searches: 40 missions of about 0.05 s each.
+TINY = {
+    'planners': PLANNERS,
+    'uavs': [2, 4],
+    'severities': ['simple', 'average'],
+    'runs': 2,
+    'base_seed': 7,
+    'map': str(Path(__file__).resolve().parents[1] / 'maps' / 'small_floor.yaml'),
+    'params': {'aco': {'max_iterations': 15, 'patience': 4},
+               'pso': {'max_iterations': 15, 'patience': 4}},
+}
+N_TINY = 5 * 2 * 2 * 2
+# Columns that are measured clocks, not outcomes of the seeded mission.
+CLOCKS = {'running_time', 'wall_time'}
+
+
+def tiny_profile(**changes):
+    """Return the TINY Profile with some keys changed."""
+    return profile_from_dict(dict(TINY, **changes), name='tiny')
+
+
+def write_profile(path, **changes):
+    """Write the TINY profile YAML (with changes) to ``path``; return its path as str."""
+    path.write_text(yaml.safe_dump(dict(TINY, **changes)))
+    return str(path)
+
+
+def read_csv(path):
+    """Return the rows of a CSV file as dicts."""
+    with open(path, newline='', encoding='utf-8') as f:
+        return list(csv.DictReader(f))
+
+
+def outcome_rows(folder):
+    """Return runs.csv of ``folder`` without the clock columns, for exact comparison."""
+    return [{k: v for k, v in row.items() if k not in CLOCKS}
+            for row in read_csv(os.path.join(folder, 'runs.csv'))]
+
+
+@pytest.fixture(scope='module')
+def reference(tmp_path_factory):
+    """Run the TINY sweep once, uninterrupted, on 2 local processes; return its folder."""
+    folder = tmp_path_factory.mktemp('reference')
+    outcome = run_sweep(tiny_profile(), folder, jobs=2, progress=False)
+    assert outcome.done == N_TINY and not outcome.failed
+    build_report(folder)
+    return str(folder)
+
+
+# -- profiles -----------------------------------------------------------------
+
+def test_bundled_profiles_are_the_paper_grid_and_a_quick_subset():
+    paper = load_profile('paper')
+    assert paper.planners == PLANNERS
+    assert paper.uavs == [2, 4, 6, 8, 10, 12, 14, 16]
+    assert paper.severities == ['simple', 'average', 'advanced'] and paper.runs == 30
+    tasks = paper.tasks()
+    assert len(tasks) == 5 * 8 * 3 * 30 == len({t.key for t in tasks})
+    assert {t.seed for t in tasks if t.run == 4} == {paper.base_seed + 4}
+    quick = load_profile('quick')
+    assert set(quick.planners) == set(PLANNERS) and set(quick.severities) == set(
+        paper.severities)
+    # Same seeds: every quick run is a run of the paper grid.
+    assert {(t.key, t.seed) for t in quick.tasks()} <= {(t.key, t.seed) for t in tasks}
+
+
+@pytest.mark.parametrize('changes,message', [
+    ({'planners': ['booby', 'nope']}, 'unknown planner'),
+    ({'colour': 'red'}, 'unknown key'),
+    ({'runs': 0}, 'runs must be'),
+    ({'uavs': [2, 2]}, 'distinct'),
+])
+def test_bad_profiles_are_rejected(changes, message):
+    with pytest.raises(ConfigError, match=message):
+        tiny_profile(**changes)
+
+
+@pytest.mark.parametrize('argv,message', [
+    (['--profile', 'nonesuch'], 'unknown sweep profile'),
+    (['--map', 'maps/tiny_floor.yaml'], 'needs 180 defects'),  # checked before any run
+    (['--map', 'maps/nowhere.yaml'], 'not found'),
+    (['--jobs', '0'], '--jobs must be'),
+])
+def test_cli_bad_input_is_one_line_exit_2(tmp_path, capsys, argv, message):
+    profile = write_profile(tmp_path / 'tiny.yaml')
+    out = tmp_path / 'sweep'
+    assert main(['sweep', '--profile', profile, '--out', str(out), '--no-progress'] + argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+# -- the pipeline -------------------------------------------------------------
+
+def test_cli_sweep_end_to_end(tmp_path, capsys, repo_root, monkeypatch, reference):
+    monkeypatch.chdir(repo_root)
+    out = tmp_path / 'sweep'
+    rc = main(['sweep', '--profile', write_profile(tmp_path / 'tiny.yaml'), '--jobs', '2',
+               '--out', str(out), '--no-progress'])
+    assert rc == 0
+    text = capsys.readouterr().out
+    assert f'{N_TINY} run(s) flown, 0 already stored' in text and 'C1 ' in text
+    assert len(os.listdir(out / 'runs')) == N_TINY
+    rows = read_csv(out / 'runs.csv')
+    assert len(rows) == N_TINY and len({r['key'] for r in rows}) == N_TINY
+    assert {'planner', 'uavs', 'severity', 'seed', 'run', 'mean_detection_time',
+            'total_distance', 'max_tour_length', 'running_time', 'avg_energy',
+            'ratio_total_distance', 'makespan', 'wall_time'} <= set(rows[0])
+    assert {(r['run'], r['seed']) for r in rows} == {('0', '7'), ('1', '8')}
+    assert all(int(r['defects_found']) == int(r['defects_total']) > 0 for r in rows)
+    for name in ('summary.csv', 'table7.csv', 'table7.md', 'report.md') + tuple(
+            f[0] for f in FIGURES):
+        assert (out / name).stat().st_size > 200, name
+    # Seeded missions: a second sweep gives the same outcomes (clocks aside).
+    assert outcome_rows(out) == outcome_rows(reference)
+    # A rerun flies nothing.
+    assert main(['sweep', '--profile', str(tmp_path / 'tiny.yaml'), '--out', str(out),
+                 '--no-progress', '--no-report']) == 0
+    assert f'0 run(s) flown, {N_TINY} already stored' in capsys.readouterr().out
+
+
+def test_figures_have_a_log2_panel_per_severity_and_a_line_per_planner(reference):
+    import matplotlib.pyplot as plt
+    table = RunTable.from_records(RunStore(reference).records())
+    for _, metric, label in FIGURES:
+        fig = metric_figure(table, metric, label)
+        axes = fig.axes
+        assert len(axes) == 2
+        for ax, severity in zip(axes, ['simple', 'average']):
+            assert ax.get_yscale() == 'log' and ax.yaxis.get_transform().base == 2
+            assert severity in ax.get_title()
+            assert [line.get_label() for line in ax.get_lines()] == PLANNERS
+            assert len(ax.collections) == len(PLANNERS)  # one confidence band each
+            for line in ax.get_lines():
+                assert list(line.get_xdata()) == [2, 4]
+        plt.close(fig)
+
+
+def test_report_has_a_computed_verdict_per_claim_and_table7(reference):
+    text = open(os.path.join(reference, 'report.md'), encoding='utf-8').read()
+    table = RunTable.from_records(RunStore(reference).records())
+    claims = evaluate_claims(table, [])
+    assert len(claims) >= 20
+    for claim in claims:
+        assert claim.verdict in VERDICTS
+        assert f'| {claim.cid} |' in text
+    rows = [line for line in text.splitlines() if line.startswith('| C')]
+    assert len(rows) == len(claims)
+    assert all(any(f'**{v}**' in row for v in VERDICTS) for row in rows)
+    assert '59 %' in text and 'Table 7' in text and 'fig12_mean_detection_time.png' in text
+    t7 = read_csv(os.path.join(reference, 'table7.csv'))
+    assert [(r['severity'], r['uavs']) for r in t7] == [
+        ('simple', '2'), ('simple', '4'), ('average', '2'), ('average', '4')]
+    for r in t7:
+        pct = (float(r['booby_max_tour_length']) - float(r['ota_max_tour_length'])) / float(
+            r['ota_max_tour_length']) * 100
+        assert float(r['pct_diff_length']) == pytest.approx(pct)
+        assert float(r['time_ratio']) == pytest.approx(
+            float(r['ota_running_time']) / float(r['booby_running_time']))
+    # Severity "advanced" was not swept: its claim is "not tested", not guessed.
+    advanced = [c for c in claims if c.text.startswith('Advanced severity')]
+    assert advanced and advanced[0].verdict == 'not tested'
+
+
+def test_verdicts_follow_the_data():
+    assert trend([2, 4, 8], [9.0, 5.0, 1.0]) == 'decreasing'
+    assert trend([2, 4, 8, 16], [9.0, 5.0, 6.0, 1.0]) == 'mostly decreasing'
+    assert trend([2, 4, 8], [1.0, 5.0, 9.0]) == 'increasing'
+
+    def record(planner, uavs, mdt, dist, run_time):
+        metrics = {'mean_detection_time': mdt, 'total_distance': dist,
+                   'max_tour_length': dist / uavs, 'running_time': run_time,
+                   'avg_energy': dist * 5.8 / uavs, 'makespan': dist / uavs, 'wall_time': 1.0,
+                   'defects_found': 30, 'defects_total': 30, 'battery_swaps': 0}
+        return {'key': f'{planner}{uavs}', 'planner': planner, 'uavs': uavs,
+                'severity': 'simple', 'run': 0, 'seed': 1, 'metrics': metrics}
+
+    fast = RunTable.from_records([record('booby', u, 10 / u, 100, 0.01) for u in (2, 4)]
+                                 + [record('random', u, 100 / u, 900, 0.1) for u in (2, 4)])
+    slow = RunTable.from_records([record('booby', u, 100 / u, 100, 1.0) for u in (2, 4)]
+                                 + [record('random', u, 10 / u, 900, 0.1) for u in (2, 4)])
+    by_text = {}
+    for name, table in (('fast', fast), ('slow', slow)):
+        for c in evaluate_claims(table, []):
+            by_text.setdefault(c.text, {})[name] = c.verdict
+    lowest_mdt = by_text['Booby has the lowest mean detection time in all settings (vs ACO, '
+                         'OTA and random; the paper did not time PSO).']
+    assert lowest_mdt == {'fast': 'holds', 'slow': 'does not hold'}
+    assert by_text['Booby solves every scenario faster than all the other algorithms.'] == {
+        'fast': 'holds', 'slow': 'does not hold'}
+
+
+# -- resume -------------------------------------------------------------------
+
+def test_interrupted_sweep_resumes_without_loss_or_duplicates(tmp_path, repo_root,
+                                                              monkeypatch, reference):
+    monkeypatch.chdir(repo_root)
+    out = tmp_path / 'sweep'
+    profile = tiny_profile()
+    # 1. A partial sweep, as if stopped after 7 runs.
+    first = run_sweep(profile, out, jobs=2, progress=False, limit=7)
+    assert first.done == 7 and len(RunStore(out).done_keys()) == 7
+    # 2. Interrupted mid-way: Ctrl-C while storing the 6th run of the second sweep.
+    real_put = RunStore.put
+    calls = []
+
+    def flaky_put(self, record, result=None):
+        calls.append(record['key'])
+        if len(calls) == 6:
+            raise KeyboardInterrupt
+        real_put(self, record, result)
+
+    monkeypatch.setattr(RunStore, 'put', flaky_put)
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(profile, out, jobs=2, progress=False)
+    monkeypatch.setattr(RunStore, 'put', real_put)
+    assert len(RunStore(out).done_keys()) == 7 + 5
+    # 3. A writer killed mid-write leaves a temporary file behind, never a record.
+    (out / 'runs' / '.booby_U02_simple_r000.json.999.tmp').write_text('{"key": "boo')
+    # 4. The rerun flies exactly the missing runs.
+    last = run_sweep(profile, out, jobs=2, progress=False)
+    assert (last.skipped, last.done, last.failed) == (12, N_TINY - 12, {})
+    names = os.listdir(out / 'runs')
+    assert len(names) == N_TINY and not [n for n in names if n.endswith('.tmp')]
+    build_report(out, figures=False)
+    assert outcome_rows(out) == outcome_rows(reference)
+
+
+def test_a_folder_of_other_settings_is_refused_and_a_larger_grid_extends(tmp_path, repo_root,
+                                                                         monkeypatch):
+    monkeypatch.chdir(repo_root)
+    small = tiny_profile(planners=['ota'], runs=1)
+    assert run_sweep(small, tmp_path, jobs=1, progress=False).done == 4
+    grown = tiny_profile(planners=['ota'], runs=2)
+    outcome = run_sweep(grown, tmp_path, jobs=1, progress=False)
+    assert (outcome.skipped, outcome.done) == (4, 4)
+    other = tiny_profile(planners=['ota'], params={'battery_reserve': 10.0})
+    with pytest.raises(ConfigError, match='other settings'):
+        run_sweep(other, tmp_path, jobs=1, progress=False)
+
+
+def test_a_failed_run_is_reported_not_stored_and_retried(tmp_path, monkeypatch):
+    from concurrent.futures import ThreadPoolExecutor
+
+    from booby_inspection.evaluation import runner
+
+    real_run_one = runner.run_one
+
+    def broken_ota(planner, **kwargs):
+        if planner == 'ota':
+            raise RuntimeError('planner crashed')
+        return real_run_one(planner, **kwargs)
+
+    profile = tiny_profile(planners=['booby', 'ota'], runs=1)
+    monkeypatch.setattr(runner, 'run_one', broken_ota)
+    with ThreadPoolExecutor(2) as pool:  # in-process, so the patch applies
+        outcome = run_sweep(profile, tmp_path, executor=pool, progress=False)
+    assert outcome.done == 4 and sorted(outcome.failed) == [
+        'ota_U02_average_r000', 'ota_U02_simple_r000', 'ota_U04_average_r000',
+        'ota_U04_simple_r000']
+    assert 'planner crashed' in outcome.failed['ota_U02_simple_r000']
+    assert all(k.startswith('booby') for k in RunStore(tmp_path).done_keys())
+    monkeypatch.setattr(runner, 'run_one', real_run_one)
+    again = run_sweep(profile, tmp_path, jobs=1, progress=False)
+    assert (again.skipped, again.done, again.failed) == (4, 4, {})
+
+
+def test_sigkilled_sweep_process_keeps_every_finished_run(tmp_path, repo_root):
+    profile = write_profile(tmp_path / 'kill.yaml', planners=['booby', 'ota', 'random'],
+                            runs=8)
+    total = 3 * 2 * 2 * 8
+    out = tmp_path / 'sweep'
+    argv = [sys.executable, '-m', 'booby_inspection.cli', 'sweep', '--profile', profile,
+            '--out', str(out), '--jobs', '2', '--no-progress', '--no-report']
+    proc = subprocess.Popen(argv, cwd=repo_root, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and proc.poll() is None:
+            runs = out / 'runs'
+            if runs.is_dir() and len(os.listdir(runs)) >= 10:
+                break
+            time.sleep(0.01)
+        os.killpg(proc.pid, signal.SIGKILL)  # the sweep and its worker processes
+    finally:
+        proc.wait(timeout=30)
+    survivors = [n for n in os.listdir(out / 'runs') if n.endswith('.json')]
+    assert 0 < len(survivors) < total, 'the kill should land mid-sweep'
+    for name in survivors:  # every stored run is complete
+        record = json.loads((out / 'runs' / name).read_text())
+        assert record['key'] + '.json' == name
+    proc = subprocess.run(argv, cwd=repo_root, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert f'{len(survivors)} already stored' in proc.stdout
+    assert len(RunStore(out).records()) == total
+    assert not [n for n in os.listdir(out / 'runs') if not n.endswith('.json')]
+
+
+# -- Dask ---------------------------------------------------------------------
+
+def test_dask_scheduler_path_gives_the_same_runs(tmp_path, capsys, repo_root, monkeypatch,
+                                                 reference):
+    distributed = pytest.importorskip('distributed')
+    monkeypatch.chdir(repo_root)
+    profile = write_profile(tmp_path / 'tiny.yaml')
+    out = tmp_path / 'sweep'
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
+                                  dashboard_address=None) as cluster:
+        rc = main(['sweep', '--profile', profile, '--out', str(out), '--no-progress',
+                   '--scheduler', cluster.scheduler_address])
+    assert rc == 0
+    text = capsys.readouterr().out
+    assert 'Dask scheduler' in text and f'{N_TINY} run(s) flown' in text
+    assert outcome_rows(out) == outcome_rows(reference)
