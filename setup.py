@@ -22,6 +22,11 @@ def tree(folder):
 # lib/booby_inspection/<name> (see setup.cfg).
 CONSOLE_SCRIPTS = [
     'booby-inspection = booby_inspection.cli:main',
+    'central_control = booby_inspection.nodes.central_control:main',
+    'uav = booby_inspection.nodes.uav:main',
+    'world = booby_inspection.nodes.world:main',
+    'metrics = booby_inspection.nodes.metrics:main',
+    'mission = booby_inspection.commands.mission_cmd:main',
 ]
 
 setup(

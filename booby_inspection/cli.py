@@ -17,6 +17,7 @@ COMMANDS = {
     'map': 'map_cmd',
     'scenario': 'scenario_cmd',
     'run': 'run_cmd',
+    'mission': 'mission_cmd',
     'sweep': 'sweep_cmd',
     'report': 'report_cmd',
 }

@@ -1,0 +1,162 @@
+#!/usr/bin/env python3
+"""
+Benchmark the multi-process ROS 2 mission against the in-process simulator.
+
+For each fleet size (default U = 4 and 16) on the default map with advanced severity:
+the in-process ``Simulator(...).run()`` wall time, then the same mission as a ROS
+multi-process run (``booby-inspection mission``): the whole wall time (process start,
+DDS discovery, zoning, the flight, result and exit) and the mission phase alone (first
+log entry to the end, as the metrics node measures it), and the peak memory of the
+whole process tree (sum over the runner's descendants of their VmHWM, read from /proc
+while they run). It also checks that both runs give the same mission.
+
+Usage: ``python benchmarks/bench_ros_mission.py [--uavs 4 16] [--domain-id 90]``.
+Blocks for a few minutes.
+"""
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+
+def descendants(pid):
+    """Return the pids of every descendant of ``pid`` (from /proc)."""
+    parent = {}
+    for entry in os.listdir('/proc'):
+        if entry.isdigit():
+            try:
+                with open(f'/proc/{entry}/stat') as f:
+                    parent[int(entry)] = int(f.read().rsplit(')', 1)[1].split()[1])
+            except (OSError, IndexError, ValueError):
+                pass
+    out, todo = [], [pid]
+    while todo:
+        p = todo.pop()
+        kids = [c for c, pp in parent.items() if pp == p]
+        out += kids
+        todo += kids
+    return out
+
+
+def vm_hwm_kib(pid):
+    """Return the peak resident set size (VmHWM, KiB) of ``pid``, or 0."""
+    try:
+        with open(f'/proc/{pid}/status') as f:
+            for line in f:
+                if line.startswith('VmHWM:'):
+                    return int(line.split()[1])
+    except OSError:
+        pass
+    return 0
+
+
+class TreeMemory:
+    """Poll a process tree's VmHWM every ``period`` s in a thread; ``peak_mib`` is the sum."""
+
+    def __init__(self, pid, period=0.25):
+        self.pid = pid
+        self.period = period
+        self.seen = {}
+        self.stop = threading.Event()
+        self.thread = threading.Thread(target=self.run, daemon=True)
+        self.thread.start()
+
+    def run(self):
+        """Poll until stopped."""
+        while not self.stop.is_set():
+            for p in [self.pid] + descendants(self.pid):
+                hwm = vm_hwm_kib(p)
+                if hwm:
+                    self.seen[p] = max(self.seen.get(p, 0), hwm)
+            time.sleep(self.period)
+
+    @property
+    def peak_mib(self):
+        """Sum of every process's peak RSS (MiB)."""
+        return sum(self.seen.values()) / 1024.0
+
+    def close(self):
+        """Stop polling (blocks briefly)."""
+        self.stop.set()
+        self.thread.join(timeout=2)
+
+
+def in_process(uavs, severity, seed):
+    """Run the in-process simulator; returns (MissionResult, wall s)."""
+    from booby_inspection.core.config import MissionConfig, resolve_path
+    from booby_inspection.core.mission_setup import load_mission
+    from booby_inspection.core.planners.booby import BoobyPolicy
+    from booby_inspection.core.simulator import Simulator
+    from booby_inspection.ros_protocol import load_fleet
+    cfg = MissionConfig.load(None, uavs=uavs, severity=severity, seed=seed)
+    setup = load_mission(cfg)
+    names = load_fleet(resolve_path('config/crazyflies.yaml'), uavs)
+    t0 = time.perf_counter()
+    result = Simulator(setup.map, setup.depot, setup.scenario.defects, BoobyPolicy(), cfg,
+                       n_uavs=uavs, uav_names=names, severity=severity).run()
+    return result, time.perf_counter() - t0
+
+
+def ros_mission(uavs, severity, seed, domain_id, out):
+    """Run the ROS multi-process mission; returns (MissionResult, wall s, peak MiB)."""
+    from booby_inspection.core.result import MissionResult
+    cmd = [sys.executable, '-m', 'booby_inspection.commands.mission_cmd', '--uavs', str(uavs),
+           '--severity', severity, '--seed', str(seed), '--domain-id', str(domain_id),
+           '--out', out, '--no-png', '--quiet', '--start-delay', '0']
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    memory = TreeMemory(proc.pid)
+    text, _ = proc.communicate()
+    wall = time.perf_counter() - t0
+    memory.close()
+    if proc.returncode != 0:
+        raise RuntimeError(f'ROS mission failed ({proc.returncode}):\n{text}')
+    return MissionResult.from_json(os.path.join(out, 'result.json')), wall, memory.peak_mib
+
+
+def same(a, b):
+    """Whether two results are the same mission (sequences, detections; timing aside)."""
+    return ([t.cells for t in a.tours] == [t.cells for t in b.tours]
+            and [t.times for t in a.tours] == [t.times for t in b.tours]
+            and [d['time'] for d in a.defects] == [d['time'] for d in b.defects])
+
+
+def main(argv=None):
+    """Run the benchmark and print the table (blocks for minutes)."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--uavs', type=int, nargs='+', default=[4, 16])
+    parser.add_argument('--severity', default='advanced')
+    parser.add_argument('--seed', type=int, default=1)
+    parser.add_argument('--domain-id', type=int, default=90)
+    parser.add_argument('--json', default=None, help='also write the figures to this file')
+    args = parser.parse_args(argv)
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    rows = []
+    for uavs in args.uavs:
+        ref, wall_in = in_process(uavs, args.severity, args.seed)
+        with tempfile.TemporaryDirectory() as out:
+            res, wall_ros, peak = ros_mission(uavs, args.severity, args.seed, args.domain_id,
+                                              out)
+        rows.append({'uavs': uavs, 'cells': ref.n_cells, 'decisions': ref.decisions,
+                     'in_process_s': wall_in, 'ros_total_s': wall_ros,
+                     'ros_mission_s': res.wall_time, 'ratio_total': wall_ros / wall_in,
+                     'ratio_mission': res.wall_time / wall_in, 'peak_tree_mib': peak,
+                     'processes': uavs + 4, 'same_result': same(res, ref)})
+        r = rows[-1]
+        print(f'U={uavs:3d}: in-process {wall_in:6.2f} s | ROS total {wall_ros:6.1f} s '
+              f'({r["ratio_total"]:5.1f}x), mission phase {res.wall_time:6.1f} s '
+              f'({r["ratio_mission"]:5.1f}x) | peak memory of the tree {peak:7.0f} MiB '
+              f'({uavs + 4} processes) | same result: {r["same_result"]}', flush=True)
+    if args.json:
+        with open(args.json, 'w', encoding='utf-8') as f:
+            json.dump(rows, f, indent=1)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,327 @@
+"""
+``booby-inspection mission``: fly the multi-node ROS 2 mission as separate processes.
+
+Starts ``central_control``, ``world``, ``metrics`` and U ``uav`` processes (each with
+``--ros-args --params-file CONFIG -p use_sim_time:=true ...``) in their own process
+groups, waits for the mission to end, prints the metrics table with the bound ratios
+and writes ``result.json`` and ``mission.png`` into ``--out``. On Ctrl-C, a child's
+failure or the time limit it stops every child (SIGINT, then SIGTERM, then SIGKILL,
+with deadlines) and exits non-zero. Node logs go to ``OUT/logs/<node>.log``.
+"""
+
+import ctypes
+import os
+import signal
+import subprocess
+import sys
+import time
+
+from ..core.config import default_config_path, MissionConfig, resolve_path
+from ..core.errors import ConfigError
+
+HELP = 'run the multi-node ROS 2 mission (central_control, world, metrics, one uav per UAV)'
+
+NODE_MODULE = 'booby_inspection.nodes.'
+STOP_STEPS = ((signal.SIGINT, 5.0), (signal.SIGTERM, 3.0), (signal.SIGKILL, 2.0))
+
+
+def add_arguments(parser):
+    """Register the mission options."""
+    parser.add_argument('--config', default=None,
+                        help='ROS parameter YAML (default: the bundled config/mission.yaml)')
+    parser.add_argument('--uavs', type=int, default=None, help='fleet size U (default: config)')
+    parser.add_argument('--map', default=None, help='nav2 map YAML (default: config)')
+    parser.add_argument('--depot', type=int, nargs=2, metavar=('ROW', 'COL'), default=None,
+                        help='take-off grid cell (default: config)')
+    parser.add_argument('--seed', type=int, default=None, help='mission seed (default: config)')
+    parser.add_argument('--severity', default=None, help='defect severity (default: config)')
+    parser.add_argument('--fleet', default='config/crazyflies.yaml',
+                        help='crazyflies.yaml-style fleet file (default config/crazyflies.yaml)')
+    parser.add_argument('--out', default='mission_out',
+                        help='output folder for result.json, mission.png, logs/ '
+                             '(default mission_out)')
+    parser.add_argument('--domain-id', type=int, default=None,
+                        help='ROS_DOMAIN_ID for every node (default: $ROS_DOMAIN_ID or 0)')
+    parser.add_argument('--timeout', type=float, default=900.0,
+                        help='wall-time limit of the whole mission in s (default 900)')
+    parser.add_argument('--turn-timeout', type=float, default=30.0,
+                        help='wall time a UAV may take to answer its turn, s (default 30)')
+    parser.add_argument('--start-delay', type=float, default=1.0,
+                        help='s between "every node ready" and the start, for observers to '
+                             'discover the publishers (default 1)')
+    parser.add_argument('--no-png', action='store_true', help='do not draw mission.png')
+    parser.add_argument('--quiet', action='store_true', help='print only the summary')
+
+
+def _pdeathsig():
+    """In the child: die with SIGTERM when the runner dies (Linux), so nothing is orphaned."""
+    try:
+        ctypes.CDLL('libc.so.6', use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except OSError:
+        pass
+
+
+class MissionProcesses:
+    """
+    The mission's child processes, each in its own process group.
+
+    :param out: output folder (logs go to ``out/logs``).
+    :param env: environment for the children.
+
+    """
+
+    def __init__(self, out, env):
+        self.out = out
+        self.env = env
+        self.children = []      # (name, Popen, log path)
+        os.makedirs(os.path.join(out, 'logs'), exist_ok=True)
+
+    def start(self, name, module, ros_args):
+        """Start ``python -m booby_inspection.nodes.<module> --ros-args ...`` (non-blocking)."""
+        log_path = os.path.join(self.out, 'logs', f'{name}.log')
+        log = open(log_path, 'w', encoding='utf-8')
+        try:
+            proc = subprocess.Popen(
+                [sys.executable, '-m', NODE_MODULE + module, '--ros-args'] + ros_args,
+                stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, env=self.env,
+                start_new_session=True, preexec_fn=_pdeathsig)
+        finally:
+            log.close()
+        self.children.append((name, proc, log_path))
+        return proc
+
+    def failed(self):
+        """(name, returncode, log path) of the first child that exited non-zero, or None."""
+        for name, proc, log_path in self.children:
+            code = proc.poll()
+            if code not in (None, 0):
+                return name, code, log_path
+        return None
+
+    def all_done(self):
+        """Whether every child has exited."""
+        return all(proc.poll() is not None for _, proc, _ in self.children)
+
+    def pids(self):
+        """Process ids of every child started."""
+        return [proc.pid for _, proc, _ in self.children]
+
+    def stop(self):
+        """Stop every child still running: SIGINT, SIGTERM, SIGKILL (blocks, at most ~10 s)."""
+        for sig, grace in STOP_STEPS:
+            alive = [proc for _, proc, _ in self.children if proc.poll() is None]
+            if not alive:
+                break
+            for proc in alive:
+                try:
+                    os.killpg(proc.pid, sig)
+                except (ProcessLookupError, PermissionError):
+                    pass
+            deadline = time.monotonic() + grace
+            while time.monotonic() < deadline and any(p.poll() is None for p in alive):
+                time.sleep(0.05)
+        for _, proc, _ in self.children:       # reap, and the groups' leftovers
+            try:
+                proc.wait(timeout=1.0)
+            except subprocess.TimeoutExpired:
+                pass
+            try:
+                os.killpg(proc.pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                pass
+
+
+def _tail(path, lines=15):
+    try:
+        with open(path, encoding='utf-8', errors='replace') as f:
+            return ''.join(f.readlines()[-lines:])
+    except OSError:
+        return ''
+
+
+def run(args):
+    """Run the mission; returns the exit status (blocks until it ends)."""
+    config_path = resolve_path(args.config) if args.config else default_config_path()
+    depot = tuple(args.depot) if args.depot else None
+    cfg = MissionConfig.load(config_path, uavs=args.uavs, map=args.map, depot=depot,
+                             seed=args.seed, severity=args.severity)
+    from ..core.energy import EnergyModel
+    from ..core.map_io import load_map
+    from ..core.pipe_map import check_depot, check_reachable
+    from ..nodes.common import with_depot
+    from ..ros_protocol import load_fleet
+    cfg = with_depot(cfg)
+    map_path = resolve_path(cfg.map)
+    pipe_map = load_map(map_path)
+    check_depot(pipe_map, cfg.depot)
+    check_reachable(pipe_map, cfg.depot, EnergyModel.from_config(cfg).max_radius)
+    fleet_path = resolve_path(args.fleet)
+    names = load_fleet(fleet_path, cfg.uavs)
+    out = os.path.abspath(args.out)
+    result_path = os.path.join(out, 'result.json')
+    if os.path.exists(result_path):
+        os.remove(result_path)
+    env = dict(os.environ)
+    if args.domain_id is not None:
+        if not 0 <= args.domain_id <= 232:
+            raise ConfigError(f'--domain-id must be in 0..232, got {args.domain_id}')
+        env['ROS_DOMAIN_ID'] = str(args.domain_id)
+    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    env['PYTHONUNBUFFERED'] = '1'
+    for name in ('OMP_NUM_THREADS', 'OPENBLAS_NUM_THREADS', 'MKL_NUM_THREADS'):
+        env.setdefault(name, '1')     # U + 3 processes: no thread pools each
+    common = ['--params-file', config_path, '-p', 'use_sim_time:=true',
+              '-p', f'map:={map_path}', '-p', f'uavs:={cfg.uavs}', '-p', f'seed:={cfg.seed}',
+              '-p', f'severity:={cfg.severity}',
+              '-p', f'depot:=[{cfg.depot[0]},{cfg.depot[1]}]',
+              '-p', f'fleet_file:={fleet_path}']
+    say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))
+    say(f'[mission] {pipe_map.name}: {pipe_map.n_cells} cells, {cfg.uavs} UAVs '
+        f'({", ".join(names)}), severity {cfg.severity}, seed {cfg.seed}, '
+        f'ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}; logs in {out}/logs')
+    procs = MissionProcesses(out, env)
+    t0 = time.monotonic()
+    try:
+        procs.start('central_control', 'central_control', common)
+        procs.start('metrics', 'metrics', common + ['-p', f'result_file:={result_path}'])
+        for name in names:
+            procs.start(f'uav_{name}', 'uav', common + ['-p', f'uav_name:={name}',
+                                                        '-r', f'__node:=uav_{name}'])
+        procs.start('world', 'world', common + ['-p', f'turn_timeout:={args.turn_timeout}',
+                                                '-p', f'start_delay:={args.start_delay}'])
+        while not procs.all_done():
+            bad = procs.failed()
+            if bad is not None:
+                name, code, log_path = bad
+                procs.stop()
+                print(f'[mission] error: node {name} exited with status {code}; its log '
+                      f'({log_path}) ends with:\n{_tail(log_path)}', file=sys.stderr)
+                return 1
+            if time.monotonic() - t0 > args.timeout:
+                procs.stop()
+                print(f'[mission] error: the mission did not end within {args.timeout:g} s; '
+                      'every node was stopped', file=sys.stderr)
+                return 1
+            time.sleep(0.1)
+    except KeyboardInterrupt:
+        print('[mission] interrupted: stopping every node', file=sys.stderr, flush=True)
+        procs.stop()
+        return 130
+    finally:
+        procs.stop()
+    bad = procs.failed()
+    if bad is not None:
+        name, code, log_path = bad
+        print(f'[mission] error: node {name} exited with status {code}; its log ends '
+              f'with:\n{_tail(log_path)}', file=sys.stderr)
+        return 1
+    wall = time.monotonic() - t0
+    if not os.path.exists(result_path):
+        print(f'[mission] error: the metrics node wrote no result ({result_path})',
+              file=sys.stderr)
+        return 1
+    from ..core.result import MissionResult
+    result = MissionResult.from_json(result_path)
+    print(format_summary(result, wall))
+    print(f'[mission] result: {result_path}')
+    if not args.no_png:
+        png = os.path.join(out, 'mission.png')
+        render_mission_png(png, pipe_map, cfg, result)
+        print(f'[mission] picture: {png}')
+    return 0
+
+
+def format_summary(result, wall):
+    """Return the metrics table (with lower bounds and ratios) as text."""
+    m = result.metrics()
+    bounds = result.bounds()
+    ratios = result.bound_ratios()
+    rows = [
+        ('mean detection time', m['mean_detection_time'], 's', 'mean_detection_time'),
+        ('total distance', m['total_distance'], 'm', 'total_distance'),
+        ('max tour length', m['max_tour_length'], 'm', None),
+        ('running time (planner)', m['running_time'], 's', None),
+        ('avg energy per UAV', m['avg_energy'], 'J', None),
+        ('makespan', m['makespan'], 's', 'makespan'),
+    ]
+    lines = [f'booby mission over ROS 2: {result.map_name}, {result.n_cells} cells, '
+             f'{result.n_uavs} UAVs, severity {result.severity}, seed {result.seed}',
+             f'  {"metric":<24}{"value":>14}  unit  {"lower bound":>12}  {"ratio":>6}']
+    for label, value, unit, key in rows:
+        bound = f'{bounds[key]:12.1f}  {ratios[key]:6.2f}' if key else f'{"":12}  {"":6}'
+        lines.append(f'  {label:<24}{value:14.3f}  {unit:<4}  {bound}')
+    lines.append(f'  defects found {m["defects_found"]}/{m["defects_total"]}, battery swaps '
+                 f'{m["battery_swaps"]}, final return {m["return_distance"]:.1f} m, '
+                 f'{result.decisions} decisions ({m["mean_decision_us"]:.0f} us each), '
+                 f'wall time {wall:.1f} s')
+    return '\n'.join(lines)
+
+
+def render_mission_png(path, pipe_map, cfg, result, dpi=120):
+    """Draw zones (coloured), each UAV's path and the defects to a PNG (blocks on file I/O)."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from ..core.zoning import make_zones
+    from ..plotting import draw_depot, draw_network
+
+    zoning = make_zones(pipe_map, cfg.zones_k, cfg.seed, cfg.zones_n_init, cfg.zones_k_max)
+    fig, ax = plt.subplots(figsize=(10, 10))
+    try:
+        draw_network(ax, pipe_map)
+        from ..plotting import map_extent
+        cmap = plt.get_cmap('Pastel1' if zoning.k <= 9 else 'tab20')
+        xy = pipe_map.xy
+        rgba = np.zeros(pipe_map.shape + (4,))
+        colours = np.array([cmap(z % cmap.N) for z in range(zoning.k)])
+        rgba[pipe_map.cells[:, 0], pipe_map.cells[:, 1]] = colours[zoning.labels]
+        ax.imshow(rgba, extent=map_extent(pipe_map), origin='upper', interpolation='nearest',
+                  zorder=2)
+        depot_xy = pipe_map.cell_to_xy(*cfg.depot)
+        ucmap = plt.get_cmap('tab10')
+        for u, tour in enumerate(result.tours):
+            pts = [depot_xy] + [depot_xy if c < 0 else xy[c] for c in tour.waypoints]
+            pts = np.array(pts)
+            ax.plot(pts[:, 0], pts[:, 1], linewidth=0.6, alpha=0.8, color=ucmap(u % 10),
+                    zorder=3, label=f'{tour.name} ({tour.distance:.0f} m)'
+                    if u < 16 else None)
+        cells = [d['cell'] for d in result.defects]
+        if cells:
+            ax.plot(xy[cells, 0], xy[cells, 1], 'o', markersize=3, color='#c51b8a',
+                    linestyle='none', zorder=4, label=f'defects ({len(cells)})')
+        draw_depot(ax, pipe_map, cfg.depot)
+        ax.legend(loc='upper right', fontsize=7, framealpha=0.9)
+        m = result.metrics()
+        ax.set_title(f'{result.map_name}: {result.n_uavs} UAVs, {zoning.k} zones; mean '
+                     f'detection {m["mean_detection_time"]:.0f} s, total '
+                     f'{m["total_distance"]:.0f} m')
+        fig.tight_layout()
+        fig.savefig(path, dpi=dpi)
+    finally:
+        plt.close(fig)
+    return path
+
+
+def main(argv=None):
+    """Console script ``mission``: the same as ``booby-inspection mission``."""
+    import argparse
+    parser = argparse.ArgumentParser(prog='mission', description=HELP)
+    add_arguments(parser)
+    args = parser.parse_args(argv)
+    try:
+        return run(args)
+    except ConfigError as exc:
+        print(f'mission: error: {exc}', file=sys.stderr)
+        return 2
+    except Exception as exc:  # noqa: B902 - BoobyInputError and friends: one line
+        from ..core.errors import BoobyInputError
+        if isinstance(exc, BoobyInputError):
+            print(f'mission: error: {exc}', file=sys.stderr)
+            return 2
+        raise
+
+
+if __name__ == '__main__':
+    sys.exit(main())

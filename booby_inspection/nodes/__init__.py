@@ -1,0 +1,1 @@
+"""ROS 2 nodes of the mission: central_control, uav, world, metrics (thin wrappers of the core)."""

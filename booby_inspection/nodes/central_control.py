@@ -1,0 +1,239 @@
+"""
+The ``central_control`` node: zones, the initial role assignment and zone-claim arbitration.
+
+At start it clusters the map into zones (``core.zoning.make_zones``, the same seed and
+parameters as the in-process BoobyPolicy) and computes the initial assignment
+(``core.planners.booby.initial_assignment``); it publishes the zone map
+(OccupancyGrid, value = zone id), the zone table and the role table (latched JSON).
+It then keeps a replica of the mission board from the ordered log and judges every
+decision that claims a zone as primary: the claim passes only if, applied after
+every earlier log entry, no zone ends up with two primaries (it answers on
+``/booby/claim_verdicts``; the world accepts the claim only on a positive verdict).
+"""
+
+import copy
+import time
+
+from rclpy.node import Node
+from std_msgs.msg import String
+
+from .common import (declare, declare_mission_config, Diagnostics, grid_message,
+                     load_mission_map, run_node, steady_clock)
+from .. import ros_protocol as rp
+from ..core.config import resolve_path
+from ..core.planners.booby import initial_assignment, PRIMARY
+from ..core.planners.booby_board import MissionBoard
+from ..core.zoning import make_zones
+
+
+def board_trial_copy(board):
+    """Return a copy of ``board`` whose changes do not touch the original (zoning shared)."""
+    trial = copy.copy(board)
+    trial.primary_of = board.primary_of.copy()
+    trial.remaining = board.remaining.copy()
+    trial.defects_found = board.defects_found.copy()
+    trial.role = list(board.role)
+    trial.zone_of_uav = list(board.zone_of_uav)
+    trial.requests = {rid: copy.copy(req) for rid, req in board.requests.items()}
+    trial.log = []
+    return trial
+
+
+def check_claim(board, ops):
+    """Apply ``ops`` to a trial copy of ``board``; returns '' if valid, else the reason."""
+    trial = board_trial_copy(board)
+    try:
+        for op in ops:
+            trial.apply(tuple(op))
+    except (ValueError, KeyError, IndexError, TypeError) as exc:
+        return str(exc) or type(exc).__name__
+    for op in ops:
+        if op[0] == 'role' and op[2] == PRIMARY and trial.remaining[op[3]] <= 0:
+            return f'zone {op[3]} is already inspected'
+    primaries = [int(p) for p in trial.primary_of if p >= 0]
+    if len(primaries) != len(set(primaries)):
+        return 'a UAV would be primary of two zones'
+    return ''
+
+
+class CentralControlNode(Node):
+    """
+    Central control; dependencies may be injected (else read from parameters).
+
+    :param config: MissionConfig (default: the node's parameters).
+    :param pipe_map: PipeMap (default: loaded from ``config.map``).
+    :param uav_names: fleet names (default: the first U robots of ``fleet_file``).
+
+    """
+
+    def __init__(self, config=None, pipe_map=None, uav_names=None, **kwargs):
+        super().__init__('central_control', **kwargs)
+        self.config = config or declare_mission_config(self)
+        fleet_file = declare(self, 'fleet_file', 'config/crazyflies.yaml',
+                             'crazyflies.yaml-style fleet file (robots: {cf1: ...})')
+        self.exit_on_end = declare(self, 'exit_on_end', True, 'end the node after the mission')
+        self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
+        self.n = int(self.config.uavs)
+        self.names = list(uav_names) if uav_names else rp.load_fleet(
+            resolve_path(fleet_file), self.n)
+        self.index = {name: i for i, name in enumerate(self.names)}
+        self.diag = Diagnostics(self, 'central_control')
+        cfg = self.config
+        t0 = time.perf_counter()
+        self.zoning = make_zones(self.map, cfg.zones_k, cfg.seed, cfg.zones_n_init,
+                                 cfg.zones_k_max)
+        self.assignment = initial_assignment(self.zoning, self.n, cfg.seed)
+        self.planning_s = time.perf_counter() - t0
+        self.board = MissionBoard(self.zoning, self.n)
+        for uav, role, zone in self.assignment:
+            if role == PRIMARY:
+                self.board.op_role(uav, PRIMARY, zone)
+                self.board.op_post('join', uav, zone)
+        for uav, role, _ in self.assignment:
+            if role != PRIMARY:
+                self.board.op_role(uav, 'idle', -1)
+        self.roles_version = 0
+        self.next_seq = 0
+        self.pending = {}            # seq -> log entry received early
+        self.claims = {}             # turn seq -> decision awaiting judgement
+        self.last_turn = (-1, -1)
+        self.finished = False
+        self.exit_code = 0
+        self.claims_judged = 0
+
+        latched = rp.qos('latched')
+        self.map_pub = self.create_publisher(type(grid_message(self.map, [0])),
+                                             rp.TOPIC_ZONE_MAP, latched)
+        self.zones_pub = self.create_publisher(String, rp.TOPIC_ZONES, latched)
+        self.roles_pub = self.create_publisher(String, rp.TOPIC_ROLES, latched)
+        self.ready_pub = self.create_publisher(String, rp.TOPIC_READY, latched)
+        self.verdict_pub = self.create_publisher(String, rp.TOPIC_VERDICTS, rp.qos('ordered'))
+        self.create_subscription(String, rp.TOPIC_LOG, self.on_log, rp.qos('ordered'))
+        self.create_subscription(String, rp.TOPIC_CLAIMS, self.on_decision, rp.qos('ordered'))
+        self.publish_zones()
+        self.publish_roles()
+        self.ready_pub.publish(String(data=rp.encode('ready', node='central_control')))
+        self.diag_timer = self.create_timer(1.0, self.diag.publish, clock=steady_clock())
+        self.get_logger().info(
+            f'central_control: {self.zoning.k} zones on {self.map.n_cells} cells in '
+            f'{self.planning_s:.2f} s; primaries '
+            + ', '.join(f'{self.names[u]}->z{z}' for u, r, z in self.assignment if r == PRIMARY))
+
+    def publish_zones(self):
+        """Publish the zone map (OccupancyGrid) and the zone table (latched JSON)."""
+        self.map_pub.publish(grid_message(self.map, self.zoning.labels))
+        z = self.zoning
+        self.zones_pub.publish(String(data=rp.encode(
+            'zones', map=self.map.name, n_cells=self.map.n_cells, k=z.k,
+            labels=z.labels.tolist(), sizes=z.sizes.tolist(), centroids=z.centroids.tolist(),
+            seed=int(self.config.seed), checksum=rp.labels_checksum(z.labels),
+            planning_s=self.planning_s, uavs=self.names)))
+
+    def publish_roles(self):
+        """Publish the initial assignment and the current role table (latched JSON, versioned)."""
+        self.roles_version += 1
+        roles = {name: [self.board.role[i], int(self.board.zone_of_uav[i])]
+                 for i, name in enumerate(self.names)}
+        self.roles_pub.publish(String(data=rp.encode(
+            'roles', version=self.roles_version, roles=roles,
+            assignment=[[self.names[u], r, int(z)] for u, r, z in self.assignment],
+            primary_of=[int(p) for p in self.board.primary_of])))
+
+    # -- the log -------------------------------------------------------------
+    def on_log(self, msg):
+        """Ordered log batch: apply entries in sequence order (buffering early ones)."""
+        try:
+            data = rp.decode(msg.data, 'log')
+            entries = data['entries']
+            if not isinstance(entries, list):
+                raise rp.ProtocolError('entries must be a list')
+        except rp.ProtocolError as exc:
+            self.diag.reject('malformed', f'log: {exc}')
+            return
+        for entry in entries:
+            seq = entry.get('seq') if isinstance(entry, dict) else None
+            if not isinstance(seq, int):
+                self.diag.reject('malformed', f'log entry without seq: {entry!r:.80}')
+                continue
+            if seq < self.next_seq or seq in self.pending:
+                self.diag.reject('duplicate', f'log entry {seq} seen already')
+                continue
+            self.pending[seq] = entry
+        while self.next_seq in self.pending:
+            self.apply(self.pending.pop(self.next_seq))
+            self.next_seq += 1
+        self.judge_claims()
+
+    def apply(self, entry):
+        """Apply one log entry to the board replica."""
+        kind = entry.get('kind')
+        arrival = entry.get('arrival')
+        if arrival:
+            self.board.op_inspected(int(arrival['cell']), bool(arrival['defect']))
+        if kind == 'turn':
+            self.last_turn = (entry['seq'], entry['uav'])
+        elif kind == 'decision':
+            changed = False
+            for op in entry['ops']:
+                try:
+                    self.board.apply(tuple(op))
+                except (ValueError, KeyError, IndexError, TypeError) as exc:
+                    self.diag.reject('violation', f'accepted op {op} breaks the board: {exc}')
+                changed = changed or op[0] == 'role'
+            if changed:
+                self.publish_roles()
+        elif kind == 'end':
+            self.get_logger().info(f'mission ended; {self.claims_judged} zone claims judged, '
+                                   f'{self.diag.rejected} inputs rejected')
+            self.diag.publish()
+            if self.exit_on_end:
+                self.finished = True
+
+    # -- zone claims ---------------------------------------------------------
+    def on_decision(self, msg):
+        """Queue the zone claims (if any) of a UAV's decision for judgement."""
+        try:
+            data = rp.decode(msg.data, 'decision')
+            uav = self.index.get(data['uav'])
+            if uav is None:
+                raise rp.ProtocolError(f'unknown UAV {data["uav"]!r}')
+            ops = rp.check_ops(data['ops'], uav, self.zoning.k)
+            turn = data['turn']
+            if not isinstance(turn, int):
+                raise rp.ProtocolError('turn must be an integer')
+        except rp.ProtocolError as exc:
+            self.diag.reject('invalid', f'decision: {exc}')
+            return
+        if not any(op[0] == 'role' and op[2] == 'primary' for op in ops):
+            return
+        if turn < self.last_turn[0] or turn in self.claims:
+            self.diag.reject('stale', f'claim of {data["uav"]} for old turn {turn}')
+            return
+        self.claims[turn] = (uav, ops, data)
+        self.judge_claims()
+
+    def judge_claims(self):
+        """Judge the claims whose turn entry the replica has applied."""
+        for turn in sorted(self.claims):
+            if turn >= self.next_seq:
+                break
+            uav, ops, data = self.claims.pop(turn)
+            if (turn, uav) != self.last_turn:
+                self.diag.reject('stale', f'claim of {data["uav"]} for turn {turn}, which is '
+                                 f'not its open turn {self.last_turn}')
+                continue
+            reason = check_claim(self.board, ops)
+            self.claims_judged += 1
+            if reason:
+                self.diag.reject('claim', f'claim of {data["uav"]} at turn {turn}: {reason}')
+            self.verdict_pub.publish(String(data=rp.encode(
+                'verdict', turn=turn, uav=data['uav'], ok=not reason, reason=reason)))
+
+
+def main(args=None):
+    """Run central_control (``ros2 run booby_inspection central_control``); blocks."""
+    return run_node(CentralControlNode, args, 'central_control', __doc__)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,233 @@
+"""Helpers shared by the mission nodes: parameters, diagnostics, grids, the main() loop."""
+
+import array
+import time
+
+import numpy as np
+from rcl_interfaces.msg import ParameterDescriptor
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+
+from ..core.config import MissionConfig, resolve_path
+from ..core.errors import BoobyInputError
+
+# Mission parameters every node declares (the keys of config/mission.yaml), with units.
+MISSION_PARAMS = {
+    'map': ('maps/sprinkler_floor.yaml', 'nav2 map YAML (relative: cwd, then package share)'),
+    'depot': ([-1, -1], "take-off grid cell [row, col]; [-1, -1]: the map YAML's depot"),
+    'uavs': (8, 'fleet size U (the first U robots of the fleet file)'),
+    'severity': ('advanced', 'defect severity preset of scenarios_file'),
+    'seed': (1, 'mission seed (defects, zones, agents)'),
+    'scenarios_file': ('config/scenarios.yaml', 'severity presets YAML'),
+    'speed': (1.0, 'flight speed (m/s)'),
+    'energy_rate': (5.8, 'energy rate mu while flying (J/s)'),
+    'battery_capacity': (2430.0, 'battery capacity delta_m (J)'),
+    'battery_reserve': (0.0, 'energy kept beyond the return-to-depot energy (J)'),
+    'dwell_time': (0.0, 'inspection time per cell (s)'),
+    'zones_k': (7, 'k-means zones (0 = automatic)'),
+    'zones_k_max': (12, 'largest k tried by automatic zoning'),
+    'zones_n_init': (4, 'k-means restarts'),
+    'temp_request_threshold': (0.7, 'X: uninspected fraction above which temporaries are asked'),
+    'leave_threshold': (0.3, 'uninspected fraction below which a primary may leave'),
+    'fitness_w_defects': (2.0, 'Eq. 8 weight of defects found'),
+    'fitness_w_cost': (1.0, 'Eq. 8 weight of distance cost (per m)'),
+}
+
+
+def declare(node, name, default, description):
+    """Declare one parameter with a descriptor; returns its value (non-blocking)."""
+    node.declare_parameter(name, default, ParameterDescriptor(description=description))
+    return node.get_parameter(name).value
+
+
+def declare_mission_config(node):
+    """Declare every mission parameter on ``node`` and return the MissionConfig they give."""
+    values = {name: declare(node, name, default, text)
+              for name, (default, text) in MISSION_PARAMS.items()}
+    values['depot'] = list(values['depot'])
+    return with_depot(MissionConfig.from_params(values))
+
+
+def with_depot(config):
+    """``config`` with a concrete depot: (-1, -1) is replaced by the map YAML's ``depot``."""
+    import dataclasses
+
+    from ..core.errors import MapError
+    from ..core.map_io import read_map_depot
+    if config.depot[0] >= 0 and config.depot[1] >= 0:
+        return config
+    depot = read_map_depot(resolve_path(config.map))
+    if depot is None:
+        raise MapError(f'map {config.map} has no depot key: set the depot parameter')
+    return dataclasses.replace(config, depot=tuple(depot))
+
+
+def load_mission_map(config):
+    """Load the PipeMap of ``config.map`` (blocks on file I/O)."""
+    from ..core.map_io import load_map
+    return load_map(resolve_path(config.map))
+
+
+def steady_clock():
+    """Return a steady (wall) clock for timers that must run before /clock starts."""
+    return Clock(clock_type=ClockType.STEADY_TIME)
+
+
+class Diagnostics:
+    """Counts rejected inputs of a node and publishes them on /diagnostics (DiagnosticArray)."""
+
+    def __init__(self, node, name):
+        from diagnostic_msgs.msg import DiagnosticArray
+        self.node = node
+        self.name = name
+        self.counts = {}
+        self.notes = {}
+        self.last = ''
+        self.pub = node.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._t_last = 0.0
+
+    def maybe_publish(self, period=1.0):
+        """Publish the status if ``period`` s (wall) passed since the last time (non-blocking)."""
+        if time.monotonic() - self._t_last >= period:
+            self.publish()
+
+    def reject(self, reason, message):
+        """Count a rejected input under ``reason``, log it, publish the counts (non-blocking)."""
+        self.counts[reason] = self.counts.get(reason, 0) + 1
+        self.last = f'{reason}: {message}'
+        self.node.get_logger().warning(f'rejected input ({reason}): {message}')
+        self.publish()
+
+    @property
+    def rejected(self):
+        """Total rejected inputs."""
+        return sum(self.counts.values())
+
+    def publish(self):
+        """Publish one DiagnosticStatus: OK, or WARN with the rejected counts (non-blocking)."""
+        from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+        self._t_last = time.monotonic()
+        status = DiagnosticStatus()
+        status.name = f'{self.name}: coordination input'
+        status.hardware_id = self.name
+        status.level = DiagnosticStatus.WARN if self.counts else DiagnosticStatus.OK
+        status.message = (f'{self.rejected} rejected; last {self.last}' if self.counts
+                          else 'no rejected input')
+        values = [KeyValue(key='rejected', value=str(self.rejected))]
+        values += [KeyValue(key=f'rejected.{k}', value=str(v))
+                   for k, v in sorted(self.counts.items())]
+        values += [KeyValue(key=k, value=str(v)) for k, v in sorted(self.notes.items())]
+        status.values = values
+        msg = DiagnosticArray()
+        msg.header.stamp = self.node.get_clock().now().to_msg()
+        msg.status = [status]
+        self.pub.publish(msg)
+
+
+def grid_message(pipe_map, values, stamp=None):
+    """
+    Build an OccupancyGrid of ``pipe_map`` (frame ``world``), per-cell ``values`` (N,).
+
+    Non-network cells are -1 (unknown). OccupancyGrid rows start at the map origin
+    (bottom), so image row r is grid row H-1-r.
+    """
+    from nav_msgs.msg import OccupancyGrid
+    height, width = pipe_map.shape
+    grid = np.full((height, width), -1, dtype=np.int8)
+    rows, cols = pipe_map.cells[:, 0], pipe_map.cells[:, 1]
+    grid[height - 1 - rows, cols] = np.asarray(values, dtype=np.int8)
+    msg = OccupancyGrid()
+    msg.header.frame_id = 'world'
+    if stamp is not None:
+        msg.header.stamp = stamp
+    msg.info.resolution = float(pipe_map.resolution)
+    msg.info.width = int(width)
+    msg.info.height = int(height)
+    msg.info.origin.position.x = float(pipe_map.origin[0])
+    msg.info.origin.position.y = float(pipe_map.origin[1])
+    msg.info.origin.orientation.w = 1.0
+    msg.data = array.array('b', grid.tobytes())   # far faster than a bytes/list assignment
+    return msg
+
+
+def grid_values(pipe_map, msg):
+    """Return the per-network-cell values (N,) of an OccupancyGrid made by :func:`grid_message`."""
+    height, width = pipe_map.shape
+    grid = np.asarray(msg.data, dtype=np.int8).reshape(msg.info.height, msg.info.width)
+    return grid[height - 1 - pipe_map.cells[:, 0], pipe_map.cells[:, 1]]
+
+
+def make_executor(context=None):
+    """
+    Return a single-threaded executor (non-blocking).
+
+    rclpy's C++ EventsExecutor when available (much less overhead per message), else
+    the SingleThreadedExecutor; BOOBY_EXECUTOR=single forces the latter.
+    """
+    import os
+    if os.environ.get('BOOBY_EXECUTOR', 'events') == 'events':
+        try:
+            from rclpy.experimental import EventsExecutor
+            return EventsExecutor(context=context)
+        except (ImportError, AttributeError):
+            pass
+    return SingleThreadedExecutor(context=context)
+
+
+def wants_help(args, exe, doc):
+    """
+    Print the usage of node executable ``exe`` and return True if ``args`` ask for it.
+
+    Only the arguments before ``--ros-args`` count (``-h``/``--help``).
+    """
+    import sys
+    argv = list(sys.argv[1:] if args is None else args)
+    if '--ros-args' in argv:
+        argv = argv[:argv.index('--ros-args')]
+    if '-h' not in argv and '--help' not in argv:
+        return False
+    print(f'usage: ros2 run booby_inspection {exe} --ros-args --params-file '
+          'config/mission.yaml -p use_sim_time:=true [-p NAME:=VALUE ...]\n')
+    print((doc or '').strip())
+    print('\nmission parameters (config/mission.yaml):')
+    for name, (default, text) in MISSION_PARAMS.items():
+        print(f'  {name:<24} {text} (default {default!r})')
+    print('\nnode parameters and topics: docs/ros_interfaces.md')
+    return True
+
+
+def run_node(factory, args=None, exe=None, doc=None):
+    """
+    Jazzy-style main: init, build the node, spin until it finishes or is interrupted.
+
+    ``factory()`` builds the node; a node with a ``finished`` attribute ends the spin
+    when it becomes True and its ``exit_code`` is returned. Blocks until then.
+    """
+    if exe is not None and wants_help(args, exe, doc):
+        return 0
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = factory()
+        executor = make_executor()
+        executor.add_node(node)
+        while rclpy.ok() and not getattr(node, 'finished', False):
+            if getattr(node, 'spin_paused', False):
+                # the node's own worker thread does the work: do not compete with it
+                time.sleep(0.05)
+                node.tick()
+                continue
+            executor.spin_once(timeout_sec=0.2)
+        code = int(getattr(node, 'exit_code', 0))
+    except (KeyboardInterrupt, ExternalShutdownException):
+        code = 130
+    except BoobyInputError as exc:
+        print(f'error: {exc}', flush=True)
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code

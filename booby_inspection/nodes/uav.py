@@ -1,0 +1,396 @@
+"""
+The ``uav`` node: one UAV's own booby agent, a replica of the mission board, its telemetry.
+
+One process per UAV (``uav_name`` from the fleet file; its index = its order there).
+It builds the same board/zone replica as the in-process BoobyPolicy from
+central_control's zone table and role assignment, applies every entry of the
+ordered mission log in sequence order (every arrival: ``board.op_inspected``; every
+other UAV's accepted decision: its board ops, its reservation), and on its own turn
+runs ITS agent: ``on_inspected`` for the arrival, then ``decide``; it publishes its
+new board ops and the target on ``/booby/decisions``. It flies through a
+:class:`~.flight_backend.FlightBackend` and publishes ``/<uav>/pose``,
+``/<uav>/path``, ``/<uav>/battery`` and ``/booby/<uav>/status``.
+"""
+
+import time
+
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Path
+import numpy as np
+from rclpy.node import Node
+from rclpy.time import Time
+from sensor_msgs.msg import BatteryState
+from std_msgs.msg import String
+
+from .common import declare, declare_mission_config, Diagnostics, load_mission_map, run_node
+from .common import steady_clock
+from .flight_backend import SimFlightBackend
+from .. import ros_protocol as rp
+from ..core.config import resolve_path
+from ..core.energy import EnergyModel
+from ..core.errors import ConfigError
+from ..core.planners.booby import (agent_rng, BoobyAgent, BoobyParams, BoobyShared, IDLE,
+                                   PRIMARY)
+from ..core.policy import FINISH, FleetView, MissionContext, WAIT
+from ..core.simulator import planner_rng
+from ..core.world import World
+
+
+def build_replica(pipe_map, config, zoning, assignment, n_uavs):
+    """
+    Build one UAV process's booby state (ctx, shared, agents) as BoobyPolicy.reset does.
+
+    ``assignment`` is central_control's [(uav, role, zone)]. The local World holds no
+    defects: what a cell held is learnt from the log.
+    """
+    depot = tuple(int(v) for v in config.depot)
+    world = World(pipe_map, np.zeros(pipe_map.n_cells, dtype=bool))
+    ctx = MissionContext(map=pipe_map, world=world, depot=depot,
+                         depot_xy=pipe_map.cell_to_xy(*depot),
+                         energy=EnergyModel.from_config(config), n_uavs=n_uavs,
+                         rng=planner_rng(config.seed), config=config,
+                         fleet=FleetView(pipe_map, depot, n_uavs))
+    shared = BoobyShared(ctx, zoning, BoobyParams.from_config(config))
+    agents = [BoobyAgent(u, shared, agent_rng(config.seed, u)) for u in range(n_uavs)]
+    for uav, role, zone in sorted(assignment):
+        if role == PRIMARY:
+            agents[uav].become_primary(zone)
+    for uav, role, zone in sorted(assignment):
+        if role != PRIMARY:
+            agents[uav].st.role = IDLE
+            shared.board.op_role(uav, IDLE, -1)
+    return ctx, shared, agents
+
+
+class UavNode(Node):
+    """
+    One UAV; dependencies may be injected (else read from parameters).
+
+    :param uav_name: its name (default: parameter ``uav_name``).
+    :param config: MissionConfig (default: the node's parameters).
+    :param pipe_map: PipeMap (default: loaded from ``config.map``).
+    :param uav_names: fleet names (default: the first U robots of ``fleet_file``).
+    :param backend_factory: callable(node, name, home_xy, capacity, on_flight) -> FlightBackend
+        (default :class:`SimFlightBackend`).
+
+    """
+
+    def __init__(self, uav_name=None, config=None, pipe_map=None, uav_names=None,
+                 backend_factory=None, **kwargs):
+        name = uav_name or _name_from_args(kwargs)
+        super().__init__(f'uav_{name}' if name else 'uav', **kwargs)
+        self.name = declare(self, 'uav_name', name or 'cf1', "this UAV's name in the fleet file")
+        self.config = config or declare_mission_config(self)
+        fleet_file = declare(self, 'fleet_file', 'config/crazyflies.yaml',
+                             'crazyflies.yaml-style fleet file (robots: {cf1: ...})')
+        self.altitude = declare(self, 'altitude', 1.0, 'flight altitude above the pipes (m)')
+        self.exit_on_end = declare(self, 'exit_on_end', True, 'end the node after the mission')
+        self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
+        self.n = int(self.config.uavs)
+        self.names = list(uav_names) if uav_names else rp.load_fleet(
+            resolve_path(fleet_file), self.n)
+        if self.name not in self.names:
+            raise ConfigError(f'UAV {self.name!r} is not among the first {self.n} robots of '
+                              f'the fleet ({", ".join(self.names)})')
+        self.me = self.names.index(self.name)
+        self.diag = Diagnostics(self, f'uav {self.name}')
+        self.depot_xy = self.map.cell_to_xy(*self.config.depot)
+        factory = backend_factory or SimFlightBackend
+        self.backend = factory(self, self.name, self.depot_xy, self.config.battery_capacity,
+                               self.on_flight)
+
+        self.zones = None
+        self.roles = None
+        self.shared = None
+        self.agent = None
+        self.next_seq = 0
+        self.pending = {}
+        self.finished = False
+        self.exit_code = 0
+        self.ready_sent = False
+        self.last_status = None
+        self.n_decisions = 0
+        self.sent = None
+
+        latched = rp.qos('latched')
+        tele = rp.qos('telemetry')
+        self.decision_pub = self.create_publisher(String, rp.TOPIC_DECISIONS, rp.qos('ordered'))
+        self.claim_pub = self.create_publisher(String, rp.TOPIC_CLAIMS, rp.qos('ordered'))
+        self.ready_pub = self.create_publisher(String, rp.TOPIC_READY, latched)
+        self.status_pub = self.create_publisher(String, f'{rp.NS}/{self.name}/status', latched)
+        self.pose_pub = self.create_publisher(PoseStamped, f'/{self.name}/pose', tele)
+        self.battery_pub = self.create_publisher(BatteryState, f'/{self.name}/battery', tele)
+        self.path_pub = self.create_publisher(Path, f'/{self.name}/path', latched)
+        self.path = Path()
+        self.path.header.frame_id = rp.FRAME
+        self.log_sub = self.create_subscription(String, rp.turn_topic(self.name), self.on_log,
+                                                rp.qos('ordered'))
+        self.create_subscription(String, rp.TOPIC_ZONES, self.on_zones, latched)
+        self.create_subscription(String, rp.TOPIC_ROLES, self.on_roles, latched)
+        self.path_dirty = False
+        self.battery_stamp = None
+        self.timer = self.create_timer(0.05, self.tick, clock=steady_clock())
+        self.path_timer = self.create_timer(1.0, self.publish_path, clock=steady_clock())
+
+    # -- start-up ------------------------------------------------------------
+    def on_zones(self, msg):
+        """central_control's zone table (latched)."""
+        if self.zones is not None:
+            return
+        try:
+            data = rp.decode(msg.data, 'zones')
+            if data['n_cells'] != self.map.n_cells:
+                raise rp.ProtocolError(f'zone table for {data["n_cells"]} cells, map has '
+                                       f'{self.map.n_cells}')
+            zoning = rp.zoning_from_labels(self.map, data['labels'])
+            if rp.labels_checksum(zoning.labels) != data['checksum']:
+                raise rp.ProtocolError('zone table checksum does not match its labels')
+        except rp.ProtocolError as exc:
+            self.diag.reject('malformed', f'/booby/zones: {exc}')
+            return
+        self.zones = (data, zoning)
+        self.build()
+
+    def on_roles(self, msg):
+        """central_control's role table; the initial assignment builds the replica."""
+        if self.roles is not None:
+            return
+        try:
+            data = rp.decode(msg.data, 'roles')
+            assignment = []
+            for name, role, zone in data['assignment']:
+                if name not in self.names:
+                    raise rp.ProtocolError(f'assignment names unknown UAV {name!r}')
+                assignment.append((self.names.index(name), role, int(zone)))
+            if sorted(u for u, _, _ in assignment) != list(range(self.n)):
+                raise rp.ProtocolError('assignment does not cover the fleet exactly once')
+        except (rp.ProtocolError, TypeError, ValueError) as exc:
+            self.diag.reject('malformed', f'/booby/roles: {exc}')
+            return
+        self.roles = assignment
+        self.build()
+
+    def build(self):
+        """Build the replica once both the zones and the roles are known."""
+        if self.shared is not None or self.zones is None or self.roles is None:
+            return
+        _, zoning = self.zones
+        self.ctx, self.shared, agents = build_replica(self.map, self.config, zoning,
+                                                      self.roles, self.n)
+        self.agent = agents[self.me]
+        self.board = self.shared.board
+        self.world = self.ctx.world
+        self.fleet = self.ctx.fleet
+        self.backend.take_off(self.altitude)
+        self.publish_status()
+        self.get_logger().info(f'{self.name} (UAV {self.me}): replica built, '
+                               f'{self.agent.st.role} in zone {self.agent.st.zone}')
+
+    def tick(self):
+        """Steady timer: announce readiness once the replica and the DDS links are up."""
+        self.diag.maybe_publish()
+        if self.ready_sent or self.shared is None:
+            return
+        if (self.log_sub.get_publisher_count() < 1
+                or self.decision_pub.get_subscription_count() < 1
+                or self.claim_pub.get_subscription_count() < 1):
+            return
+        self.ready_sent = True
+        self.ready_pub.publish(String(data=rp.encode(
+            'ready', node='uav', uav=self.name, checksum=self.zones[0]['checksum'])))
+
+    # -- the log -------------------------------------------------------------
+    def on_log(self, msg):
+        """Ordered log batch: apply entries in sequence order, buffering early ones."""
+        try:
+            data = rp.decode(msg.data, 'log')
+            if not isinstance(data['entries'], list):
+                raise rp.ProtocolError('entries must be a list')
+        except rp.ProtocolError as exc:
+            self.diag.reject('malformed', f'log: {exc}')
+            return
+        if self.shared is None:
+            self.diag.reject('early', 'log entry before the replica was built')
+            return
+        for entry in data['entries']:
+            seq = entry.get('seq') if isinstance(entry, dict) else None
+            if not isinstance(seq, int):
+                self.diag.reject('malformed', f'log entry without seq: {entry!r:.80}')
+                continue
+            if seq < self.next_seq or seq in self.pending:
+                self.diag.reject('duplicate', f'log entry {seq} seen already')
+                continue
+            self.pending[seq] = entry
+        while self.next_seq in self.pending and not self.finished:
+            entry = self.pending.pop(self.next_seq)
+            try:
+                self.apply(entry)
+            except (KeyError, TypeError, ValueError, IndexError, RuntimeError) as exc:
+                self.get_logger().error(f'log entry {self.next_seq} cannot be applied: {exc}')
+                self.exit_code = 1
+                self.finished = True
+            self.next_seq += 1
+        if len(self.pending) > 1000:
+            self.get_logger().error(f'gap in the mission log at seq {self.next_seq}')
+            self.exit_code = 1
+            self.finished = True
+
+    def arrive(self, uav, cell, defect, t):
+        """Every replica: UAV ``uav`` inspected ``cell`` at ``t`` (s) and saw ``defect``."""
+        self.fleet.cell[uav] = cell
+        self.world.inspect(cell, uav, t)
+        self.board.op_inspected(cell, defect)
+
+    def apply(self, entry):
+        """Apply one log entry; on this UAV's turn, decide and publish."""
+        kind = entry['kind']
+        arrival = entry.get('arrival')
+        if kind == 'turn':
+            uav = int(entry['uav'])
+            t0 = time.perf_counter()
+            if arrival:
+                self.arrive(int(arrival['uav']), int(arrival['cell']), bool(arrival['defect']),
+                            float(entry['t']))
+            if uav == self.me:
+                mark = len(self.board.log)
+                if arrival:
+                    self.agent.on_inspected(int(arrival['cell']), bool(arrival['defect']))
+                target = int(self.agent.decide())
+                ops = [list(op) for op in self.board.log[mark:]]
+                st = self.agent.st
+                decide_s = time.perf_counter() - t0
+                self.sent = (entry['seq'], target, ops)
+                msg = String(data=rp.encode(
+                    'decision', uav=self.name, turn=entry['seq'], target=target, ops=ops,
+                    status=[st.role, int(st.zone)], decide_s=decide_s))
+                self.decision_pub.publish(msg)
+                if any(op[0] == 'role' and op[2] == PRIMARY for op in ops):
+                    self.claim_pub.publish(msg)    # central_control arbitrates zone claims
+                self.n_decisions += 1
+                if arrival:      # telemetry after the decision is on its way
+                    self.publish_pose(int(arrival['cell']), float(entry['t']))
+                self.publish_status()
+        elif kind == 'decision':
+            uav = int(entry['uav'])
+            target = int(entry['target'])
+            if uav != self.me:
+                for op in entry['ops']:
+                    self.board.apply(tuple(op))
+            elif self.sent is None or self.sent[0] != entry['turn']:
+                raise RuntimeError(f'the log accepted a decision of {self.name} it did not send')
+            else:
+                self.backend.report(entry.get('flight'))
+            if target >= 0:
+                self.world.reserve(target, uav)
+                self.fleet.cell[uav] = target
+                if uav == self.me:
+                    x, y = (float(v) for v in self.map.xy[target])
+                    self.backend.go_to(x, y, self.altitude)
+            elif target == FINISH:
+                self.fleet.cell[uav] = -1
+                if uav == self.me:
+                    self.backend.go_to(float(self.depot_xy[0]), float(self.depot_xy[1]),
+                                       self.altitude)
+                    self.backend.land()
+            elif target != WAIT:
+                raise ValueError(f'bad target {target}')
+        elif kind == 'end':
+            if arrival:
+                self.arrive(int(arrival['uav']), int(arrival['cell']), bool(arrival['defect']),
+                            float(entry['t']))
+                if int(arrival['uav']) == self.me:
+                    self.publish_pose(int(arrival['cell']), float(entry['t']))
+            if self.backend.state().mode != 'landed':   # the final flight home
+                self.backend.go_to(float(self.depot_xy[0]), float(self.depot_xy[1]),
+                                   self.altitude)
+                self.backend.land()
+            self.agent.st.role = 'done'
+            self.publish_path()
+            self.publish_status()
+            self.diag.publish()
+            self.get_logger().info(f'{self.name}: mission over after {self.n_decisions} '
+                                   'decisions')
+            if self.exit_on_end:
+                self.finished = True
+
+    # -- telemetry -----------------------------------------------------------
+    def _stamp(self, t):
+        return Time(nanoseconds=int(round(t * 1e9))).to_msg()
+
+    def publish_pose(self, cell, t):
+        """Publish /<uav>/pose at ``cell`` (sim time ``t`` s) and append it to /<uav>/path."""
+        pose = PoseStamped()
+        pose.header.frame_id = rp.FRAME
+        pose.header.stamp = self._stamp(t)
+        x, y = self.map.xy[cell]
+        pose.pose.position.x, pose.pose.position.y = float(x), float(y)
+        pose.pose.position.z = float(self.altitude)
+        pose.pose.orientation.w = 1.0
+        self.pose_pub.publish(pose)
+        self.path.poses.append(pose)
+        self.path.header.stamp = pose.header.stamp
+        self.path_dirty = True       # published by the 1 s timer (a Path grows: O(n) each)
+
+    def publish_path(self):
+        """Publish /<uav>/path if it grew and /<uav>/battery (steady 1 s timer)."""
+        self.publish_battery()
+        if self.path_dirty:
+            self.path_dirty = False
+            self.path_pub.publish(self.path)
+
+    def on_flight(self, data):
+        """Flight report from the backend: /<uav>/battery is due (1 s timer, or a swap)."""
+        self.battery_stamp = float(data['t_depart'])
+        if data.get('via_depot'):
+            self.publish_battery()
+
+    def publish_battery(self):
+        """Publish /<uav>/battery (energy fraction left) if a flight changed it."""
+        if self.battery_stamp is None:
+            return
+        msg = BatteryState()
+        msg.header.frame_id = rp.FRAME
+        msg.header.stamp = self._stamp(self.battery_stamp)
+        self.battery_stamp = None
+        msg.capacity = float('nan')
+        msg.design_capacity = float('nan')
+        msg.percentage = float(self.backend.battery())
+        msg.present = True
+        msg.power_supply_status = BatteryState.POWER_SUPPLY_STATUS_DISCHARGING
+        self.battery_pub.publish(msg)
+
+    def publish_status(self):
+        """Publish the role/mode status (latched JSON) when it changed."""
+        st = self.agent.st
+        status = (st.role, int(st.zone), 'ars' if st.ars else 'default')
+        if status == self.last_status:
+            return
+        self.last_status = status
+        self.status_pub.publish(String(data=rp.encode(
+            'uav_status', uav=self.name, role=status[0], zone=status[1], mode=status[2])))
+
+    def destroy_node(self):
+        """Publish the path if it grew since, then destroy the node."""
+        try:
+            self.publish_path()
+        except Exception:  # noqa: B902 - best effort at shutdown
+            pass
+        return super().destroy_node()
+
+
+def _name_from_args(kwargs):
+    """Return the uav_name given as ``-p uav_name:=...`` on the command line, if any."""
+    import sys
+    for i, arg in enumerate(sys.argv):
+        if arg.startswith('uav_name:='):
+            return arg.split(':=', 1)[1]
+    return None
+
+
+def main(args=None):
+    """Run one uav node (``ros2 run booby_inspection uav --ros-args -p uav_name:=cf1``)."""
+    return run_node(UavNode, args, 'uav', __doc__)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,568 @@
+"""
+The ``world`` node: hidden defects, the authoritative record, simulated flight and /clock.
+
+It runs the very same discrete-event loop as the in-process simulator
+(:class:`~booby_inspection.core.simulator.Simulator`) in a worker thread, with a
+:class:`RemotePolicy` whose ``decide(u, now)`` asks UAV ``u`` over ROS: it appends a
+*turn* entry (with the arrival ``u`` just had: cell, sensed defect) to the ordered
+mission log, publishes it, and blocks until ``u``'s decision arrives and passes the
+checks (schema, turn, reservation, and central_control's verdict for a zone claim).
+The accepted decision is appended to the log, so every replica applies the same
+facts in the same order. The world never decides for a UAV.
+"""
+
+import threading
+import time
+
+from geometry_msgs.msg import Point
+import numpy as np
+import rclpy
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import String
+from visualization_msgs.msg import Marker, MarkerArray
+
+from .common import (declare, declare_mission_config, Diagnostics, grid_message,
+                     load_mission_map, make_executor, run_node, steady_clock)
+from .. import ros_protocol as rp
+from ..core.config import resolve_path
+from ..core.energy import EnergyModel
+from ..core.policy import FINISH, Policy, WAIT
+from ..core.simulator import Simulator
+
+
+class MissionAborted(RuntimeError):
+    """The ROS mission cannot go on (a UAV did not answer its turn in time, shutdown...)."""
+
+
+class RemotePolicy(Policy):
+    """A Policy whose decisions are made by the uav nodes; see the module docstring."""
+
+    name = 'booby'
+
+    def __init__(self, world_node):
+        self.node = world_node
+
+    def reset(self, ctx):
+        """Keep the context (zones and roles are central_control's and the UAVs' business)."""
+        self.ctx = ctx
+        self.node.sim_world = ctx.world
+
+    def decide(self, uav, now):
+        """Ask UAV ``uav`` for its next target at sim time ``now`` (s); blocks until it answers."""
+        return self.node.request_decision(uav, now)
+
+    def on_inspected(self, uav, cell, defect, now):
+        """Record the arrival for the UAV's next turn entry (non-blocking)."""
+        self.node.note_arrival(uav, cell, defect, now)
+
+    def status(self, uav):
+        """Return the (role, zone) the UAV reported with its last decision."""
+        return self.node.status[uav]
+
+
+class WorldNode(Node):
+    """
+    Simulated world; dependencies may be injected (else read from parameters).
+
+    :param config: MissionConfig (default: the node's parameters).
+    :param pipe_map: PipeMap (default: loaded from ``config.map``).
+    :param defect_cells: hidden defect cells (default: ``make_scenario`` of severity/seed).
+    :param uav_names: fleet names (default: the first U robots of ``fleet_file``).
+
+    """
+
+    def __init__(self, config=None, pipe_map=None, defect_cells=None, uav_names=None,
+                 **kwargs):
+        super().__init__('world', **kwargs)
+        self.config = config or declare_mission_config(self)
+        self.turn_timeout = declare(self, 'turn_timeout', 30.0,
+                                    'wall time a UAV may take to answer its turn (s)')
+        self.start_timeout = declare(self, 'start_timeout', 120.0,
+                                     'wall time to wait for every node to be ready (s)')
+        self.expect_metrics = declare(self, 'expect_metrics', True,
+                                      'wait for the metrics node before starting / ending')
+        self.start_delay = declare(self, 'start_delay', 1.0,
+                                   'wall time between "every node ready" and the start, so '
+                                   'observers (RViz, loggers) discover the publishers (s)')
+        self.clock_period = declare(self, 'clock_period', 0.02,
+                                    'least wall time between /clock messages (s); 0 = every '
+                                    'event')
+        self.log_period = declare(self, 'log_period', 0.05,
+                                  'least wall time between /booby/log batches (s)')
+        self.coverage_every = declare(self, 'coverage_every', 200,
+                                      'publish the coverage grid every this many arrivals')
+        self.exit_on_end = declare(self, 'exit_on_end', True, 'end the node after the mission')
+        fleet_file = declare(self, 'fleet_file', 'config/crazyflies.yaml',
+                             'crazyflies.yaml-style fleet file (robots: {cf1: ...})')
+        self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
+        self.n = int(self.config.uavs)
+        self.names = list(uav_names) if uav_names else rp.load_fleet(
+            resolve_path(fleet_file), self.n)
+        self.index = {name: i for i, name in enumerate(self.names)}
+        if defect_cells is None:
+            from ..core.defects import load_presets, make_scenario
+            presets = load_presets(resolve_path(self.config.scenarios_file))
+            defect_cells = make_scenario(self.map, self.config.severity, self.config.seed,
+                                         presets).defects
+        self.defect_cells = np.asarray(defect_cells, dtype=np.int64)
+        self.diag = Diagnostics(self, 'world')
+        self.em = EnergyModel.from_config(self.config)
+        self.depot_xy = self.map.cell_to_xy(*self.config.depot)
+
+        self.log_pub = self.create_publisher(String, rp.TOPIC_LOG, rp.qos('ordered'))
+        self.clock_pub = self.create_publisher(Clock, rp.TOPIC_CLOCK, rp.qos('clock'))
+        self.det_pub = self.create_publisher(String, rp.TOPIC_DETECTIONS, rp.qos('ordered'))
+        self.cov_pub = self.create_publisher(type(grid_message(self.map, np.zeros(1))),
+                                             rp.TOPIC_COVERAGE, rp.qos('latched'))
+        self.marker_pub = self.create_publisher(MarkerArray, rp.TOPIC_MARKERS,
+                                                rp.qos('latched'))
+        self.found_cells = []
+        self.summary_pub = self.create_publisher(String, rp.TOPIC_SUMMARY, rp.qos('latched'))
+        self.turn_pubs = [self.create_publisher(String, rp.turn_topic(name), rp.qos('ordered'))
+                          for name in self.names]
+        # Decisions and verdicts are taken by the simulation thread itself, on a private
+        # node with its own executor, while it waits for an answer (no thread hand-off).
+        self.inbox = rclpy.create_node('world_inbox', context=self.context,
+                                       use_global_arguments=False,
+                                       start_parameter_services=False, enable_rosout=False)
+        self.inbox.create_subscription(String, rp.TOPIC_DECISIONS, self.on_decision,
+                                       rp.qos('ordered'))
+        self.verdict_sub = self.inbox.create_subscription(String, rp.TOPIC_VERDICTS,
+                                                          self.on_verdict, rp.qos('ordered'))
+        self.inbox_executor = make_executor(self.context)
+        self.inbox_executor.add_node(self.inbox)
+        self.create_subscription(String, rp.TOPIC_READY, self.on_ready,
+                                 rp.qos('latched', depth=max(100, 4 * self.n)))
+        self.create_subscription(String, rp.TOPIC_ZONES, self.on_zones, rp.qos('latched'))
+        self.create_subscription(String, rp.TOPIC_METRICS, self.on_metrics, rp.qos('latched'))
+
+        self.lock = threading.Lock()
+        self.answer = threading.Event()
+        self.log = []                # every log entry (JSON text), in sequence order
+        self.cursor = [0] * self.n   # per UAV: log entries already sent to it
+        self.log_cursor = 0          # entries already published on /booby/log
+        self.t_log = 0.0
+        self.t_clock = 0.0
+        self.expect = None           # (turn seq, uav) awaiting a decision
+        self.candidate = None        # decision awaiting central_control's verdict
+        self.accepted = None
+        self.arrival = None          # the last arrival, for the next turn / end entry
+        self.status = [None] * self.n
+        self.decide_s = 0.0
+        self.t_waiting = 0.0         # wall s spent waiting for the UAVs' answers
+        self.n_turns = 0
+        self.zones = None
+        self.ready = {}
+        self.metrics_final = False
+        self.n_arrivals = 0
+        self.n_found = 0
+        self.last_clock = -1.0
+        self.result = None
+        self.sim_world = None
+        self.error = None
+        self.finished = False
+        self.exit_code = 0
+        self.started = None
+        self._halt = threading.Event()
+        self._t_created = time.monotonic()
+        self._t_end = None
+        self._t_ready = None
+        self._thread = None
+        self.spin_paused = False     # run_node does not spin while the simulation runs
+        # flight mirror for telemetry (same arithmetic as the simulator's)
+        self.energy = np.full(self.n, self.em.capacity)
+        self.here = np.tile(self.depot_xy, (self.n, 1))
+        self.tour_distance = np.zeros(self.n)
+        self.tour_energy = np.zeros(self.n)
+        self.inspected = np.zeros(self.map.n_cells, dtype=np.int8)
+        self.timer = self.create_timer(0.05, self.tick, clock=steady_clock())
+        self.get_logger().info(
+            f'world: map {self.map.name} ({self.map.n_cells} cells), {self.n} UAVs, '
+            f'{self.defect_cells.size} hidden defects ({self.config.severity}, seed '
+            f'{self.config.seed}); waiting for the fleet')
+
+    # -- start-up ------------------------------------------------------------
+    def on_ready(self, msg):
+        """Note a node's readiness (latched)."""
+        try:
+            data = rp.decode(msg.data, 'ready')
+        except rp.ProtocolError as exc:
+            self.diag.reject('malformed', f'/booby/ready: {exc}')
+            return
+        if data['node'] == 'uav' and data.get('uav') not in self.index:
+            self.diag.reject('unknown_uav', f'ready from unknown UAV {data.get("uav")!r}')
+            return
+        self.ready[data.get('uav') or data['node']] = data
+
+    def on_zones(self, msg):
+        """Keep central_control's zone table (latched)."""
+        try:
+            data = rp.decode(msg.data, 'zones')
+            if data['n_cells'] != self.map.n_cells:
+                raise rp.ProtocolError(f'zone table for {data["n_cells"]} cells, map has '
+                                       f'{self.map.n_cells}')
+        except rp.ProtocolError as exc:
+            self.diag.reject('malformed', f'/booby/zones: {exc}')
+            return
+        self.zones = data
+
+    def on_metrics(self, msg):
+        """Note the metrics node's report; the final one lets the world end."""
+        try:
+            data = rp.decode(msg.data, 'metrics')
+        except rp.ProtocolError as exc:
+            self.diag.reject('malformed', f'/booby/metrics: {exc}')
+            return
+        if data['final']:
+            self.metrics_final = True
+
+    def _all_ready(self):
+        if self.zones is None or any(name not in self.ready for name in self.names):
+            return False
+        if self.expect_metrics and 'metrics' not in self.ready:
+            return False
+        bad = [n for n in self.names if self.ready[n].get('checksum') != self.zones['checksum']]
+        if bad:
+            raise MissionAborted(f'UAVs {bad} built different zones than central_control')
+        expected = 1 + (1 if self.expect_metrics else 0)
+        if any(p.get_subscription_count() < 1 for p in self.turn_pubs):
+            return False
+        if self.verdict_sub.get_publisher_count() < 1:    # central_control's verdicts
+            return False
+        return self.log_pub.get_subscription_count() >= expected
+
+    def tick(self):
+        """Steady-clock timer: start the mission when all are ready; end the node after it."""
+        if self.finished:
+            return
+        self.diag.maybe_publish()
+        now = time.monotonic()
+        if self._thread is None or not self._thread.is_alive():
+            for _ in range(20):   # the sim thread is not taking decisions: drain (and reject)
+                self.inbox_executor.spin_once(timeout_sec=0)
+        if self._thread is None:
+            try:
+                ready = self._all_ready()
+            except MissionAborted as exc:
+                self._fail(str(exc))
+                return
+            if ready and self._t_ready is None:
+                self._t_ready = now
+                self.get_logger().info('every node is ready; mission starts in '
+                                       f'{self.start_delay:g} s')
+            if ready and now - self._t_ready >= self.start_delay:
+                self.start()
+            elif now - self._t_created > self.start_timeout:
+                missing = [n for n in self.names + ['metrics'] if n not in self.ready]
+                self._fail(f'not every node became ready within {self.start_timeout:g} s '
+                           f'(missing: {", ".join(missing) or "zones/subscriptions"})')
+            return
+        if self._thread.is_alive():
+            return
+        self.spin_paused = False
+        if self.error is not None:
+            self._fail(self.error)
+            return
+        if self._t_end is None:
+            self._t_end = now
+        if self.exit_on_end and (self.metrics_final or not self.expect_metrics
+                                 or now - self._t_end > 30.0):
+            if not self.metrics_final and self.expect_metrics:
+                self.get_logger().warning('metrics did not report within 30 s; ending')
+            self.finished = True
+
+    def _fail(self, message):
+        self.get_logger().error(f'mission aborted: {message}')
+        self.error = message
+        self.exit_code = 1
+        self.finished = True
+        self._halt.set()
+
+    def start(self):
+        """Start the simulation thread (non-blocking)."""
+        self.get_logger().info('mission starts')
+        self.started = time.monotonic()
+        self.publish_coverage()
+        self._thread = threading.Thread(target=self._run, name='world-sim', daemon=True)
+        self.spin_paused = True
+        self._thread.start()
+
+    def _run(self):
+        try:
+            sim = Simulator(self.map, self.config.depot, self.defect_cells, RemotePolicy(self),
+                            self.config, n_uavs=self.n, uav_names=self.names,
+                            severity=self.config.severity)
+            result = sim.run()
+            result.decision_time = self.decide_s
+            result.planning_time = float(self.zones.get('planning_s', 0.0))
+            with self.lock:
+                self._append({'kind': 'end', 't': float(result.makespan),
+                              'arrival': self._take_arrival()})
+                for u in range(self.n):
+                    self._send_turn(u)
+                self._flush(force=True)
+            self._publish_clock(result.makespan, force=True)
+            self.publish_coverage()
+            self.result = result
+            self.summary_pub.publish(String(data=rp.encode(
+                'summary', result=_json_ready(result.to_dict()), decision_s=self.decide_s,
+                planning_s=result.planning_time)))
+            wall = time.monotonic() - self.started
+            self.get_logger().info(
+                f'mission complete: {self.map.n_cells} cells inspected by t = '
+                f'{result.makespan:.1f} s, {self.n_found} defects found, '
+                f'{self.diag.rejected} inputs rejected; {self.n_turns} turns in {wall:.2f} s '
+                f'wall, {1e3 * self.t_waiting / max(1, self.n_turns):.3f} ms per turn '
+                f'waiting for the UAV (their own decision time '
+                f'{1e3 * self.decide_s / max(1, self.n_turns):.3f} ms)')
+        except Exception as exc:  # noqa: B902 - reported to the node, which exits non-zero
+            if self.error is None:
+                self.error = f'{type(exc).__name__}: {exc}'
+
+    # -- the log -------------------------------------------------------------
+    def _append(self, entry):
+        entry['seq'] = len(self.log)
+        self.log.append(rp.encode_entry(entry))
+        return entry['seq']
+
+    def _send_turn(self, uav):
+        """Send ``uav`` every log entry it has not had yet (on its turn: ends with it)."""
+        if self.cursor[uav] == len(self.log):
+            return
+        entries = self.log[self.cursor[uav]:]
+        self.cursor[uav] = len(self.log)
+        self.turn_pubs[uav].publish(String(data=rp.encode_log(entries)))
+
+    def _flush(self, force=False):
+        """Publish the pending entries on /booby/log (batched by ``log_period``)."""
+        now = time.monotonic()
+        if self.log_cursor < len(self.log) and (force or now - self.t_log >= self.log_period):
+            self.t_log = now
+            entries = self.log[self.log_cursor:]
+            self.log_cursor = len(self.log)
+            self.log_pub.publish(String(data=rp.encode_log(entries)))
+            # keep every UAV's replica nearly up to date in the background, so that on
+            # its turn it has only the last few entries to apply
+            for u in range(self.n):
+                self._send_turn(u)
+
+    def _publish_clock(self, now, force=False):
+        wall = time.monotonic()
+        if now != self.last_clock and (force or wall - self.t_clock >= self.clock_period):
+            self.last_clock = now
+            self.t_clock = wall
+            msg = Clock()
+            msg.clock.sec = int(now)
+            msg.clock.nanosec = int(round((now - int(now)) * 1e9)) % 1000000000
+            self.clock_pub.publish(msg)
+
+    def _take_arrival(self):
+        arrival, self.arrival = self.arrival, None
+        return arrival
+
+    def note_arrival(self, uav, cell, defect, now):
+        """Sim thread: UAV ``uav`` inspected ``cell`` at ``now`` (s) and saw ``defect``."""
+        self._publish_clock(now)
+        self.arrival = {'uav': int(uav), 'cell': int(cell), 'defect': bool(defect)}
+        self.inspected[cell] = 100
+        self.here[uav] = self.map.xy[cell]
+        self.n_arrivals += 1
+        if defect:
+            self.n_found += 1
+            self.found_cells.append(int(cell))
+            row, col = (int(v) for v in self.map.cells[cell])
+            x, y = (float(v) for v in self.map.xy[cell])
+            self.det_pub.publish(String(data=rp.encode(
+                'detection', uav=self.names[uav], uav_index=int(uav), cell=int(cell), row=row,
+                col=col, x=x, y=y, t=float(now), found=self.n_found,
+                total=int(self.defect_cells.size))))
+        if self.n_arrivals % max(1, int(self.coverage_every)) == 0:
+            self.publish_coverage()
+
+    def publish_coverage(self):
+        """Publish the coverage grid (100 inspected, 0 not yet, -1 no pipe) and the markers."""
+        self.cov_pub.publish(grid_message(self.map, self.inspected))
+        marker = Marker()
+        marker.header.frame_id = rp.FRAME
+        marker.ns = 'detections'
+        marker.type = Marker.SPHERE_LIST
+        marker.action = Marker.ADD
+        marker.pose.orientation.w = 1.0
+        marker.scale.x = marker.scale.y = marker.scale.z = 2 * float(self.map.resolution)
+        marker.color.r, marker.color.g, marker.color.b, marker.color.a = 0.77, 0.11, 0.54, 1.0
+        for cell in self.found_cells:
+            x, y = self.map.xy[cell]
+            marker.points.append(Point(x=float(x), y=float(y), z=0.0))
+        self.marker_pub.publish(MarkerArray(markers=[marker]))
+
+    def request_decision(self, uav, now):
+        """Sim thread: publish ``uav``'s turn and block until its valid decision (or abort)."""
+        self._publish_clock(now)
+        with self.lock:
+            arrival = self.arrival if self.arrival and self.arrival['uav'] == uav else None
+            if arrival is not None:
+                self.arrival = None
+            seq = self._append({'kind': 'turn', 'uav': int(uav), 'name': self.names[uav],
+                                't': float(now), 'arrival': arrival})
+            self.expect = (seq, uav)
+            self.accepted = None
+            self.candidate = None
+            self.answer.clear()
+            self._send_turn(uav)
+            self._flush()
+        t_sent = time.monotonic()
+        deadline = t_sent + self.turn_timeout
+        while not self.answer.is_set():
+            self.inbox_executor.spin_once(timeout_sec=0.2)
+            if self._halt.is_set() or not rclpy.ok(context=self.context):
+                raise MissionAborted('shutdown during the mission')
+            if time.monotonic() > deadline:
+                raise MissionAborted(f'UAV {self.names[uav]} did not answer turn {seq} '
+                                     f'within {self.turn_timeout:g} s')
+        with self.lock:
+            data = self.accepted
+            self.expect = None
+            if data is None:
+                raise MissionAborted('shutdown during the mission')
+            self.t_waiting += time.monotonic() - t_sent
+            self.n_turns += 1
+            target = int(data['target'])
+            self.status[uav] = tuple(data['status'])
+            self.decide_s += float(data['decide_s'])
+            self._append({'kind': 'decision', 'uav': int(uav), 'turn': seq, 'target': target,
+                          'ops': data['ops'], 'status': data['status'],
+                          'decide_s': float(data['decide_s']),
+                          'flight': self._fly(uav, target, now)})
+        return target
+
+    def _fly(self, uav, target, now):
+        """Mirror of the simulator's flight arithmetic: the flight report of a decision."""
+        if target == WAIT:
+            return None
+        em = self.em
+        if target == FINISH:
+            dist = float(np.hypot(*(self.here[uav] - self.depot_xy)))
+            self.here[uav] = self.depot_xy
+            event = {'cell': -1, 'via_depot': False, 'leg_distance': dist, 'leg_energy': 0.0,
+                     'return': True, 't_arrive': now + em.flight_time(dist)}
+        else:
+            goal = self.map.xy[target]
+            via, dist = em.plan_move(self.here[uav], goal, self.depot_xy, self.energy[uav])
+            if via:
+                self.energy[uav] = em.capacity - em.energy(float(np.hypot(
+                    *(goal - self.depot_xy))))
+            else:
+                self.energy[uav] -= em.energy(dist)
+            leg_energy = em.energy(dist) + em.rate * em.dwell
+            self.energy[uav] -= em.rate * em.dwell
+            self.tour_distance[uav] += dist
+            self.tour_energy[uav] += leg_energy
+            event = {'cell': int(target), 'via_depot': bool(via), 'leg_distance': float(dist),
+                     'leg_energy': float(leg_energy), 'return': False,
+                     't_arrive': now + em.flight_time(dist) + em.dwell}
+            self.here[uav] = goal
+        x, y = (float(v) for v in self.here[uav])
+        event.update(uav=self.names[uav], t_depart=float(now), x=x, y=y,
+                     battery=float(self.energy[uav]), capacity=float(em.capacity),
+                     tour_distance=float(self.tour_distance[uav]),
+                     tour_energy=float(self.tour_energy[uav]))
+        return event
+
+    # -- decisions -----------------------------------------------------------
+    def on_decision(self, msg):
+        """Check a UAV's decision: accept it only for the open turn and only if valid."""
+        try:
+            data = rp.decode(msg.data, 'decision')
+        except rp.ProtocolError as exc:
+            self.diag.reject('malformed', f'decision: {exc}')
+            return
+        name = data['uav']
+        if name not in self.index:
+            self.diag.reject('unknown_uav', f'decision from unknown UAV {name!r}')
+            return
+        uav = self.index[name]
+        with self.lock:
+            expect = self.expect
+            if expect is None or expect != (data['turn'], uav) or self.accepted is not None:
+                kind = 'duplicate' if expect is None or data['turn'] <= expect[0] else 'stale'
+                if expect is not None and data['turn'] > expect[0]:
+                    kind = 'future'
+                self.diag.reject(kind, f'decision of {name} for turn {data["turn"]!r}, open '
+                                 f'turn {expect}')
+                return
+            try:
+                target = rp.check_target(data['target'], self.map.n_cells)
+                if target >= 0 and not self.sim_world_free(target):
+                    raise rp.ProtocolError(f'target cell {target} is not free '
+                                           '(inspected or reserved)')
+                ops = rp.check_ops(data['ops'], uav, self.zone_count())
+                status = data['status']
+                if (not isinstance(status, list) or len(status) != 2
+                        or status[0] not in rp.ROLES):
+                    raise rp.ProtocolError(f'bad status {status!r}')
+                if not isinstance(data['decide_s'], (int, float)):
+                    raise rp.ProtocolError('decide_s must be a number')
+            except rp.ProtocolError as exc:
+                self.diag.reject('invalid', f'decision of {name}: {exc}')
+                return
+            if any(op[0] == 'role' and op[2] == 'primary' for op in ops):
+                self.candidate = data     # a zone claim: central_control arbitrates
+                self._flush(force=True)   # it judges after every earlier entry
+                return
+            self.accepted = data
+            self.answer.set()
+
+    def sim_world_free(self, cell):
+        """Whether ``cell`` is free in the authoritative record (the sim thread is blocked)."""
+        return self.sim_world is not None and self.sim_world.is_free(cell)
+
+    def zone_count(self):
+        """Return the number of zones in central_control's table."""
+        return int(self.zones['k']) if self.zones else 0
+
+    def on_verdict(self, msg):
+        """Apply central_control's verdict on a zone claim."""
+        try:
+            data = rp.decode(msg.data, 'verdict')
+        except rp.ProtocolError as exc:
+            self.diag.reject('malformed', f'verdict: {exc}')
+            return
+        with self.lock:
+            cand = self.candidate
+            if cand is None or cand['turn'] != data['turn'] or cand['uav'] != data['uav']:
+                self.diag.reject('stale', f'verdict for turn {data["turn"]!r} without an open '
+                                 'claim')
+                return
+            self.candidate = None
+            if not data['ok']:
+                self.diag.reject('claim', f'central_control rejected the claim of '
+                                 f'{cand["uav"]} at turn {cand["turn"]}: {data["reason"]}')
+                return
+            self.accepted = cand
+            self.answer.set()
+
+    def destroy_node(self):
+        """Stop the simulation thread, then destroy the node."""
+        self._halt.set()
+        self.answer.set()
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
+        self.inbox.destroy_node()
+        return super().destroy_node()
+
+
+def _json_ready(obj):
+    import json
+
+    from ..core.result import _clean
+    return json.loads(json.dumps(_clean(obj)))
+
+
+def main(args=None):
+    """Run the world node (``ros2 run booby_inspection world``); blocks until it ends."""
+    return run_node(WorldNode, args, 'world', __doc__)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

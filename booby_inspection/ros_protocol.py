@@ -1,0 +1,272 @@
+"""
+The mission's ROS 2 wire protocol: topic names, QoS profiles and the JSON payload schema.
+
+Coordination messages have no standard ROS type, so they travel as small JSON
+objects in ``std_msgs/String`` under the ``/booby`` namespace (never on
+Crazyswarm2's names). Every payload carries ``v`` (:data:`VERSION`) and ``type``;
+:func:`decode` checks both and the fields of the type, and raises
+:class:`ProtocolError` (one-line message) on anything else. See
+``docs/ros_interfaces.md`` for the full list and the determinism protocol.
+
+This module is import-light: rclpy is imported only by :func:`qos`.
+"""
+
+import hashlib
+import json
+
+import numpy as np
+
+from .core.zoning import Zoning
+
+VERSION = 1
+NS = '/booby'
+
+# Topic names (absolute). Per-UAV telemetry follows the Crazyswarm2 layout /<uav>/...
+TOPIC_ZONE_MAP = NS + '/zone_map'          # nav_msgs/OccupancyGrid, value = zone id
+TOPIC_ZONES = NS + '/zones'                # zone table (JSON)
+TOPIC_ROLES = NS + '/roles'                # initial assignment + role table (JSON)
+TOPIC_READY = NS + '/ready'                # node readiness (JSON)
+TOPIC_LOG = NS + '/log'                    # the totally ordered mission log (JSON)
+TOPIC_DECISIONS = NS + '/decisions'        # uav -> world (JSON)
+TOPIC_CLAIMS = NS + '/claims'              # uav -> central_control: decisions claiming a zone
+TOPIC_VERDICTS = NS + '/claim_verdicts'    # central_control -> world (JSON)
+TOPIC_DETECTIONS = NS + '/detections'      # world -> all (JSON)
+TOPIC_COVERAGE = NS + '/coverage'          # nav_msgs/OccupancyGrid, 100 = inspected
+TOPIC_MARKERS = NS + '/detection_markers'  # visualization_msgs/MarkerArray of found defects
+TOPIC_SUMMARY = NS + '/world_summary'      # world -> metrics: the authoritative record
+TOPIC_METRICS = NS + '/metrics'            # metrics -> all (JSON)
+TOPIC_CLOCK = '/clock'
+TOPIC_DIAGNOSTICS = '/diagnostics'
+FRAME = 'world'
+
+
+def turn_topic(uav_name):
+    """Return ``/booby/<uav>/turn``, the topic of a UAV's log entries up to its turn."""
+    return f'{NS}/{uav_name}/turn'
+
+
+ROLES = ('primary', 'secondary', 'temporary', 'idle', 'done', 'none')
+WAIT, FINISH = -1, -2
+
+_REQUIRED = {
+    'zones': ('map', 'n_cells', 'k', 'labels', 'seed', 'checksum', 'planning_s'),
+    'roles': ('version', 'assignment', 'roles'),
+    'ready': ('node',),
+    'log': ('entries',),
+    'decision': ('uav', 'turn', 'target', 'ops', 'status', 'decide_s'),
+    'verdict': ('turn', 'uav', 'ok', 'reason'),
+    'detection': ('uav', 'cell', 't'),
+    'summary': ('result', 'decision_s', 'planning_s'),
+    'metrics': ('final', 'metrics'),
+    'uav_status': ('uav', 'role', 'zone', 'mode'),
+}
+
+
+class ProtocolError(ValueError):
+    """A payload that is malformed, of the wrong version/type, or refers to impossible things."""
+
+
+def _plain(obj):
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    raise TypeError(f'{type(obj).__name__} is not JSON serialisable')
+
+
+def encode(kind, **fields):
+    """JSON text of a ``kind`` payload (adds ``v`` and ``type``; numpy values become plain)."""
+    if kind not in _REQUIRED:
+        raise ValueError(f'unknown payload type {kind!r}')
+    missing = [f for f in _REQUIRED[kind] if f not in fields]
+    if missing:
+        raise ValueError(f'{kind} payload lacks {", ".join(missing)}')
+    return json.dumps(dict(v=VERSION, type=kind, **fields), default=_plain,
+                      separators=(',', ':'))
+
+
+def encode_entry(entry):
+    """Return the JSON text of one log entry (a dict), for :func:`encode_log`."""
+    return json.dumps(entry, default=_plain, separators=(',', ':'))
+
+
+def encode_log(encoded_entries):
+    """Return a ``log`` payload of already encoded entries (each encoded once, sent many times)."""
+    return f'{{"v":{VERSION},"type":"log","entries":[{",".join(encoded_entries)}]}}'
+
+
+def decode(text, kind=None):
+    """
+    Parse and schema-check a payload; returns the dict. Raises ProtocolError (non-blocking).
+
+    :param text: the JSON text (a std_msgs/String ``data``).
+    :param kind: the expected ``type``, or a tuple of accepted types, or None for any known type.
+
+    """
+    try:
+        data = json.loads(text)
+    except (TypeError, ValueError) as exc:
+        raise ProtocolError(f'malformed JSON payload ({exc})') from None
+    if not isinstance(data, dict):
+        raise ProtocolError('payload is not a JSON object')
+    if data.get('v') != VERSION:
+        raise ProtocolError(f'payload version {data.get("v")!r}, expected {VERSION}')
+    got = data.get('type')
+    kinds = (kind,) if isinstance(kind, str) else kind
+    if got not in _REQUIRED or (kinds is not None and got not in kinds):
+        raise ProtocolError(f'unexpected payload type {got!r}'
+                            + (f' (expected {"/".join(kinds)})' if kinds else ''))
+    missing = [f for f in _REQUIRED[got] if f not in data]
+    if missing:
+        raise ProtocolError(f'{got} payload lacks {", ".join(missing)}')
+    return data
+
+
+def _int(value, what):
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ProtocolError(f'{what} must be an integer, got {value!r}')
+    return value
+
+
+def check_cell(cell, n_cells, what='cell'):
+    """Return ``cell`` as an int in 0..n_cells-1, else raise ProtocolError."""
+    cell = _int(cell, what)
+    if not 0 <= cell < n_cells:
+        raise ProtocolError(f'{what} {cell} is off the map (0..{n_cells - 1})')
+    return cell
+
+
+def check_target(target, n_cells):
+    """Check a decision target: a network cell, WAIT (-1) or FINISH (-2)."""
+    target = _int(target, 'target')
+    if target in (WAIT, FINISH):
+        return target
+    return check_cell(target, n_cells, 'target cell')
+
+
+def check_ops(ops, uav, k):
+    """
+    Validate the board ops of UAV ``uav`` (index) in a decision; returns them as tuples.
+
+    Allowed (see :class:`~.core.planners.booby_board.MissionBoard`): ``role`` (its own,
+    a known role, zone -1..k-1, a primary needs a zone), ``post`` (its own request of kind
+    join/temp in a zone), ``take`` (a request id, by itself), ``withdraw`` (its own).
+    ``inspected`` never comes from a UAV: every replica derives it from the log.
+    """
+    if not isinstance(ops, list):
+        raise ProtocolError('ops must be a list')
+    out = []
+    for op in ops:
+        if not isinstance(op, list) or not op or not isinstance(op[0], str):
+            raise ProtocolError(f'malformed op {op!r}')
+        name, args = op[0], op[1:]
+        if name == 'role' and len(args) == 3:
+            who, role, zone = _int(args[0], 'role uav'), args[1], _int(args[2], 'role zone')
+            if role not in ROLES or not -1 <= zone < k or (role == 'primary' and zone < 0):
+                raise ProtocolError(f'impossible role op {op!r}')
+        elif name == 'post' and len(args) == 3:
+            kind, who, zone = args[0], _int(args[1], 'post primary'), _int(args[2], 'post zone')
+            if kind not in ('join', 'temp') or not 0 <= zone < k:
+                raise ProtocolError(f'impossible post op {op!r}')
+        elif name == 'take' and len(args) == 2:
+            if _int(args[0], 'request id') < 0:
+                raise ProtocolError(f'impossible take op {op!r}')
+            who = _int(args[1], 'take uav')
+        elif name == 'withdraw' and len(args) == 1:
+            who = _int(args[0], 'withdraw primary')
+        else:
+            raise ProtocolError(f'op {name!r} with {len(args)} arguments is not allowed')
+        if who != uav:
+            raise ProtocolError(f'op {op!r} acts for UAV {who}, not the deciding UAV {uav}')
+        out.append(tuple(op))
+    return out
+
+
+def labels_checksum(labels):
+    """SHA-256 (hex, first 16 chars) of a zone label array, to check replicas agree."""
+    return hashlib.sha256(np.asarray(labels, dtype=np.int32).tobytes()).hexdigest()[:16]
+
+
+def zoning_from_labels(pipe_map, labels):
+    """Rebuild the core Zoning from zone labels (N,) exactly as ``core.zoning.make_zones`` does."""
+    labels = np.asarray(labels, dtype=np.int32)
+    if labels.shape != (pipe_map.n_cells,):
+        raise ProtocolError(f'zone table has {labels.size} labels for {pipe_map.n_cells} cells')
+    if labels.min() < 0:
+        raise ProtocolError('zone table has negative labels')
+    xy = pipe_map.xy
+    kk = int(labels.max()) + 1
+    sizes = np.bincount(labels, minlength=kk)
+    if (sizes == 0).any():
+        raise ProtocolError('zone table has empty zones')
+    centroids = np.stack([xy[labels == z].mean(axis=0) for z in range(kk)])
+    members = [np.flatnonzero(labels == z) for z in range(kk)]
+    return Zoning(labels=labels, sizes=sizes, centroids=centroids, members=members)
+
+
+def load_fleet(path, n_uavs=None):
+    """
+    Return the UAV names of a crazyflies.yaml-style fleet file (``robots: {cf1: ...}``).
+
+    Robots with ``enabled: false`` are skipped; with ``n_uavs`` the first n are returned.
+    Raises ConfigError for a missing/invalid file or too few robots (blocks on file I/O).
+    """
+    import yaml
+
+    from .core.errors import ConfigError
+    try:
+        with open(path, encoding='utf-8') as f:
+            doc = yaml.safe_load(f) or {}
+    except OSError as exc:
+        raise ConfigError(f'cannot read fleet file {path}: {exc.strerror}') from None
+    robots = doc.get('robots') if isinstance(doc, dict) else None
+    if not isinstance(robots, dict) or not robots:
+        raise ConfigError(f'fleet file {path} needs a non-empty robots: mapping')
+    names = [str(name) for name, spec in robots.items()
+             if not isinstance(spec, dict) or spec.get('enabled', True)]
+    if n_uavs is not None:
+        if n_uavs > len(names):
+            raise ConfigError(f'fleet file {path} lists {len(names)} enabled robots, '
+                              f'{n_uavs} UAVs requested')
+        names = names[:n_uavs]
+    return names
+
+
+def qos(kind, depth=None):
+    """
+    Return the QoS profile of a topic class (``depth`` overrides the history depth).
+
+    A reader of a latched topic with several writers (``/booby/ready``) needs a depth of
+    at least the number of writers: the topic has one instance, so depth 1 would keep
+    only the last writer's sample.
+
+    ``latched``: reliable + transient-local, depth 1 (zones, roles, map, ready, summary).
+    ``ordered``: reliable, volatile, deep history (log, decisions, verdicts, events).
+    ``telemetry``: best-effort, depth 10 (pose, battery).
+    ``clock``: reliable, depth 10 (matches rclpy's best-effort /clock subscription too).
+    """
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+    profile = _qos(kind, DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
+    if depth is not None:
+        profile.depth = int(depth)
+    return profile
+
+
+def _qos(kind, DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy):
+    if kind == 'latched':
+        return QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    if kind == 'ordered':
+        return QoSProfile(depth=5000, history=HistoryPolicy.KEEP_LAST,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.VOLATILE)
+    if kind == 'telemetry':
+        return QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST,
+                          reliability=ReliabilityPolicy.BEST_EFFORT,
+                          durability=DurabilityPolicy.VOLATILE)
+    if kind == 'clock':
+        return QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.VOLATILE)
+    raise ValueError(f'unknown QoS kind {kind!r}')

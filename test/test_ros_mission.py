@@ -1,0 +1,203 @@
+"""The multi-process ROS 2 mission over DDS: determinism, a user's subscriber, shutdown."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+from booby_inspection.core.result import MissionResult
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import OccupancyGrid
+import pytest
+import rclpy
+import rclpy.executors
+from rclpy.qos import qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile
+from std_msgs.msg import String
+from test_ros_nodes import assert_same_mission, mission, reference
+from visualization_msgs.msg import MarkerArray
+
+pytestmark = [pytest.mark.ros, pytest.mark.multiprocess]
+
+
+def runner_cmd(domain_id, out, *extra):
+    """Return the mission runner's command line (as `booby-inspection mission` runs it)."""
+    return [sys.executable, '-m', 'booby_inspection.commands.mission_cmd',
+            '--domain-id', str(domain_id), '--out', str(out), '--quiet', *extra]
+
+
+class UserWatcher:
+    """What a user writes: a plain rclpy node subscribing to the mission's topics."""
+
+    def __init__(self, context, uav_names):
+        self.node = rclpy.create_node('user_watcher', context=context)
+        self.poses, self.coverage, self.detections, self.diagnostics = {}, [], [], []
+        for name in uav_names:
+            self.node.create_subscription(
+                PoseStamped, f'/{name}/pose',
+                lambda msg, name=name: self.poses.setdefault(name, []).append(msg),
+                QoSProfile(depth=1000, reliability=qos_profile_sensor_data.reliability))
+        latched = QoSProfile(depth=1, durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
+        self.node.create_subscription(OccupancyGrid, '/booby/coverage',
+                                      self.coverage.append, latched)
+        self.node.create_subscription(String, '/booby/detections',
+                                      lambda msg: self.detections.append(json.loads(msg.data)),
+                                      100)
+        self.node.create_subscription(DiagnosticArray, '/diagnostics',
+                                      self.diagnostics.append, 100)
+        self.markers = []
+        self.node.create_subscription(MarkerArray, '/booby/detection_markers',
+                                      self.markers.append, latched)
+        self.vandal = self.node.create_publisher(String, '/booby/decisions', 100)
+        self.vandal_claims = self.node.create_publisher(String, '/booby/claims', 100)
+        self.executor = rclpy.executors.SingleThreadedExecutor(context=context)
+        self.executor.add_node(self.node)
+        self.stop = threading.Event()
+        self.thread = threading.Thread(target=self.spin, daemon=True)
+        self.thread.start()
+
+    def spin(self):
+        while not self.stop.is_set():
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def send_bad_input(self):
+        """Malformed, wrong-version, unknown-UAV and impossible decisions and claims."""
+        bad = ['{not json', json.dumps({'v': 7, 'type': 'decision'}),
+               json.dumps({'v': 1, 'type': 'decision', 'uav': 'cf99', 'turn': 0, 'target': 1,
+                           'ops': [], 'status': ['idle', -1], 'decide_s': 0.0}),
+               json.dumps({'v': 1, 'type': 'decision', 'uav': 'cf1', 'turn': 10 ** 9,
+                           'target': 10 ** 6, 'ops': [], 'status': ['idle', -1],
+                           'decide_s': 0.0})]
+        for text in bad:
+            self.vandal.publish(String(data=text))
+            self.vandal_claims.publish(String(data=text))
+
+    def close(self):
+        self.stop.set()
+        self.thread.join(timeout=5)
+        self.node.destroy_node()
+
+
+def test_multiprocess_mission_equals_in_process(ros_domain_id, tmp_path):
+    cfg, pipe_map, defects, names = mission('small', 4, seed=2)
+    ref = reference(cfg, pipe_map, defects, names)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    watcher = UserWatcher(context, names)
+    try:
+        proc = subprocess.Popen(runner_cmd(ros_domain_id, tmp_path, '--map',
+                                           'maps/small_floor.yaml', '--uavs', '4',
+                                           '--seed', '2', '--severity', 'simple',
+                                           '--start-delay', '3'),
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        # vandalise while the fleet comes up and while it flies
+        deadline = time.monotonic() + 120
+        while proc.poll() is None and time.monotonic() < deadline:
+            watcher.send_bad_input()
+            time.sleep(0.1)
+        out, _ = proc.communicate(timeout=max(1, deadline - time.monotonic()))
+        assert proc.returncode == 0, out
+        assert 'mean detection time' in out and 'ratio' in out
+        time.sleep(0.5)
+    finally:
+        watcher.close()
+        context.try_shutdown()
+    result = MissionResult.from_json(str(tmp_path / 'result.json'))
+    assert_same_mission(result, ref)
+    assert (tmp_path / 'mission.png').stat().st_size > 10000
+    # the user's subscriber heard the mission
+    assert set(watcher.poses) == set(names)
+    assert sum(len(p) for p in watcher.poses.values()) >= 0.5 * pipe_map.n_cells   # best effort
+    assert all(p.header.frame_id == 'world' for ps in watcher.poses.values() for p in ps)
+    assert watcher.coverage and watcher.coverage[-1].info.width == pipe_map.shape[1]
+    last = watcher.coverage[-1].data
+    assert sum(1 for v in last if v == 100) == pipe_map.n_cells
+    assert len(watcher.markers[-1].markers[0].points) == len(ref.defects)
+    heard = sorted(d['cell'] for d in watcher.detections)
+    assert heard == sorted(d['cell'] for d in ref.defects)
+    # the bad input was rejected and counted, and did not change the record
+    assert 'rejected' not in (tmp_path / 'logs' / 'metrics.log').read_text()   # records agree
+    logs = (tmp_path / 'logs' / 'world.log').read_text()
+    assert 'rejected input (malformed)' in logs and 'rejected input (unknown_uav)' in logs
+    warned = [s for a in watcher.diagnostics for s in a.status
+              if (s.level if isinstance(s.level, int) else ord(s.level)) > 0]
+    assert any(s.name.startswith('world') for s in warned)
+    assert any(s.name.startswith('central_control') for s in warned)
+
+
+def _children(pid):
+    """Pids of the direct children of ``pid`` (from /proc)."""
+    kids = []
+    for entry in os.listdir('/proc'):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f'/proc/{entry}/stat') as f:
+                fields = f.read().rsplit(')', 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            kids.append(int(entry))
+    return kids
+
+
+def _alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    try:
+        with open(f'/proc/{pid}/stat') as f:
+            return f.read().rsplit(')', 1)[1].split()[0] != 'Z'
+    except OSError:
+        return False
+
+
+@pytest.mark.parametrize('how', ['sigint', 'child_dies'])
+def test_runner_stops_every_child(ros_domain_id, tmp_path, how):
+    proc = subprocess.Popen(runner_cmd(ros_domain_id, tmp_path, '--uavs', '4'),
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        world_log = tmp_path / 'logs' / 'world.log'
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and proc.poll() is None:
+            if world_log.exists() and 'mission starts\n' in world_log.read_text():
+                break
+            time.sleep(0.2)
+        assert proc.poll() is None, proc.communicate()[0]
+        kids = _children(proc.pid)
+        assert len(kids) == 4 + 3
+        if how == 'sigint':
+            proc.send_signal(signal.SIGINT)
+        else:
+            os.kill(kids[2], signal.SIGKILL)     # a uav process dies mid-mission
+        out, _ = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode != 0
+    assert ('interrupted' if how == 'sigint' else 'exited with status') in out
+    time.sleep(0.2)
+    assert [k for k in kids if _alive(k)] == []
+
+
+@pytest.mark.slow
+def test_default_map_mission_equals_in_process(ros_domain_id, tmp_path):
+    """The bundled default map, U = 4, advanced severity: the same mission over DDS."""
+    from booby_inspection.core.config import MissionConfig
+    from booby_inspection.core.mission_setup import load_mission
+    from booby_inspection.core.planners.booby import BoobyPolicy
+    from booby_inspection.core.simulator import Simulator
+    cfg = MissionConfig.load(None, uavs=4)
+    setup = load_mission(cfg)
+    names = [f'cf{i + 1}' for i in range(4)]
+    ref = Simulator(setup.map, setup.depot, setup.scenario.defects, BoobyPolicy(), cfg,
+                    n_uavs=4, uav_names=names, severity=cfg.severity).run()
+    proc = subprocess.run(runner_cmd(ros_domain_id, tmp_path, '--uavs', '4', '--no-png',
+                                     '--start-delay', '0'),
+                          capture_output=True, text=True, timeout=150)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert_same_mission(MissionResult.from_json(str(tmp_path / 'result.json')), ref)

@@ -1,0 +1,253 @@
+"""Node logic with real rclpy nodes in one process (injected dependencies, deadlines)."""
+
+import json
+import time
+
+from booby_inspection import ros_protocol as rp
+from booby_inspection.core.config import MissionConfig, resolve_path
+from booby_inspection.core.defects import load_presets, make_scenario
+from booby_inspection.core.map_io import load_map
+from booby_inspection.core.planners.booby import BoobyPolicy
+from booby_inspection.core.result import MissionResult
+from booby_inspection.core.simulator import Simulator
+from booby_inspection.core.world import World
+from booby_inspection.nodes.central_control import CentralControlNode, check_claim
+from booby_inspection.nodes.common import make_executor
+from booby_inspection.nodes.metrics import MetricsNode
+from booby_inspection.nodes.uav import UavNode
+from booby_inspection.nodes.world import WorldNode
+import numpy as np
+import pytest
+import rclpy
+from rclpy.parameter import Parameter
+from std_msgs.msg import String
+
+pytestmark = pytest.mark.ros
+
+MAPS = {'tiny': ('maps/tiny_floor.yaml', (10, 10)), 'small': ('maps/small_floor.yaml', (30, 26))}
+
+
+def mission(name, uavs, seed=1, severity='simple'):
+    """Return (config, map, defect cells, names) of a small test mission."""
+    path, depot = MAPS[name]
+    cfg = MissionConfig.load(None, map=path, depot=depot, uavs=uavs, seed=seed,
+                             severity=severity)
+    pipe_map = load_map(resolve_path(path))
+    presets = load_presets(resolve_path(cfg.scenarios_file))
+    defects = make_scenario(pipe_map, severity, seed, presets).defects
+    return cfg, pipe_map, defects, [f'cf{i + 1}' for i in range(uavs)]
+
+
+def reference(cfg, pipe_map, defects, names):
+    """Run the in-process simulator on the same mission; returns its MissionResult."""
+    return Simulator(pipe_map, cfg.depot, defects, BoobyPolicy(), cfg, n_uavs=len(names),
+                     uav_names=names, severity=cfg.severity).run()
+
+
+def assert_same_mission(result, ref):
+    """Check both have the same detections, per-UAV sequences and metrics (but timing)."""
+    assert [d['cell'] for d in result.defects] == [d['cell'] for d in ref.defects]
+    assert [d['time'] for d in result.defects] == [d['time'] for d in ref.defects]
+    assert [d['uav'] for d in result.defects] == [d['uav'] for d in ref.defects]
+    for mine, theirs in zip(result.tours, ref.tours):
+        assert mine.name == theirs.name
+        assert mine.cells == theirs.cells
+        assert mine.times == theirs.times
+        assert mine.waypoints == theirs.waypoints
+        assert mine.roles == theirs.roles
+        assert mine.swaps == theirs.swaps
+        assert mine.distance == pytest.approx(theirs.distance, rel=1e-12)
+    assert result.decisions == ref.decisions
+    timing = {'running_time', 'wall_time', 'mean_decision_us'}
+    mine, theirs = result.metrics(), ref.metrics()
+    for key in theirs:
+        if key not in timing:
+            assert mine[key] == pytest.approx(theirs[key], rel=1e-12), key
+
+
+@pytest.fixture
+def ros_context(ros_domain_id):
+    """Give an rclpy context on the test's own domain, shut down afterwards."""
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    yield context
+    context.try_shutdown()
+
+
+def spin_until(executor, done, deadline_s):
+    """Spin ``executor`` until ``done()`` or the deadline (s); returns done()."""
+    end = time.monotonic() + deadline_s
+    while not done() and time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.05)
+    return done()
+
+
+@pytest.mark.parametrize('name, uavs', [('tiny', 2), ('small', 4)])
+def test_in_process_nodes_reproduce_the_simulator(ros_context, tmp_path, name, uavs):
+    cfg, pipe_map, defects, names = mission(name, uavs)
+    ref = reference(cfg, pipe_map, defects, names)
+    kw = {'context': ros_context}
+    nodes = [CentralControlNode(config=cfg, pipe_map=pipe_map, uav_names=names, **kw),
+             MetricsNode(config=cfg, pipe_map=pipe_map, uav_names=names,
+                         result_file=str(tmp_path / 'r.json'), **kw)]
+    nodes += [UavNode(uav_name=n, config=cfg, pipe_map=pipe_map, uav_names=names, **kw)
+              for n in names]
+    world = WorldNode(config=cfg, pipe_map=pipe_map, defect_cells=defects, uav_names=names,
+                      parameter_overrides=[Parameter('start_delay', value=0.0)], **kw)
+    nodes.append(world)
+    executor = make_executor(ros_context)
+    for node in nodes:
+        executor.add_node(node)
+    try:
+        ok = spin_until(executor, lambda: all(n.finished for n in nodes) or world.error, 60)
+        assert world.error is None
+        assert ok, [type(n).__name__ for n in nodes if not n.finished]
+        assert all(n.exit_code == 0 for n in nodes)
+        assert all(n.diag.rejected == 0 for n in nodes), [n.diag.counts for n in nodes]
+        metrics = nodes[1]
+        assert_same_mission(metrics.result, ref)
+        assert_same_mission(MissionResult.from_json(str(tmp_path / 'r.json')), ref)
+    finally:
+        for node in nodes:
+            node.destroy_node()
+
+
+def decision(uav, turn, target, ops=(), status=('primary', 0), **extra):
+    fields = {'uav': uav, 'turn': turn, 'target': target, 'ops': list(ops),
+              'status': list(status), 'decide_s': 1e-5}
+    fields.update(extra)
+    return String(data=rp.encode('decision', **fields))
+
+
+def test_world_rejects_bad_decisions(ros_context):
+    cfg, pipe_map, defects, names = mission('small', 2)
+    world = WorldNode(config=cfg, pipe_map=pipe_map, defect_cells=defects, uav_names=names,
+                      context=ros_context)
+    try:
+        world.sim_world = World(pipe_map, np.zeros(pipe_map.n_cells, dtype=bool))
+        world.sim_world.reserve(5, 1)
+        world.zones = {'k': 7}
+        world.expect = (4, 0)
+        cases = [
+            (String(data='{oops'), 'malformed'),
+            (String(data=json.dumps({'v': 2, 'type': 'decision'})), 'malformed'),
+            (decision('cf9', 4, 1), 'unknown_uav'),
+            (decision('cf2', 4, 1), 'duplicate'),        # not cf2's turn
+            (decision('cf1', 2, 1), 'duplicate'),        # an old turn
+            (decision('cf1', 9, 1), 'future'),
+            (decision('cf1', 4, pipe_map.n_cells), 'invalid'),    # off the map
+            (decision('cf1', 4, 5), 'invalid'),          # reserved by cf2
+            (decision('cf1', 4, 1, ops=[['withdraw', 1]]), 'invalid'),   # acts for cf2
+            (decision('cf1', 4, 1, status=['boss', 0]), 'invalid'),
+        ]
+        for count, (msg, reason) in enumerate(cases, 1):
+            world.on_decision(msg)
+            assert world.diag.rejected == count, (reason, world.diag.counts)
+            assert world.diag.counts.get(reason), (reason, world.diag.counts)
+            assert world.accepted is None and world.candidate is None
+        world.on_decision(decision('cf1', 4, 1, ops=[['role', 0, 'primary', 2]]))
+        assert world.candidate is not None and world.accepted is None   # awaits a verdict
+        world.on_verdict(String(data=rp.encode('verdict', turn=4, uav='cf1', ok=False,
+                                               reason='zone 2 has a primary')))
+        assert world.accepted is None and world.diag.counts['claim'] == 1
+        world.on_decision(decision('cf1', 4, 1))
+        assert world.accepted is not None and world.answer.is_set()
+        world.on_decision(decision('cf1', 4, 1))
+        assert world.diag.counts['duplicate'] == 3
+    finally:
+        world.destroy_node()
+
+
+def test_central_control_arbitrates_claims(ros_context):
+    cfg, pipe_map, defects, names = mission('small', 4)
+    central = CentralControlNode(config=cfg, pipe_map=pipe_map, uav_names=names,
+                                 context=ros_context)
+    verdicts = []
+    probe = rclpy.create_node('probe', context=ros_context)
+    probe.create_subscription(String, rp.TOPIC_VERDICTS, lambda m: verdicts.append(
+        json.loads(m.data)), rp.qos('ordered'))
+    executor = make_executor(ros_context)
+    executor.add_node(central)
+    executor.add_node(probe)
+    try:
+        board = central.board
+        held = [z for z in range(central.zoning.k) if board.primary_of[z] >= 0]
+        free = [z for z in range(central.zoning.k) if board.primary_of[z] < 0]
+        holder = int(board.primary_of[held[0]])
+        other = next(u for u in range(4) if board.role[u] != 'primary')
+        assert 'already has primary' in check_claim(board, [('role', other, 'primary',
+                                                             held[0])])
+        assert check_claim(board, [('role', other, 'primary', free[0])]) == ''
+        assert check_claim(board, [('role', holder, 'primary', held[0])]) == ''
+        # a turn for `other`, then its two claims: one valid, one on a held zone
+        central.on_log(String(data=rp.encode('log', entries=[
+            {'seq': 0, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}])))
+        central.on_decision(decision(names[other], 0, 1,
+                                     ops=[['role', other, 'primary', held[0]]]))
+        central.on_log(String(data=rp.encode('log', entries=[
+            {'seq': 1, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}])))
+        central.on_decision(decision(names[other], 1, 1,
+                                     ops=[['role', other, 'primary', free[0]]]))
+        central.on_decision(String(data='garbage'))
+        central.on_decision(decision('cf77', 1, 1, ops=[['role', 0, 'primary', 0]]))
+        central.on_decision(decision(names[other], 0, 1,       # stale turn
+                                     ops=[['role', other, 'primary', free[0]]]))
+        central.on_log(String(data=rp.encode('log', entries=[
+            {'seq': 1, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}])))
+        assert spin_until(executor, lambda: len(verdicts) >= 2, 10)
+        assert [v['ok'] for v in verdicts] == [False, True]
+        assert central.diag.counts == {'claim': 1, 'invalid': 2, 'stale': 1, 'duplicate': 1}
+    finally:
+        probe.destroy_node()
+        central.destroy_node()
+
+
+def test_uav_rejects_bad_log_input(ros_context):
+    cfg, pipe_map, defects, names = mission('tiny', 2)
+    central = CentralControlNode(config=cfg, pipe_map=pipe_map, uav_names=names,
+                                 context=ros_context)
+    uav = UavNode(uav_name='cf1', config=cfg, pipe_map=pipe_map, uav_names=names,
+                  context=ros_context)
+    executor = make_executor(ros_context)
+    executor.add_node(central)
+    executor.add_node(uav)
+    try:
+        assert spin_until(executor, lambda: uav.shared is not None, 10)
+        uav.on_log(String(data='{"v": 1, "type": "log"'))
+        uav.on_log(String(data=rp.encode('log', entries='nope')))
+        uav.on_log(String(data=rp.encode('log', entries=[{'kind': 'turn'}])))
+        assert uav.diag.counts == {'malformed': 3}
+        uav.on_log(String(data=rp.encode('log', entries=[
+            {'seq': 0, 'kind': 'turn', 'uav': 1, 't': 0.0, 'arrival': None}])))
+        uav.on_log(String(data=rp.encode('log', entries=[
+            {'seq': 0, 'kind': 'turn', 'uav': 1, 't': 0.0, 'arrival': None}])))
+        assert uav.diag.counts['duplicate'] == 1 and uav.next_seq == 1
+        assert not uav.finished
+        with pytest.raises(Exception, match='not among'):
+            UavNode(uav_name='cf9', config=cfg, pipe_map=pipe_map, uav_names=names,
+                    context=ros_context)
+    finally:
+        uav.destroy_node()
+        central.destroy_node()
+
+
+@pytest.mark.parametrize('module', ['central_control', 'uav', 'world', 'metrics'])
+def test_node_executables_answer_help(module, capsys):
+    import importlib
+    main = importlib.import_module(f'booby_inspection.nodes.{module}').main
+    assert main(['--help']) == 0
+    out = capsys.readouterr().out
+    assert f'ros2 run booby_inspection {module}' in out and 'use_sim_time' in out
+
+
+@pytest.mark.parametrize('argv, words', [
+    (['--uavs', '99'], '99 UAVs requested'),
+    (['--map', 'maps/no_such_map.yaml'], 'no_such_map'),
+    (['--map', 'maps/small_floor.yaml', '--depot', '500', '500'], 'off the'),
+    (['--domain-id', '999'], 'domain-id'),
+])
+def test_mission_runner_rejects_bad_arguments(argv, words, tmp_path, capsys):
+    from booby_inspection.commands import mission_cmd
+    assert mission_cmd.main(argv + ['--out', str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert words in err and 'Traceback' not in err

@@ -1,0 +1,95 @@
+"""The mission's wire protocol: payload schema, op validation, zone tables, fleet file."""
+
+import json
+
+from booby_inspection import ros_protocol as rp
+from booby_inspection.core.config import MissionConfig
+from booby_inspection.core.errors import ConfigError
+from booby_inspection.core.map_io import load_map
+from booby_inspection.core.zoning import make_zones
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.ros
+
+
+def test_encode_decode_round_trip():
+    text = rp.encode('decision', uav='cf1', turn=3, target=7, ops=[['withdraw', 0]],
+                     status=['primary', 2], decide_s=np.float64(1e-4))
+    data = rp.decode(text, 'decision')
+    assert data['v'] == rp.VERSION and data['type'] == 'decision' and data['target'] == 7
+
+
+@pytest.mark.parametrize('text, words', [
+    ('{not json', 'malformed'),
+    ('[1, 2]', 'not a JSON object'),
+    (json.dumps({'v': 99, 'type': 'decision'}), 'version'),
+    (json.dumps({'v': rp.VERSION, 'type': 'bogus'}), 'unexpected payload type'),
+    (json.dumps({'v': rp.VERSION, 'type': 'decision', 'uav': 'cf1'}), 'lacks'),
+])
+def test_decode_rejects_bad_payloads(text, words):
+    with pytest.raises(rp.ProtocolError, match=words):
+        rp.decode(text, 'decision')
+
+
+def test_decode_rejects_wrong_type():
+    with pytest.raises(rp.ProtocolError, match='expected decision'):
+        rp.decode(rp.encode('ready', node='metrics'), 'decision')
+
+
+def test_check_ops_accepts_own_ops_and_rejects_others():
+    ops = [['withdraw', 1], ['role', 1, 'primary', 3], ['post', 'join', 1, 3], ['take', 0, 1]]
+    assert rp.check_ops(ops, 1, 7) == [tuple(op) for op in ops]
+    for bad in ([['role', 2, 'primary', 3]], [['role', 1, 'primary', 9]],
+                [['role', 1, 'primary', -1]], [['role', 1, 'boss', 1]],
+                [['inspected', 5, True]], [['post', 'join', 1, 1.5]], [['take', -1, 1]],
+                'nope', [['withdraw']]):
+        with pytest.raises(rp.ProtocolError):
+            rp.check_ops(bad, 1, 7)
+
+
+def test_check_target():
+    assert rp.check_target(rp.WAIT, 10) == rp.WAIT
+    assert rp.check_target(rp.FINISH, 10) == rp.FINISH
+    assert rp.check_target(9, 10) == 9
+    for bad in (10, -3, 2.0, True, '1'):
+        with pytest.raises(rp.ProtocolError):
+            rp.check_target(bad, 10)
+
+
+def test_zoning_from_labels_matches_make_zones(repo_root):
+    pipe_map = load_map(str(repo_root / 'maps' / 'small_floor.yaml'))
+    cfg = MissionConfig()
+    zoning = make_zones(pipe_map, cfg.zones_k, 3, cfg.zones_n_init, cfg.zones_k_max)
+    rebuilt = rp.zoning_from_labels(pipe_map, zoning.labels.tolist())
+    assert np.array_equal(rebuilt.labels, zoning.labels)
+    assert np.array_equal(rebuilt.sizes, zoning.sizes)
+    assert np.array_equal(rebuilt.centroids, zoning.centroids)
+    assert all(np.array_equal(a, b) for a, b in zip(rebuilt.members, zoning.members))
+    assert rp.labels_checksum(rebuilt.labels) == rp.labels_checksum(zoning.labels)
+    with pytest.raises(rp.ProtocolError):
+        rp.zoning_from_labels(pipe_map, zoning.labels[:-1])
+
+
+def test_load_fleet(repo_root, tmp_path):
+    names = rp.load_fleet(str(repo_root / 'config' / 'crazyflies.yaml'))
+    assert names[:3] == ['cf1', 'cf2', 'cf3'] and len(names) >= 16
+    assert rp.load_fleet(str(repo_root / 'config' / 'crazyflies.yaml'), 4) == names[:4]
+    path = tmp_path / 'fleet.yaml'
+    path.write_text('robots:\n  a: {enabled: true}\n  b: {enabled: false}\n  c: {}\n')
+    assert rp.load_fleet(str(path)) == ['a', 'c']
+    with pytest.raises(ConfigError, match='3 UAVs requested'):
+        rp.load_fleet(str(path), 3)
+    path.write_text('robots: []\n')
+    with pytest.raises(ConfigError):
+        rp.load_fleet(str(path))
+
+
+def test_qos_profiles():
+    from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+    assert rp.qos('latched').durability == DurabilityPolicy.TRANSIENT_LOCAL
+    assert rp.qos('latched').reliability == ReliabilityPolicy.RELIABLE
+    assert rp.qos('ordered').reliability == ReliabilityPolicy.RELIABLE
+    assert rp.qos('ordered').depth >= 1000
+    assert rp.qos('telemetry').reliability == ReliabilityPolicy.BEST_EFFORT
+    assert rp.qos('latched', depth=50).depth == 50
