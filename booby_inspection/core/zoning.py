@@ -9,9 +9,6 @@ its remark in 5.2.1 that zones follow the defects contradicts that). ``k = 0``
 from dataclasses import dataclass
 
 import numpy as np
-from sklearn.cluster import KMeans
-from sklearn.metrics import calinski_harabasz_score, davies_bouldin_score, silhouette_score
-from threadpoolctl import threadpool_limits
 
 from .errors import ConfigError
 
@@ -46,6 +43,8 @@ def kmeans_labels(xy, k, seed, n_init=4):
     k = min(int(k), len(xy))
     if k <= 1:
         return np.zeros(len(xy), dtype=np.int32)
+    from sklearn.cluster import KMeans  # lazy: ~0.7 s and ~60 MB that replicas never need
+    from threadpoolctl import threadpool_limits
     model = KMeans(n_clusters=k, n_init=n_init, random_state=int(seed) % (2 ** 31))
     # One thread: on 2-D points of this size, thread start-up costs more than it
     # saves (measured 30 ms single-threaded against 50-300 ms with two threads).
@@ -60,6 +59,8 @@ def score_k(xy, k_values, seed, n_init=4, sample=3000):
     The indices per k: silhouette (on a seeded sample; higher is better),
     Calinski-Harabasz (higher is better) and Davies-Bouldin (lower is better).
     """
+    from sklearn.metrics import (calinski_harabasz_score, davies_bouldin_score,
+                                 silhouette_score)
     scores = {}
     for k in k_values:
         if k < 2 or k >= len(xy):

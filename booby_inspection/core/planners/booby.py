@@ -42,7 +42,6 @@ from .booby_board import MissionBoard
 from .booby_rules import join_fitness, role_split, temp_quota, temp_rounds
 from ..policy import FINISH, Policy, WAIT
 from ..spatial_index import LiveCellIndex
-from ..zoning import make_zones
 
 PRIMARY, SECONDARY, TEMPORARY, IDLE, LOST = 'primary', 'secondary', 'temporary', 'idle', 'lost'
 
@@ -364,6 +363,9 @@ class BoobyPolicy(Policy):
         """Central control: zones, roles, zone assignment; then one agent per UAV."""
         super().reset(ctx)
         params = self.params or BoobyParams.from_config(ctx.config)
+        # Imported here: scikit-learn costs ~60 MB, and a uav node that receives
+        # its zones from central_control never clusters.
+        from ..zoning import make_zones
         self.zoning = make_zones(ctx.map, params.k, ctx.config.seed, params.n_init,
                                  params.k_max)
         self.shared = BoobyShared(ctx, self.zoning, params)
