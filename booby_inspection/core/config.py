@@ -57,19 +57,45 @@ def load_ros_params(path, node_name=None):
             continue
         if not isinstance(section, dict) or not isinstance(section.get('ros__parameters'), dict):
             raise ConfigError(f'config {path}: section {key!r} needs a ros__parameters mapping')
-        params.update(_flatten(section['ros__parameters']))
+        params.update(flatten(section['ros__parameters']))
     return params
 
 
-def _flatten(tree, prefix=''):
+def flatten(tree, prefix=''):
+    """Return a nested mapping as flat ``{'a.b': value}`` (how ROS names nested parameters)."""
     out = {}
     for key, value in tree.items():
         name = f'{prefix}{key}'
         if isinstance(value, dict):
-            out.update(_flatten(value, name + '.'))
+            out.update(flatten(value, name + '.'))
         else:
             out[name] = value
     return out
+
+
+def coerce(value, default, name, what='config value'):
+    """
+    Convert ``value`` to the type of ``default`` (tuple of ints, bool, int, float or str).
+
+    An int parameter rejects a float with a fractional part.
+
+    :raises ConfigError: naming ``name`` when the value does not fit.
+    """
+    try:
+        if isinstance(default, tuple):
+            return tuple(int(v) for v in value)
+        if isinstance(default, bool):
+            return bool(value)
+        if isinstance(default, int):
+            if isinstance(value, float) and not value.is_integer():
+                raise ValueError
+            return int(value)
+        if isinstance(default, float):
+            return float(value)
+        return str(value)
+    except (TypeError, ValueError):
+        raise ConfigError(f'{what} {name}={value!r} is not a valid '
+                          f'{type(default).__name__}') from None
 
 
 @dataclass
@@ -126,22 +152,7 @@ class MissionConfig:
         for name, value in params.items():
             if name not in known:
                 continue
-            default = known[name].default
-            try:
-                if isinstance(default, tuple):
-                    value = tuple(int(v) for v in value)
-                elif isinstance(default, bool):
-                    value = bool(value)
-                elif isinstance(default, int):
-                    value = int(value)
-                elif isinstance(default, float):
-                    value = float(value)
-                else:
-                    value = str(value)
-            except (TypeError, ValueError):
-                raise ConfigError(f'config value {name}={value!r} is not a valid '
-                                  f'{type(default).__name__}') from None
-            values[name] = value
+            values[name] = coerce(value, known[name].default, name)
         return cls(**values).validate()
 
     @classmethod

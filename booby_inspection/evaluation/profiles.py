@@ -21,7 +21,7 @@ growing ``runs`` or the grid later keeps every seed already used.
 from dataclasses import dataclass, field
 import os
 
-from ..core.config import package_share
+from ..core.config import flatten, package_share
 from ..core.errors import ConfigError
 from ..core.planners.registry import PLANNERS
 from ..core.yaml_file import read_yaml
@@ -187,18 +187,6 @@ def profile_from_dict(doc, name='custom', path=None):
                    runs=runs, base_seed=base_seed, map=_opt_path(doc.get('map'), base),
                    config=_opt_path(doc.get('config'), base), params=flatten(params),
                    path=path)
-
-
-def flatten(tree, prefix=''):
-    """Return a nested mapping as flat ``{'a.b': value}`` (the layout of load_ros_params)."""
-    out = {}
-    for key, value in tree.items():
-        name = f'{prefix}{key}'
-        if isinstance(value, dict):
-            out.update(flatten(value, name + '.'))
-        else:
-            out[name] = value
-    return out
 
 
 def _str_list(value, key, where):

@@ -17,6 +17,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from ..config import coerce
 from ..errors import ConfigError
 from ..policy import PlanPolicy
 from ..spatial_index import LiveCellIndex
@@ -201,23 +202,7 @@ def read_params(cls, prefix, params):
         key = f'{prefix}.{f.name}'
         if key not in params:
             continue
-        value = params[key]
-        kind = type(f.default)
-        try:
-            if kind is bool:
-                value = bool(value)
-            elif kind is int:
-                if isinstance(value, float) and not value.is_integer():
-                    raise ValueError
-                value = int(value)
-            elif kind is float:
-                value = float(value)
-            else:
-                value = str(value)
-        except (TypeError, ValueError):
-            raise ConfigError(f'planner parameter {key}={value!r} is not a valid '
-                              f'{kind.__name__}') from None
-        values[f.name] = value
+        values[f.name] = coerce(params[key], f.default, key, 'planner parameter')
     return cls(**values).validate()
 
 
