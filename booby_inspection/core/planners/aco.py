@@ -42,9 +42,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .plan_tools import (check_range, nearest_neighbour_order, OfflinePlanPolicy,
-                         plan_lengths, read_params, SearchParams, split_balanced,
-                         StopRule)
+from .plan_tools import (nearest_neighbour_order, OfflinePlanPolicy, plan_lengths, PlanSearch,
+                         read_params, SearchParams, split_balanced, StopRule)
 from ..errors import ConfigError
 
 _FALLBACK_K = 64
@@ -102,33 +101,15 @@ class AcoParams(SearchParams):
         return self
 
 
-class AntSystem:
-    """
-    The Ant System search over one map, depot and fleet (call :meth:`run`).
-
-    :param pipe_map: the PipeMap.
-    :param depot_xy: metric (x, y) of the depot (m).
-    :param energy_model: the EnergyModel.
-    :param n_uavs: fleet size U.
-    :param params: AcoParams.
-    :param rng: numpy Generator.
-    :param depot: grid (row, col) of the depot (for the nearest-neighbour start).
-
-    """
+class AntSystem(PlanSearch):
+    """The Ant System search over one map, depot and fleet (see PlanSearch; call :meth:`run`)."""
 
     def __init__(self, pipe_map, depot_xy, energy_model, n_uavs, params, rng, depot):
-        self.map = pipe_map
-        self.params = params
-        self.rng = rng
-        self.em = energy_model
-        self.n_uavs = int(n_uavs)
+        super().__init__(pipe_map, depot_xy, energy_model, n_uavs, params, rng, depot)
         self.n_ants = int(params.ants) or self.n_uavs
-        self.depot = tuple(depot)
         xy = pipe_map.xy
         n = pipe_map.n_cells
         self.n = n
-        self.depot_xy = np.asarray(depot_xy, dtype=float).reshape(2)
-        self.back = check_range(xy, self.depot_xy, energy_model)
         self.xy_ext = np.vstack([xy, self.depot_xy[None, :]])
         self.back_ext = np.append(self.back, 0.0)
         k = max(1, min(int(params.candidates), n - 1)) if n > 1 else 1

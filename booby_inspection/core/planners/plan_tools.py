@@ -220,6 +220,32 @@ class SearchParams:
             raise ConfigError(f'{prefix}.patience must be >= 1, got {self.patience}')
 
 
+class PlanSearch:
+    """
+    What an offline search (ACO, PSO) knows of its problem; subclasses add :meth:`run`.
+
+    :param pipe_map: the PipeMap.
+    :param depot_xy: metric (x, y) of the depot (m).
+    :param energy_model: the EnergyModel.
+    :param n_uavs: fleet size U.
+    :param params: the planner's parameter dataclass.
+    :param rng: numpy Generator.
+    :param depot: grid (row, col) of the depot (for nearest-neighbour starts).
+    :raises ConfigError: when a full battery cannot serve some cell.
+
+    """
+
+    def __init__(self, pipe_map, depot_xy, energy_model, n_uavs, params, rng, depot):
+        self.map = pipe_map
+        self.params = params
+        self.rng = rng
+        self.em = energy_model
+        self.n_uavs = int(n_uavs)
+        self.depot = tuple(depot)
+        self.depot_xy = np.asarray(depot_xy, dtype=float).reshape(2)
+        self.back = check_range(pipe_map.xy, self.depot_xy, energy_model)  # m, cell to depot
+
+
 class OfflinePlanPolicy(PlanPolicy):
     """
     A planner that optimises per-UAV cell sequences in ``reset`` and then flies them.

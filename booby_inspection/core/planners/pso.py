@@ -37,9 +37,8 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
-from .plan_tools import (check_range, nearest_neighbour_order, OfflinePlanPolicy,
-                         plan_lengths, read_params, SearchParams, split_balanced,
-                         StopRule)
+from .plan_tools import (nearest_neighbour_order, OfflinePlanPolicy, plan_lengths, PlanSearch,
+                         read_params, SearchParams, split_balanced, StopRule)
 from ..errors import ConfigError
 
 INITS = ('nn', 'random')
@@ -137,30 +136,12 @@ class SwapVelocity:
         return y[src]
 
 
-class DiscretePso:
-    """
-    The discrete PSO search over one map, depot and fleet (call :meth:`run`).
-
-    :param pipe_map: the PipeMap.
-    :param depot_xy: metric (x, y) of the depot (m).
-    :param energy_model: the EnergyModel.
-    :param n_uavs: fleet size U.
-    :param params: PsoParams.
-    :param rng: numpy Generator.
-    :param depot: grid (row, col) of the depot (for the nearest-neighbour seed).
-
-    """
+class DiscretePso(PlanSearch):
+    """The discrete PSO search over one map, depot and fleet (see PlanSearch; call :meth:`run`)."""
 
     def __init__(self, pipe_map, depot_xy, energy_model, n_uavs, params, rng, depot):
-        self.map = pipe_map
-        self.params = params
-        self.rng = rng
-        self.em = energy_model
-        self.n_uavs = int(n_uavs)
+        super().__init__(pipe_map, depot_xy, energy_model, n_uavs, params, rng, depot)
         self.n_particles = int(params.particles) or self.n_uavs
-        self.depot = tuple(depot)
-        self.depot_xy = np.asarray(depot_xy, dtype=float).reshape(2)
-        check_range(pipe_map.xy, self.depot_xy, energy_model)
 
     def decode(self, x):
         """Return the U per-UAV sequences of permutation ``x`` (balanced contiguous pieces)."""
