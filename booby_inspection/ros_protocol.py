@@ -35,6 +35,8 @@ TOPIC_COVERAGE = NS + '/coverage'          # nav_msgs/OccupancyGrid, 100 = inspe
 TOPIC_MARKERS = NS + '/detection_markers'  # visualization_msgs/MarkerArray of found defects
 TOPIC_SUMMARY = NS + '/world_summary'      # world -> metrics: the authoritative record
 TOPIC_METRICS = NS + '/metrics'            # metrics -> all (JSON)
+TOPIC_HEARTBEAT = NS + '/heartbeat'        # uav -> world: liveness (JSON)
+TOPIC_LOG_REQUEST = NS + '/log_request'    # log readers -> world: replay from a seq (JSON)
 TOPIC_CLOCK = '/clock'
 TOPIC_DIAGNOSTICS = '/diagnostics'
 FRAME = 'world'
@@ -47,6 +49,7 @@ def turn_topic(uav_name):
 
 ROLES = ('primary', 'secondary', 'temporary', 'idle', 'done', 'none')
 WAIT, FINISH = -1, -2
+ENTRY_KINDS = ('turn', 'decision', 'gone', 'lost', 'end')
 
 _REQUIRED = {
     'zones': ('map', 'n_cells', 'k', 'labels', 'seed', 'checksum', 'planning_s'),
@@ -59,6 +62,8 @@ _REQUIRED = {
     'summary': ('result', 'decision_s', 'planning_s'),
     'metrics': ('final', 'metrics'),
     'uav_status': ('uav', 'role', 'zone', 'mode'),
+    'heartbeat': ('uav', 'n'),
+    'log_request': ('node', 'from'),
 }
 
 
@@ -182,6 +187,80 @@ def check_ops(ops, uav, k):
     return out
 
 
+def _num(value, what):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value \
+            or value in (float('inf'), float('-inf')):
+        raise ProtocolError(f'{what} must be a finite number, got {value!r:.40}')
+    return value
+
+
+def _uav(value, n_uavs, what='uav'):
+    value = _int(value, what)
+    if not 0 <= value < n_uavs:
+        raise ProtocolError(f'{what} {value} is not a UAV index (0..{n_uavs - 1})')
+    return value
+
+
+def check_entry(entry, n_uavs, n_cells, k):
+    """
+    Schema-check one log entry before a replica buffers it; returns it, else ProtocolError.
+
+    :param entry: the decoded entry (a dict with ``seq`` and ``kind``).
+    :param n_uavs: fleet size (UAV indices 0..n_uavs-1).
+    :param n_cells: network cells of the map.
+    :param k: zones (for the ops of a decision).
+
+    """
+    if not isinstance(entry, dict):
+        raise ProtocolError('log entry is not an object')
+    seq = _int(entry.get('seq'), 'seq')
+    if seq < 0:
+        raise ProtocolError(f'negative seq {seq}')
+    kind = entry.get('kind')
+    if kind not in ENTRY_KINDS:
+        raise ProtocolError(f'unknown log entry kind {kind!r:.40}')
+    arrival = entry.get('arrival')
+    if arrival is not None:
+        if not isinstance(arrival, dict) or not isinstance(arrival.get('defect'), bool):
+            raise ProtocolError('malformed arrival')
+        _uav(arrival.get('uav'), n_uavs, 'arrival uav')
+        check_cell(arrival.get('cell'), n_cells, 'arrival cell')
+    if kind != 'decision' and (not 0 <= _num(entry.get('t'), 't') < 1e12):
+        raise ProtocolError('t out of range')
+    if kind == 'end':
+        for item in entry.get('lost') or []:
+            if not isinstance(item, list) or len(item) != 3:
+                raise ProtocolError('malformed lost list')
+            _uav(item[0], n_uavs)
+            _num(item[1], 'lost_at')
+            _num(item[2], 'unflown')
+        return entry
+    uav = _uav(entry.get('uav'), n_uavs)
+    if kind == 'lost':
+        _num(entry.get('lost_at'), 'lost_at')
+        _num(entry.get('unflown'), 'unflown')
+        check_target(entry.get('released', WAIT), n_cells)
+    elif kind == 'gone':
+        _int(entry.get('turn'), 'turn')
+    elif kind == 'decision':
+        _int(entry.get('turn'), 'turn')
+        check_target(entry.get('target'), n_cells)
+        check_ops(entry.get('ops'), uav, k)
+        status = entry.get('status')
+        if not isinstance(status, list) or len(status) != 2 or status[0] not in ROLES:
+            raise ProtocolError(f'bad status {status!r:.40}')
+        _int(status[1], 'status zone')
+        _num(entry.get('decide_s'), 'decide_s')
+        flight = entry.get('flight')
+        if flight is not None:
+            if not isinstance(flight, dict):
+                raise ProtocolError('flight must be an object or null')
+            for key in ('leg_distance', 'leg_energy', 't_arrive'):
+                _num(flight.get(key), f'flight {key}')
+            check_target(flight.get('cell'), n_cells)
+    return entry
+
+
 def labels_checksum(labels):
     """SHA-256 (hex, first 16 chars) of a zone label array, to check replicas agree."""
     return hashlib.sha256(np.asarray(labels, dtype=np.int32).tobytes()).hexdigest()[:16]
@@ -189,6 +268,11 @@ def labels_checksum(labels):
 
 def zoning_from_labels(pipe_map, labels):
     """Rebuild the core Zoning from zone labels (N,) exactly as ``core.zoning.make_zones`` does."""
+    if not isinstance(labels, (list, np.ndarray)) or not all(
+            isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in labels):
+        raise ProtocolError('zone labels must be a list of integers')
+    if not all(-2 ** 31 <= int(v) < pipe_map.n_cells for v in labels):
+        raise ProtocolError('zone label out of range (a zone id is below the cell count)')
     labels = np.asarray(labels, dtype=np.int32)
     if labels.shape != (pipe_map.n_cells,):
         raise ProtocolError(f'zone table has {labels.size} labels for {pipe_map.n_cells} cells')

@@ -156,8 +156,8 @@ def _alive(pid):
         return False
 
 
-@pytest.mark.parametrize('how', ['sigint', 'child_dies'])
-def test_runner_stops_every_child(ros_domain_id, tmp_path, how):
+def test_runner_stops_every_child_on_sigint(ros_domain_id, tmp_path):
+    """Ctrl-C stops every child (a dying world/uav: test_ros_faults.py)."""
     proc = subprocess.Popen(runner_cmd(ros_domain_id, tmp_path, '--uavs', '4'),
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
@@ -170,16 +170,13 @@ def test_runner_stops_every_child(ros_domain_id, tmp_path, how):
         assert proc.poll() is None, proc.communicate()[0]
         kids = _children(proc.pid)
         assert len(kids) == 4 + 3
-        if how == 'sigint':
-            proc.send_signal(signal.SIGINT)
-        else:
-            os.kill(kids[2], signal.SIGKILL)     # a uav process dies mid-mission
+        proc.send_signal(signal.SIGINT)
         out, _ = proc.communicate(timeout=30)
     finally:
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode != 0
-    assert ('interrupted' if how == 'sigint' else 'exited with status') in out
+    assert 'interrupted' in out
     time.sleep(0.2)
     assert [k for k in kids if _alive(k)] == []
 

@@ -4,9 +4,13 @@
 Starts ``central_control``, ``world``, ``metrics`` and U ``uav`` processes (each with
 ``--ros-args --params-file CONFIG -p use_sim_time:=true ...``) in their own process
 groups, waits for the mission to end, prints the metrics table with the bound ratios
-and writes ``result.json`` and ``mission.png`` into ``--out``. On Ctrl-C, a child's
-failure or the time limit it stops every child (SIGINT, then SIGTERM, then SIGKILL,
-with deadlines) and exits non-zero. Node logs go to ``OUT/logs/<node>.log``.
+and writes ``result.json`` and ``mission.png`` into ``--out``. A ``uav`` child that
+dies does not stop the mission (the world detects the loss by its heartbeat and the
+survivors finish); a ``metrics`` child that dies is restarted (``--metrics-restarts``)
+and rebuilds its record from the world's log. On Ctrl-C, the failure of ``world`` or
+``central_control`` (or of metrics beyond its restarts) or the time limit it stops
+every child (SIGINT, then SIGTERM, then SIGKILL, with deadlines) and exits non-zero.
+Node logs go to ``OUT/logs/<node>.log``.
 """
 
 import ctypes
@@ -49,6 +53,25 @@ def add_arguments(parser):
     parser.add_argument('--start-delay', type=float, default=1.0,
                         help='s between "every node ready" and the start, for observers to '
                              'discover the publishers (default 1)')
+    parser.add_argument('--heartbeat-timeout', type=float, default=2.0,
+                        help='wall s without a uav heartbeat before that UAV is lost '
+                             '(default 2)')
+    parser.add_argument('--real-time-factor', type=float, default=0.0,
+                        help='run at most this many sim s per wall s (default 0: as fast as '
+                             'possible)')
+    parser.add_argument('--metrics-restarts', type=int, default=3,
+                        help='times a dead metrics node is restarted (default 3)')
+    parser.add_argument('--node-param', action='append', default=[], metavar='NODE:NAME:=VALUE',
+                        help='extra ROS parameter for one node (world, central_control, metrics, '
+                             'uav_<name>) or "all", e.g. uav_cf2:exit_at_decision:=40 '
+                             '(repeatable; for tests and fault injection)')
+    parser.add_argument('--shm', action='store_true',
+                        help='let Fast DDS use shared memory between the nodes (default: UDP '
+                             'loopback only, FASTDDS_BUILTIN_TRANSPORTS=UDPv4: a SIGKILLed '
+                             'process can leave shared-memory ports that starve other readers)')
+    parser.add_argument('--enclaves', action='store_true',
+                        help='SROS2: start each node with --enclave /booby/<node> (set '
+                             'ROS_SECURITY_* yourself; see docs/robustness.md)')
     parser.add_argument('--no-png', action='store_true', help='do not draw mission.png')
     parser.add_argument('--quiet', action='store_true', help='print only the summary')
 
@@ -74,12 +97,23 @@ class MissionProcesses:
         self.out = out
         self.env = env
         self.children = []      # (name, Popen, log path)
+        self.commands = {}      # name -> (module, ros_args), for restarts
+        self.extra = {}         # name -> extra ros args (--node-param)
+        self.enclaves = False   # SROS2: --enclave /booby/<name> for each child
         os.makedirs(os.path.join(out, 'logs'), exist_ok=True)
 
     def start(self, name, module, ros_args):
         """Start ``python -m booby_inspection.nodes.<module> --ros-args ...`` (non-blocking)."""
         log_path = os.path.join(self.out, 'logs', f'{name}.log')
-        log = open(log_path, 'w', encoding='utf-8')
+        restart = name in self.commands
+        self.commands[name] = (module, ros_args)
+        log = open(log_path, 'a' if restart else 'w', encoding='utf-8')
+        if restart:
+            log.write(f'\n[mission] --- {name} restarted ---\n')
+            log.flush()
+        ros_args = ros_args + self.extra.get('all', []) + self.extra.get(name, [])
+        if self.enclaves:
+            ros_args = ros_args + ['--enclave', f'/booby/{name}']
         try:
             proc = subprocess.Popen(
                 [sys.executable, '-m', NODE_MODULE + module, '--ros-args'] + ros_args,
@@ -89,6 +123,19 @@ class MissionProcesses:
             log.close()
         self.children.append((name, proc, log_path))
         return proc
+
+    def restart(self, name):
+        """Start child ``name`` again with the same arguments (non-blocking)."""
+        module, ros_args = self.commands[name]
+        return self.start(name, module, ros_args)
+
+    def codes(self):
+        """Return the exit status of each child's latest process (None: running)."""
+        return {name: proc.poll() for name, proc, _ in self.children}
+
+    def log_path(self, name):
+        """Return the log file of child ``name``."""
+        return os.path.join(self.out, 'logs', f'{name}.log')
 
     def failed(self):
         """(name, returncode, log path) of the first child that exited non-zero, or None."""
@@ -167,6 +214,8 @@ def run(args):
             raise ConfigError(f'--domain-id must be in 0..232, got {args.domain_id}')
         env['ROS_DOMAIN_ID'] = str(args.domain_id)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    if not args.shm:
+        env.setdefault('FASTDDS_BUILTIN_TRANSPORTS', 'UDPv4')
     env['PYTHONUNBUFFERED'] = '1'
     for name in ('OMP_NUM_THREADS', 'OPENBLAS_NUM_THREADS', 'MKL_NUM_THREADS'):
         env.setdefault(name, '1')     # U + 3 processes: no thread pools each
@@ -180,6 +229,12 @@ def run(args):
         f'({", ".join(names)}), severity {cfg.severity}, seed {cfg.seed}, '
         f'ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}; logs in {out}/logs')
     procs = MissionProcesses(out, env)
+    procs.enclaves = args.enclaves
+    for spec in args.node_param:
+        node, sep, param = spec.partition(':')
+        if not sep or ':=' not in param:
+            raise ConfigError(f'--node-param {spec!r}: expected NODE:NAME:=VALUE')
+        procs.extra.setdefault(node, []).extend(['-p', param])
     t0 = time.monotonic()
     try:
         procs.start('central_control', 'central_control', common)
@@ -187,16 +242,48 @@ def run(args):
         for name in names:
             procs.start(f'uav_{name}', 'uav', common + ['-p', f'uav_name:={name}',
                                                         '-r', f'__node:=uav_{name}'])
-        procs.start('world', 'world', common + ['-p', f'turn_timeout:={args.turn_timeout}',
-                                                '-p', f'start_delay:={args.start_delay}'])
+        procs.start('world', 'world', common + [
+            '-p', f'turn_timeout:={args.turn_timeout}', '-p', f'start_delay:={args.start_delay}',
+            '-p', f'heartbeat_timeout:={args.heartbeat_timeout}',
+            '-p', f'real_time_factor:={float(args.real_time_factor)}'])
+        restarts = 0
+        gone = set()
+        t_done = None
         while not procs.all_done():
-            bad = procs.failed()
-            if bad is not None:
-                name, code, log_path = bad
+            codes = procs.codes()
+            fatal = [n for n in ('world', 'central_control') if codes[n] not in (None, 0)]
+            if codes['metrics'] not in (None, 0):
+                if restarts < args.metrics_restarts and codes['world'] is None:
+                    restarts += 1
+                    print(f'[mission] metrics exited with status {codes["metrics"]}; '
+                          f'restarting it ({restarts}/{args.metrics_restarts}), it replays '
+                          'the log', file=sys.stderr, flush=True)
+                    procs.restart('metrics')
+                    continue
+                fatal.append('metrics')
+            if fatal:
+                name = fatal[0]
                 procs.stop()
-                print(f'[mission] error: node {name} exited with status {code}; its log '
-                      f'({log_path}) ends with:\n{_tail(log_path)}', file=sys.stderr)
+                print(f'[mission] error: node {name} exited with status {codes[name]}; the '
+                      f'mission cannot go on without it. Its log ({procs.log_path(name)}) '
+                      f'ends with:\n{_tail(procs.log_path(name))}', file=sys.stderr)
                 return 1
+            for name in names:
+                code = codes[f'uav_{name}']
+                if code not in (None, 0) and name not in gone:
+                    gone.add(name)
+                    print(f'[mission] uav_{name} exited with status {code} mid-mission; the '
+                          'fleet goes on without it (the world detects the loss by its '
+                          'heartbeat)', file=sys.stderr, flush=True)
+            if codes['world'] == 0:
+                t_done = t_done or time.monotonic()
+                if codes['metrics'] == 0 and time.monotonic() - t_done > 5.0:
+                    break        # the rest (a UAV that missed the end) is stopped below
+                if codes['metrics'] is None and time.monotonic() - t_done > 20.0:
+                    procs.stop()
+                    print('[mission] error: the world ended but the metrics node did not '
+                          'finish within 20 s; every node was stopped', file=sys.stderr)
+                    return 1
             if time.monotonic() - t0 > args.timeout:
                 procs.stop()
                 print(f'[mission] error: the mission did not end within {args.timeout:g} s; '
@@ -209,11 +296,12 @@ def run(args):
         return 130
     finally:
         procs.stop()
-    bad = procs.failed()
-    if bad is not None:
-        name, code, log_path = bad
-        print(f'[mission] error: node {name} exited with status {code}; its log ends '
-              f'with:\n{_tail(log_path)}', file=sys.stderr)
+    codes = procs.codes()
+    bad = [n for n in ('world', 'central_control', 'metrics') if codes[n] not in (0, None)]
+    if bad and not (codes['world'] == 0 and codes['metrics'] == 0):
+        name = bad[0]
+        print(f'[mission] error: node {name} exited with status {codes[name]}; its log ends '
+              f'with:\n{_tail(procs.log_path(name))}', file=sys.stderr)
         return 1
     wall = time.monotonic() - t0
     if not os.path.exists(result_path):
@@ -250,6 +338,9 @@ def format_summary(result, wall):
     for label, value, unit, key in rows:
         bound = f'{bounds[key]:12.1f}  {ratios[key]:6.2f}' if key else f'{"":12}  {"":6}'
         lines.append(f'  {label:<24}{value:14.3f}  {unit:<4}  {bound}')
+    lost = [f'{t.name} at {t.lost_at:.1f} s' for t in result.tours if t.lost_at is not None]
+    if lost:
+        lines.append(f'  UAVs lost: {", ".join(lost)} (the survivors finished the mission)')
     lines.append(f'  defects found {m["defects_found"]}/{m["defects_total"]}, battery swaps '
                  f'{m["battery_swaps"]}, final return {m["return_distance"]:.1f} m, '
                  f'{result.decisions} decisions ({m["mean_decision_us"]:.0f} us each), '

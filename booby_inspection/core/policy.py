@@ -6,7 +6,8 @@ The simulator (and, over ROS, each ``uav`` node) calls, for UAV ``u``:
 - ``reset(ctx)`` once before t = 0 (initialisation: zoning, plan optimisation...);
 - ``decide(u, now)`` whenever ``u`` is idle: it returns the next target network
   cell (which must be free: uninspected and unreserved), ``WAIT`` (ask again at
-  the next event) or ``FINISH`` (fly back to the depot and land);
+  the next event), ``FINISH`` (fly back to the depot and land) or ``LOST`` (the UAV
+  is gone: it does not answer any more; the simulator treats it as lost at ``now``);
 - ``on_inspected(u, cell, defect, now)`` right after ``u`` inspected ``cell``;
 - ``status(u)`` for reports: ``(role, zone)`` or None.
 
@@ -21,6 +22,7 @@ import numpy as np
 
 WAIT = -1
 FINISH = -2
+LOST = -3    # a decide() result: the UAV is gone (found dead when asked, e.g. over ROS)
 
 
 @dataclass

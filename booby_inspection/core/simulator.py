@@ -19,7 +19,7 @@ import time as _time
 import numpy as np
 
 from .energy import EnergyModel
-from .policy import FINISH, FleetView, MissionContext, WAIT
+from .policy import FINISH, FleetView, LOST, MissionContext, WAIT
 from .result import MissionResult, UavTour
 from .world import World, WorldRuleError
 
@@ -45,11 +45,20 @@ class Simulator:
     :param n_uavs: fleet size U (default ``config.uavs``).
     :param uav_names: names for reports (default cf1..cfU).
     :param severity: label recorded in the result.
+    :param failures: failure schedule ``{uav: time s}``: the UAV stops dead then.
+    :param loss_detection_delay: s from a loss until the fleet learns of it
+        (default ``config.loss_detection_delay``).
+    :param loss_source: optional callable(now) -> UAV indices found lost at sim time
+        ``now`` (s), polled before every event (runtime-detected losses, e.g. a
+        heartbeat timeout over ROS; must be cheap and thread-safe). A UAV it names is
+        lost at ``now`` exactly as a failure-schedule entry ``{uav: now}``; so is a UAV
+        whose ``policy.decide`` returns ``LOST``.
 
     """
 
     def __init__(self, pipe_map, depot, defect_cells, policy, config, n_uavs=None,
-                 uav_names=None, severity='', failures=None, loss_detection_delay=None):
+                 uav_names=None, severity='', failures=None, loss_detection_delay=None,
+                 loss_source=None):
         self.map = pipe_map
         self.depot = (int(depot[0]), int(depot[1]))
         self.depot_xy = pipe_map.cell_to_xy(*self.depot)
@@ -73,6 +82,7 @@ class Simulator:
         self.loss_detection_delay = float(
             config.loss_detection_delay if loss_detection_delay is None
             else loss_detection_delay)
+        self.loss_source = loss_source
 
     def run(self):
         """Fly the whole mission; returns a MissionResult (blocks)."""
@@ -138,6 +148,10 @@ class Simulator:
             decision_time += _time.perf_counter() - t
             decisions += 1
             note_status(u, now)
+            if choice == LOST:
+                if alive[u]:
+                    lose(u, now)
+                return
             if choice == WAIT:
                 waiting.add(u)
                 return
@@ -197,11 +211,16 @@ class Simulator:
 
         for u, t_fail in sorted(self.failures.items()):
             heapq.heappush(events, (t_fail, u, _FAIL))
+        clock = 0.0  # s, the time of the last event (the loss source's notion of "now")
         for u in range(n):
             dispatch(u, 0.0)
         while True:
             if world.complete:
                 break
+            if self.loss_source is not None:
+                for u in sorted({int(v) for v in self.loss_source(clock)}):
+                    if 0 <= u < n and alive[u] and not done[u]:
+                        lose(u, clock)
             if not events:
                 if not alive.any():
                     raise SimulationStuck(f'{self.policy.name}: every UAV was lost with '
@@ -213,6 +232,7 @@ class Simulator:
                 raise SimulationStuck(f'{self.policy.name}: every UAV finished with '
                                       f'{world.n_uninspected} cells uninspected')
             now, u, kind = heapq.heappop(events)
+            clock = now
             if kind == _FAIL:
                 if not done[u]:  # a UAV already home and landed is not lost
                     lose(u, now)

@@ -9,6 +9,9 @@ It then keeps a replica of the mission board from the ordered log and judges eve
 decision that claims a zone as primary: the claim passes only if, applied after
 every earlier log entry, no zone ends up with two primaries (it answers on
 ``/booby/claim_verdicts``; the world accepts the claim only on a positive verdict).
+A ``lost`` log entry gives back the lost UAV's requests and zone (as
+``BoobyPolicy.on_uav_lost``). A gap in the log (a lost message) or a claim whose turn
+it has not seen is repaired by asking the world for a replay (``/booby/log_request``).
 """
 
 import copy
@@ -17,11 +20,12 @@ import time
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from .common import (declare, declare_mission_config, Diagnostics, grid_message,
-                     load_mission_map, run_node, steady_clock)
+from .common import (declare, declare_faults, declare_mission_config, Diagnostics,
+                     FaultyPublisher, grid_message, guarded, load_mission_map, run_node,
+                     steady_clock)
 from .. import ros_protocol as rp
 from ..core.config import resolve_path
-from ..core.planners.booby import initial_assignment, PRIMARY
+from ..core.planners.booby import initial_assignment, LOST, PRIMARY
 from ..core.planners.booby_board import MissionBoard
 from ..core.zoning import make_zones
 
@@ -72,6 +76,9 @@ class CentralControlNode(Node):
         fleet_file = declare(self, 'fleet_file', 'config/crazyflies.yaml',
                              'crazyflies.yaml-style fleet file (robots: {cf1: ...})')
         self.exit_on_end = declare(self, 'exit_on_end', True, 'end the node after the mission')
+        self.retry_period = declare(self, 'retry_period', 1.0,
+                                    'wall s a log gap may last before a replay is requested')
+        faults = declare_faults(self)
         self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
         self.n = int(self.config.uavs)
         self.names = list(uav_names) if uav_names else rp.load_fleet(
@@ -107,13 +114,21 @@ class CentralControlNode(Node):
         self.zones_pub = self.create_publisher(String, rp.TOPIC_ZONES, latched)
         self.roles_pub = self.create_publisher(String, rp.TOPIC_ROLES, latched)
         self.ready_pub = self.create_publisher(String, rp.TOPIC_READY, latched)
-        self.verdict_pub = self.create_publisher(String, rp.TOPIC_VERDICTS, rp.qos('ordered'))
+        self.verdict_pub = FaultyPublisher(self.create_publisher(
+            String, rp.TOPIC_VERDICTS, rp.qos('ordered')), faults, 'verdicts')
+        self.request_pub = self.create_publisher(String, rp.TOPIC_LOG_REQUEST,
+                                                 rp.qos('ordered', depth=100))
+        self.t_progress = time.monotonic()
+        self.t_heard = time.monotonic()
+        self.t_request = 0.0
         self.create_subscription(String, rp.TOPIC_LOG, self.on_log, rp.qos('ordered'))
         self.create_subscription(String, rp.TOPIC_CLAIMS, self.on_decision, rp.qos('ordered'))
         self.publish_zones()
         self.publish_roles()
         self.ready_pub.publish(String(data=rp.encode('ready', node='central_control')))
         self.diag_timer = self.create_timer(1.0, self.diag.publish, clock=steady_clock())
+        self.gap_timer = self.create_timer(max(0.02, self.retry_period / 2), self.check_gap,
+                                           clock=steady_clock())
         self.get_logger().info(
             f'central_control: {self.zoning.k} zones on {self.map.n_cells} cells in '
             f'{self.planning_s:.2f} s; primaries '
@@ -140,8 +155,26 @@ class CentralControlNode(Node):
             primary_of=[int(p) for p in self.board.primary_of])))
 
     # -- the log -------------------------------------------------------------
+    def check_gap(self):
+        """Steady timer: ask for a replay when the log has had a gap for ``retry_period``."""
+        now = time.monotonic()
+        idle = now - self.t_heard >= 2 * self.retry_period     # the end may have been lost
+        waiting = self.pending or any(turn >= self.next_seq for turn in self.claims) or idle
+        if not waiting or self.finished:
+            self.t_progress = now
+            return
+        if now - self.t_progress >= self.retry_period and now - self.t_request >= \
+                self.retry_period:
+            self.t_request = now
+            self.request_pub.publish(String(data=rp.encode(
+                'log_request', node='central_control', **{'from': self.next_seq})))
+
+    @guarded(rp.TOPIC_LOG)
     def on_log(self, msg):
         """Ordered log batch: apply entries in sequence order (buffering early ones)."""
+        if self.finished:
+            return          # the mission is over: ignore (the world repeats its end)
+        self.t_heard = time.monotonic()
         try:
             data = rp.decode(msg.data, 'log')
             entries = data['entries']
@@ -150,15 +183,23 @@ class CentralControlNode(Node):
         except rp.ProtocolError as exc:
             self.diag.reject('malformed', f'log: {exc}')
             return
+        dups = []
         for entry in entries:
-            seq = entry.get('seq') if isinstance(entry, dict) else None
-            if not isinstance(seq, int):
-                self.diag.reject('malformed', f'log entry without seq: {entry!r:.80}')
+            try:
+                rp.check_entry(entry, self.n, self.map.n_cells, self.zoning.k)
+            except rp.ProtocolError as exc:
+                self.diag.reject('malformed', f'log entry: {exc} ({entry!r:.80})')
                 continue
+            seq = entry['seq']
             if seq < self.next_seq or seq in self.pending:
-                self.diag.reject('duplicate', f'log entry {seq} seen already')
+                dups.append(seq)
                 continue
             self.pending[seq] = entry
+        if dups:
+            self.diag.reject('duplicate', f'{len(dups)} log entries seen already (first '
+                             f'{dups[0]})')
+        if self.next_seq in self.pending:
+            self.t_progress = time.monotonic()
         while self.next_seq in self.pending:
             self.apply(self.pending.pop(self.next_seq))
             self.next_seq += 1
@@ -182,6 +223,14 @@ class CentralControlNode(Node):
                 changed = changed or op[0] == 'role'
             if changed:
                 self.publish_roles()
+        elif kind == 'lost':
+            uav = int(entry['uav'])
+            self.board.op_withdraw(uav)
+            self.board.op_role(uav, LOST, -1)
+            self.get_logger().warning(f'{self.names[uav]} lost at t = '
+                                      f'{float(entry["lost_at"]):.2f} s: its zone and '
+                                      'requests are given back')
+            self.publish_roles()
         elif kind == 'end':
             self.get_logger().info(f'mission ended; {self.claims_judged} zone claims judged, '
                                    f'{self.diag.rejected} inputs rejected')
@@ -190,6 +239,7 @@ class CentralControlNode(Node):
                 self.finished = True
 
     # -- zone claims ---------------------------------------------------------
+    @guarded(rp.TOPIC_CLAIMS)
     def on_decision(self, msg):
         """Queue the zone claims (if any) of a UAV's decision for judgement."""
         try:

@@ -25,6 +25,7 @@ MISSION_PARAMS = {
     'battery_capacity': (2430.0, 'battery capacity delta_m (J)'),
     'battery_reserve': (0.0, 'energy kept beyond the return-to-depot energy (J)'),
     'dwell_time': (0.0, 'inspection time per cell (s)'),
+    'loss_detection_delay': (2.0, 'sim s from a UAV loss until the fleet learns of it'),
     'zones_k': (7, 'k-means zones (0 = automatic)'),
     'zones_k_max': (12, 'largest k tried by automatic zoning'),
     'zones_n_init': (4, 'k-means restarts'),
@@ -123,6 +124,109 @@ class Diagnostics:
         msg.header.stamp = self.node.get_clock().now().to_msg()
         msg.status = [status]
         self.pub.publish(msg)
+
+
+def guarded(topic):
+    """
+    Decorate a subscription callback so that no input can raise out of it.
+
+    Anything the handler raises (hostile input reaching an unforeseen path) is
+    rejected once as ``malformed`` with the exception in the log line and counted
+    in /diagnostics (``self.diag``), instead of killing the node's executor.
+
+    :param topic: the topic name, for the log line.
+
+    """
+    import functools
+
+    def wrap(handler):
+        @functools.wraps(handler)
+        def callback(self, msg):
+            try:
+                return handler(self, msg)
+            except Exception as exc:  # noqa: B902 - hostile input must not kill the node
+                self.diag.reject('malformed', f'{topic}: {type(exc).__name__}: {exc}'[:300])
+                return None
+        return callback
+    return wrap
+
+
+class FaultyPublisher:
+    """
+    Test-only fault injection on a publisher: drop, duplicate and reorder messages.
+
+    The spec is ``drop=P,dup=P,reorder=P,seed=N`` (probabilities per message; any
+    subset); an empty spec publishes unchanged. A reordered message is held back and
+    sent after the next one (or by :meth:`flush`). Counts go to ``stats``.
+
+    :param publisher: the rclpy publisher.
+    :param spec: the fault spec (the nodes' ``fault_injection`` parameter).
+    :param salt: mixed into the seed, so each publisher draws its own faults.
+
+    """
+
+    def __init__(self, publisher, spec, salt=''):
+        self.publisher = publisher
+        self.p = parse_fault_spec(spec)
+        seed = int(self.p.pop('seed', 0))
+        import zlib
+        self.rng = np.random.default_rng([seed, zlib.crc32(salt.encode())])
+        self.held = None
+        self.stats = {'sent': 0, 'dropped': 0, 'duplicated': 0, 'reordered': 0}
+
+    def publish(self, msg):
+        """Publish ``msg``, perhaps dropping, duplicating or holding it back (non-blocking)."""
+        p = self.p
+        if not p:
+            self.publisher.publish(msg)
+            return
+        if self.rng.random() < p.get('drop', 0.0):
+            self.stats['dropped'] += 1
+            return
+        if self.held is None and self.rng.random() < p.get('reorder', 0.0):
+            self.held = msg
+            self.stats['reordered'] += 1
+            return
+        self.publisher.publish(msg)
+        self.stats['sent'] += 1
+        if self.rng.random() < p.get('dup', 0.0):
+            self.publisher.publish(msg)
+            self.stats['duplicated'] += 1
+        self.flush()
+
+    def flush(self):
+        """Send the held-back message, if any."""
+        held, self.held = self.held, None
+        if held is not None:
+            self.publisher.publish(held)
+
+    def get_subscription_count(self):
+        """Return the matched subscriptions of the wrapped publisher."""
+        return self.publisher.get_subscription_count()
+
+
+def parse_fault_spec(spec):
+    """Parse ``drop=0.1,dup=0.1,reorder=0.1,seed=3`` into a dict; ConfigError if invalid."""
+    from ..core.errors import ConfigError
+    out = {}
+    for part in filter(None, (p.strip() for p in (spec or '').split(','))):
+        key, _, value = part.partition('=')
+        if key not in ('drop', 'dup', 'reorder', 'seed'):
+            raise ConfigError(f'fault_injection: unknown key {key!r} (drop, dup, reorder, seed)')
+        try:
+            out[key] = float(value)
+        except ValueError:
+            raise ConfigError(f'fault_injection: {part!r} needs a number') from None
+        if key != 'seed' and not 0.0 <= out[key] < 1.0:
+            raise ConfigError(f'fault_injection: {key} must be in [0, 1)')
+    return out
+
+
+def declare_faults(node):
+    """Declare the test-only ``fault_injection`` parameter; returns its spec."""
+    return declare(node, 'fault_injection', '',
+                   'TEST ONLY: drop=P,dup=P,reorder=P,seed=N faults on the coordination '
+                   'publishers of this node (empty = none)')
 
 
 def grid_message(pipe_map, values, stamp=None):

@@ -9,6 +9,12 @@ publishes them on ``/booby/metrics`` (latched JSON; a progress report every seco
 then the final one) and writes the result file in the MissionResult JSON schema.
 At the end it checks its record against the world's authoritative summary; a
 mismatch is logged and counted in /diagnostics.
+
+Everything it records comes from the ordered log (detections are the log's arrivals
+that saw a defect; ``/booby/detections`` is only cross-checked), so a metrics node
+that is restarted mid-mission loses nothing: on a gap in the log (it joined late, or
+a message was lost) it asks the world for a replay on ``/booby/log_request`` and
+rebuilds the whole record from sequence 0.
 """
 
 import math
@@ -19,8 +25,8 @@ import numpy as np
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from .common import (declare, declare_mission_config, Diagnostics, load_mission_map, run_node,
-                     steady_clock)
+from .common import (declare, declare_mission_config, Diagnostics, guarded, load_mission_map,
+                     run_node, steady_clock)
 from .. import ros_protocol as rp
 from ..core.config import resolve_path
 from ..core.energy import EnergyModel
@@ -48,6 +54,8 @@ class MetricsNode(Node):
                        "result JSON written at the end ('' = none)")
         self.result_file = path if result_file is None else result_file
         self.exit_on_end = declare(self, 'exit_on_end', True, 'end the node after the mission')
+        self.retry_period = declare(self, 'retry_period', 1.0,
+                                    'wall s a log gap may last before a replay is requested')
         self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
         self.n = int(self.config.uavs)
         self.names = list(uav_names) if uav_names else rp.load_fleet(
@@ -60,7 +68,10 @@ class MetricsNode(Node):
         self.tours = [UavTour(name) for name in self.names]
         self.last_status = [None] * self.n
         self.finished_uav = [False] * self.n
-        self.detections = {}
+        self.detections = {}         # cell -> (t, uav), from the log's arrivals
+        self.heard = {}              # cell -> (t, uav), from /booby/detections
+        self.lost_done = set()
+        self.zone_k = None
         self.decision_s = 0.0
         self.decisions = 0
         self.planning_s = 0.0
@@ -79,6 +90,10 @@ class MetricsNode(Node):
 
         self.metrics_pub = self.create_publisher(String, rp.TOPIC_METRICS, rp.qos('latched'))
         self.ready_pub = self.create_publisher(String, rp.TOPIC_READY, rp.qos('latched'))
+        self.request_pub = self.create_publisher(String, rp.TOPIC_LOG_REQUEST,
+                                                 rp.qos('ordered', depth=100))
+        self.t_progress = time.monotonic()
+        self.t_request = 0.0
         self.create_subscription(String, rp.TOPIC_LOG, self.on_log, rp.qos('ordered'))
         self.create_subscription(String, rp.TOPIC_DETECTIONS, self.on_detection,
                                  rp.qos('ordered'))
@@ -86,6 +101,22 @@ class MetricsNode(Node):
         self.create_subscription(String, rp.TOPIC_ZONES, self.on_zones, rp.qos('latched'))
         self.ready_pub.publish(String(data=rp.encode('ready', node='metrics')))
         self.timer = self.create_timer(0.5, self.tick, clock=steady_clock())
+        self.gap_timer = self.create_timer(max(0.02, self.retry_period / 2), self.check_gap,
+                                           clock=steady_clock())
+
+    def check_gap(self):
+        """Steady timer: ask for a replay when the log has a gap (or the end is missing)."""
+        now = time.monotonic()
+        waiting = self.pending or (self.summary is not None and not self.ended)
+        if not waiting or self.result is not None:
+            self.t_progress = now
+            return
+        if now - self.t_progress >= self.retry_period / 2 and now - self.t_request >= \
+                self.retry_period:
+            self.t_request = now
+            self.get_logger().info(f'asking the world to replay the log from {self.next_seq}')
+            self.request_pub.publish(String(data=rp.encode(
+                'log_request', node='metrics', **{'from': self.next_seq})))
 
     # -- inputs --------------------------------------------------------------
     def _decode(self, msg, kind, topic):
@@ -95,25 +126,46 @@ class MetricsNode(Node):
             self.diag.reject('malformed', f'{topic}: {exc}')
             return None
 
+    @guarded(rp.TOPIC_ZONES)
     def on_zones(self, msg):
         """Planning time of central control (zoning + assignment), s."""
         data = self._decode(msg, 'zones', rp.TOPIC_ZONES)
         if data is not None and isinstance(data['planning_s'], (int, float)):
             self.planning_s = float(data['planning_s'])
+        if data is not None and isinstance(data['k'], int) and data['k'] > 0:
+            self.zone_k = data['k']
 
+    @guarded(rp.TOPIC_LOG)
     def on_log(self, msg):
         """Ordered log batch: arrivals (cells, times), decisions (times, roles), the end."""
+        if self.ended:
+            return          # the record is complete: ignore (the world repeats its end)
         data = self._decode(msg, 'log', rp.TOPIC_LOG)
         if data is None:
             return
+        if not isinstance(data['entries'], list):
+            self.diag.reject('malformed', 'log: entries must be a list')
+            return
         if self.t_first is None:
             self.t_first = time.monotonic()
-        for entry in data['entries'] if isinstance(data['entries'], list) else []:
-            seq = entry.get('seq') if isinstance(entry, dict) else None
-            if not isinstance(seq, int) or seq < self.next_seq or seq in self.pending:
-                self.diag.reject('duplicate', f'log entry {seq!r} malformed or seen already')
+        k = self.zone_k or 10 ** 6
+        dups = []
+        for entry in data['entries']:
+            try:
+                rp.check_entry(entry, self.n, self.map.n_cells, k)
+            except rp.ProtocolError as exc:
+                self.diag.reject('malformed', f'log entry: {exc} ({entry!r:.80})')
+                continue
+            seq = entry['seq']
+            if seq < self.next_seq or seq in self.pending:
+                dups.append(seq)
                 continue
             self.pending[seq] = entry
+        if dups:
+            self.diag.reject('duplicate', f'{len(dups)} log entries seen already (first '
+                             f'{dups[0]})')
+        if self.next_seq in self.pending:
+            self.t_progress = time.monotonic()
         while self.next_seq in self.pending:
             entry = self.pending.pop(self.next_seq)
             self.next_seq += 1
@@ -128,9 +180,12 @@ class MetricsNode(Node):
         t = float(entry['t']) if 't' in entry else None
         if arrival:
             u = int(arrival['uav'])
-            self.tours[u].cells.append(int(arrival['cell']))
+            cell = int(arrival['cell'])
+            self.tours[u].cells.append(cell)
             self.tours[u].times.append(t)
             self.makespan = t
+            if arrival['defect'] and cell not in self.detections:
+                self.detections[cell] = (t, u)
         kind = entry['kind']
         if kind == 'decision':
             u = int(entry['uav'])
@@ -146,15 +201,36 @@ class MetricsNode(Node):
                 self.on_flight(u, entry['flight'])
         elif kind == 'turn':
             self._turn_time = float(entry['t'])
+        elif kind == 'gone':
+            self.decisions += 1          # a turn the lost UAV never answered
+        elif kind == 'lost':
+            u = int(entry['uav'])
+            self.note_lost(u, float(entry['lost_at']), float(entry['unflown']))
+            if self.last_status[u] != ('lost', -1):
+                self.last_status[u] = ('lost', -1)
+                self.tours[u].roles.append([float(entry['t']), 'lost', -1])
         elif kind == 'end':
             self.ended = True
             self.t_end = time.monotonic()
+            for u, lost_at, unflown in entry.get('lost') or []:
+                self.note_lost(int(u), float(lost_at), float(unflown))   # not yet detected
             for u in range(self.n):
-                if not self.finished_uav[u]:
+                if not self.finished_uav[u] and self.tours[u].lost_at is None:
                     cells = self.tours[u].cells
                     here = self.map.xy[cells[-1]] if cells else self.depot_xy
                     self.tours[u].return_distance = float(np.hypot(*(here - self.depot_xy)))
             self.try_finish()
+
+    def note_lost(self, u, lost_at, unflown):
+        """Record a UAV's loss (once): the unflown part of its leg is not counted."""
+        if u in self.lost_done:
+            return
+        self.lost_done.add(u)
+        tour = self.tours[u]
+        tour.lost_at = lost_at
+        if unflown:
+            tour.distance -= unflown
+            tour.energy -= self.em.energy(unflown)
 
     def on_flight(self, u, data):
         """Record a flight report: leg distance and energy, swap trips, the final return."""
@@ -162,6 +238,13 @@ class MetricsNode(Node):
         if data.get('return'):
             tour.return_distance = float(data['leg_distance'])
             return
+        if data.get('relaunch'):       # a landed UAV re-tasked after a loss
+            tour.distance += tour.return_distance
+            tour.energy += self.em.energy(tour.return_distance)
+            tour.return_distance = 0.0
+            tour.waypoints.append(-1)
+            tour.swaps += 1
+            self.finished_uav[u] = False
         if data.get('via_depot'):
             tour.swaps += 1
             tour.waypoints.append(-1)
@@ -169,8 +252,9 @@ class MetricsNode(Node):
         tour.distance += float(data['leg_distance'])
         tour.energy += float(data['leg_energy'])
 
+    @guarded(rp.TOPIC_DETECTIONS)
     def on_detection(self, msg):
-        """Record a detection event (cell, time, UAV)."""
+        """Cross-check a detection event (cell, time, UAV); the record comes from the log."""
         data = self._decode(msg, 'detection', rp.TOPIC_DETECTIONS)
         if data is None:
             return
@@ -183,11 +267,12 @@ class MetricsNode(Node):
         if u is None:
             self.diag.reject('unknown_uav', f'detection by unknown UAV {data["uav"]!r}')
             return
-        if cell in self.detections:
+        if cell in self.heard:
             self.diag.reject('duplicate', f'second detection of cell {cell}')
             return
-        self.detections[cell] = (float(data['t']), u)
+        self.heard[cell] = (float(rp._num(data['t'], 't')), u)
 
+    @guarded(rp.TOPIC_SUMMARY)
     def on_summary(self, msg):
         """Keep the world's authoritative record, to check ours against."""
         data = self._decode(msg, 'summary', rp.TOPIC_SUMMARY)
@@ -237,8 +322,6 @@ class MetricsNode(Node):
         """Once the log ended and the world's summary is in: check, write, publish."""
         if not self.ended or self.summary is None or self.result is not None:
             return
-        if not force and len(self.detections) < len(self.summary['result']['defects']):
-            return      # detection events still in flight (another topic than the log)
         result = self.build_result()
         for diff in self.check_against(result, self.summary):
             self.diag.reject('record_mismatch', diff)

@@ -9,7 +9,11 @@ other UAV's accepted decision: its board ops, its reservation), and on its own t
 runs ITS agent: ``on_inspected`` for the arrival, then ``decide``; it publishes its
 new board ops and the target on ``/booby/decisions``. It flies through a
 :class:`~.flight_backend.FlightBackend` and publishes ``/<uav>/pose``,
-``/<uav>/path``, ``/<uav>/battery`` and ``/booby/<uav>/status``.
+``/<uav>/path``, ``/<uav>/battery`` and ``/booby/<uav>/status``, and a heartbeat on
+``/booby/heartbeat`` every ``heartbeat_period`` s (the world's loss detection). A
+``lost`` log entry about another UAV gives back its cell, requests and zone on this
+replica, exactly as ``BoobyPolicy.on_uav_lost`` does in-process. A repeated entry of
+its open turn (the world's retry) makes it send the same decision again.
 """
 
 import time
@@ -22,18 +26,21 @@ from rclpy.time import Time
 from sensor_msgs.msg import BatteryState
 from std_msgs.msg import String
 
-from .common import declare, declare_mission_config, Diagnostics, load_mission_map, run_node
-from .common import steady_clock
+from .common import declare, declare_faults, declare_mission_config, Diagnostics
+from .common import FaultyPublisher, guarded, load_mission_map, run_node, steady_clock
 from .flight_backend import SimFlightBackend
 from .. import ros_protocol as rp
 from ..core.config import resolve_path
 from ..core.energy import EnergyModel
 from ..core.errors import ConfigError
-from ..core.planners.booby import (agent_rng, BoobyAgent, BoobyParams, BoobyShared, IDLE,
-                                   PRIMARY)
+from ..core.planners.booby import (agent_rng, AgentState, BoobyAgent, BoobyParams,
+                                   BoobyShared, IDLE, LOST, PRIMARY)
 from ..core.policy import FINISH, FleetView, MissionContext, WAIT
 from ..core.simulator import planner_rng
 from ..core.world import World
+
+
+MAX_GAP = 100000    # log entries a replica buffers ahead of a gap (then: fatal)
 
 
 def build_replica(pipe_map, config, zoning, assignment, n_uavs):
@@ -85,6 +92,13 @@ class UavNode(Node):
                              'crazyflies.yaml-style fleet file (robots: {cf1: ...})')
         self.altitude = declare(self, 'altitude', 1.0, 'flight altitude above the pipes (m)')
         self.exit_on_end = declare(self, 'exit_on_end', True, 'end the node after the mission')
+        self.heartbeat_period = declare(self, 'heartbeat_period', 0.2,
+                                        'wall s between heartbeats on /booby/heartbeat')
+        self.exit_at_decision = declare(
+            self, 'exit_at_decision', 0,
+            'TEST ONLY: go silent and exit (status 17) on this N-th turn instead of '
+            'answering it, a deterministic UAV loss (0 = never)')
+        faults = declare_faults(self)
         self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
         self.n = int(self.config.uavs)
         self.names = list(uav_names) if uav_names else rp.load_fleet(
@@ -111,11 +125,19 @@ class UavNode(Node):
         self.last_status = None
         self.n_decisions = 0
         self.sent = None
+        self.sent_msgs = ()
+        self.sent_open = False
+        self.silent = False
+        self.n_beats = 0
 
         latched = rp.qos('latched')
         tele = rp.qos('telemetry')
-        self.decision_pub = self.create_publisher(String, rp.TOPIC_DECISIONS, rp.qos('ordered'))
-        self.claim_pub = self.create_publisher(String, rp.TOPIC_CLAIMS, rp.qos('ordered'))
+        self.decision_pub = FaultyPublisher(self.create_publisher(
+            String, rp.TOPIC_DECISIONS, rp.qos('ordered')), faults, f'decisions {self.name}')
+        self.claim_pub = FaultyPublisher(self.create_publisher(
+            String, rp.TOPIC_CLAIMS, rp.qos('ordered')), faults, f'claims {self.name}')
+        self.beat_pub = self.create_publisher(String, rp.TOPIC_HEARTBEAT,
+                                              rp.qos('telemetry'))
         self.ready_pub = self.create_publisher(String, rp.TOPIC_READY, latched)
         self.status_pub = self.create_publisher(String, f'{rp.NS}/{self.name}/status', latched)
         self.pose_pub = self.create_publisher(PoseStamped, f'/{self.name}/pose', tele)
@@ -131,14 +153,27 @@ class UavNode(Node):
         self.battery_stamp = None
         self.timer = self.create_timer(0.05, self.tick, clock=steady_clock())
         self.path_timer = self.create_timer(1.0, self.publish_path, clock=steady_clock())
+        self.beat_timer = self.create_timer(max(0.01, self.heartbeat_period), self.heartbeat,
+                                            clock=steady_clock())
+
+    def heartbeat(self):
+        """Steady timer: tell the world this UAV is alive (non-blocking)."""
+        if self.silent:
+            return
+        self.n_beats += 1
+        self.beat_pub.publish(String(data=rp.encode('heartbeat', uav=self.name,
+                                                    n=self.n_beats, seq=self.next_seq)))
 
     # -- start-up ------------------------------------------------------------
+    @guarded(rp.TOPIC_ZONES)
     def on_zones(self, msg):
-        """central_control's zone table (latched)."""
-        if self.zones is not None:
-            return
+        """central_control's zone table (latched); the first valid one counts."""
         try:
             data = rp.decode(msg.data, 'zones')
+            if self.zones is not None:
+                if data['checksum'] != self.zones[0]['checksum']:
+                    raise rp.ProtocolError('a second, different zone table')
+                return
             if data['n_cells'] != self.map.n_cells:
                 raise rp.ProtocolError(f'zone table for {data["n_cells"]} cells, map has '
                                        f'{self.map.n_cells}')
@@ -151,12 +186,13 @@ class UavNode(Node):
         self.zones = (data, zoning)
         self.build()
 
+    @guarded(rp.TOPIC_ROLES)
     def on_roles(self, msg):
         """central_control's role table; the initial assignment builds the replica."""
-        if self.roles is not None:
-            return
         try:
             data = rp.decode(msg.data, 'roles')
+            if self.roles is not None:
+                return      # role updates: the replica follows the log instead
             assignment = []
             for name, role, zone in data['assignment']:
                 if name not in self.names:
@@ -200,6 +236,7 @@ class UavNode(Node):
             'ready', node='uav', uav=self.name, checksum=self.zones[0]['checksum'])))
 
     # -- the log -------------------------------------------------------------
+    @guarded('turn')
     def on_log(self, msg):
         """Ordered log batch: apply entries in sequence order, buffering early ones."""
         try:
@@ -209,18 +246,32 @@ class UavNode(Node):
         except rp.ProtocolError as exc:
             self.diag.reject('malformed', f'log: {exc}')
             return
+        if self.silent or self.finished:
+            return          # gone, or the mission is over for this UAV: ignore
         if self.shared is None:
             self.diag.reject('early', 'log entry before the replica was built')
             return
+        dups = []
         for entry in data['entries']:
-            seq = entry.get('seq') if isinstance(entry, dict) else None
-            if not isinstance(seq, int):
-                self.diag.reject('malformed', f'log entry without seq: {entry!r:.80}')
+            try:
+                rp.check_entry(entry, self.n, self.map.n_cells, self.zones[1].k)
+            except rp.ProtocolError as exc:
+                self.diag.reject('malformed', f'log entry: {exc} ({entry!r:.80})')
                 continue
+            seq = entry['seq']
             if seq < self.next_seq or seq in self.pending:
-                self.diag.reject('duplicate', f'log entry {seq} seen already')
+                dups.append(seq)
+                continue
+            if seq > self.next_seq + MAX_GAP:
+                self.diag.reject('future', f'log entry {seq} is far ahead of {self.next_seq}')
                 continue
             self.pending[seq] = entry
+        if dups:
+            self.diag.reject('duplicate', f'{len(dups)} log entries seen already (first '
+                             f'{dups[0]})')
+            if self.sent_open and self.sent[0] in dups:
+                for pub, msg in self.sent_msgs:    # the world asks again: same answer
+                    pub.publish(msg)
         while self.next_seq in self.pending and not self.finished:
             entry = self.pending.pop(self.next_seq)
             try:
@@ -230,7 +281,7 @@ class UavNode(Node):
                 self.exit_code = 1
                 self.finished = True
             self.next_seq += 1
-        if len(self.pending) > 1000:
+        if len(self.pending) > MAX_GAP:
             self.get_logger().error(f'gap in the mission log at seq {self.next_seq}')
             self.exit_code = 1
             self.finished = True
@@ -251,6 +302,14 @@ class UavNode(Node):
             if arrival:
                 self.arrive(int(arrival['uav']), int(arrival['cell']), bool(arrival['defect']),
                             float(entry['t']))
+            if uav == self.me and self.exit_at_decision and \
+                    self.n_decisions + 1 >= self.exit_at_decision:
+                self.get_logger().warning(f'{self.name}: exit_at_decision reached at turn '
+                                          f'{entry["seq"]}: going silent and exiting')
+                self.silent = True
+                self.exit_code = 17
+                self.finished = True
+                return
             if uav == self.me:
                 mark = len(self.board.log)
                 if arrival:
@@ -264,8 +323,11 @@ class UavNode(Node):
                     'decision', uav=self.name, turn=entry['seq'], target=target, ops=ops,
                     status=[st.role, int(st.zone)], decide_s=decide_s))
                 self.decision_pub.publish(msg)
+                self.sent_msgs = [(self.decision_pub, msg)]
                 if any(op[0] == 'role' and op[2] == PRIMARY for op in ops):
                     self.claim_pub.publish(msg)    # central_control arbitrates zone claims
+                    self.sent_msgs.append((self.claim_pub, msg))
+                self.sent_open = True
                 self.n_decisions += 1
                 if arrival:      # telemetry after the decision is on its way
                     self.publish_pose(int(arrival['cell']), float(entry['t']))
@@ -279,6 +341,7 @@ class UavNode(Node):
             elif self.sent is None or self.sent[0] != entry['turn']:
                 raise RuntimeError(f'the log accepted a decision of {self.name} it did not send')
             else:
+                self.sent_open = False
                 self.backend.report(entry.get('flight'))
             if target >= 0:
                 self.world.reserve(target, uav)
@@ -294,6 +357,11 @@ class UavNode(Node):
                     self.backend.land()
             elif target != WAIT:
                 raise ValueError(f'bad target {target}')
+        elif kind == 'lost':
+            self.on_lost(entry)
+        elif kind == 'gone':
+            if int(entry['uav']) == self.me:
+                self.declared_lost(entry)
         elif kind == 'end':
             if arrival:
                 self.arrive(int(arrival['uav']), int(arrival['cell']), bool(arrival['defect']),
@@ -310,8 +378,32 @@ class UavNode(Node):
             self.diag.publish()
             self.get_logger().info(f'{self.name}: mission over after {self.n_decisions} '
                                    'decisions')
+            self.next_seq = int(entry['seq']) + 1
+            self.heartbeat()        # acknowledges the end to the world
             if self.exit_on_end:
                 self.finished = True
+
+    def on_lost(self, entry):
+        """Every replica: the fleet learns that a UAV is lost (BoobyPolicy.on_uav_lost)."""
+        uav = int(entry['uav'])
+        cell = int(entry.get('released', -1))
+        if cell >= 0 and self.world.reserved_by[cell] == uav:
+            self.world.release(cell, uav)
+        self.board.op_withdraw(uav)
+        self.board.op_role(uav, LOST, -1)
+        if uav == self.me:
+            self.agent.st = AgentState(role=LOST)
+            self.declared_lost(entry)
+
+    def declared_lost(self, entry):
+        """Leave the mission: the world declared THIS UAV lost (not heard in time)."""
+        self.get_logger().error(f'{self.name}: the world declared this UAV lost at t = '
+                                f'{float(entry["t"]):.2f} s (heartbeats not heard in time); '
+                                'landing and leaving the mission')
+        self.backend.land()
+        self.silent = True
+        self.exit_code = 3
+        self.finished = True
 
     # -- telemetry -----------------------------------------------------------
     def _stamp(self, t):

@@ -9,6 +9,15 @@ mission log, publishes it, and blocks until ``u``'s decision arrives and passes 
 checks (schema, turn, reservation, and central_control's verdict for a zone claim).
 The accepted decision is appended to the log, so every replica applies the same
 facts in the same order. The world never decides for a UAV.
+
+UAV loss: every uav node publishes a heartbeat on ``/booby/heartbeat``; a UAV not
+heard for ``heartbeat_timeout`` wall seconds (while the others are heard) is lost at
+the current sim time (the simulator's ``loss_source``, or ``LOST`` for the UAV whose
+turn is open); the simulator's usual path then releases its cell and, after
+``loss_detection_delay`` sim seconds, calls ``on_uav_lost``, which becomes a ``lost``
+log entry that every replica applies. Log readers that miss entries (or restart) ask
+for a replay on ``/booby/log_request``; a UAV that does not answer its turn within
+``retry_period`` gets its unacknowledged entries again.
 """
 
 import threading
@@ -22,12 +31,13 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 from visualization_msgs.msg import Marker, MarkerArray
 
-from .common import (declare, declare_mission_config, Diagnostics, grid_message,
-                     load_mission_map, make_executor, run_node, steady_clock)
+from .common import (declare, declare_faults, declare_mission_config, Diagnostics,
+                     FaultyPublisher, grid_message, guarded, load_mission_map, make_executor,
+                     run_node, steady_clock)
 from .. import ros_protocol as rp
 from ..core.config import resolve_path
 from ..core.energy import EnergyModel
-from ..core.policy import FINISH, Policy, WAIT
+from ..core.policy import FINISH, LOST, Policy, WAIT
 from ..core.simulator import Simulator
 
 
@@ -55,6 +65,10 @@ class RemotePolicy(Policy):
     def on_inspected(self, uav, cell, defect, now):
         """Record the arrival for the UAV's next turn entry (non-blocking)."""
         self.node.note_arrival(uav, cell, defect, now)
+
+    def on_uav_lost(self, uav, now):
+        """Tell the fleet of the loss: a ``lost`` log entry every replica applies."""
+        self.node.note_lost(uav, now)
 
     def status(self, uav):
         """Return the (role, zone) the UAV reported with its last decision."""
@@ -92,7 +106,16 @@ class WorldNode(Node):
                                   'least wall time between /booby/log batches (s)')
         self.coverage_every = declare(self, 'coverage_every', 200,
                                       'publish the coverage grid every this many arrivals')
+        self.heartbeat_timeout = declare(
+            self, 'heartbeat_timeout', 2.0,
+            'wall s without a heartbeat after which a UAV is lost (while others are heard)')
+        self.retry_period = declare(self, 'retry_period', 1.0,
+                                    'wall s without an answer before a turn is sent again')
+        self.real_time_factor = declare(
+            self, 'real_time_factor', 0.0,
+            'sim s per wall s the mission may run at most (0 = as fast as the UAVs answer)')
         self.exit_on_end = declare(self, 'exit_on_end', True, 'end the node after the mission')
+        faults = declare_faults(self)
         fleet_file = declare(self, 'fleet_file', 'config/crazyflies.yaml',
                              'crazyflies.yaml-style fleet file (robots: {cf1: ...})')
         self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
@@ -110,7 +133,8 @@ class WorldNode(Node):
         self.em = EnergyModel.from_config(self.config)
         self.depot_xy = self.map.cell_to_xy(*self.config.depot)
 
-        self.log_pub = self.create_publisher(String, rp.TOPIC_LOG, rp.qos('ordered'))
+        self.log_pub = FaultyPublisher(
+            self.create_publisher(String, rp.TOPIC_LOG, rp.qos('ordered')), faults, 'log')
         self.clock_pub = self.create_publisher(Clock, rp.TOPIC_CLOCK, rp.qos('clock'))
         self.det_pub = self.create_publisher(String, rp.TOPIC_DETECTIONS, rp.qos('ordered'))
         self.cov_pub = self.create_publisher(type(grid_message(self.map, np.zeros(1))),
@@ -119,8 +143,9 @@ class WorldNode(Node):
                                                 rp.qos('latched'))
         self.found_cells = []
         self.summary_pub = self.create_publisher(String, rp.TOPIC_SUMMARY, rp.qos('latched'))
-        self.turn_pubs = [self.create_publisher(String, rp.turn_topic(name), rp.qos('ordered'))
-                          for name in self.names]
+        self.turn_pubs = [FaultyPublisher(self.create_publisher(
+            String, rp.turn_topic(name), rp.qos('ordered')), faults, f'turn {name}')
+            for name in self.names]
         # Decisions and verdicts are taken by the simulation thread itself, on a private
         # node with its own executor, while it waits for an answer (no thread hand-off).
         self.inbox = rclpy.create_node('world_inbox', context=self.context,
@@ -130,6 +155,10 @@ class WorldNode(Node):
                                        rp.qos('ordered'))
         self.verdict_sub = self.inbox.create_subscription(String, rp.TOPIC_VERDICTS,
                                                           self.on_verdict, rp.qos('ordered'))
+        self.inbox.create_subscription(String, rp.TOPIC_HEARTBEAT, self.on_heartbeat,
+                                       rp.qos('telemetry', depth=max(50, 10 * self.n)))
+        self.inbox.create_subscription(String, rp.TOPIC_LOG_REQUEST, self.on_log_request,
+                                       rp.qos('ordered', depth=100))
         self.inbox_executor = make_executor(self.context)
         self.inbox_executor.add_node(self.inbox)
         self.create_subscription(String, rp.TOPIC_READY, self.on_ready,
@@ -176,6 +205,17 @@ class WorldNode(Node):
         self.tour_distance = np.zeros(self.n)
         self.tour_energy = np.zeros(self.n)
         self.inspected = np.zeros(self.map.n_cells, dtype=np.int8)
+        self.target = np.full(self.n, -1, dtype=np.int64)
+        self.leg = np.zeros((self.n, 3))     # t_depart, t_arrive s, distance m
+        self.landed = np.zeros(self.n, dtype=bool)
+        self.home_at = np.zeros(self.n)
+        self.return_distance = np.zeros(self.n)
+        # liveness
+        self.last_beat = [None] * self.n   # wall time of each UAV's last heartbeat
+        self.t_any_beat = None
+        self.dead = set()                  # UAVs found dead (told to the simulator)
+        self.lost_info = {}                # uav -> (lost_at s, unflown m)
+        self.acked = [0] * self.n          # entries each UAV surely applied
         self.timer = self.create_timer(0.05, self.tick, clock=steady_clock())
         self.get_logger().info(
             f'world: map {self.map.name} ({self.map.n_cells} cells), {self.n} UAVs, '
@@ -183,6 +223,7 @@ class WorldNode(Node):
             f'{self.config.seed}); waiting for the fleet')
 
     # -- start-up ------------------------------------------------------------
+    @guarded(rp.TOPIC_READY)
     def on_ready(self, msg):
         """Note a node's readiness (latched)."""
         try:
@@ -195,6 +236,7 @@ class WorldNode(Node):
             return
         self.ready[data.get('uav') or data['node']] = data
 
+    @guarded(rp.TOPIC_ZONES)
     def on_zones(self, msg):
         """Keep central_control's zone table (latched)."""
         try:
@@ -207,6 +249,7 @@ class WorldNode(Node):
             return
         self.zones = data
 
+    @guarded(rp.TOPIC_METRICS)
     def on_metrics(self, msg):
         """Note the metrics node's report; the final one lets the world end."""
         try:
@@ -266,8 +309,20 @@ class WorldNode(Node):
             return
         if self._t_end is None:
             self._t_end = now
-        if self.exit_on_end and (self.metrics_final or not self.expect_metrics
-                                 or now - self._t_end > 30.0):
+            self._t_repeat = now
+        behind = [u for u in range(self.n) if u not in self.dead and self.acked[u] < len(self.log)]
+        if now - self._t_repeat >= self.retry_period and self.log:
+            # a lost last message has no later one to reveal the gap: send the end again to
+            # the UAVs whose heartbeat has not acknowledged it, and on /booby/log (nodes
+            # that have ended ignore it) until the metrics node reports
+            self._t_repeat = now
+            for u in behind:
+                self._resend(u)
+            self.log_pub.publish(String(data=rp.encode_log(self.log[-1:])))
+            self.log_pub.flush()
+        settled = not behind or now - self._t_end > 5.0
+        if self.exit_on_end and settled and (self.metrics_final or not self.expect_metrics
+                                             or now - self._t_end > 30.0):
             if not self.metrics_final and self.expect_metrics:
                 self.get_logger().warning('metrics did not report within 30 s; ending')
             self.finished = True
@@ -283,6 +338,8 @@ class WorldNode(Node):
         """Start the simulation thread (non-blocking)."""
         self.get_logger().info('mission starts')
         self.started = time.monotonic()
+        self.last_beat = [self.started] * self.n
+        self.t_any_beat = self.started
         self.publish_coverage()
         self._thread = threading.Thread(target=self._run, name='world-sim', daemon=True)
         self.spin_paused = True
@@ -292,15 +349,17 @@ class WorldNode(Node):
         try:
             sim = Simulator(self.map, self.config.depot, self.defect_cells, RemotePolicy(self),
                             self.config, n_uavs=self.n, uav_names=self.names,
-                            severity=self.config.severity)
+                            severity=self.config.severity, loss_source=self.loss_source)
             result = sim.run()
             result.decision_time = self.decide_s
             result.planning_time = float(self.zones.get('planning_s', 0.0))
             with self.lock:
                 self._append({'kind': 'end', 't': float(result.makespan),
-                              'arrival': self._take_arrival()})
+                              'arrival': self._take_arrival(),
+                              'lost': [[u, t, d] for u, (t, d) in sorted(self.lost_info.items())]})
                 for u in range(self.n):
-                    self._send_turn(u)
+                    if u not in self.dead:
+                        self._send_turn(u)
                 self._flush(force=True)
             self._publish_clock(result.makespan, force=True)
             self.publish_coverage()
@@ -309,9 +368,12 @@ class WorldNode(Node):
                 'summary', result=_json_ready(result.to_dict()), decision_s=self.decide_s,
                 planning_s=result.planning_time)))
             wall = time.monotonic() - self.started
+            lost = ', '.join(f'{self.names[u]} at {t:.1f} s' for u, (t, _)
+                             in sorted(self.lost_info.items()))
             self.get_logger().info(
                 f'mission complete: {self.map.n_cells} cells inspected by t = '
                 f'{result.makespan:.1f} s, {self.n_found} defects found, '
+                f'UAVs lost: {lost or "none"}, '
                 f'{self.diag.rejected} inputs rejected; {self.n_turns} turns in {wall:.2f} s '
                 f'wall, {1e3 * self.t_waiting / max(1, self.n_turns):.3f} ms per turn '
                 f'waiting for the UAV (their own decision time '
@@ -343,9 +405,12 @@ class WorldNode(Node):
             self.log_cursor = len(self.log)
             self.log_pub.publish(String(data=rp.encode_log(entries)))
             # keep every UAV's replica nearly up to date in the background, so that on
-            # its turn it has only the last few entries to apply
+            # its turn it has only the last few entries to apply; not a UAV that is lost
+            # or has gone quiet (a killed reader's unreleased buffers would fill the
+            # writer's shared-memory segment and starve every other reader)
             for u in range(self.n):
-                self._send_turn(u)
+                if self._reachable(u):
+                    self._send_turn(u)
 
     def _publish_clock(self, now, force=False):
         wall = time.monotonic()
@@ -367,6 +432,7 @@ class WorldNode(Node):
         self.arrival = {'uav': int(uav), 'cell': int(cell), 'defect': bool(defect)}
         self.inspected[cell] = 100
         self.here[uav] = self.map.xy[cell]
+        self.target[uav] = -1
         self.n_arrivals += 1
         if defect:
             self.n_found += 1
@@ -396,8 +462,17 @@ class WorldNode(Node):
             marker.points.append(Point(x=float(x), y=float(y), z=0.0))
         self.marker_pub.publish(MarkerArray(markers=[marker]))
 
+    def _pace(self, now):
+        """Sim thread: with a real_time_factor, wait until wall time catches up with ``now``."""
+        if self.real_time_factor <= 0:
+            return
+        due = self.started + now / self.real_time_factor
+        while time.monotonic() < due and not self._halt.is_set():
+            self.inbox_executor.spin_once(timeout_sec=min(0.05, max(0.0, due - time.monotonic())))
+
     def request_decision(self, uav, now):
         """Sim thread: publish ``uav``'s turn and block until its valid decision (or abort)."""
+        self._pace(now)
         self._publish_clock(now)
         with self.lock:
             arrival = self.arrival if self.arrival and self.arrival['uav'] == uav else None
@@ -413,18 +488,29 @@ class WorldNode(Node):
             self._flush()
         t_sent = time.monotonic()
         deadline = t_sent + self.turn_timeout
+        t_retry = t_sent + self.retry_period
+        spin = min(0.2, max(0.01, self.retry_period))
         while not self.answer.is_set():
-            self.inbox_executor.spin_once(timeout_sec=0.2)
+            self.inbox_executor.spin_once(timeout_sec=spin)
             if self._halt.is_set() or not rclpy.ok(context=self.context):
                 raise MissionAborted('shutdown during the mission')
-            if time.monotonic() > deadline:
+            wall = time.monotonic()
+            if not self.answer.is_set() and self._stale(uav):
+                return self._gone(uav, seq, now)
+            if wall > deadline:
                 raise MissionAborted(f'UAV {self.names[uav]} did not answer turn {seq} '
                                      f'within {self.turn_timeout:g} s')
+            if wall >= t_retry:     # the turn or the answer may have been lost: send again
+                t_retry = wall + self.retry_period
+                with self.lock:
+                    self._resend(uav, seq)
+                    self.log_pub.flush()
         with self.lock:
             data = self.accepted
             self.expect = None
             if data is None:
                 raise MissionAborted('shutdown during the mission')
+            self.acked[uav] = seq + 1
             self.t_waiting += time.monotonic() - t_sent
             self.n_turns += 1
             target = int(data['target'])
@@ -436,17 +522,143 @@ class WorldNode(Node):
                           'flight': self._fly(uav, target, now)})
         return target
 
+    # -- UAV loss --------------------------------------------------------------
+    def _reachable(self, uav):
+        """Whether ``uav`` is neither lost nor quiet for a quarter of the timeout."""
+        beat = self.last_beat[uav]
+        return uav not in self.dead and (
+            beat is None or self.t_any_beat - beat <= self.heartbeat_timeout / 4)
+
+    def _stale(self, uav):
+        """Whether ``uav`` was not heard for ``heartbeat_timeout`` while others were."""
+        beat = self.last_beat[uav]
+        return (beat is not None and self.t_any_beat is not None
+                and self.t_any_beat - beat > self.heartbeat_timeout)
+
+    def loss_source(self, clock):
+        """Sim thread, before every event: the flying UAVs found dead (lost at ``clock`` s)."""
+        if self.t_any_beat is None:
+            return ()
+        out = []
+        for u in range(self.n):
+            if u in self.dead or self.landed[u] or not self._stale(u):
+                continue
+            unflown = 0.0
+            t0, t1, dist = (float(v) for v in self.leg[u])
+            if self.target[u] >= 0 and t1 > t0:
+                unflown = dist * (t1 - clock) / (t1 - t0)    # as the simulator's lose()
+            self._declare_dead(u, clock, unflown)
+            out.append(u)
+        return out
+
+    def _declare_dead(self, uav, t, unflown):
+        self.dead.add(uav)
+        self.lost_info[uav] = (float(t), float(unflown))
+        quiet = self.t_any_beat - self.last_beat[uav]
+        self.get_logger().warning(f'UAV {self.names[uav]} lost: no heartbeat for {quiet:.2f} s '
+                                  f'(heartbeat_timeout {self.heartbeat_timeout:g} s); lost at '
+                                  f't = {t:.2f} s')
+
+    def _gone(self, uav, seq, now):
+        """Sim thread: the UAV of the open turn is dead: close the turn, answer LOST."""
+        with self.lock:
+            self.expect = None
+            self.candidate = None
+            self._declare_dead(uav, now, 0.0)
+            self._append({'kind': 'gone', 'uav': int(uav), 'turn': seq, 't': float(now)})
+        return LOST
+
+    def note_lost(self, uav, now):
+        """Sim thread: the fleet learns that ``uav`` is lost (its cell is released)."""
+        with self.lock:
+            lost_at, unflown = self.lost_info.get(uav, (float(now), 0.0))
+            released = int(self.target[uav])
+            self.target[uav] = -1
+            self.status[uav] = ('lost', -1)
+            self._append({'kind': 'lost', 'uav': int(uav), 't': float(now), 'lost_at': lost_at,
+                          'unflown': unflown, 'released': released})
+            self._flush()
+
+    def _resend(self, uav, turn=None):
+        """
+        Send ``uav`` again the entries it has not acknowledged.
+
+        :param uav: the UAV index.
+        :param turn: the seq of its open turn, sent again in any case (a repeated turn
+            makes the UAV repeat its answer, which may be what was lost).
+
+        """
+        start = self.acked[uav] if turn is None else min(self.acked[uav], turn)
+        entries = self.log[start:self.cursor[uav]]
+        if entries:
+            self.turn_pubs[uav].publish(String(data=rp.encode_log(entries)))
+        self.turn_pubs[uav].flush()
+
+    @guarded(rp.TOPIC_HEARTBEAT)
+    def on_heartbeat(self, msg):
+        """Note that a UAV is alive (wall time)."""
+        try:
+            data = rp.decode(msg.data, 'heartbeat')
+        except rp.ProtocolError as exc:
+            self.diag.reject('malformed', f'heartbeat: {exc}')
+            return
+        u = self.index.get(data['uav']) if isinstance(data['uav'], str) else None
+        if u is None:
+            self.diag.reject('unknown_uav', f'heartbeat from unknown UAV {data["uav"]!r:.40}')
+            return
+        now = time.monotonic()
+        self.t_any_beat = now
+        self.last_beat[u] = now
+        seq = data.get('seq')     # the UAV applied every entry before this one
+        if isinstance(seq, int) and not isinstance(seq, bool) and \
+                self.acked[u] < seq <= len(self.log):
+            self.acked[u] = seq
+
+    @guarded(rp.TOPIC_LOG_REQUEST)
+    def on_log_request(self, msg):
+        """Replay the published log from a seq on /booby/log (a reader missed entries)."""
+        try:
+            data = rp.decode(msg.data, 'log_request')
+            start = rp._int(data['from'], 'from')
+            if start < 0:
+                raise rp.ProtocolError(f'from {start} < 0')
+        except rp.ProtocolError as exc:
+            self.diag.reject('malformed', f'log request: {exc}')
+            return
+        with self.lock:
+            entries = self.log[start:self.log_cursor]
+            if not entries:
+                return
+            for i in range(0, len(entries), 2000):
+                self.log_pub.publish(String(data=rp.encode_log(entries[i:i + 2000])))
+            self.log_pub.flush()
+        self.diag.notes['replays'] = self.diag.notes.get('replays', 0) + 1
+        self.get_logger().info(f'replayed log entries {start}..{start + len(entries) - 1} for '
+                               f'{data["node"]!r:.40}')
+
     def _fly(self, uav, target, now):
         """Mirror of the simulator's flight arithmetic: the flight report of a decision."""
         if target == WAIT:
             return None
         em = self.em
         if target == FINISH:
+            if self.landed[uav]:
+                return None          # landed already (asked again after a loss)
             dist = float(np.hypot(*(self.here[uav] - self.depot_xy)))
             self.here[uav] = self.depot_xy
+            self.landed[uav] = True
+            self.home_at[uav] = now + em.flight_time(dist)
+            self.return_distance[uav] = dist
             event = {'cell': -1, 'via_depot': False, 'leg_distance': dist, 'leg_energy': 0.0,
                      'return': True, 't_arrive': now + em.flight_time(dist)}
         else:
+            relaunch = bool(self.landed[uav])
+            if relaunch:        # as the simulator's take_off_again
+                self.landed[uav] = False
+                now = max(now, float(self.home_at[uav]))
+                self.energy[uav] = em.capacity
+                self.tour_distance[uav] += self.return_distance[uav]
+                self.tour_energy[uav] += em.energy(float(self.return_distance[uav]))
             goal = self.map.xy[target]
             via, dist = em.plan_move(self.here[uav], goal, self.depot_xy, self.energy[uav])
             if via:
@@ -459,9 +671,11 @@ class WorldNode(Node):
             self.tour_distance[uav] += dist
             self.tour_energy[uav] += leg_energy
             event = {'cell': int(target), 'via_depot': bool(via), 'leg_distance': float(dist),
-                     'leg_energy': float(leg_energy), 'return': False,
+                     'leg_energy': float(leg_energy), 'return': False, 'relaunch': relaunch,
                      't_arrive': now + em.flight_time(dist) + em.dwell}
             self.here[uav] = goal
+            self.target[uav] = int(target)
+            self.leg[uav] = (now, event['t_arrive'], dist)
         x, y = (float(v) for v in self.here[uav])
         event.update(uav=self.names[uav], t_depart=float(now), x=x, y=y,
                      battery=float(self.energy[uav]), capacity=float(em.capacity),
@@ -470,6 +684,7 @@ class WorldNode(Node):
         return event
 
     # -- decisions -----------------------------------------------------------
+    @guarded(rp.TOPIC_DECISIONS)
     def on_decision(self, msg):
         """Check a UAV's decision: accept it only for the open turn and only if valid."""
         try:
@@ -521,6 +736,7 @@ class WorldNode(Node):
         """Return the number of zones in central_control's table."""
         return int(self.zones['k']) if self.zones else 0
 
+    @guarded(rp.TOPIC_VERDICTS)
     def on_verdict(self, msg):
         """Apply central_control's verdict on a zone claim."""
         try:

@@ -1,0 +1,142 @@
+"""Issue 8 over ROS: UAV loss, a metrics restart, world death, message faults, foreign nodes."""
+
+import os
+import random
+import signal
+import subprocess
+import time
+
+from booby_inspection.core.energy import EnergyModel
+from booby_inspection.core.planners.booby import BoobyPolicy
+from booby_inspection.core.result import MissionResult
+from booby_inspection.core.simulator import Simulator
+from mission_checks import assert_mission_invariants
+import pytest
+from test_ros_mission import _alive, _children, runner_cmd
+from test_ros_nodes import assert_same_mission, mission, reference
+from test_uav_loss import LoseAtDecision
+
+pytestmark = [pytest.mark.ros, pytest.mark.multiprocess]
+
+SMALL = ('--map', 'maps/small_floor.yaml', '--uavs', '4', '--seed', '2', '--severity',
+         'simple', '--no-png', '--start-delay', '0')
+
+
+def _cmdline(pid):
+    try:
+        with open(f'/proc/{pid}/cmdline', 'rb') as f:
+            return f.read().replace(b'\0', b' ').decode()
+    except OSError:
+        return ''
+
+
+def _child(proc, needle):
+    """Return the pid of the runner's child whose command line contains ``needle``."""
+    return next(k for k in _children(proc.pid) if needle in _cmdline(k))
+
+
+def _wait_for_start(proc, out, timeout=60):
+    log = out / 'logs' / 'world.log'
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and proc.poll() is None:
+        if log.exists() and 'mission starts\n' in log.read_text():
+            return True
+        time.sleep(0.02)
+    return False
+
+
+def _finish(proc, timeout=120):
+    try:
+        out, _ = proc.communicate(timeout=timeout)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    return out
+
+
+def test_deterministic_loss_equals_the_in_process_mission(ros_domain_id, tmp_path):
+    """cf2 goes silent on its 20th turn: exactly the in-process run where it answers LOST."""
+    cfg, pipe_map, defects, names = mission('small', 4, seed=2)
+    policy = LoseAtDecision(BoobyPolicy(), {1: 20})
+    ref = Simulator(pipe_map, cfg.depot, defects, policy, cfg, n_uavs=4, uav_names=names,
+                    severity=cfg.severity).run()
+    assert ref.tours[1].lost_at is not None
+    proc = subprocess.run(runner_cmd(ros_domain_id, tmp_path, *SMALL, '--heartbeat-timeout',
+                                     '1', '--node-param', 'uav_cf2:exit_at_decision:=20'),
+                          capture_output=True, text=True, timeout=150)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert 'uav_cf2 exited with status 17' in proc.stderr
+    assert 'UAVs lost: cf2' in proc.stdout
+    result = MissionResult.from_json(str(tmp_path / 'result.json'))
+    assert_same_mission(result, ref)
+    assert [t.lost_at for t in result.tours] == [t.lost_at for t in ref.tours]
+    assert 'rejected' not in (tmp_path / 'logs' / 'metrics.log').read_text()
+
+
+@pytest.mark.parametrize('kills', [1, 2])
+def test_sigkilled_uavs_are_detected_and_the_rest_finish(ros_domain_id, tmp_path, kills):
+    cfg, pipe_map, defects, names = mission('small', 4, seed=2)
+    rng = random.Random(ros_domain_id * 10 + kills)
+    victims = rng.sample(names, kills)
+    proc = subprocess.Popen(runner_cmd(ros_domain_id, tmp_path, *SMALL, '--heartbeat-timeout',
+                                       '0.5', '--real-time-factor', '25'),
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        assert _wait_for_start(proc, tmp_path), _finish(proc)
+        pids = {name: _child(proc, f'uav_name:={name} ') for name in victims}
+        for name in victims:
+            time.sleep(rng.uniform(0.0, 2.0 / kills))    # the mission lasts ~2.7 s
+            os.kill(pids[name], signal.SIGKILL)
+    except BaseException:
+        proc.kill()
+        raise
+    out = _finish(proc)
+    assert proc.returncode == 0, out
+    result = MissionResult.from_json(str(tmp_path / 'result.json'))
+    assert_mission_invariants(result, pipe_map, defects, EnergyModel.from_config(cfg))
+    lost = {t.name for t in result.tours if t.lost_at is not None}
+    assert lost <= set(victims)
+    world_log = (tmp_path / 'logs' / 'world.log').read_text()
+    for name in lost:
+        assert f'UAV {name} lost: no heartbeat' in world_log
+        assert f'uav_{name} exited with status -9' in out
+    assert 'rejected' not in (tmp_path / 'logs' / 'metrics.log').read_text()
+
+
+def test_a_restarted_metrics_node_loses_nothing(ros_domain_id, tmp_path):
+    cfg, pipe_map, defects, names = mission('small', 4, seed=2)
+    ref = reference(cfg, pipe_map, defects, names)
+    proc = subprocess.Popen(runner_cmd(ros_domain_id, tmp_path, *SMALL, '--real-time-factor',
+                                       '25'),
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        assert _wait_for_start(proc, tmp_path), _finish(proc)
+        time.sleep(1.0)
+        os.kill(_child(proc, 'booby_inspection.nodes.metrics'), signal.SIGKILL)
+    except BaseException:
+        proc.kill()
+        raise
+    out = _finish(proc)
+    assert proc.returncode == 0, out
+    assert 'metrics exited with status -9; restarting it (1/3)' in out
+    assert_same_mission(MissionResult.from_json(str(tmp_path / 'result.json')), ref)
+    assert 'replayed log entries 0..' in (tmp_path / 'logs' / 'world.log').read_text()
+
+
+@pytest.mark.parametrize('victim', ['world', 'central_control'])
+def test_runner_exits_non_zero_when_world_or_central_dies(ros_domain_id, tmp_path, victim):
+    proc = subprocess.Popen(runner_cmd(ros_domain_id, tmp_path, '--uavs', '4'),
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        assert _wait_for_start(proc, tmp_path), _finish(proc)
+        kids = _children(proc.pid)
+        assert len(kids) == 4 + 3
+        os.kill(_child(proc, f'booby_inspection.nodes.{victim} '), signal.SIGKILL)
+    except BaseException:
+        proc.kill()
+        raise
+    out = _finish(proc, 60)
+    assert proc.returncode == 1, out
+    assert f'node {victim} exited with status -9; the mission cannot go on' in out
+    time.sleep(0.2)
+    assert [k for k in kids if _alive(k)] == []

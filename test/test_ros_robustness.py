@@ -1,0 +1,236 @@
+"""Hostile input and message faults, with real rclpy nodes in one process."""
+
+import json
+import string
+
+from booby_inspection import ros_protocol as rp
+from booby_inspection.nodes.central_control import CentralControlNode
+from booby_inspection.nodes.common import make_executor
+from booby_inspection.nodes.metrics import MetricsNode
+from booby_inspection.nodes.uav import UavNode
+from booby_inspection.nodes.world import WorldNode
+from hypothesis import given, HealthCheck, settings, strategies as st
+import pytest
+import rclpy
+from rclpy.parameter import Parameter
+from std_msgs.msg import String
+from test_ros_nodes import assert_same_mission, mission, reference, spin_until
+
+pytestmark = pytest.mark.ros
+
+
+@pytest.fixture
+def ros_context(ros_domain_id):
+    """Give an rclpy context on the test's own domain, shut down afterwards."""
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    yield context
+    context.try_shutdown()
+
+
+def fly(context, cfg, pipe_map, defects, names, params=(), extra_nodes=(), deadline=90):
+    """Fly an in-process mission (every node on one executor); returns (world, metrics, nodes)."""
+    kw = {'context': context, 'parameter_overrides': list(params)}
+    nodes = [CentralControlNode(config=cfg, pipe_map=pipe_map, uav_names=names, **kw),
+             MetricsNode(config=cfg, pipe_map=pipe_map, uav_names=names, result_file='',
+                         **kw)]
+    nodes += [UavNode(uav_name=n, config=cfg, pipe_map=pipe_map, uav_names=names, **kw)
+              for n in names]
+    world = WorldNode(config=cfg, pipe_map=pipe_map, defect_cells=defects, uav_names=names,
+                      context=context, parameter_overrides=[
+                          Parameter('start_delay', value=0.0)] + list(params))
+    nodes.append(world)
+    executor = make_executor(context)
+    for node in nodes + list(extra_nodes):
+        executor.add_node(node)
+    try:
+        spin_until(executor, lambda: all(n.finished for n in nodes) or world.error, deadline)
+    finally:
+        for node in nodes:
+            node.destroy_node()
+    return world, nodes[1], nodes
+
+
+# -- message faults ----------------------------------------------------------
+@pytest.mark.parametrize('seed', [1, 2])
+def test_dropped_duplicated_reordered_messages_change_nothing(ros_context, seed):
+    cfg, pipe_map, defects, names = mission('small', 4, seed=2)
+    ref = reference(cfg, pipe_map, defects, names)
+    params = [Parameter('fault_injection', value=f'drop=0.1,dup=0.1,reorder=0.1,seed={seed}'),
+              Parameter('retry_period', value=0.05)]
+    world, metrics, nodes = fly(ros_context, cfg, pipe_map, defects, names, params)
+    assert world.error is None
+    assert all(n.finished and n.exit_code == 0 for n in nodes), \
+        [(type(n).__name__, n.finished, n.exit_code) for n in nodes]
+    stats = [p.stats for p in world.turn_pubs + [world.log_pub]]
+    assert sum(s['dropped'] for s in stats) > 5 and sum(s['duplicated'] for s in stats) > 5
+    assert sum(s['reordered'] for s in stats) > 5
+    assert_same_mission(metrics.result, ref)       # exactly once, nothing lost, same mission
+    assert_same_mission(world.result, ref)
+    assert 'record_mismatch' not in metrics.diag.counts
+
+
+# -- a foreign node on the domain ----------------------------------------------
+def test_a_foreign_nodes_decisions_and_claims_are_refused(ros_context):
+    cfg, pipe_map, defects, names = mission('small', 4, seed=2)
+    ref = reference(cfg, pipe_map, defects, names)
+    intruder = rclpy.create_node('intruder', context=ros_context)
+    pubs = [intruder.create_publisher(String, topic, rp.qos('ordered'))
+            for topic in (rp.TOPIC_DECISIONS, rp.TOPIC_CLAIMS)]
+    beat = intruder.create_publisher(String, rp.TOPIC_HEARTBEAT, rp.qos('telemetry'))
+    turn = [0]
+
+    def vandalise():
+        turn[0] += 1
+        for name in ('intruder', 'cf1'):   # a foreign name, and a fleet name out of turn
+            fields = {'uav': name, 'turn': 10 ** 6 + turn[0], 'status': ['primary', 0],
+                      'decide_s': 0.0}
+            for target, ops in ((turn[0] % pipe_map.n_cells, []),                  # a cell
+                                (rp.WAIT, [['role', 0, 'primary', 1]]),             # a zone
+                                (rp.WAIT, [['post', 'join', 0, 1], ['take', 0, 0]])):  # requests
+                msg = String(data=rp.encode('decision', target=target, ops=ops, **fields))
+                for pub in pubs:
+                    pub.publish(msg)
+        beat.publish(String(data=rp.encode('heartbeat', uav='intruder', n=1)))
+
+    intruder.create_timer(0.01, vandalise)
+    world, metrics, nodes = fly(ros_context, cfg, pipe_map, defects, names,
+                                extra_nodes=[intruder])
+    intruder.destroy_node()
+    assert world.error is None
+    assert_same_mission(metrics.result, ref)
+    assert world.diag.counts.get('unknown_uav', 0) > 10       # decisions + heartbeats
+    assert world.diag.counts.get('future', 0) > 10            # cf1 out of turn
+    central = nodes[0]
+    assert central.diag.counts.get('invalid', 0) > 10         # unknown UAV's claims
+
+
+# -- fuzzing -------------------------------------------------------------------
+KINDS = sorted(rp._REQUIRED)
+scalars = st.one_of(st.none(), st.booleans(), st.integers(-2 ** 70, 2 ** 70),
+                    st.floats(allow_nan=True, allow_infinity=True),
+                    st.text(string.printable, max_size=12),
+                    st.sampled_from(['cf1', 'cf2', 'cf99', 'primary', 'lost', 'join']))
+json_values = st.recursive(scalars, lambda kids: st.one_of(
+    st.lists(kids, max_size=5), st.dictionaries(st.text(max_size=8), kids, max_size=5)),
+    max_leaves=25)
+
+
+@st.composite
+def envelopes(draw):
+    """Draw a JSON object that looks like a payload: version, type, fields, random values."""
+    kind = draw(st.sampled_from(KINDS))
+    fields = {f: draw(json_values) for f in rp._REQUIRED[kind]
+              if draw(st.integers(0, 9)) > 0}
+    if kind == 'log' and draw(st.booleans()):
+        fields['entries'] = draw(st.lists(st.fixed_dictionaries(
+            {'seq': st.integers(-3, 10 ** 7), 'kind': st.sampled_from(rp.ENTRY_KINDS)},
+            optional={'uav': json_values, 't': json_values, 'arrival': json_values,
+                      'target': json_values, 'ops': json_values, 'status': json_values,
+                      'turn': json_values, 'lost_at': json_values, 'unflown': json_values,
+                      'released': json_values, 'decide_s': json_values,
+                      'flight': json_values, 'lost': json_values}), max_size=4))
+    data = dict(v=draw(st.sampled_from([rp.VERSION, rp.VERSION, 0, 2, '1', None])),
+                type=kind, **fields)
+    return json.dumps(data)
+
+
+payloads = st.one_of(
+    st.text(max_size=60),
+    st.binary(max_size=60).map(lambda b: b.decode('latin-1')),
+    json_values.map(json.dumps),
+    envelopes())
+
+
+@settings(max_examples=300, deadline=None)
+@given(text=payloads, kind=st.sampled_from(KINDS + [None]))
+def test_decode_raises_only_protocol_errors(text, kind):
+    try:
+        data = rp.decode(text, kind)
+    except rp.ProtocolError:
+        return
+    assert isinstance(data, dict) and data['v'] == rp.VERSION
+
+
+@settings(max_examples=300, deadline=None)
+@given(entry=json_values | st.fixed_dictionaries(
+    {'seq': st.integers(-2, 50), 'kind': st.sampled_from(rp.ENTRY_KINDS)},
+    optional={k: json_values for k in ('uav', 't', 'arrival', 'target', 'ops', 'status',
+                                       'turn', 'lost_at', 'unflown', 'released',
+                                       'decide_s', 'flight', 'lost')}),
+       ops=json_values, target=json_values)
+def test_checkers_raise_only_protocol_errors(entry, ops, target):
+    for check in (lambda: rp.check_entry(entry, 4, 195, 7), lambda: rp.check_ops(ops, 1, 7),
+                  lambda: rp.check_target(target, 195), lambda: rp.check_cell(target, 195)):
+        try:
+            check()
+        except rp.ProtocolError:
+            pass
+
+
+def test_zone_tables_raise_only_protocol_errors():
+    _, pipe_map, _, _ = mission('tiny', 2)
+
+    @settings(max_examples=200, deadline=None)
+    @given(labels=json_values | st.lists(st.integers(-5, 2 ** 40), max_size=60))
+    def check(labels):
+        try:
+            rp.zoning_from_labels(pipe_map, labels)
+        except rp.ProtocolError:
+            pass
+    check()
+
+
+@pytest.fixture
+def fleet_nodes(ros_context):
+    """One node of each kind (tiny map, 2 UAVs), replica built, not flying."""
+    cfg, pipe_map, defects, names = mission('tiny', 2)
+    kw = {'config': cfg, 'pipe_map': pipe_map, 'uav_names': names, 'context': ros_context}
+    central = CentralControlNode(**kw)
+    uav = UavNode(uav_name='cf1', **kw)
+    metrics = MetricsNode(result_file='', **kw)
+    world = WorldNode(defect_cells=defects, **kw)
+    executor = make_executor(ros_context)
+    for node in (central, uav, metrics, world):
+        executor.add_node(node)
+    assert spin_until(executor, lambda: uav.shared is not None and world.zones, 10)
+    yield {'world': world, 'uav': uav, 'central_control': central, 'metrics': metrics}
+    for node in (central, uav, metrics, world):
+        node.destroy_node()
+
+
+CALLBACKS = {
+    'world': ('on_ready', 'on_zones', 'on_metrics', 'on_decision', 'on_verdict',
+              'on_heartbeat', 'on_log_request'),
+    'uav': ('on_zones', 'on_roles', 'on_log'),
+    'central_control': ('on_log', 'on_decision'),
+    'metrics': ('on_zones', 'on_log', 'on_detection', 'on_summary'),
+}
+
+
+@pytest.mark.parametrize('node_name', sorted(CALLBACKS))
+def test_every_callback_survives_hostile_input(fleet_nodes, node_name):
+    node = fleet_nodes[node_name]
+    world = fleet_nodes['world']
+    world.expect = (3, 0)
+    world.sim_world = world.sim_world or __import__(
+        'booby_inspection.core.world', fromlist=['World']).World(
+            world.map, __import__('numpy').zeros(world.map.n_cells, dtype=bool))
+
+    @settings(max_examples=150, deadline=None,
+              suppress_health_check=[HealthCheck.function_scoped_fixture])
+    @given(text=payloads, which=st.sampled_from(CALLBACKS[node_name]))
+    def check(text, which):
+        before = node.diag.rejected
+        getattr(node, which)(String(data=text))      # must not raise
+        after = node.diag.rejected
+        try:
+            data = rp.decode(text)
+        except rp.ProtocolError:
+            assert after == before + 1, (which, text)    # rejected, logged and counted once
+            return
+        entries = data.get('entries')
+        n = len(entries) if isinstance(entries, list) else 0
+        assert before <= after <= before + max(1, n + 1)
+    check()
+    assert not (node_name == 'world' and world.error)
