@@ -25,6 +25,9 @@ def metrics_table(result):
             extra = ''
         lines.append(f'{label:<30}{value:>14.3f}  {unit:<4}  {extra}')
     lines.append(f'{"defects found":<30}{m["defects_found"]:>14d}  of {m["defects_total"]}')
+    lost = [f'{t.name} at {t.lost_at:.1f} s' for t in result.tours if t.lost_at is not None]
+    if lost:
+        lines.append(f'UAVs lost: {", ".join(lost)} (the survivors finished the mission)')
     lines.append(f'{"battery swaps":<30}{m["battery_swaps"]:>14d}')
     lines.append(f'{"final return to depot":<30}{m["return_distance"]:>14.1f}  m     '
                  '(not in the tour metrics)')

@@ -320,79 +320,20 @@ def run(args):
 
 
 def format_summary(result, wall):
-    """Return the metrics table (with lower bounds and ratios) as text."""
-    m = result.metrics()
-    bounds = result.bounds()
-    ratios = result.bound_ratios()
-    rows = [
-        ('mean detection time', m['mean_detection_time'], 's', 'mean_detection_time'),
-        ('total distance', m['total_distance'], 'm', 'total_distance'),
-        ('max tour length', m['max_tour_length'], 'm', None),
-        ('running time (planner)', m['running_time'], 's', None),
-        ('avg energy per UAV', m['avg_energy'], 'J', None),
-        ('makespan', m['makespan'], 's', 'makespan'),
-    ]
-    lines = [f'booby mission over ROS 2: {result.map_name}, {result.n_cells} cells, '
-             f'{result.n_uavs} UAVs, severity {result.severity}, seed {result.seed}',
-             f'  {"metric":<24}{"value":>14}  unit  {"lower bound":>12}  {"ratio":>6}']
-    for label, value, unit, key in rows:
-        bound = f'{bounds[key]:12.1f}  {ratios[key]:6.2f}' if key else f'{"":12}  {"":6}'
-        lines.append(f'  {label:<24}{value:14.3f}  {unit:<4}  {bound}')
-    lost = [f'{t.name} at {t.lost_at:.1f} s' for t in result.tours if t.lost_at is not None]
-    if lost:
-        lines.append(f'  UAVs lost: {", ".join(lost)} (the survivors finished the mission)')
-    lines.append(f'  defects found {m["defects_found"]}/{m["defects_total"]}, battery swaps '
-                 f'{m["battery_swaps"]}, final return {m["return_distance"]:.1f} m, '
-                 f'{result.decisions} decisions ({m["mean_decision_us"]:.0f} us each), '
-                 f'wall time {wall:.1f} s')
-    return '\n'.join(lines)
+    """Return the metrics table (with lower bounds and ratios) as text, as ``run`` prints it."""
+    from ..report import metrics_table
+    return (f'booby mission over ROS 2: {result.map_name}, {result.n_cells} cells, '
+            f'{result.n_uavs} UAVs, severity {result.severity}, seed {result.seed}\n'
+            f'{metrics_table(result)}\n'
+            f'{"wall time, ROS incl. start-up":<30}{wall:>14.1f}  s')
 
 
 def render_mission_png(path, pipe_map, cfg, result, dpi=120):
-    """Draw zones (coloured), each UAV's path and the defects to a PNG (blocks on file I/O)."""
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-    import numpy as np
-
+    """Draw the mission picture (zones, paths, detection times) to a PNG (blocks on file I/O)."""
     from ..core.zoning import make_zones
-    from ..plotting import draw_depot, draw_network
-
+    from ..mission_plot import render_mission_png as draw
     zoning = make_zones(pipe_map, cfg.zones_k, cfg.seed, cfg.zones_n_init, cfg.zones_k_max)
-    fig, ax = plt.subplots(figsize=(10, 10))
-    try:
-        draw_network(ax, pipe_map)
-        from ..plotting import map_extent
-        cmap = plt.get_cmap('Pastel1' if zoning.k <= 9 else 'tab20')
-        xy = pipe_map.xy
-        rgba = np.zeros(pipe_map.shape + (4,))
-        colours = np.array([cmap(z % cmap.N) for z in range(zoning.k)])
-        rgba[pipe_map.cells[:, 0], pipe_map.cells[:, 1]] = colours[zoning.labels]
-        ax.imshow(rgba, extent=map_extent(pipe_map), origin='upper', interpolation='nearest',
-                  zorder=2)
-        depot_xy = pipe_map.cell_to_xy(*cfg.depot)
-        ucmap = plt.get_cmap('tab10')
-        for u, tour in enumerate(result.tours):
-            pts = [depot_xy] + [depot_xy if c < 0 else xy[c] for c in tour.waypoints]
-            pts = np.array(pts)
-            ax.plot(pts[:, 0], pts[:, 1], linewidth=0.6, alpha=0.8, color=ucmap(u % 10),
-                    zorder=3, label=f'{tour.name} ({tour.distance:.0f} m)'
-                    if u < 16 else None)
-        cells = [d['cell'] for d in result.defects]
-        if cells:
-            ax.plot(xy[cells, 0], xy[cells, 1], 'o', markersize=3, color='#c51b8a',
-                    linestyle='none', zorder=4, label=f'defects ({len(cells)})')
-        draw_depot(ax, pipe_map, cfg.depot)
-        ax.legend(loc='upper right', fontsize=7, framealpha=0.9)
-        m = result.metrics()
-        ax.set_title(f'{result.map_name}: {result.n_uavs} UAVs, {zoning.k} zones; mean '
-                     f'detection {m["mean_detection_time"]:.0f} s, total '
-                     f'{m["total_distance"]:.0f} m')
-        fig.tight_layout()
-        fig.savefig(path, dpi=dpi)
-    finally:
-        plt.close(fig)
-    return path
+    return draw(path, pipe_map, result, zoning=zoning, dpi=dpi)
 
 
 def main(argv=None):
