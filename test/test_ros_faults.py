@@ -78,8 +78,10 @@ def test_sigkilled_uavs_are_detected_and_the_rest_finish(ros_domain_id, tmp_path
     cfg, pipe_map, defects, names = mission('small', 4, seed=2)
     rng = random.Random(ros_domain_id * 10 + kills)
     victims = rng.sample(names, kills)
+    # The default 2 s heartbeat timeout: 0.5 s let a starved but healthy node be declared
+    # lost on a loaded 2-core machine (seen once in CI-like runs).
     proc = subprocess.Popen(runner_cmd(ros_domain_id, tmp_path, *SMALL, '--heartbeat-timeout',
-                                       '0.5', '--real-time-factor', '25'),
+                                       '2.0', '--real-time-factor', '25'),
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         assert _wait_for_start(proc, tmp_path), _finish(proc)
@@ -96,6 +98,7 @@ def test_sigkilled_uavs_are_detected_and_the_rest_finish(ros_domain_id, tmp_path
     assert_mission_invariants(result, pipe_map, defects, EnergyModel.from_config(cfg))
     lost = {t.name for t in result.tours if t.lost_at is not None}
     assert lost <= set(victims)
+    assert lost, 'no kill was detected'
     world_log = (tmp_path / 'logs' / 'world.log').read_text()
     for name in lost:
         assert f'UAV {name} lost: no heartbeat' in world_log
