@@ -20,7 +20,8 @@ import time
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from .common import (declare, declare_faults, declare_mission_config, Diagnostics,
+from .common import (buffer_log_entries, declare, declare_faults, declare_mission_config,
+                     Diagnostics,
                      FaultyPublisher, grid_message, guarded, load_mission_map, run_node,
                      steady_clock)
 from .. import ros_protocol as rp
@@ -183,21 +184,7 @@ class CentralControlNode(Node):
         except rp.ProtocolError as exc:
             self.diag.reject('malformed', f'log: {exc}')
             return
-        dups = []
-        for entry in entries:
-            try:
-                rp.check_entry(entry, self.n, self.map.n_cells, self.zoning.k)
-            except rp.ProtocolError as exc:
-                self.diag.reject('malformed', f'log entry: {exc} ({entry!r:.80})')
-                continue
-            seq = entry['seq']
-            if seq < self.next_seq or seq in self.pending:
-                dups.append(seq)
-                continue
-            self.pending[seq] = entry
-        if dups:
-            self.diag.reject('duplicate', f'{len(dups)} log entries seen already (first '
-                             f'{dups[0]})')
+        buffer_log_entries(self, entries, self.zoning.k)
         if self.next_seq in self.pending:
             self.t_progress = time.monotonic()
         while self.next_seq in self.pending:

@@ -9,6 +9,7 @@ import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
+from .. import ros_protocol as rp
 from ..core.config import MissionConfig, resolve_path
 from ..core.errors import BoobyInputError
 
@@ -335,3 +336,36 @@ def run_node(factory, args=None, exe=None, doc=None):
             node.destroy_node()
         rclpy.try_shutdown()
     return code
+
+
+def buffer_log_entries(node, entries, zone_k, max_gap=None):
+    """
+    Check, de-duplicate and buffer mission-log ``entries`` into ``node.pending``.
+
+    The one in-order log reader of every replica (central_control, uav, metrics):
+    ``node`` has ``n`` (UAVs), ``map``, ``next_seq``, ``pending`` (seq -> entry) and
+    ``diag``. Malformed entries, entries seen already and (with ``max_gap``) entries
+    too far ahead are rejected and counted; the caller then applies
+    ``node.pending[node.next_seq]`` onwards in order.
+
+    :returns: the sequence numbers of the duplicates (a world asking again).
+    """
+    dups = []
+    for entry in entries:
+        try:
+            rp.check_entry(entry, node.n, node.map.n_cells, zone_k)
+        except rp.ProtocolError as exc:
+            node.diag.reject('malformed', f'log entry: {exc} ({entry!r:.80})')
+            continue
+        seq = entry['seq']
+        if seq < node.next_seq or seq in node.pending:
+            dups.append(seq)
+            continue
+        if max_gap is not None and seq > node.next_seq + max_gap:
+            node.diag.reject('future', f'log entry {seq} is far ahead of {node.next_seq}')
+            continue
+        node.pending[seq] = entry
+    if dups:
+        node.diag.reject('duplicate', f'{len(dups)} log entries seen already (first '
+                         f'{dups[0]})')
+    return dups

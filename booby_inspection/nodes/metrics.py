@@ -25,7 +25,8 @@ import numpy as np
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from .common import (declare, declare_mission_config, Diagnostics, guarded, load_mission_map,
+from .common import (buffer_log_entries, declare, declare_mission_config, Diagnostics, guarded,
+                     load_mission_map,
                      run_node, steady_clock)
 from .. import ros_protocol as rp
 from ..core.config import resolve_path
@@ -149,21 +150,7 @@ class MetricsNode(Node):
         if self.t_first is None:
             self.t_first = time.monotonic()
         k = self.zone_k or 10 ** 6
-        dups = []
-        for entry in data['entries']:
-            try:
-                rp.check_entry(entry, self.n, self.map.n_cells, k)
-            except rp.ProtocolError as exc:
-                self.diag.reject('malformed', f'log entry: {exc} ({entry!r:.80})')
-                continue
-            seq = entry['seq']
-            if seq < self.next_seq or seq in self.pending:
-                dups.append(seq)
-                continue
-            self.pending[seq] = entry
-        if dups:
-            self.diag.reject('duplicate', f'{len(dups)} log entries seen already (first '
-                             f'{dups[0]})')
+        buffer_log_entries(self, data['entries'], k)
         if self.next_seq in self.pending:
             self.t_progress = time.monotonic()
         while self.next_seq in self.pending:

@@ -26,7 +26,8 @@ from rclpy.time import Time
 from sensor_msgs.msg import BatteryState
 from std_msgs.msg import String
 
-from .common import declare, declare_faults, declare_mission_config, Diagnostics
+from .common import buffer_log_entries, declare, declare_faults, declare_mission_config
+from .common import Diagnostics
 from .common import FaultyPublisher, guarded, load_mission_map, run_node, steady_clock
 from .flight_backend import SimFlightBackend
 from .. import ros_protocol as rp
@@ -251,24 +252,8 @@ class UavNode(Node):
         if self.shared is None:
             self.diag.reject('early', 'log entry before the replica was built')
             return
-        dups = []
-        for entry in data['entries']:
-            try:
-                rp.check_entry(entry, self.n, self.map.n_cells, self.zones[1].k)
-            except rp.ProtocolError as exc:
-                self.diag.reject('malformed', f'log entry: {exc} ({entry!r:.80})')
-                continue
-            seq = entry['seq']
-            if seq < self.next_seq or seq in self.pending:
-                dups.append(seq)
-                continue
-            if seq > self.next_seq + MAX_GAP:
-                self.diag.reject('future', f'log entry {seq} is far ahead of {self.next_seq}')
-                continue
-            self.pending[seq] = entry
+        dups = buffer_log_entries(self, data['entries'], self.zones[1].k, MAX_GAP)
         if dups:
-            self.diag.reject('duplicate', f'{len(dups)} log entries seen already (first '
-                             f'{dups[0]})')
             if self.sent_open and self.sent[0] in dups:
                 for pub, msg in self.sent_msgs:    # the world asks again: same answer
                     pub.publish(msg)
