@@ -100,6 +100,30 @@ def encode_log(encoded_entries):
     return f'{{"v":{VERSION},"type":"log","entries":[{",".join(encoded_entries)}]}}'
 
 
+MAX_LOG_BYTES = 48000   # one log payload: below one UDP datagram (64 KB) of DDS data
+
+
+def encode_log_chunks(encoded_entries, max_bytes=MAX_LOG_BYTES):
+    """
+    Return ``log`` payloads of the encoded entries, in order, each about ``max_bytes`` or less.
+
+    A catch-up of thousands of entries is never one multi-megabyte message: a message
+    fragmented over many UDP datagrams is repaired as a whole by reliable DDS, and one
+    lost fragment holds up everything behind it. An entry longer than ``max_bytes``
+    travels alone.
+    """
+    out, chunk, size = [], [], 0
+    for text in encoded_entries:
+        if chunk and size + len(text) > max_bytes:
+            out.append(encode_log(chunk))
+            chunk, size = [], 0
+        chunk.append(text)
+        size += len(text) + 1
+    if chunk:
+        out.append(encode_log(chunk))
+    return out
+
+
 def decode(text, kind=None):
     """
     Parse and schema-check a payload; returns the dict. Raises ProtocolError (non-blocking).
@@ -128,8 +152,8 @@ def decode(text, kind=None):
 
 
 def _int(value, what):
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise ProtocolError(f'{what} must be an integer, got {value!r}')
+    if type(value) is not int:      # JSON integers only: not bool, not float
+        raise ProtocolError(f'{what} must be an integer, got {value!r:.40}')
     return value
 
 
@@ -188,8 +212,8 @@ def check_ops(ops, uav, k):
 
 
 def _num(value, what):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value \
-            or value in (float('inf'), float('-inf')):
+    kind = type(value)
+    if (kind is not float and kind is not int) or value - value != 0:   # NaN/inf: not 0
         raise ProtocolError(f'{what} must be a finite number, got {value!r:.40}')
     return value
 

@@ -101,7 +101,7 @@ def test_sigkilled_uavs_are_detected_and_the_rest_finish(ros_domain_id, tmp_path
     assert lost, 'no kill was detected'
     world_log = (tmp_path / 'logs' / 'world.log').read_text()
     for name in lost:
-        assert f'UAV {name} lost: no heartbeat' in world_log
+        assert f'UAV {name} lost (no heartbeat' in world_log
         assert f'uav_{name} exited with status -9' in out
     assert 'rejected' not in (tmp_path / 'logs' / 'metrics.log').read_text()
 

@@ -11,7 +11,8 @@ import time
 from booby_inspection.core.result import MissionResult
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
-from nav_msgs.msg import OccupancyGrid
+from nav_msgs.msg import OccupancyGrid, Path
+import numpy as np
 import pytest
 import rclpy
 import rclpy.executors
@@ -41,6 +42,11 @@ class UserWatcher:
                 lambda msg, name=name: self.poses.setdefault(name, []).append(msg),
                 QoSProfile(depth=1000, reliability=qos_profile_sensor_data.reliability))
         latched = QoSProfile(depth=1, durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
+        self.paths = {}
+        for name in uav_names:
+            self.node.create_subscription(
+                Path, f'/{name}/path',
+                lambda msg, name=name: self.paths.__setitem__(name, msg), latched)
         self.node.create_subscription(OccupancyGrid, '/booby/coverage',
                                       self.coverage.append, latched)
         self.node.create_subscription(String, '/booby/detections',
@@ -109,9 +115,13 @@ def test_multiprocess_mission_equals_in_process(ros_domain_id, tmp_path):
     assert_same_mission(result, ref)
     assert (tmp_path / 'mission.png').stat().st_size > 10000
     # the user's subscriber heard the mission
-    assert set(watcher.poses) == set(names)
-    assert sum(len(p) for p in watcher.poses.values()) >= 0.5 * pipe_map.n_cells   # best effort
+    assert set(watcher.poses) == set(names)       # /<uav>/pose: the latest arrival, <= 10 Hz
     assert all(p.header.frame_id == 'world' for ps in watcher.poses.values() for p in ps)
+    for u, name in enumerate(names):               # /<uav>/path: every arrival, in order
+        xy = [(p.pose.position.x, p.pose.position.y) for p in watcher.paths[name].poses]
+        np.testing.assert_allclose(xy, pipe_map.xy[ref.tours[u].cells])
+        last = watcher.poses[name][-1].pose.position
+        assert (last.x, last.y) == pytest.approx(xy[-1])
     assert watcher.coverage and watcher.coverage[-1].info.width == pipe_map.shape[1]
     last = watcher.coverage[-1].data
     assert sum(1 for v in last if v == 100) == pipe_map.n_cells

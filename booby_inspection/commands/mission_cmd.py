@@ -48,8 +48,9 @@ def add_arguments(parser):
                         help='ROS_DOMAIN_ID for every node (default: $ROS_DOMAIN_ID or 0)')
     parser.add_argument('--timeout', type=float, default=900.0,
                         help='wall-time limit of the whole mission in s (default 900)')
-    parser.add_argument('--turn-timeout', type=float, default=30.0,
-                        help='wall time a UAV may take to answer its turn, s (default 30)')
+    parser.add_argument('--turn-timeout', type=float, default=10.0,
+                        help='wall s a UAV may take to answer its turn; one that still '
+                             'heartbeats but does not answer is then lost (default 10)')
     parser.add_argument('--start-delay', type=float, default=1.0,
                         help='s between "every node ready" and the start, for observers to '
                              'discover the publishers (default 1)')

@@ -21,9 +21,8 @@ from rclpy.node import Node
 from std_msgs.msg import String
 
 from .common import (buffer_log_entries, declare, declare_faults, declare_mission_config,
-                     Diagnostics,
-                     FaultyPublisher, grid_message, guarded, load_mission_map, run_node,
-                     steady_clock)
+                     Diagnostics, FaultyPublisher, grid_message, guarded, load_mission_map,
+                     run_node, steady_clock, Watchdog)
 from .. import ros_protocol as rp
 from ..core.config import resolve_path
 from ..core.planners.booby import initial_assignment, LOST, PRIMARY
@@ -128,6 +127,7 @@ class CentralControlNode(Node):
         self.publish_roles()
         self.ready_pub.publish(String(data=rp.encode('ready', node='central_control')))
         self.diag_timer = self.create_timer(1.0, self.diag.publish, clock=steady_clock())
+        self.watchdog = Watchdog(self, 1.0)     # logs the stack of a stuck callback
         self.gap_timer = self.create_timer(max(0.02, self.retry_period / 2), self.check_gap,
                                            clock=steady_clock())
         self.get_logger().info(

@@ -143,13 +143,81 @@ def guarded(topic):
     def wrap(handler):
         @functools.wraps(handler)
         def callback(self, msg):
+            watchdog = getattr(self, 'watchdog', None)
+            if watchdog is not None:
+                watchdog.t_busy = time.monotonic()
             try:
                 return handler(self, msg)
             except Exception as exc:  # noqa: B902 - hostile input must not kill the node
                 self.diag.reject('malformed', f'{topic}: {type(exc).__name__}: {exc}'[:300])
                 return None
+            finally:
+                if watchdog is not None:
+                    watchdog.t_busy = None
         return callback
     return wrap
+
+
+class Watchdog:
+    """
+    A daemon thread beside a node's executor: periodic beats and stuck-callback reports.
+
+    Every ``period`` wall seconds it calls ``beat()`` (the uav node's heartbeat: it
+    then tells that the *process* lives even while a long callback or a starved
+    executor holds the main thread), and if a :func:`guarded` callback has been
+    running for more than ``stall_s`` it logs that callback's stack once (a stuck
+    node says where it is stuck). Non-blocking; :meth:`stop` ends the thread.
+
+    :param node: the node (its logger).
+    :param period: wall s between checks and beats.
+    :param beat: callable or None.
+    :param stall_s: wall s after which a running callback counts as stuck.
+
+    """
+
+    def __init__(self, node, period, beat=None, stall_s=5.0):
+        import threading
+        self.node = node
+        self.period = max(0.01, float(period))
+        self.beat = beat
+        self.stall_s = float(stall_s)
+        self.t_busy = None          # wall time the running guarded callback started
+        self.reported = None
+        self.main_id = threading.get_ident()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name=f'{node.get_name()}-watchdog',
+                                        daemon=True)
+        self._thread.start()
+
+    def _run(self):
+        while not self._stop.wait(self.period):
+            try:
+                if self.beat is not None:
+                    self.beat()
+                self._check_stall()
+            except Exception as exc:  # noqa: B902 - a shutting-down node: stop quietly
+                if self._stop.is_set() or not self.node.context.ok():
+                    return
+                self.node.get_logger().warning(f'watchdog: {type(exc).__name__}: {exc}')
+
+    def _check_stall(self):
+        import sys
+        import traceback
+        started = self.t_busy
+        if started is None or started == self.reported:
+            return
+        busy = time.monotonic() - started
+        if busy < self.stall_s:
+            return
+        self.reported = started
+        frame = sys._current_frames().get(self.main_id)
+        stack = ''.join(traceback.format_stack(frame)) if frame is not None else '?'
+        self.node.get_logger().error(f'a callback has been running for {busy:.1f} s; its '
+                                     f'stack:\n{stack}')
+
+    def stop(self):
+        """End the thread (returns at once; the thread ends within ``period``)."""
+        self._stop.set()
 
 
 class FaultyPublisher:

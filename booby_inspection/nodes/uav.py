@@ -29,6 +29,7 @@ from std_msgs.msg import String
 from .common import buffer_log_entries, declare, declare_faults, declare_mission_config
 from .common import Diagnostics
 from .common import FaultyPublisher, guarded, load_mission_map, run_node, steady_clock
+from .common import Watchdog
 from .flight_backend import SimFlightBackend
 from .. import ros_protocol as rp
 from ..core.config import resolve_path
@@ -150,15 +151,23 @@ class UavNode(Node):
                                                 rp.qos('ordered'))
         self.create_subscription(String, rp.TOPIC_ZONES, self.on_zones, latched)
         self.create_subscription(String, rp.TOPIC_ROLES, self.on_roles, latched)
-        self.path_dirty = False
+        self.track = []              # (cell, sim t s) of every arrival: the path
+        self.n_path = 0              # track items already in self.path
+        self.pose_due = False
         self.battery_stamp = None
         self.timer = self.create_timer(0.05, self.tick, clock=steady_clock())
-        self.path_timer = self.create_timer(1.0, self.publish_path, clock=steady_clock())
-        self.beat_timer = self.create_timer(max(0.01, self.heartbeat_period), self.heartbeat,
+        self.pose_period = declare(self, 'pose_period', 0.1,
+                                   'least wall s between /<uav>/pose messages (the latest '
+                                   'arrival; /<uav>/path has every one)')
+        self.pose_timer = self.create_timer(max(0.01, self.pose_period), self.publish_latest_pose,
                                             clock=steady_clock())
+        self.path_timer = self.create_timer(1.0, self.publish_path, clock=steady_clock())
+        # heartbeats from a thread of their own: a long callback or a starved executor
+        # does not make a live UAV look dead (a hung one is lost by the world's turn_timeout)
+        self.watchdog = Watchdog(self, self.heartbeat_period, self.heartbeat)
 
     def heartbeat(self):
-        """Steady timer: tell the world this UAV is alive (non-blocking)."""
+        """Watchdog thread (and the end entry): tell the world this UAV is alive (non-blocking)."""
         if self.silent:
             return
         self.n_beats += 1
@@ -358,6 +367,7 @@ class UavNode(Node):
                                    self.altitude)
                 self.backend.land()
             self.agent.st.role = 'done'
+            self.publish_latest_pose()
             self.publish_path()
             self.publish_status()
             self.diag.publish()
@@ -395,7 +405,11 @@ class UavNode(Node):
         return Time(nanoseconds=int(round(t * 1e9))).to_msg()
 
     def publish_pose(self, cell, t):
-        """Publish /<uav>/pose at ``cell`` (sim time ``t`` s) and append it to /<uav>/path."""
+        """Note the arrival at ``cell`` (sim time ``t`` s) for /<uav>/pose and /<uav>/path."""
+        self.track.append((cell, t))     # published by the timers, off the decision path
+        self.pose_due = True
+
+    def _pose(self, cell, t):
         pose = PoseStamped()
         pose.header.frame_id = rp.FRAME
         pose.header.stamp = self._stamp(t)
@@ -403,16 +417,21 @@ class UavNode(Node):
         pose.pose.position.x, pose.pose.position.y = float(x), float(y)
         pose.pose.position.z = float(self.altitude)
         pose.pose.orientation.w = 1.0
-        self.pose_pub.publish(pose)
-        self.path.poses.append(pose)
-        self.path.header.stamp = pose.header.stamp
-        self.path_dirty = True       # published by the 1 s timer (a Path grows: O(n) each)
+        return pose
+
+    def publish_latest_pose(self):
+        """Publish /<uav>/pose at the latest arrival, if there was one since (steady timer)."""
+        if self.pose_due:
+            self.pose_due = False
+            self.pose_pub.publish(self._pose(*self.track[-1]))
 
     def publish_path(self):
         """Publish /<uav>/path if it grew and /<uav>/battery (steady 1 s timer)."""
         self.publish_battery()
-        if self.path_dirty:
-            self.path_dirty = False
+        if self.n_path < len(self.track):
+            self.path.poses.extend(self._pose(*item) for item in self.track[self.n_path:])
+            self.n_path = len(self.track)
+            self.path.header.stamp = self.path.poses[-1].header.stamp
             self.path_pub.publish(self.path)
 
     def on_flight(self, data):
@@ -447,7 +466,8 @@ class UavNode(Node):
             'uav_status', uav=self.name, role=status[0], zone=status[1], mode=status[2])))
 
     def destroy_node(self):
-        """Publish the path if it grew since, then destroy the node."""
+        """Stop the heartbeats, publish the path if it grew since, then destroy the node."""
+        self.watchdog.stop()
         try:
             self.publish_path()
         except Exception:  # noqa: B902 - best effort at shutdown

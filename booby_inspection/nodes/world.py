@@ -90,8 +90,9 @@ class WorldNode(Node):
                  **kwargs):
         super().__init__('world', **kwargs)
         self.config = config or declare_mission_config(self)
-        self.turn_timeout = declare(self, 'turn_timeout', 30.0,
-                                    'wall time a UAV may take to answer its turn (s)')
+        self.turn_timeout = declare(self, 'turn_timeout', 10.0,
+                                    'wall s a UAV may take to answer its turn; a UAV that '
+                                    'heartbeats but does not answer is then lost')
         self.start_timeout = declare(self, 'start_timeout', 120.0,
                                      'wall time to wait for every node to be ready (s)')
         self.expect_metrics = declare(self, 'expect_metrics', True,
@@ -212,6 +213,7 @@ class WorldNode(Node):
         self.return_distance = np.zeros(self.n)
         # liveness
         self.last_beat = [None] * self.n   # wall time of each UAV's last heartbeat
+        self.suspect = [None] * self.n     # wall time a UAV was first found quiet
         self.t_any_beat = None
         self.dead = set()                  # UAVs found dead (told to the simulator)
         self.lost_info = {}                # uav -> (lost_at s, unflown m)
@@ -388,13 +390,19 @@ class WorldNode(Node):
         self.log.append(rp.encode_entry(entry))
         return entry['seq']
 
+    @staticmethod
+    def _publish_entries(pub, entries):
+        """Publish encoded log ``entries`` on ``pub`` in datagram-sized payloads (non-blocking)."""
+        for text in rp.encode_log_chunks(entries):
+            pub.publish(String(data=text))
+
     def _send_turn(self, uav):
         """Send ``uav`` every log entry it has not had yet (on its turn: ends with it)."""
         if self.cursor[uav] == len(self.log):
             return
         entries = self.log[self.cursor[uav]:]
         self.cursor[uav] = len(self.log)
-        self.turn_pubs[uav].publish(String(data=rp.encode_log(entries)))
+        self._publish_entries(self.turn_pubs[uav], entries)
 
     def _flush(self, force=False):
         """Publish the pending entries on /booby/log (batched by ``log_period``)."""
@@ -403,7 +411,7 @@ class WorldNode(Node):
             self.t_log = now
             entries = self.log[self.log_cursor:]
             self.log_cursor = len(self.log)
-            self.log_pub.publish(String(data=rp.encode_log(entries)))
+            self._publish_entries(self.log_pub, entries)
             # keep every UAV's replica nearly up to date in the background, so that on
             # its turn it has only the last few entries to apply; not a UAV that is lost
             # or has gone quiet (a killed reader's unreleased buffers would fill the
@@ -496,10 +504,14 @@ class WorldNode(Node):
                 raise MissionAborted('shutdown during the mission')
             wall = time.monotonic()
             if not self.answer.is_set() and self._stale(uav):
-                return self._gone(uav, seq, now)
-            if wall > deadline:
-                raise MissionAborted(f'UAV {self.names[uav]} did not answer turn {seq} '
-                                     f'within {self.turn_timeout:g} s')
+                return self._gone(uav, seq, now, 'no heartbeat')
+            if wall > deadline and not self.answer.is_set():
+                if all(u in self.dead or u == uav for u in range(self.n)):
+                    raise MissionAborted(f'UAV {self.names[uav]}, the last one, did not '
+                                         f'answer turn {seq} within {self.turn_timeout:g} s')
+                # alive (heartbeats) but not answering: hung software is as good as lost
+                return self._gone(uav, seq, now, f'turn {seq} not answered within '
+                                                 f'{self.turn_timeout:g} s')
             if wall >= t_retry:     # the turn or the answer may have been lost: send again
                 t_retry = wall + self.retry_period
                 with self.lock:
@@ -530,10 +542,23 @@ class WorldNode(Node):
             beat is None or self.t_any_beat - beat <= self.heartbeat_timeout / 4)
 
     def _stale(self, uav):
-        """Whether ``uav`` was not heard for ``heartbeat_timeout`` while others were."""
+        """
+        Whether ``uav`` was not heard for ``heartbeat_timeout`` while others were.
+
+        Only a suspicion that still holds ``heartbeat_timeout / 4`` (wall) after it
+        arose counts: the world itself may have been starved, with heartbeats queued
+        behind one another, and the inbox is spun in the meantime.
+        """
         beat = self.last_beat[uav]
-        return (beat is not None and self.t_any_beat is not None
-                and self.t_any_beat - beat > self.heartbeat_timeout)
+        quiet = (beat is not None and self.t_any_beat is not None
+                 and self.t_any_beat - beat > self.heartbeat_timeout)
+        if not quiet:
+            self.suspect[uav] = None
+            return False
+        now = time.monotonic()
+        if self.suspect[uav] is None:
+            self.suspect[uav] = now
+        return now - self.suspect[uav] >= self.heartbeat_timeout / 4
 
     def loss_source(self, clock):
         """Sim thread, before every event: the flying UAVs found dead (lost at ``clock`` s)."""
@@ -551,20 +576,20 @@ class WorldNode(Node):
             out.append(u)
         return out
 
-    def _declare_dead(self, uav, t, unflown):
+    def _declare_dead(self, uav, t, unflown, reason='no heartbeat'):
         self.dead.add(uav)
         self.lost_info[uav] = (float(t), float(unflown))
         quiet = self.t_any_beat - self.last_beat[uav]
-        self.get_logger().warning(f'UAV {self.names[uav]} lost: no heartbeat for {quiet:.2f} s '
-                                  f'(heartbeat_timeout {self.heartbeat_timeout:g} s); lost at '
-                                  f't = {t:.2f} s')
+        self.get_logger().warning(f'UAV {self.names[uav]} lost ({reason}; heard {quiet:.2f} s '
+                                  f'ago, heartbeat_timeout {self.heartbeat_timeout:g} s); lost '
+                                  f'at t = {t:.2f} s')
 
-    def _gone(self, uav, seq, now):
-        """Sim thread: the UAV of the open turn is dead: close the turn, answer LOST."""
+    def _gone(self, uav, seq, now, reason):
+        """Sim thread: the UAV of the open turn is dead or hung: close the turn, answer LOST."""
         with self.lock:
             self.expect = None
             self.candidate = None
-            self._declare_dead(uav, now, 0.0)
+            self._declare_dead(uav, now, 0.0, reason)
             self._append({'kind': 'gone', 'uav': int(uav), 'turn': seq, 't': float(now)})
         return LOST
 
@@ -589,9 +614,7 @@ class WorldNode(Node):
 
         """
         start = self.acked[uav] if turn is None else min(self.acked[uav], turn)
-        entries = self.log[start:self.cursor[uav]]
-        if entries:
-            self.turn_pubs[uav].publish(String(data=rp.encode_log(entries)))
+        self._publish_entries(self.turn_pubs[uav], self.log[start:self.cursor[uav]])
         self.turn_pubs[uav].flush()
 
     @guarded(rp.TOPIC_HEARTBEAT)
@@ -629,8 +652,7 @@ class WorldNode(Node):
             entries = self.log[start:self.log_cursor]
             if not entries:
                 return
-            for i in range(0, len(entries), 2000):
-                self.log_pub.publish(String(data=rp.encode_log(entries[i:i + 2000])))
+            self._publish_entries(self.log_pub, entries)
             self.log_pub.flush()
         self.diag.notes['replays'] = self.diag.notes.get('replays', 0) + 1
         self.get_logger().info(f'replayed log entries {start}..{start + len(entries) - 1} for '
