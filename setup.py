@@ -48,6 +48,7 @@ setup(
         'PyYAML>=6.0',
         'Pillow>=9.0',
         'tqdm>=4.60',
+        'orjson>=3.9',      # optional at run time: the ROS protocol falls back to json
     ],
     extras_require={
         'test': [

@@ -5,7 +5,9 @@ First one fault-free ROS mission (its makespan is the baseline, its mission-phas
 wall time the window for kills), then N seeded trials: each draws 1..U/2 uav
 processes and SIGKILLs them at uniform random wall times within that window. A
 trial is clean when the mission runner exits 0 and every network cell was
-inspected exactly once and every defect found. For each trial the in-process
+inspected exactly once and every defect found; a UAV the world declared lost
+without being killed (starved, or hung past ``turn_timeout``) is listed at the end.
+For each trial the in-process
 simulator is also flown with the failure schedule ``{uav: lost_at}`` of the UAVs the
 world reported lost (same ``loss_detection_delay``), to compare the makespans.
 Prints one row per trial, then the clean count and the extra mission time.
@@ -125,7 +127,7 @@ def main(argv=None):
     print(f'{"trial":>5} {"killed":<16} {"kill wall s":<22} {"lost at (sim s)":<26} {"ok":>3}'
           f' {"makespan":>8} {"extra %":>8} {"in-proc":>8} {"wall s":>7}')
     rng = np.random.default_rng(args.seed)
-    ok_count, extra, gaps = 0, [], []
+    ok_count, extra, gaps, false_losses = 0, [], [], []
     for trial in range(args.trials):
         losses = int(rng.integers(1, max(1, args.uavs // 2) + 1))
         victims = [names[int(u)] for u in rng.choice(args.uavs, size=losses, replace=False)]
@@ -142,6 +144,9 @@ def main(argv=None):
             print(run['text'][-2000:])
             continue
         lost = {u: t.lost_at for u, t in enumerate(result.tours) if t.lost_at is not None}
+        unplanned = sorted(names[u] for u in lost if names[u] not in victims)
+        if unplanned:       # lost without being killed: starved or hung (see the world log)
+            false_losses.append((trial, unplanned))
         ref = run_mission(setup.map, setup.depot, setup.scenario.defects, BoobyPolicy(), cfg,
                           failures=lost) if lost else None
         dt = result.makespan - makespan0
@@ -155,6 +160,8 @@ def main(argv=None):
     print(f'\nclean trials: {ok_count} of {args.trials}; extra makespan over ROS: mean '
           f'{np.mean(extra):.0f} s ({100 * np.mean(extra) / makespan0:.1f} %), max '
           f'{np.max(extra):.0f} s' if extra else f'\nclean trials: {ok_count} of {args.trials}')
+    print('UAVs lost without being killed (starved or hung, then covered for by the rest): '
+          + ('; '.join(f'trial {t}: {", ".join(n)}' for t, n in false_losses) or 'none'))
     if gaps:
         print(f'ROS makespan minus the in-process run with the same loss times: mean '
               f'{np.mean(gaps):.1f} s, max |.| {np.max(np.abs(gaps)):.1f} s')

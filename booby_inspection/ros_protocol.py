@@ -18,6 +18,11 @@ import numpy as np
 
 from .core.zoning import Zoning
 
+try:    # 3-5x faster JSON where installed (pip installs it); the standard library otherwise
+    import orjson
+except ImportError:     # pragma: no cover - a ROS install without python3-orjson
+    orjson = None
+
 VERSION = 1
 NS = '/booby'
 
@@ -86,13 +91,28 @@ def encode(kind, **fields):
     missing = [f for f in _REQUIRED[kind] if f not in fields]
     if missing:
         raise ValueError(f'{kind} payload lacks {", ".join(missing)}')
-    return json.dumps(dict(v=VERSION, type=kind, **fields), default=_plain,
-                      separators=(',', ':'))
+    return dumps(dict(v=VERSION, type=kind, **fields))
 
 
 def encode_entry(entry):
     """Return the JSON text of one log entry (a dict), for :func:`encode_log`."""
-    return json.dumps(entry, default=_plain, separators=(',', ':'))
+    return dumps(entry)
+
+
+def dumps(obj):
+    """Compact JSON text of ``obj`` (numpy values become plain; NaN/inf are not expected)."""
+    if orjson is not None:
+        return orjson.dumps(obj, default=_plain, option=orjson.OPT_NON_STR_KEYS).decode()
+    return json.dumps(obj, default=_plain, separators=(',', ':'))
+
+
+def loads(text):
+    """Parse JSON text; ValueError/TypeError on anything that is not strict JSON of a str."""
+    if orjson is not None:
+        if not isinstance(text, str):
+            raise TypeError(f'JSON text must be a str, not {type(text).__name__}')
+        return orjson.loads(text)
+    return json.loads(text)
 
 
 def encode_log(encoded_entries):
@@ -133,7 +153,7 @@ def decode(text, kind=None):
 
     """
     try:
-        data = json.loads(text)
+        data = loads(text)
     except (TypeError, ValueError) as exc:
         raise ProtocolError(f'malformed JSON payload ({exc})') from None
     if not isinstance(data, dict):

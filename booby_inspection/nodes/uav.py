@@ -94,6 +94,9 @@ class UavNode(Node):
                              'crazyflies.yaml-style fleet file (robots: {cf1: ...})')
         self.altitude = declare(self, 'altitude', 1.0, 'flight altitude above the pipes (m)')
         self.exit_on_end = declare(self, 'exit_on_end', True, 'end the node after the mission')
+        self.end_linger = declare(self, 'end_linger', 1.0,
+                                  'wall s the node stays after the mission before it ends, so '
+                                  'subscribers get the final path, pose and status')
         self.heartbeat_period = declare(self, 'heartbeat_period', 0.2,
                                         'wall s between heartbeats on /booby/heartbeat')
         self.exit_at_decision = declare(
@@ -122,6 +125,7 @@ class UavNode(Node):
         self.next_seq = 0
         self.pending = {}
         self.finished = False
+        self.ended_at = None         # wall time of the end entry
         self.exit_code = 0
         self.ready_sent = False
         self.last_status = None
@@ -235,6 +239,9 @@ class UavNode(Node):
     def tick(self):
         """Steady timer: announce readiness once the replica and the DDS links are up."""
         self.diag.maybe_publish()
+        if self.ended_at is not None and self.exit_on_end and \
+                time.monotonic() - self.ended_at >= self.end_linger:
+            self.finished = True
         if self.ready_sent or self.shared is None:
             return
         if (self.log_sub.get_publisher_count() < 1
@@ -256,7 +263,7 @@ class UavNode(Node):
         except rp.ProtocolError as exc:
             self.diag.reject('malformed', f'log: {exc}')
             return
-        if self.silent or self.finished:
+        if self.silent or self.finished or self.ended_at is not None:
             return          # gone, or the mission is over for this UAV: ignore
         if self.shared is None:
             self.diag.reject('early', 'log entry before the replica was built')
@@ -266,7 +273,7 @@ class UavNode(Node):
             if self.sent_open and self.sent[0] in dups:
                 for pub, msg in self.sent_msgs:    # the world asks again: same answer
                     pub.publish(msg)
-        while self.next_seq in self.pending and not self.finished:
+        while self.next_seq in self.pending and not self.finished and self.ended_at is None:
             entry = self.pending.pop(self.next_seq)
             try:
                 self.apply(entry)
@@ -375,8 +382,7 @@ class UavNode(Node):
                                    'decisions')
             self.next_seq = int(entry['seq']) + 1
             self.heartbeat()        # acknowledges the end to the world
-            if self.exit_on_end:
-                self.finished = True
+            self.ended_at = time.monotonic()     # tick() ends the node after end_linger
 
     def on_lost(self, entry):
         """Every replica: the fleet learns that a UAV is lost (BoobyPolicy.on_uav_lost)."""

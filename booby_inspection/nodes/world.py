@@ -493,6 +493,9 @@ class WorldNode(Node):
             self.candidate = None
             self.answer.clear()
             self._send_turn(uav)
+            nxt = self._next_in_line(uav)
+            if nxt >= 0:        # while uav decides, the next decider catches up
+                self._send_turn(nxt)
             self._flush()
         t_sent = time.monotonic()
         deadline = t_sent + self.turn_timeout
@@ -533,6 +536,22 @@ class WorldNode(Node):
                           'decide_s': float(data['decide_s']),
                           'flight': self._fly(uav, target, now)})
         return target
+
+    def _next_in_line(self, uav):
+        """
+        Return the UAV (not ``uav``) whose arrival is the next event as things stand, or -1.
+
+        Sending it the log now, while ``uav`` decides, means its own turn message will
+        hold only the few entries after it, instead of everything since the last batch
+        (at U = 16, ~30 entries to decode and apply on the critical path).
+        """
+        flying = self.target >= 0
+        flying[uav] = False
+        if not flying.any():
+            return -1
+        arrive = np.where(flying, self.leg[:, 1], np.inf)
+        nxt = int(np.argmin(arrive))
+        return nxt if self._reachable(nxt) else -1
 
     # -- UAV loss --------------------------------------------------------------
     def _reachable(self, uav):
