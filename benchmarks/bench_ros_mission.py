@@ -10,6 +10,11 @@ log entry to the end, as the metrics node measures it), and the peak memory of t
 whole process tree (sum over the runner's descendants of their VmHWM, read from /proc
 while they run). It also checks that both runs give the same mission.
 
+The transport floor is measured in the same run: a bare rclpy ping-pong between two
+processes (the mission's ``ordered`` QoS, the nodes' executor, a 1 KB turn and a 300 B
+answer), so ``decisions x round trip`` is the least a mission of strictly sequential
+world -> uav -> world turns can take here, whatever the nodes do.
+
 Usage: ``python benchmarks/bench_ros_mission.py [--uavs 4 16] [--domain-id 90]``.
 Blocks for a few minutes.
 """
@@ -119,6 +124,74 @@ def ros_mission(uavs, severity, seed, domain_id, out):
     return MissionResult.from_json(os.path.join(out, 'result.json')), wall, memory.peak_mib
 
 
+def pong(domain_id):
+    """Answer every /bench/ping with a 300 B /bench/pong until killed (the other process)."""
+    import rclpy
+    from std_msgs.msg import String
+
+    from booby_inspection import ros_protocol as rp
+    from booby_inspection.nodes.common import make_executor
+    rclpy.init()
+    node = rclpy.create_node('bench_pong')
+    pub = node.create_publisher(String, '/bench/pong', rp.qos('ordered'))
+    answer = String(data='x' * 300)
+    node.create_subscription(String, '/bench/ping', lambda msg: pub.publish(answer),
+                             rp.qos('ordered'))
+    executor = make_executor()
+    executor.add_node(node)
+    while rclpy.ok():
+        executor.spin_once(timeout_sec=0.2)
+
+
+def round_trip_s(domain_id, n=3000, warmup=200):
+    """Return the mean wall s of one bare rclpy ping-pong between two processes."""
+    import rclpy
+    from std_msgs.msg import String
+
+    from booby_inspection import ros_protocol as rp
+    from booby_inspection.nodes.common import make_executor
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
+               FASTDDS_BUILTIN_TRANSPORTS=os.environ.get('FASTDDS_BUILTIN_TRANSPORTS',
+                                                         'UDPv4'))
+    other = subprocess.Popen([sys.executable, __file__, '--pong', str(domain_id)], env=env)
+    context = rclpy.Context()
+    saved = {k: os.environ.get(k) for k in ('ROS_DOMAIN_ID', 'FASTDDS_BUILTIN_TRANSPORTS')}
+    os.environ.update({k: env[k] for k in saved})
+    try:
+        rclpy.init(context=context)
+        node = rclpy.create_node('bench_ping', context=context)
+        pub = node.create_publisher(String, '/bench/ping', rp.qos('ordered'))
+        got = [0]
+        node.create_subscription(String, '/bench/pong', lambda msg: got.__setitem__(
+            0, got[0] + 1), rp.qos('ordered'))
+        executor = make_executor(context)
+        executor.add_node(node)
+        ping = String(data='x' * 1000)
+        deadline = time.monotonic() + 30
+        while (pub.get_subscription_count() < 1 or got[0] == 0) and \
+                time.monotonic() < deadline:
+            pub.publish(ping)
+            executor.spin_once(timeout_sec=0.1)
+        t0 = None
+        for i in range(warmup + n):
+            if i == warmup:
+                t0 = time.perf_counter()
+            k = got[0]
+            pub.publish(ping)
+            while got[0] == k:
+                executor.spin_once(timeout_sec=0.2)
+        return (time.perf_counter() - t0) / n
+    finally:
+        other.kill()
+        other.wait()
+        context.try_shutdown()
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
 def same(a, b):
     """Whether two results are the same mission (sequences, detections; timing aside)."""
     return ([t.cells for t in a.tours] == [t.cells for t in b.tours]
@@ -134,11 +207,16 @@ def main(argv=None):
     parser.add_argument('--seed', type=int, default=1)
     parser.add_argument('--domain-id', type=int, default=90)
     parser.add_argument('--json', default=None, help='also write the figures to this file')
+    parser.add_argument('--pong', type=int, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    if args.pong is not None:
+        return pong(args.pong)
     rows = []
     for uavs in args.uavs:
-        ref, wall_in = in_process(uavs, args.severity, args.seed)
+        runs = [in_process(uavs, args.severity, args.seed) for _ in range(3)]
+        ref, wall_in = runs[0][0], sorted(w for _, w in runs)[1]     # median of three
+        rtt = round_trip_s(args.domain_id + 1)
         with tempfile.TemporaryDirectory() as out:
             res, wall_ros, peak = ros_mission(uavs, args.severity, args.seed, args.domain_id,
                                               out)
@@ -146,12 +224,16 @@ def main(argv=None):
                      'in_process_s': wall_in, 'ros_total_s': wall_ros,
                      'ros_mission_s': res.wall_time, 'ratio_total': wall_ros / wall_in,
                      'ratio_mission': res.wall_time / wall_in, 'peak_tree_mib': peak,
-                     'processes': uavs + 4, 'same_result': same(res, ref)})
+                     'processes': uavs + 4, 'same_result': same(res, ref),
+                     'round_trip_s': rtt, 'floor_s': rtt * ref.decisions,
+                     'ratio_floor': rtt * ref.decisions / wall_in})
         r = rows[-1]
         print(f'U={uavs:3d}: in-process {wall_in:6.2f} s | ROS total {wall_ros:6.1f} s '
               f'({r["ratio_total"]:5.1f}x), mission phase {res.wall_time:6.1f} s '
-              f'({r["ratio_mission"]:5.1f}x) | peak memory of the tree {peak:7.0f} MiB '
-              f'({uavs + 4} processes) | same result: {r["same_result"]}', flush=True)
+              f'({r["ratio_mission"]:5.1f}x) | transport floor {ref.decisions} decisions x '
+              f'{1e6 * rtt:.0f} us = {r["floor_s"]:.1f} s ({r["ratio_floor"]:.1f}x) | peak '
+              f'memory of the tree {peak:7.0f} MiB ({uavs + 4} processes) | same result: '
+              f'{r["same_result"]}', flush=True)
     if args.json:
         with open(args.json, 'w', encoding='utf-8') as f:
             json.dump(rows, f, indent=1)
