@@ -54,19 +54,36 @@ def _finish(proc, timeout=120):
     return out
 
 
-def test_deterministic_loss_equals_the_in_process_mission(ros_domain_id, tmp_path):
-    """cf2 goes silent on its 20th turn: exactly the in-process run where it answers LOST."""
+@pytest.mark.parametrize('how', ['exit', 'hang'])
+def test_deterministic_loss_equals_the_in_process_mission(ros_domain_id, tmp_path, how):
+    """
+    cf2 fails on its 20th turn: exactly the in-process run where it answers LOST then.
+
+    ``exit``: it goes silent and exits (found by its missing heartbeat). ``hang``: it
+    hangs inside that callback while its watchdog thread keeps heartbeating (found by
+    the world's turn_timeout; its log tells where it hangs).
+    """
     cfg, pipe_map, defects, names = mission('small', 4, seed=2)
     policy = LoseAtDecision(BoobyPolicy(), {1: 20})
     ref = Simulator(pipe_map, cfg.depot, defects, policy, cfg, n_uavs=4, uav_names=names,
                     severity=cfg.severity).run()
     assert ref.tours[1].lost_at is not None
+    fault = (['--node-param', 'uav_cf2:exit_at_decision:=20'] if how == 'exit' else
+             ['--turn-timeout', '2', '--node-param', 'uav_cf2:hang_at_decision:=20',
+              '--node-param', 'uav_cf2:stall_report:=1.0'])
     proc = subprocess.run(runner_cmd(ros_domain_id, tmp_path, *SMALL, '--heartbeat-timeout',
-                                     '1', '--node-param', 'uav_cf2:exit_at_decision:=20'),
+                                     '1', *fault),
                           capture_output=True, text=True, timeout=150)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert 'uav_cf2 exited with status 17' in proc.stderr
     assert 'UAVs lost: cf2' in proc.stdout
+    world_log = (tmp_path / 'logs' / 'world.log').read_text()
+    if how == 'exit':
+        assert 'uav_cf2 exited with status 17' in proc.stderr
+        assert 'UAV cf2 lost (no heartbeat' in world_log
+    else:
+        assert 'UAV cf2 lost (turn ' in world_log and 'not answered within 2 s' in world_log
+        uav_log = (tmp_path / 'logs' / 'uav_cf2.log').read_text()
+        assert 'a callback has been running for' in uav_log and 'in apply' in uav_log
     result = MissionResult.from_json(str(tmp_path / 'result.json'))
     assert_same_mission(result, ref)
     assert [t.lost_at for t in result.tours] == [t.lost_at for t in ref.tours]

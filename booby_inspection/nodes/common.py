@@ -101,6 +101,19 @@ class Diagnostics:
         self.node.get_logger().warning(f'rejected input ({reason}): {message}')
         self.publish()
 
+    def decode(self, msg, kind, what):
+        """
+        Return the checked payload of a std_msgs/String ``msg``, or None if it was rejected.
+
+        A payload that is not a valid ``kind`` (see :func:`ros_protocol.decode`) is
+        rejected as ``malformed`` with ``what`` (the topic) in the log line.
+        """
+        try:
+            return rp.decode(msg.data, kind)
+        except rp.ProtocolError as exc:
+            self.reject('malformed', f'{what}: {exc}')
+            return None
+
     @property
     def rejected(self):
         """Total rejected inputs."""

@@ -120,17 +120,10 @@ class MetricsNode(Node):
                 'log_request', node='metrics', **{'from': self.next_seq})))
 
     # -- inputs --------------------------------------------------------------
-    def _decode(self, msg, kind, topic):
-        try:
-            return rp.decode(msg.data, kind)
-        except rp.ProtocolError as exc:
-            self.diag.reject('malformed', f'{topic}: {exc}')
-            return None
-
     @guarded(rp.TOPIC_ZONES)
     def on_zones(self, msg):
         """Planning time of central control (zoning + assignment), s."""
-        data = self._decode(msg, 'zones', rp.TOPIC_ZONES)
+        data = self.diag.decode(msg, 'zones', rp.TOPIC_ZONES)
         if data is not None and isinstance(data['planning_s'], (int, float)):
             self.planning_s = float(data['planning_s'])
         if data is not None and isinstance(data['k'], int) and data['k'] > 0:
@@ -141,7 +134,7 @@ class MetricsNode(Node):
         """Ordered log batch: arrivals (cells, times), decisions (times, roles), the end."""
         if self.ended:
             return          # the record is complete: ignore (the world repeats its end)
-        data = self._decode(msg, 'log', rp.TOPIC_LOG)
+        data = self.diag.decode(msg, 'log', rp.TOPIC_LOG)
         if data is None:
             return
         if not isinstance(data['entries'], list):
@@ -242,7 +235,7 @@ class MetricsNode(Node):
     @guarded(rp.TOPIC_DETECTIONS)
     def on_detection(self, msg):
         """Cross-check a detection event (cell, time, UAV); the record comes from the log."""
-        data = self._decode(msg, 'detection', rp.TOPIC_DETECTIONS)
+        data = self.diag.decode(msg, 'detection', rp.TOPIC_DETECTIONS)
         if data is None:
             return
         u = self.index.get(data['uav'])
@@ -262,7 +255,7 @@ class MetricsNode(Node):
     @guarded(rp.TOPIC_SUMMARY)
     def on_summary(self, msg):
         """Keep the world's authoritative record, to check ours against."""
-        data = self._decode(msg, 'summary', rp.TOPIC_SUMMARY)
+        data = self.diag.decode(msg, 'summary', rp.TOPIC_SUMMARY)
         if data is not None:
             self.summary = data
             self.t_summary = time.monotonic()

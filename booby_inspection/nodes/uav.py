@@ -103,6 +103,12 @@ class UavNode(Node):
             self, 'exit_at_decision', 0,
             'TEST ONLY: go silent and exit (status 17) on this N-th turn instead of '
             'answering it, a deterministic UAV loss (0 = never)')
+        self.hang_at_decision = declare(
+            self, 'hang_at_decision', 0,
+            'TEST ONLY: hang inside the callback of this N-th turn (heartbeats go on), '
+            'hung software that the world must find by its turn_timeout (0 = never)')
+        self.stall_report = declare(self, 'stall_report', 5.0,
+                                    'wall s a callback may run before its stack is logged')
         faults = declare_faults(self)
         self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
         self.n = int(self.config.uavs)
@@ -168,7 +174,8 @@ class UavNode(Node):
         self.path_timer = self.create_timer(1.0, self.publish_path, clock=steady_clock())
         # heartbeats from a thread of their own: a long callback or a starved executor
         # does not make a live UAV look dead (a hung one is lost by the world's turn_timeout)
-        self.watchdog = Watchdog(self, self.heartbeat_period, self.heartbeat)
+        self.watchdog = Watchdog(self, self.heartbeat_period, self.heartbeat,
+                                 stall_s=self.stall_report)
 
     def heartbeat(self):
         """Watchdog thread (and the end entry): tell the world this UAV is alive (non-blocking)."""
@@ -311,6 +318,12 @@ class UavNode(Node):
                 self.exit_code = 17
                 self.finished = True
                 return
+            if uav == self.me and self.hang_at_decision and \
+                    self.n_decisions + 1 >= self.hang_at_decision:
+                self.get_logger().warning(f'{self.name}: hang_at_decision reached at turn '
+                                          f'{entry["seq"]}: hanging in this callback')
+                while True:             # until the runner stops the process (SIGINT)
+                    time.sleep(0.05)
             if uav == self.me:
                 mark = len(self.board.log)
                 if arrival:

@@ -228,10 +228,8 @@ class WorldNode(Node):
     @guarded(rp.TOPIC_READY)
     def on_ready(self, msg):
         """Note a node's readiness (latched)."""
-        try:
-            data = rp.decode(msg.data, 'ready')
-        except rp.ProtocolError as exc:
-            self.diag.reject('malformed', f'/booby/ready: {exc}')
+        data = self.diag.decode(msg, 'ready', '/booby/ready')
+        if data is None:
             return
         if data['node'] == 'uav' and data.get('uav') not in self.index:
             self.diag.reject('unknown_uav', f'ready from unknown UAV {data.get("uav")!r}')
@@ -254,10 +252,8 @@ class WorldNode(Node):
     @guarded(rp.TOPIC_METRICS)
     def on_metrics(self, msg):
         """Note the metrics node's report; the final one lets the world end."""
-        try:
-            data = rp.decode(msg.data, 'metrics')
-        except rp.ProtocolError as exc:
-            self.diag.reject('malformed', f'/booby/metrics: {exc}')
+        data = self.diag.decode(msg, 'metrics', '/booby/metrics')
+        if data is None:
             return
         if data['final']:
             self.metrics_final = True
@@ -639,10 +635,8 @@ class WorldNode(Node):
     @guarded(rp.TOPIC_HEARTBEAT)
     def on_heartbeat(self, msg):
         """Note that a UAV is alive (wall time)."""
-        try:
-            data = rp.decode(msg.data, 'heartbeat')
-        except rp.ProtocolError as exc:
-            self.diag.reject('malformed', f'heartbeat: {exc}')
+        data = self.diag.decode(msg, 'heartbeat', 'heartbeat')
+        if data is None:
             return
         u = self.index.get(data['uav']) if isinstance(data['uav'], str) else None
         if u is None:
@@ -728,10 +722,8 @@ class WorldNode(Node):
     @guarded(rp.TOPIC_DECISIONS)
     def on_decision(self, msg):
         """Check a UAV's decision: accept it only for the open turn and only if valid."""
-        try:
-            data = rp.decode(msg.data, 'decision')
-        except rp.ProtocolError as exc:
-            self.diag.reject('malformed', f'decision: {exc}')
+        data = self.diag.decode(msg, 'decision', 'decision')
+        if data is None:
             return
         name = data['uav']
         if name not in self.index:
@@ -780,10 +772,8 @@ class WorldNode(Node):
     @guarded(rp.TOPIC_VERDICTS)
     def on_verdict(self, msg):
         """Apply central_control's verdict on a zone claim."""
-        try:
-            data = rp.decode(msg.data, 'verdict')
-        except rp.ProtocolError as exc:
-            self.diag.reject('malformed', f'verdict: {exc}')
+        data = self.diag.decode(msg, 'verdict', 'verdict')
+        if data is None:
             return
         with self.lock:
             cand = self.candidate
