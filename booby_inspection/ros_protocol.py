@@ -32,15 +32,12 @@ TOPIC_ZONES = NS + '/zones'                # zone table (JSON)
 TOPIC_ROLES = NS + '/roles'                # initial assignment + role table (JSON)
 TOPIC_READY = NS + '/ready'                # node readiness (JSON)
 TOPIC_LOG = NS + '/log'                    # the totally ordered mission log (JSON)
-TOPIC_DECISIONS = NS + '/decisions'        # uav -> world (JSON)
-TOPIC_CLAIMS = NS + '/claims'              # uav -> central_control: decisions claiming a zone
 TOPIC_VERDICTS = NS + '/claim_verdicts'    # central_control -> world (JSON)
 TOPIC_DETECTIONS = NS + '/detections'      # world -> all (JSON)
 TOPIC_COVERAGE = NS + '/coverage'          # nav_msgs/OccupancyGrid, 100 = inspected
 TOPIC_MARKERS = NS + '/detection_markers'  # visualization_msgs/MarkerArray of found defects
 TOPIC_SUMMARY = NS + '/world_summary'      # world -> metrics: the authoritative record
 TOPIC_METRICS = NS + '/metrics'            # metrics -> all (JSON)
-TOPIC_HEARTBEAT = NS + '/heartbeat'        # uav -> world: liveness (JSON)
 TOPIC_LOG_REQUEST = NS + '/log_request'    # log readers -> world: replay from a seq (JSON)
 TOPIC_CLOCK = '/clock'
 TOPIC_DIAGNOSTICS = '/diagnostics'
@@ -50,6 +47,23 @@ FRAME = 'world'
 def turn_topic(uav_name):
     """Return ``/booby/<uav>/turn``, the topic of a UAV's log entries up to its turn."""
     return f'{NS}/{uav_name}/turn'
+
+
+# What a UAV says travels on topics of its own, so the topic names the sender: under
+# SROS2 each UAV may publish only on its own (a payload naming another UAV is refused).
+def decision_topic(uav_name):
+    """Return ``/booby/<uav>/decision``: uav -> world, its answers to its turns (JSON)."""
+    return f'{NS}/{uav_name}/decision'
+
+
+def claim_topic(uav_name):
+    """Return ``/booby/<uav>/claim``: uav -> central_control, decisions claiming a zone."""
+    return f'{NS}/{uav_name}/claim'
+
+
+def heartbeat_topic(uav_name):
+    """Return ``/booby/<uav>/heartbeat``: uav -> world, liveness (JSON)."""
+    return f'{NS}/{uav_name}/heartbeat'
 
 
 ROLES = ('primary', 'secondary', 'temporary', 'idle', 'done', 'none')

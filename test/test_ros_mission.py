@@ -57,8 +57,8 @@ class UserWatcher:
         self.markers = []
         self.node.create_subscription(MarkerArray, '/booby/detection_markers',
                                       self.markers.append, latched)
-        self.vandal = self.node.create_publisher(String, '/booby/decisions', 100)
-        self.vandal_claims = self.node.create_publisher(String, '/booby/claims', 100)
+        self.vandal = self.node.create_publisher(String, '/booby/cf1/decision', 100)
+        self.vandal_claims = self.node.create_publisher(String, '/booby/cf1/claim', 100)
         self.executor = rclpy.executors.SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
         self.stop = threading.Event()
@@ -131,7 +131,7 @@ def test_multiprocess_mission_equals_in_process(ros_domain_id, tmp_path):
     # the bad input was rejected and counted, and did not change the record
     assert 'rejected' not in (tmp_path / 'logs' / 'metrics.log').read_text()   # records agree
     logs = (tmp_path / 'logs' / 'world.log').read_text()
-    assert 'rejected input (malformed)' in logs and 'rejected input (unknown_uav)' in logs
+    assert 'rejected input (malformed)' in logs and 'rejected input (impersonation)' in logs
     warned = [s for a in watcher.diagnostics for s in a.status
               if (s.level if isinstance(s.level, int) else ord(s.level)) > 0]
     assert any(s.name.startswith('world') for s in warned)

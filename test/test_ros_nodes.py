@@ -128,31 +128,32 @@ def test_world_rejects_bad_decisions(ros_context):
         world.sim_world.reserve(5, 1)
         world.zones = {'k': 7}
         world.expect = (4, 0)
-        cases = [
-            (String(data='{oops'), 'malformed'),
-            (String(data=json.dumps({'v': 2, 'type': 'decision'})), 'malformed'),
-            (decision('cf9', 4, 1), 'unknown_uav'),
-            (decision('cf2', 4, 1), 'duplicate'),        # not cf2's turn
-            (decision('cf1', 2, 1), 'duplicate'),        # an old turn
-            (decision('cf1', 9, 1), 'future'),
-            (decision('cf1', 4, pipe_map.n_cells), 'invalid'),    # off the map
-            (decision('cf1', 4, 5), 'invalid'),          # reserved by cf2
-            (decision('cf1', 4, 1, ops=[['withdraw', 1]]), 'invalid'),   # acts for cf2
-            (decision('cf1', 4, 1, status=['boss', 0]), 'invalid'),
+        cases = [       # (payload, the UAV whose topic it came on, the reason)
+            (String(data='{oops'), 0, 'malformed'),
+            (String(data=json.dumps({'v': 2, 'type': 'decision'})), 0, 'malformed'),
+            (decision('cf9', 4, 1), 0, 'impersonation'),   # not cf1's own name
+            (decision('cf2', 4, 1), 0, 'impersonation'),   # cf2's name on cf1's topic
+            (decision('cf2', 4, 1), 1, 'duplicate'),       # not cf2's turn
+            (decision('cf1', 2, 1), 0, 'duplicate'),       # an old turn
+            (decision('cf1', 9, 1), 0, 'future'),
+            (decision('cf1', 4, pipe_map.n_cells), 0, 'invalid'),    # off the map
+            (decision('cf1', 4, 5), 0, 'invalid'),         # reserved by cf2
+            (decision('cf1', 4, 1, ops=[['withdraw', 1]]), 0, 'invalid'),   # acts for cf2
+            (decision('cf1', 4, 1, status=['boss', 0]), 0, 'invalid'),
         ]
-        for count, (msg, reason) in enumerate(cases, 1):
-            world.on_decision(msg)
+        for count, (msg, sender, reason) in enumerate(cases, 1):
+            world.on_decision(msg, sender)
             assert world.diag.rejected == count, (reason, world.diag.counts)
             assert world.diag.counts.get(reason), (reason, world.diag.counts)
             assert world.accepted is None and world.candidate is None
-        world.on_decision(decision('cf1', 4, 1, ops=[['role', 0, 'primary', 2]]))
+        world.on_decision(decision('cf1', 4, 1, ops=[['role', 0, 'primary', 2]]), 0)
         assert world.candidate is not None and world.accepted is None   # awaits a verdict
         world.on_verdict(String(data=rp.encode('verdict', turn=4, uav='cf1', ok=False,
                                                reason='zone 2 has a primary')))
         assert world.accepted is None and world.diag.counts['claim'] == 1
-        world.on_decision(decision('cf1', 4, 1))
+        world.on_decision(decision('cf1', 4, 1), 0)
         assert world.accepted is not None and world.answer.is_set()
-        world.on_decision(decision('cf1', 4, 1))
+        world.on_decision(decision('cf1', 4, 1), 0)
         assert world.diag.counts['duplicate'] == 3
     finally:
         world.destroy_node()
@@ -183,20 +184,21 @@ def test_central_control_arbitrates_claims(ros_context):
         central.on_log(String(data=rp.encode('log', entries=[
             {'seq': 0, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}])))
         central.on_decision(decision(names[other], 0, 1,
-                                     ops=[['role', other, 'primary', held[0]]]))
+                                     ops=[['role', other, 'primary', held[0]]]), other)
         central.on_log(String(data=rp.encode('log', entries=[
             {'seq': 1, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}])))
         central.on_decision(decision(names[other], 1, 1,
-                                     ops=[['role', other, 'primary', free[0]]]))
-        central.on_decision(String(data='garbage'))
-        central.on_decision(decision('cf77', 1, 1, ops=[['role', 0, 'primary', 0]]))
+                                     ops=[['role', other, 'primary', free[0]]]), other)
+        central.on_decision(String(data='garbage'), other)
+        central.on_decision(decision('cf77', 1, 1, ops=[['role', 0, 'primary', 0]]), 0)
         central.on_decision(decision(names[other], 0, 1,       # stale turn
-                                     ops=[['role', other, 'primary', free[0]]]))
+                                     ops=[['role', other, 'primary', free[0]]]), other)
         central.on_log(String(data=rp.encode('log', entries=[
             {'seq': 1, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}])))
         assert spin_until(executor, lambda: len(verdicts) >= 2, 10)
         assert [v['ok'] for v in verdicts] == [False, True]
-        assert central.diag.counts == {'claim': 1, 'invalid': 2, 'stale': 1, 'duplicate': 1}
+        assert central.diag.counts == {'claim': 1, 'invalid': 1, 'impersonation': 1,
+                                       'stale': 1, 'duplicate': 1}
     finally:
         probe.destroy_node()
         central.destroy_node()

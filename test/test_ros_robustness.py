@@ -75,9 +75,11 @@ def test_a_foreign_nodes_decisions_and_claims_are_refused(ros_context):
     cfg, pipe_map, defects, names = mission('small', 4, seed=2)
     ref = reference(cfg, pipe_map, defects, names)
     intruder = rclpy.create_node('intruder', context=ros_context)
+    # it publishes on cf1's own topics (no SROS2 here to stop it) and on one of its own
     pubs = [intruder.create_publisher(String, topic, rp.qos('ordered'))
-            for topic in (rp.TOPIC_DECISIONS, rp.TOPIC_CLAIMS)]
-    beat = intruder.create_publisher(String, rp.TOPIC_HEARTBEAT, rp.qos('telemetry'))
+            for topic in (rp.decision_topic('cf1'), rp.claim_topic('cf1'),
+                          rp.decision_topic('intruder'))]
+    beat = intruder.create_publisher(String, rp.heartbeat_topic('cf1'), rp.qos('telemetry'))
     turn = [0]
 
     def vandalise():
@@ -99,10 +101,10 @@ def test_a_foreign_nodes_decisions_and_claims_are_refused(ros_context):
     intruder.destroy_node()
     assert world.error is None
     assert_same_mission(metrics.result, ref)
-    assert world.diag.counts.get('unknown_uav', 0) > 10       # decisions + heartbeats
+    assert world.diag.counts.get('impersonation', 0) > 10     # decisions + heartbeats
     assert world.diag.counts.get('future', 0) > 10            # cf1 out of turn
     central = nodes[0]
-    assert central.diag.counts.get('invalid', 0) > 10         # unknown UAV's claims
+    assert central.diag.counts.get('impersonation', 0) > 10   # claims naming another UAV
 
 
 # -- fuzzing -------------------------------------------------------------------
@@ -206,6 +208,7 @@ CALLBACKS = {
     'central_control': ('on_log', 'on_decision'),
     'metrics': ('on_zones', 'on_log', 'on_detection', 'on_summary'),
 }
+ON_OWN_TOPIC = ('on_decision', 'on_heartbeat')     # also given the sender (a UAV index)
 
 
 @pytest.mark.parametrize('node_name', sorted(CALLBACKS))
@@ -222,7 +225,8 @@ def test_every_callback_survives_hostile_input(fleet_nodes, node_name):
     @given(text=payloads, which=st.sampled_from(CALLBACKS[node_name]))
     def check(text, which):
         before = node.diag.rejected
-        getattr(node, which)(String(data=text))      # must not raise
+        sender = (0,) if which in ON_OWN_TOPIC else ()
+        getattr(node, which)(String(data=text), *sender)      # must not raise
         after = node.diag.rejected
         try:
             data = rp.decode(text)

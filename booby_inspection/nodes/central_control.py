@@ -20,9 +20,9 @@ import time
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from .common import (buffer_log_entries, declare, declare_faults, declare_mission_config,
-                     Diagnostics, FaultyPublisher, grid_message, guarded, load_mission_map,
-                     run_node, steady_clock, Watchdog)
+from .common import (buffer_log_entries, check_sender, declare, declare_faults,
+                     declare_mission_config, Diagnostics, FaultyPublisher, grid_message,
+                     guarded, load_mission_map, run_node, steady_clock, Watchdog)
 from .. import ros_protocol as rp
 from ..core.config import resolve_path
 from ..core.planners.booby import initial_assignment, LOST, PRIMARY
@@ -122,7 +122,10 @@ class CentralControlNode(Node):
         self.t_heard = time.monotonic()
         self.t_request = 0.0
         self.create_subscription(String, rp.TOPIC_LOG, self.on_log, rp.qos('ordered'))
-        self.create_subscription(String, rp.TOPIC_CLAIMS, self.on_decision, rp.qos('ordered'))
+        for u, name in enumerate(self.names):     # each UAV claims on a topic of its own
+            self.create_subscription(String, rp.claim_topic(name),
+                                     lambda msg, u=u: self.on_decision(msg, u),
+                                     rp.qos('ordered'))
         self.publish_zones()
         self.publish_roles()
         self.ready_pub.publish(String(data=rp.encode('ready', node='central_control')))
@@ -226,14 +229,13 @@ class CentralControlNode(Node):
                 self.finished = True
 
     # -- zone claims ---------------------------------------------------------
-    @guarded(rp.TOPIC_CLAIMS)
-    def on_decision(self, msg):
-        """Queue the zone claims (if any) of a UAV's decision for judgement."""
+    @guarded('/booby/<uav>/claim')
+    def on_decision(self, msg, uav):
+        """Queue the zone claims (if any) of UAV ``uav``'s decision (its own topic)."""
         try:
             data = rp.decode(msg.data, 'decision')
-            uav = self.index.get(data['uav'])
-            if uav is None:
-                raise rp.ProtocolError(f'unknown UAV {data["uav"]!r}')
+            if not check_sender(self.diag, data, self.names[uav], 'claim'):
+                return
             ops = rp.check_ops(data['ops'], uav, self.zoning.k)
             turn = data['turn']
             if not isinstance(turn, int):

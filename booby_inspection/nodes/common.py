@@ -142,7 +142,7 @@ class Diagnostics:
 
 def guarded(topic):
     """
-    Decorate a subscription callback so that no input can raise out of it.
+    Decorate a subscription callback ``(self, msg, *args)`` so that no input can raise out of it.
 
     Anything the handler raises (hostile input reaching an unforeseen path) is
     rejected once as ``malformed`` with the exception in the log line and counted
@@ -155,12 +155,12 @@ def guarded(topic):
 
     def wrap(handler):
         @functools.wraps(handler)
-        def callback(self, msg):
+        def callback(self, msg, *args):
             watchdog = getattr(self, 'watchdog', None)
             if watchdog is not None:
                 watchdog.t_busy = time.monotonic()
             try:
-                return handler(self, msg)
+                return handler(self, msg, *args)
             except Exception as exc:  # noqa: B902 - hostile input must not kill the node
                 self.diag.reject('malformed', f'{topic}: {type(exc).__name__}: {exc}'[:300])
                 return None
@@ -302,6 +302,19 @@ def parse_fault_spec(spec):
         if key != 'seed' and not 0.0 <= out[key] < 1.0:
             raise ConfigError(f'fault_injection: {key} must be in [0, 1)')
     return out
+
+
+def check_sender(diag, data, sender, what):
+    """
+    Whether payload ``data`` names ``sender``, the UAV whose own topic it came on.
+
+    Otherwise it is rejected as ``impersonation`` (logged, counted): a node may speak
+    only for the UAV whose topic it publishes on (SROS2 can pin that topic to it).
+    """
+    if data.get('uav') == sender:
+        return True
+    diag.reject('impersonation', f'{what} of {sender} names UAV {data.get("uav")!r:.40}')
+    return False
 
 
 def declare_faults(node):

@@ -7,10 +7,10 @@ central_control's zone table and role assignment, applies every entry of the
 ordered mission log in sequence order (every arrival: ``board.op_inspected``; every
 other UAV's accepted decision: its board ops, its reservation), and on its own turn
 runs ITS agent: ``on_inspected`` for the arrival, then ``decide``; it publishes its
-new board ops and the target on ``/booby/decisions``. It flies through a
+new board ops and the target on ``/booby/<uav>/decision``. It flies through a
 :class:`~.flight_backend.FlightBackend` and publishes ``/<uav>/pose``,
 ``/<uav>/path``, ``/<uav>/battery`` and ``/booby/<uav>/status``, and a heartbeat on
-``/booby/heartbeat`` every ``heartbeat_period`` s (the world's loss detection). A
+``/booby/<uav>/heartbeat`` every ``heartbeat_period`` s (the world's loss detection). A
 ``lost`` log entry about another UAV gives back its cell, requests and zone on this
 replica, exactly as ``BoobyPolicy.on_uav_lost`` does in-process. A repeated entry of
 its open turn (the world's retry) makes it send the same decision again.
@@ -98,7 +98,7 @@ class UavNode(Node):
                                   'wall s the node stays after the mission before it ends, so '
                                   'subscribers get the final path, pose and status')
         self.heartbeat_period = declare(self, 'heartbeat_period', 0.2,
-                                        'wall s between heartbeats on /booby/heartbeat')
+                                        'wall s between heartbeats on /booby/<uav>/heartbeat')
         self.exit_at_decision = declare(
             self, 'exit_at_decision', 0,
             'TEST ONLY: go silent and exit (status 17) on this N-th turn instead of '
@@ -145,10 +145,12 @@ class UavNode(Node):
         latched = rp.qos('latched')
         tele = rp.qos('telemetry')
         self.decision_pub = FaultyPublisher(self.create_publisher(
-            String, rp.TOPIC_DECISIONS, rp.qos('ordered')), faults, f'decisions {self.name}')
+            String, rp.decision_topic(self.name), rp.qos('ordered')), faults,
+            f'decisions {self.name}')
         self.claim_pub = FaultyPublisher(self.create_publisher(
-            String, rp.TOPIC_CLAIMS, rp.qos('ordered')), faults, f'claims {self.name}')
-        self.beat_pub = self.create_publisher(String, rp.TOPIC_HEARTBEAT,
+            String, rp.claim_topic(self.name), rp.qos('ordered')), faults,
+            f'claims {self.name}')
+        self.beat_pub = self.create_publisher(String, rp.heartbeat_topic(self.name),
                                               rp.qos('telemetry'))
         self.ready_pub = self.create_publisher(String, rp.TOPIC_READY, latched)
         self.status_pub = self.create_publisher(String, f'{rp.NS}/{self.name}/status', latched)

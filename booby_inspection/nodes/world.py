@@ -10,7 +10,7 @@ checks (schema, turn, reservation, and central_control's verdict for a zone clai
 The accepted decision is appended to the log, so every replica applies the same
 facts in the same order. The world never decides for a UAV.
 
-UAV loss: every uav node publishes a heartbeat on ``/booby/heartbeat``; a UAV not
+UAV loss: every uav node publishes a heartbeat on ``/booby/<uav>/heartbeat``; a UAV not
 heard for ``heartbeat_timeout`` wall seconds (while the others are heard) is lost at
 the current sim time (the simulator's ``loss_source``, or ``LOST`` for the UAV whose
 turn is open); the simulator's usual path then releases its cell and, after
@@ -31,9 +31,9 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 from visualization_msgs.msg import Marker, MarkerArray
 
-from .common import (declare, declare_faults, declare_mission_config, Diagnostics,
-                     FaultyPublisher, grid_message, guarded, load_mission_map, make_executor,
-                     run_node, steady_clock)
+from .common import (check_sender, declare, declare_faults, declare_mission_config,
+                     Diagnostics, FaultyPublisher, grid_message, guarded, load_mission_map,
+                     make_executor, run_node, steady_clock)
 from .. import ros_protocol as rp
 from ..core.config import resolve_path
 from ..core.energy import EnergyModel
@@ -152,12 +152,15 @@ class WorldNode(Node):
         self.inbox = rclpy.create_node('world_inbox', context=self.context,
                                        use_global_arguments=False,
                                        start_parameter_services=False, enable_rosout=False)
-        self.inbox.create_subscription(String, rp.TOPIC_DECISIONS, self.on_decision,
-                                       rp.qos('ordered'))
+        for u, name in enumerate(self.names):     # each UAV speaks on topics of its own
+            self.inbox.create_subscription(String, rp.decision_topic(name),
+                                           lambda msg, u=u: self.on_decision(msg, u),
+                                           rp.qos('ordered'))
+            self.inbox.create_subscription(String, rp.heartbeat_topic(name),
+                                           lambda msg, u=u: self.on_heartbeat(msg, u),
+                                           rp.qos('telemetry', depth=50))
         self.verdict_sub = self.inbox.create_subscription(String, rp.TOPIC_VERDICTS,
                                                           self.on_verdict, rp.qos('ordered'))
-        self.inbox.create_subscription(String, rp.TOPIC_HEARTBEAT, self.on_heartbeat,
-                                       rp.qos('telemetry', depth=max(50, 10 * self.n)))
         self.inbox.create_subscription(String, rp.TOPIC_LOG_REQUEST, self.on_log_request,
                                        rp.qos('ordered', depth=100))
         self.inbox_executor = make_executor(self.context)
@@ -632,15 +635,11 @@ class WorldNode(Node):
         self._publish_entries(self.turn_pubs[uav], self.log[start:self.cursor[uav]])
         self.turn_pubs[uav].flush()
 
-    @guarded(rp.TOPIC_HEARTBEAT)
-    def on_heartbeat(self, msg):
-        """Note that a UAV is alive (wall time)."""
+    @guarded('/booby/<uav>/heartbeat')
+    def on_heartbeat(self, msg, u):
+        """Note that UAV ``u`` (index; its own topic) is alive (wall time)."""
         data = self.diag.decode(msg, 'heartbeat', 'heartbeat')
-        if data is None:
-            return
-        u = self.index.get(data['uav']) if isinstance(data['uav'], str) else None
-        if u is None:
-            self.diag.reject('unknown_uav', f'heartbeat from unknown UAV {data["uav"]!r:.40}')
+        if data is None or not check_sender(self.diag, data, self.names[u], 'heartbeat'):
             return
         now = time.monotonic()
         self.t_any_beat = now
@@ -719,17 +718,13 @@ class WorldNode(Node):
         return event
 
     # -- decisions -----------------------------------------------------------
-    @guarded(rp.TOPIC_DECISIONS)
-    def on_decision(self, msg):
-        """Check a UAV's decision: accept it only for the open turn and only if valid."""
+    @guarded('/booby/<uav>/decision')
+    def on_decision(self, msg, uav):
+        """Check UAV ``uav``'s decision (its own topic): accept it only for its open turn."""
         data = self.diag.decode(msg, 'decision', 'decision')
-        if data is None:
+        if data is None or not check_sender(self.diag, data, self.names[uav], 'decision'):
             return
         name = data['uav']
-        if name not in self.index:
-            self.diag.reject('unknown_uav', f'decision from unknown UAV {name!r}')
-            return
-        uav = self.index[name]
         with self.lock:
             expect = self.expect
             if expect is None or expect != (data['turn'], uav) or self.accepted is not None:
