@@ -13,28 +13,43 @@ from .. import ros_protocol as rp
 from ..core.config import MissionConfig, resolve_path
 from ..core.errors import BoobyInputError
 
-# Mission parameters every node declares (the keys of config/mission.yaml), with units.
-MISSION_PARAMS = {
-    'map': ('maps/sprinkler_floor.yaml', 'nav2 map YAML (relative: cwd, then package share)'),
-    'depot': ([-1, -1], "take-off grid cell [row, col]; [-1, -1]: the map YAML's depot"),
-    'uavs': (8, 'fleet size U (the first U robots of the fleet file)'),
-    'severity': ('advanced', 'defect severity preset of scenarios_file'),
-    'seed': (1, 'mission seed (defects, zones, agents)'),
-    'scenarios_file': ('config/scenarios.yaml', 'severity presets YAML'),
-    'speed': (1.0, 'flight speed (m/s)'),
-    'energy_rate': (5.8, 'energy rate mu while flying (J/s)'),
-    'battery_capacity': (2430.0, 'battery capacity delta_m (J)'),
-    'battery_reserve': (0.0, 'energy kept beyond the return-to-depot energy (J)'),
-    'dwell_time': (0.0, 'inspection time per cell (s)'),
-    'loss_detection_delay': (2.0, 'sim s from a UAV loss until the fleet learns of it'),
-    'zones_k': (7, 'k-means zones (0 = automatic)'),
-    'zones_k_max': (12, 'largest k tried by automatic zoning'),
-    'zones_n_init': (4, 'k-means restarts'),
-    'temp_request_threshold': (0.7, 'X: uninspected fraction above which temporaries are asked'),
-    'leave_threshold': (0.3, 'uninspected fraction below which a primary may leave'),
-    'fitness_w_defects': (2.0, 'Eq. 8 weight of defects found'),
-    'fitness_w_cost': (1.0, 'Eq. 8 weight of distance cost (per m)'),
+# What each mission parameter means (units); the defaults are MissionConfig's own.
+PARAM_TEXT = {
+    'map': 'nav2 map YAML (relative: cwd, then package share)',
+    'depot': "take-off grid cell [row, col]; [-1, -1]: the map YAML's depot",
+    'uavs': 'fleet size U (the first U robots of the fleet file)',
+    'severity': 'defect severity preset of scenarios_file',
+    'seed': 'mission seed (defects, zones, agents)',
+    'scenarios_file': 'severity presets YAML',
+    'speed': 'flight speed (m/s)',
+    'energy_rate': 'energy rate mu while flying (J/s)',
+    'battery_capacity': 'battery capacity delta_m (J)',
+    'battery_reserve': 'energy kept beyond the return-to-depot energy (J)',
+    'dwell_time': 'inspection time per cell (s)',
+    'loss_detection_delay': 'sim s from a UAV loss until the fleet learns of it',
+    'zones_k': 'k-means zones (0 = automatic)',
+    'zones_k_max': 'largest k tried by automatic zoning',
+    'zones_n_init': 'k-means restarts',
+    'temp_request_threshold': 'X: uninspected fraction above which temporaries are asked',
+    'leave_threshold': 'uninspected fraction below which a primary may leave',
+    'fitness_w_defects': 'Eq. 8 weight of defects found',
+    'fitness_w_cost': 'Eq. 8 weight of distance cost (per m)',
 }
+
+
+def _mission_params():
+    """Return {name: (default, text)} of every MissionConfig field (config/mission.yaml keys)."""
+    import dataclasses
+    out = {}
+    for field in dataclasses.fields(MissionConfig):
+        default = field.default
+        out[field.name] = (list(default) if isinstance(default, tuple) else default,
+                           PARAM_TEXT[field.name])   # KeyError: a new field needs its text
+    return out
+
+
+# Mission parameters every node declares, with units.
+MISSION_PARAMS = _mission_params()
 
 
 def declare(node, name, default, description):
