@@ -122,9 +122,9 @@ def dumps(obj):
 
 def loads(text):
     """Parse JSON text; ValueError/TypeError on anything that is not strict JSON of a str."""
+    if not isinstance(text, str):
+        raise TypeError(f'JSON text must be a str, not {type(text).__name__}')
     if orjson is not None:
-        if not isinstance(text, str):
-            raise TypeError(f'JSON text must be a str, not {type(text).__name__}')
         return orjson.loads(text)
     return json.loads(text)
 

@@ -13,11 +13,26 @@ import pytest
 pytestmark = pytest.mark.ros
 
 
-def test_encode_decode_round_trip():
+@pytest.fixture(params=['orjson', 'json'])
+def json_backend(request, monkeypatch):
+    """Run a test with orjson (when installed) and with the standard-library fallback."""
+    if request.param == 'json':
+        monkeypatch.setattr(rp, 'orjson', None)
+    elif rp.orjson is None:
+        pytest.skip('orjson is not installed')
+    return request.param
+
+
+def test_encode_decode_round_trip(json_backend):
     text = rp.encode('decision', uav='cf1', turn=3, target=7, ops=[['withdraw', 0]],
                      status=['primary', 2], decide_s=np.float64(1e-4))
     data = rp.decode(text, 'decision')
     assert data['v'] == rp.VERSION and data['type'] == 'decision' and data['target'] == 7
+    assert data['decide_s'] == 1e-4 and data['ops'] == [['withdraw', 0]]
+    entry = {'kind': 'turn', 'uav': np.int64(2), 't': 0.1 + 0.2, 'arrival': None, 'seq': 5}
+    log = rp.decode(rp.encode_log([rp.encode_entry(entry)]), 'log')
+    assert log['entries'] == [{'kind': 'turn', 'uav': 2, 't': 0.1 + 0.2, 'arrival': None,
+                               'seq': 5}]              # floats round-trip exactly
 
 
 @pytest.mark.parametrize('text, words', [
@@ -26,10 +41,23 @@ def test_encode_decode_round_trip():
     (json.dumps({'v': 99, 'type': 'decision'}), 'version'),
     (json.dumps({'v': rp.VERSION, 'type': 'bogus'}), 'unexpected payload type'),
     (json.dumps({'v': rp.VERSION, 'type': 'decision', 'uav': 'cf1'}), 'lacks'),
+    (b'{"v": 1}', 'malformed'),                        # not a str
 ])
-def test_decode_rejects_bad_payloads(text, words):
+def test_decode_rejects_bad_payloads(text, words, json_backend):
     with pytest.raises(rp.ProtocolError, match=words):
         rp.decode(text, 'decision')
+
+
+def test_log_chunks_keep_order_and_size():
+    entries = [rp.encode_entry({'kind': 'turn', 'seq': i, 'pad': 'x' * (i % 700)})
+               for i in range(3000)]
+    chunks = rp.encode_log_chunks(entries, max_bytes=20000)
+    assert len(chunks) > 10 and all(len(c) <= 20000 + 100 for c in chunks)
+    seqs = [e['seq'] for c in chunks for e in rp.decode(c, 'log')['entries']]
+    assert seqs == list(range(3000))
+    big = rp.encode_entry({'kind': 'turn', 'seq': 0, 'pad': 'y' * 50000})
+    assert rp.encode_log_chunks([big], max_bytes=20000) == [rp.encode_log([big])]
+    assert rp.encode_log_chunks([]) == []
 
 
 def test_decode_rejects_wrong_type():
