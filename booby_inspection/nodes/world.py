@@ -508,6 +508,10 @@ class WorldNode(Node):
             if not self.answer.is_set() and self._stale(uav):
                 return self._gone(uav, seq, now, 'no heartbeat')
             if wall > deadline and not self.answer.is_set():
+                if self.candidate is not None:      # the UAV answered; the judge did not
+                    raise MissionAborted(f'central_control did not judge the zone claim of '
+                                         f'{self.names[uav]} at turn {seq} within '
+                                         f'{self.turn_timeout:g} s')
                 if all(u in self.dead or u == uav for u in range(self.n)):
                     raise MissionAborted(f'UAV {self.names[uav]}, the last one, did not '
                                          f'answer turn {seq} within {self.turn_timeout:g} s')
