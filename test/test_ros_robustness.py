@@ -99,12 +99,13 @@ def test_a_foreign_nodes_decisions_and_claims_are_refused(ros_context):
     world, metrics, nodes = fly(ros_context, cfg, pipe_map, defects, names,
                                 extra_nodes=[intruder])
     intruder.destroy_node()
-    assert world.error is None
-    assert_same_mission(metrics.result, ref)
-    assert world.diag.counts.get('impersonation', 0) > 10     # decisions + heartbeats
-    assert world.diag.counts.get('future', 0) > 10            # cf1 out of turn
     central = nodes[0]
-    assert central.diag.counts.get('impersonation', 0) > 10   # claims naming another UAV
+    seen = f'world {world.diag.counts}, central {central.diag.counts}, error {world.error}'
+    assert world.error is None, seen
+    assert_same_mission(metrics.result, ref)
+    assert world.diag.counts.get('impersonation', 0) > 10, seen    # decisions + heartbeats
+    assert world.diag.counts.get('future', 0) > 10, seen           # cf1 out of turn
+    assert central.diag.counts.get('impersonation', 0) > 10, seen  # claims naming another UAV
 
 
 # -- fuzzing -------------------------------------------------------------------
