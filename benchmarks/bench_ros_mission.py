@@ -124,7 +124,7 @@ def ros_mission(uavs, severity, seed, domain_id, out):
     return MissionResult.from_json(os.path.join(out, 'result.json')), wall, memory.peak_mib
 
 
-def pong(domain_id):
+def pong():
     """Answer every /bench/ping with a 300 B /bench/pong until killed (the other process)."""
     import rclpy
     from std_msgs.msg import String
@@ -143,53 +143,50 @@ def pong(domain_id):
         executor.spin_once(timeout_sec=0.2)
 
 
-def round_trip_s(domain_id, n=3000, warmup=200):
-    """Return the mean wall s of one bare rclpy ping-pong between two processes."""
+def ping(n=3000, warmup=200):
+    """Ping /bench/ping, wait for each /bench/pong; print the mean round trip (s)."""
     import rclpy
     from std_msgs.msg import String
 
     from booby_inspection import ros_protocol as rp
     from booby_inspection.nodes.common import make_executor
+    rclpy.init()
+    node = rclpy.create_node('bench_ping')
+    pub = node.create_publisher(String, '/bench/ping', rp.qos('ordered'))
+    got = [0]
+    node.create_subscription(String, '/bench/pong', lambda msg: got.__setitem__(
+        0, got[0] + 1), rp.qos('ordered'))
+    executor = make_executor()
+    executor.add_node(node)
+    message = String(data='x' * 1000)
+    deadline = time.monotonic() + 30
+    while (pub.get_subscription_count() < 1 or got[0] == 0) and time.monotonic() < deadline:
+        pub.publish(message)
+        executor.spin_once(timeout_sec=0.1)
+    t0 = None
+    for i in range(warmup + n):
+        if i == warmup:
+            t0 = time.perf_counter()
+        k = got[0]
+        pub.publish(message)
+        while got[0] == k:
+            executor.spin_once(timeout_sec=0.2)
+    print((time.perf_counter() - t0) / n)
+
+
+def round_trip_s(domain_id):
+    """Return the mean wall s of one bare rclpy ping-pong between two processes (blocks)."""
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
                FASTDDS_BUILTIN_TRANSPORTS=os.environ.get('FASTDDS_BUILTIN_TRANSPORTS',
                                                          'UDPv4'))
-    other = subprocess.Popen([sys.executable, __file__, '--pong', str(domain_id)], env=env)
-    context = rclpy.Context()
-    saved = {k: os.environ.get(k) for k in ('ROS_DOMAIN_ID', 'FASTDDS_BUILTIN_TRANSPORTS')}
-    os.environ.update({k: env[k] for k in saved})
+    other = subprocess.Popen([sys.executable, __file__, '--pong'], env=env)
     try:
-        rclpy.init(context=context)
-        node = rclpy.create_node('bench_ping', context=context)
-        pub = node.create_publisher(String, '/bench/ping', rp.qos('ordered'))
-        got = [0]
-        node.create_subscription(String, '/bench/pong', lambda msg: got.__setitem__(
-            0, got[0] + 1), rp.qos('ordered'))
-        executor = make_executor(context)
-        executor.add_node(node)
-        ping = String(data='x' * 1000)
-        deadline = time.monotonic() + 30
-        while (pub.get_subscription_count() < 1 or got[0] == 0) and \
-                time.monotonic() < deadline:
-            pub.publish(ping)
-            executor.spin_once(timeout_sec=0.1)
-        t0 = None
-        for i in range(warmup + n):
-            if i == warmup:
-                t0 = time.perf_counter()
-            k = got[0]
-            pub.publish(ping)
-            while got[0] == k:
-                executor.spin_once(timeout_sec=0.2)
-        return (time.perf_counter() - t0) / n
+        out = subprocess.run([sys.executable, __file__, '--ping'], env=env, check=True,
+                             capture_output=True, text=True, timeout=120).stdout
+        return float(out.split()[-1])
     finally:
         other.kill()
         other.wait()
-        context.try_shutdown()
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
 
 
 def same(a, b):
@@ -207,11 +204,14 @@ def main(argv=None):
     parser.add_argument('--seed', type=int, default=1)
     parser.add_argument('--domain-id', type=int, default=90)
     parser.add_argument('--json', default=None, help='also write the figures to this file')
-    parser.add_argument('--pong', type=int, default=None, help=argparse.SUPPRESS)
+    parser.add_argument('--pong', action='store_true', help=argparse.SUPPRESS)
+    parser.add_argument('--ping', action='store_true', help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    if args.pong is not None:
-        return pong(args.pong)
+    if args.pong:
+        return pong()
+    if args.ping:
+        return ping()
     rows = []
     for uavs in args.uavs:
         runs = [in_process(uavs, args.severity, args.seed) for _ in range(3)]

@@ -83,7 +83,6 @@ class CentralControlNode(Node):
         self.n = int(self.config.uavs)
         self.names = list(uav_names) if uav_names else rp.load_fleet(
             resolve_path(fleet_file), self.n)
-        self.index = {name: i for i, name in enumerate(self.names)}
         self.diag = Diagnostics(self, 'central_control')
         cfg = self.config
         t0 = time.perf_counter()
