@@ -12,10 +12,11 @@ from booby_inspection.core.result import MissionResult
 from booby_inspection.core.simulator import Simulator
 from booby_inspection.core.world import World
 from booby_inspection.nodes.central_control import CentralControlNode, check_claim
-from booby_inspection.nodes.common import make_executor
+from booby_inspection.nodes.common import Diagnostics, make_executor
 from booby_inspection.nodes.metrics import MetricsNode
 from booby_inspection.nodes.uav import UavNode
 from booby_inspection.nodes.world import WorldNode
+from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import pytest
 import rclpy
@@ -231,6 +232,43 @@ def test_uav_rejects_bad_log_input(ros_context):
     finally:
         uav.destroy_node()
         central.destroy_node()
+
+
+def test_a_flood_of_rejected_input_is_counted_but_logged_and_published_sparingly(ros_context):
+    node = rclpy.create_node('flooded', context=ros_context)
+    heard = []
+    node.create_subscription(DiagnosticArray, '/diagnostics', heard.append, 1000)
+    diag = Diagnostics(node, 'flooded', log_period=0.3, publish_period=0.3)
+    lines = []
+
+    class Logger:
+        def warning(self, text):
+            lines.append(text)
+
+    node.get_logger = Logger
+    executor = make_executor(ros_context)
+    executor.add_node(node)
+    try:
+        assert spin_until(executor, lambda: diag.pub.get_subscription_count() > 0, 10)
+        t0 = time.monotonic()
+        for i in range(2000):
+            diag.reject('impersonation' if i % 2 else 'future', f'input {i}')
+        burst = time.monotonic() - t0
+        assert diag.counts == {'impersonation': 1000, 'future': 1000}
+        assert diag.rejected == 2000
+        # each reason logged once per log_period, the next line telling how many were held
+        assert 2 <= len(lines) <= 2 * (2 + burst / 0.3)
+        assert lines[0] == 'rejected input (future): input 0'
+        time.sleep(0.35)
+        diag.reject('future', 'input 2000')
+        assert lines[-1].startswith('rejected input (future): input 2000 (and ')
+        assert 'more since the last such line' in lines[-1]
+        # the counts go out at most once per publish_period; a periodic tick sends the last
+        assert spin_until(executor, lambda: diag.maybe_publish(0.3) or (
+            heard and heard[-1].status[0].values[0].value == '2001'), 5)
+        assert len(heard) <= 2 + (time.monotonic() - t0) / 0.3
+    finally:
+        node.destroy_node()
 
 
 @pytest.mark.parametrize('module', ['central_control', 'uav', 'world', 'metrics'])

@@ -92,17 +92,29 @@ def steady_clock():
 
 
 class Diagnostics:
-    """Counts rejected inputs of a node and publishes them on /diagnostics (DiagnosticArray)."""
+    """
+    Counts rejected inputs of a node and publishes them on /diagnostics (DiagnosticArray).
 
-    def __init__(self, node, name):
+    Every rejected input is counted, but a flood of them must not cost the node its
+    throughput (a foreign node on the domain can publish thousands a second): each
+    reason is logged at most once per ``log_period`` s (the next line says how many
+    were held back), and a rejection publishes the counts at most once per
+    ``publish_period`` s. The node's own periodic :meth:`maybe_publish` publishes the
+    final counts after the flood stops.
+    """
+
+    def __init__(self, node, name, log_period=1.0, publish_period=0.5):
         from diagnostic_msgs.msg import DiagnosticArray
         self.node = node
         self.name = name
         self.counts = {}
         self.notes = {}
         self.last = ''
+        self.log_period = float(log_period)
+        self.publish_period = float(publish_period)
         self.pub = node.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self._t_last = 0.0
+        self._t_last = -float('inf')
+        self._logged = {}       # reason -> (wall time of its last log line, held back since)
 
     def maybe_publish(self, period=1.0):
         """Publish the status if ``period`` s (wall) passed since the last time (non-blocking)."""
@@ -110,11 +122,18 @@ class Diagnostics:
             self.publish()
 
     def reject(self, reason, message):
-        """Count a rejected input under ``reason``, log it, publish the counts (non-blocking)."""
+        """Count a rejected input under ``reason``; log and publish it throttled (non-blocking)."""
         self.counts[reason] = self.counts.get(reason, 0) + 1
         self.last = f'{reason}: {message}'
-        self.node.get_logger().warning(f'rejected input ({reason}): {message}')
-        self.publish()
+        now = time.monotonic()
+        t_logged, held = self._logged.get(reason, (-float('inf'), 0))
+        if now - t_logged >= self.log_period:
+            more = f' (and {held} more since the last such line)' if held else ''
+            self.node.get_logger().warning(f'rejected input ({reason}): {message}{more}')
+            self._logged[reason] = (now, 0)
+        else:
+            self._logged[reason] = (t_logged, held + 1)
+        self.maybe_publish(self.publish_period)
 
     def decode(self, msg, kind, what):
         """
