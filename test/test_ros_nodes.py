@@ -271,6 +271,34 @@ def test_a_flood_of_rejected_input_is_counted_but_logged_and_published_sparingly
         node.destroy_node()
 
 
+UAV_PROBE = r"""
+import sys, rclpy
+from booby_inspection import ros_protocol as rp
+from booby_inspection.core.config import MissionConfig
+from booby_inspection.nodes.uav import build_replica, UavNode
+import numpy as np
+rclpy.init()
+cfg = MissionConfig.load(None, map='maps/tiny_floor.yaml', depot=(10, 10), uavs=2)
+node = UavNode(uav_name='cf1', config=cfg, uav_names=['cf1', 'cf2'])
+labels = (np.arange(node.map.n_cells) * 2 // node.map.n_cells).tolist()
+zoning = rp.zoning_from_labels(node.map, labels)
+ctx, shared, agents = build_replica(node.map, cfg, zoning, [(0, 'primary', 0),
+                                                           (1, 'secondary', -1)], 2)
+assert agents[0].decide() >= 0 and agents[1].decide() >= 0    # the join and nearest-zone paths
+print(sorted({m.split('.')[0] for m in sys.modules} & {'scipy', 'sklearn', 'matplotlib'}))
+"""
+
+
+def test_a_uav_process_imports_neither_scipy_nor_scikit_learn(repo_root):
+    # 16 of a mission's 20 processes are uav nodes: scipy alone cost each ~0.4 s to import
+    import subprocess
+    import sys
+    proc = subprocess.run([sys.executable, '-c', UAV_PROBE], cwd=repo_root, capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert proc.stdout.strip().splitlines()[-1] == '[]', proc.stdout
+
+
 @pytest.mark.parametrize('module', ['central_control', 'uav', 'world', 'metrics'])
 def test_node_executables_answer_help(module, capsys):
     import importlib

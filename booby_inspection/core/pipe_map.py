@@ -11,8 +11,6 @@ distances. Network cells are numbered 0..N-1 in row-major order.
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import ndimage
-from scipy.spatial import cKDTree
 
 from .errors import MapError
 
@@ -116,6 +114,7 @@ class PipeMap:
         :returns: (count, labels): labels is an int array (N,) with values 0..count-1.
 
         """
+        from scipy import ndimage      # here: a uav process never needs scipy (~0.4 s import)
         labels, count = ndimage.label(self.occupied, structure=np.ones((3, 3), dtype=int))
         per_cell = labels[self.cells[:, 0], self.cells[:, 1]] - 1
         return int(count), per_cell.astype(np.int32)
@@ -131,6 +130,7 @@ class PipeMap:
     def tree(self):
         """Return a k-d tree over the network cells' metric centres in m (built on first use)."""
         if self._tree is None:
+            from scipy.spatial import cKDTree
             self._tree = cKDTree(self.xy)
         return self._tree
 

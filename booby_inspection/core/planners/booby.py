@@ -36,7 +36,6 @@ in, and a ROS node running one agent reproduces the in-process mission.
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from .booby_board import MissionBoard
 from .booby_rules import join_fitness, role_split, temp_quota, temp_rounds
@@ -140,10 +139,7 @@ class BoobyAgent:
         avail = board.available_zones()
         if avail.size == 0:
             return -1
-        here = self.s.fleet.xy(self.uav)
-        _, order = self.s.centroid_tree.query(here, k=board.zoning.k)
-        order = np.atleast_1d(order)
-        for z in order:
+        for z in self.s.zones_by_distance(self.s.fleet.xy(self.uav)):
             if board.available(int(z)):
                 return int(z)
         return -1
@@ -173,9 +169,7 @@ class BoobyAgent:
     def nearest_uninspected_zone(self):
         """Return the uninspected zone nearest this UAV (by centroid), or -1."""
         board = self.s.board
-        here = self.s.fleet.xy(self.uav)
-        _, order = self.s.centroid_tree.query(here, k=board.zoning.k)
-        for z in np.atleast_1d(order):
+        for z in self.s.zones_by_distance(self.s.fleet.xy(self.uav)):
             if board.remaining[int(z)] > 0:
                 return int(z)
         return -1
@@ -299,7 +293,7 @@ class BoobyShared:
         self.n_uavs = ctx.n_uavs
         self.params = params
         self.board = MissionBoard(zoning, ctx.n_uavs)
-        self.centroid_tree = cKDTree(zoning.centroids)
+        self.centroids = np.asarray(zoning.centroids, dtype=float)
         cells = ctx.map.cells
         self.zone_index = []
         for members in zoning.members:
@@ -307,6 +301,11 @@ class BoobyShared:
             self.zone_index.append(
                 LiveCellIndex(members, cells[members, 0], cells[members, 1], live))
         ctx.world.add_listener(self)
+
+    def zones_by_distance(self, xy):
+        """Zone ids by the distance (m) of their centroid from point ``xy`` (ties: lower id)."""
+        d2 = np.sum((self.centroids - np.asarray(xy, dtype=float)) ** 2, axis=1)
+        return np.argsort(d2, kind='stable').tolist()
 
     def cell_taken(self, cell):
         """World listener: ``cell`` stopped being free."""
