@@ -8,7 +8,9 @@ multi-process run (``booby-inspection mission``): the whole wall time (process s
 DDS discovery, zoning, the flight, result and exit) and the mission phase alone (first
 log entry to the end, as the metrics node measures it), and the peak memory of the
 whole process tree (sum over the runner's descendants of their VmHWM, read from /proc
-while they run). It also checks that both runs give the same mission.
+while they run). It also checks that both runs give the same mission, and reads every
+process's CPU time from /proc: by role over the whole run, and over the mission phase
+(the last ``wall_time`` seconds before the world process ended) per decision.
 
 The transport floor is measured in the same run: a bare rclpy ping-pong between two
 processes (the mission's ``ordered`` QoS, the nodes' executor, a 1 KB turn and a 300 B
@@ -60,13 +62,47 @@ def vm_hwm_kib(pid):
     return 0
 
 
-class TreeMemory:
-    """Poll a process tree's VmHWM every ``period`` s in a thread; ``peak_mib`` is the sum."""
+def cpu_s(pid):
+    """Return the user + system CPU seconds ``pid`` has used so far, or None."""
+    try:
+        with open(f'/proc/{pid}/stat') as f:
+            fields = f.read().rsplit(')', 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def role_of(pid):
+    """Return the mission role of ``pid`` from its command line (world, uav, ...), or 'other'."""
+    try:
+        with open(f'/proc/{pid}/cmdline') as f:
+            argv = f.read().split('\0')
+    except OSError:
+        return 'other'
+    for arg in argv:
+        if arg.startswith('booby_inspection.nodes.'):
+            return arg.rsplit('.', 1)[1]
+        if arg.endswith('mission_cmd'):
+            return 'runner'
+    return 'other'
+
+
+class TreeStats:
+    """
+    Poll a process tree every ``period`` s in a thread: peak RSS and CPU time per process.
+
+    ``peak_mib`` is the sum of every process's VmHWM; ``cpu_by_role`` the CPU seconds
+    (user + system, the last value read before the process ended) summed by role.
+    """
 
     def __init__(self, pid, period=0.25):
         self.pid = pid
         self.period = period
         self.seen = {}
+        self.cpu = {}
+        self.role = {}
+        self.series = []        # (monotonic s, {role: CPU s so far})
+        self.world_seen = None  # monotonic s the world process was last seen
         self.stop = threading.Event()
         self.thread = threading.Thread(target=self.run, daemon=True)
         self.thread.start()
@@ -78,12 +114,37 @@ class TreeMemory:
                 hwm = vm_hwm_kib(p)
                 if hwm:
                     self.seen[p] = max(self.seen.get(p, 0), hwm)
+                used = cpu_s(p)
+                if used is not None:
+                    self.cpu[p] = used
+                    if p not in self.role:
+                        self.role[p] = 'runner' if p == self.pid else role_of(p)
+                    if self.role[p] == 'world':
+                        self.world_seen = time.monotonic()
+            self.series.append((time.monotonic(), self.cpu_by_role))
             time.sleep(self.period)
 
     @property
     def peak_mib(self):
         """Sum of every process's peak RSS (MiB)."""
         return sum(self.seen.values()) / 1024.0
+
+    @property
+    def cpu_by_role(self):
+        """CPU seconds by role ({'uav': ..., 'world': ...}); misses a poll period's worth."""
+        out = {}
+        for p, used in self.cpu.items():
+            out[self.role[p]] = out.get(self.role[p], 0.0) + used
+        return out
+
+    def cpu_in_last(self, seconds):
+        """CPU s by role in the ``seconds`` before the world process ended (the mission phase)."""
+        if not self.series or self.world_seen is None:
+            return {}
+        end = [c for t, c in self.series if t <= self.world_seen][-1]
+        start = [c for t, c in self.series if t <= self.world_seen - seconds]
+        start = start[-1] if start else {}
+        return {k: v - start.get(k, 0.0) for k, v in end.items()}
 
     def close(self):
         """Stop polling (blocks briefly)."""
@@ -108,20 +169,20 @@ def in_process(uavs, severity, seed):
 
 
 def ros_mission(uavs, severity, seed, domain_id, out):
-    """Run the ROS multi-process mission; returns (MissionResult, wall s, peak MiB)."""
+    """Run the ROS multi-process mission; returns (MissionResult, wall s, TreeStats)."""
     from booby_inspection.core.result import MissionResult
     cmd = [sys.executable, '-m', 'booby_inspection.commands.mission_cmd', '--uavs', str(uavs),
            '--severity', severity, '--seed', str(seed), '--domain-id', str(domain_id),
            '--out', out, '--no-png', '--quiet', '--start-delay', '0']
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    memory = TreeMemory(proc.pid)
+    stats = TreeStats(proc.pid)
     text, _ = proc.communicate()
     wall = time.perf_counter() - t0
-    memory.close()
+    stats.close()
     if proc.returncode != 0:
         raise RuntimeError(f'ROS mission failed ({proc.returncode}):\n{text}')
-    return MissionResult.from_json(os.path.join(out, 'result.json')), wall, memory.peak_mib
+    return MissionResult.from_json(os.path.join(out, 'result.json')), wall, stats
 
 
 def pong():
@@ -218,15 +279,20 @@ def main(argv=None):
         ref, wall_in = runs[0][0], sorted(w for _, w in runs)[1]     # median of three
         rtt = round_trip_s(args.domain_id + 1)
         with tempfile.TemporaryDirectory() as out:
-            res, wall_ros, peak = ros_mission(uavs, args.severity, args.seed, args.domain_id,
-                                              out)
+            res, wall_ros, stats = ros_mission(uavs, args.severity, args.seed, args.domain_id,
+                                               out)
+        peak, cpu = stats.peak_mib, stats.cpu_by_role
+        phase = stats.cpu_in_last(res.wall_time)
         rows.append({'uavs': uavs, 'cells': ref.n_cells, 'decisions': ref.decisions,
                      'in_process_s': wall_in, 'ros_total_s': wall_ros,
                      'ros_mission_s': res.wall_time, 'ratio_total': wall_ros / wall_in,
                      'ratio_mission': res.wall_time / wall_in, 'peak_tree_mib': peak,
                      'processes': uavs + 4, 'same_result': same(res, ref),
                      'round_trip_s': rtt, 'floor_s': rtt * ref.decisions,
-                     'ratio_floor': rtt * ref.decisions / wall_in})
+                     'ratio_floor': rtt * ref.decisions / wall_in,
+                     'cpu_s_by_role': cpu, 'cpu_s': sum(cpu.values()),
+                     'mission_cpu_s_by_role': phase,
+                     'cpu_utilisation': sum(cpu.values()) / (wall_ros * (os.cpu_count() or 1))})
         r = rows[-1]
         print(f'U={uavs:3d}: in-process {wall_in:6.2f} s | ROS total {wall_ros:6.1f} s '
               f'({r["ratio_total"]:5.1f}x), mission phase {res.wall_time:6.1f} s '
@@ -234,6 +300,16 @@ def main(argv=None):
               f'{1e6 * rtt:.0f} us = {r["floor_s"]:.1f} s ({r["ratio_floor"]:.1f}x) | peak '
               f'memory of the tree {peak:7.0f} MiB ({uavs + 4} processes) | same result: '
               f'{r["same_result"]}', flush=True)
+        print('       CPU s by role (whole run, start-up included): '
+              + ', '.join(f'{k} {v:.1f}' for k, v in sorted(cpu.items()))
+              + f' | total {r["cpu_s"]:.1f} s = {100 * r["cpu_utilisation"]:.0f} % of '
+              f'{os.cpu_count()} cores over the run', flush=True)
+        print('       mission phase CPU per decision: '
+              + ', '.join(f'{k} {1e3 * v / ref.decisions:.2f} ms' for k, v in sorted(phase.items())
+                          if v > 0)
+              + f' | total {1e3 * sum(phase.values()) / ref.decisions:.2f} ms = '
+              f'{100 * sum(phase.values()) / (res.wall_time * (os.cpu_count() or 1)):.0f} % '
+              f'of the cores in that phase', flush=True)
     if args.json:
         with open(args.json, 'w', encoding='utf-8') as f:
             json.dump(rows, f, indent=1)
