@@ -168,12 +168,14 @@ def in_process(uavs, severity, seed):
     return result, time.perf_counter() - t0
 
 
-def ros_mission(uavs, severity, seed, domain_id, out):
+def ros_mission(uavs, severity, seed, domain_id, out, node_params=()):
     """Run the ROS multi-process mission; returns (MissionResult, wall s, TreeStats)."""
     from booby_inspection.core.result import MissionResult
     cmd = [sys.executable, '-m', 'booby_inspection.commands.mission_cmd', '--uavs', str(uavs),
            '--severity', severity, '--seed', str(seed), '--domain-id', str(domain_id),
            '--out', out, '--no-png', '--quiet', '--start-delay', '0']
+    for item in node_params:
+        cmd += ['--node-param', item]
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     stats = TreeStats(proc.pid)
@@ -265,6 +267,10 @@ def main(argv=None):
     parser.add_argument('--seed', type=int, default=1)
     parser.add_argument('--domain-id', type=int, default=90)
     parser.add_argument('--json', default=None, help='also write the figures to this file')
+    parser.add_argument('--node-param', action='append', default=[], metavar='NODE:NAME:=VALUE',
+                        help='passed to the mission runner (A/B runs: world:log_period:=0.2)')
+    parser.add_argument('--no-floor', action='store_true',
+                        help='one in-process run and no ping-pong (quicker A/B runs)')
     parser.add_argument('--pong', action='store_true', help=argparse.SUPPRESS)
     parser.add_argument('--ping', action='store_true', help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -275,12 +281,13 @@ def main(argv=None):
         return ping()
     rows = []
     for uavs in args.uavs:
-        runs = [in_process(uavs, args.severity, args.seed) for _ in range(3)]
-        ref, wall_in = runs[0][0], sorted(w for _, w in runs)[1]     # median of three
-        rtt = round_trip_s(args.domain_id + 1)
+        runs = [in_process(uavs, args.severity, args.seed)
+                for _ in range(1 if args.no_floor else 3)]
+        ref, wall_in = runs[0][0], sorted(w for _, w in runs)[len(runs) // 2]   # the median
+        rtt = float('nan') if args.no_floor else round_trip_s(args.domain_id + 1)
         with tempfile.TemporaryDirectory() as out:
             res, wall_ros, stats = ros_mission(uavs, args.severity, args.seed, args.domain_id,
-                                               out)
+                                               out, args.node_param)
         peak, cpu = stats.peak_mib, stats.cpu_by_role
         phase = stats.cpu_in_last(res.wall_time)
         rows.append({'uavs': uavs, 'cells': ref.n_cells, 'decisions': ref.decisions,

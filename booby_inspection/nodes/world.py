@@ -100,9 +100,9 @@ class WorldNode(Node):
         self.start_delay = declare(self, 'start_delay', 1.0,
                                    'wall time between "every node ready" and the start, so '
                                    'observers (RViz, loggers) discover the publishers (s)')
-        self.clock_period = declare(self, 'clock_period', 0.02,
+        self.clock_period = declare(self, 'clock_period', 0.1,
                                     'least wall time between /clock messages (s); 0 = every '
-                                    'event')
+                                    'event (each costs every node ~0.4 ms of CPU)')
         self.log_period = declare(self, 'log_period', 0.05,
                                   'least wall time between /booby/log batches (s)')
         self.coverage_every = declare(self, 'coverage_every', 200,
