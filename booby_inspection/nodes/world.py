@@ -103,8 +103,9 @@ class WorldNode(Node):
         self.clock_period = declare(self, 'clock_period', 0.1,
                                     'least wall time between /clock messages (s); 0 = every '
                                     'event (each costs every node ~0.4 ms of CPU)')
-        self.log_period = declare(self, 'log_period', 0.05,
-                                  'least wall time between /booby/log batches (s)')
+        self.log_period = declare(self, 'log_period', 0.2,
+                                  'least wall time between /booby/log batches, and between the '
+                                  "background batches on every UAV's turn topic (s)")
         self.coverage_every = declare(self, 'coverage_every', 200,
                                       'publish the coverage grid every this many arrivals')
         self.heartbeat_timeout = declare(
