@@ -3,7 +3,8 @@
 Benchmark the multi-process ROS 2 mission against the in-process simulator.
 
 For each fleet size (default U = 4 and 16) on the default map with advanced severity:
-the in-process ``Simulator(...).run()`` wall time, then the same mission as a ROS
+the in-process ``Simulator(...).run()`` wall time (median of 3 runs before and 2 after
+the ROS run), then the same mission as a ROS
 multi-process run (``booby-inspection mission``): the whole wall time (process start,
 DDS discovery, zoning, the flight, result and exit) and the mission phase alone (first
 log entry to the end, as the metrics node measures it), and the peak memory of the
@@ -73,7 +74,7 @@ def cpu_s(pid):
 
 
 def role_of(pid):
-    """Return the mission role of ``pid`` from its command line (world, uav, ...), or 'other'."""
+    """Return the node of ``pid`` from its command line (world, uav, ...), or 'other'."""
     try:
         with open(f'/proc/{pid}/cmdline') as f:
             argv = f.read().split('\0')
@@ -82,8 +83,6 @@ def role_of(pid):
     for arg in argv:
         if arg.startswith('booby_inspection.nodes.'):
             return arg.rsplit('.', 1)[1]
-        if arg.endswith('mission_cmd'):
-            return 'runner'
     return 'other'
 
 
@@ -117,8 +116,12 @@ class TreeStats:
                 used = cpu_s(p)
                 if used is not None:
                     self.cpu[p] = used
-                    if p not in self.role:
-                        self.role[p] = 'runner' if p == self.pid else role_of(p)
+                    if p == self.pid:
+                        self.role[p] = 'runner'
+                    elif self.role.get(p, 'other') == 'other':
+                        # read again until it is known: a child seen between fork and
+                        # exec still has the runner's command line
+                        self.role[p] = role_of(p)
                     if self.role[p] == 'world':
                         self.world_seen = time.monotonic()
             self.series.append((time.monotonic(), self.cpu_by_role))
@@ -281,13 +284,17 @@ def main(argv=None):
         return ping()
     rows = []
     for uavs in args.uavs:
+        # in-process runs on both sides of the ROS run (this machine's speed drifts by
+        # up to 3x within an hour); the ratio uses their median
         runs = [in_process(uavs, args.severity, args.seed)
                 for _ in range(1 if args.no_floor else 3)]
-        ref, wall_in = runs[0][0], sorted(w for _, w in runs)[len(runs) // 2]   # the median
         rtt = float('nan') if args.no_floor else round_trip_s(args.domain_id + 1)
         with tempfile.TemporaryDirectory() as out:
             res, wall_ros, stats = ros_mission(uavs, args.severity, args.seed, args.domain_id,
                                                out, args.node_param)
+        runs += [in_process(uavs, args.severity, args.seed)
+                 for _ in range(1 if args.no_floor else 2)]
+        ref, wall_in = runs[0][0], sorted(w for _, w in runs)[len(runs) // 2]   # the median
         peak, cpu = stats.peak_mib, stats.cpu_by_role
         phase = stats.cpu_in_last(res.wall_time)
         rows.append({'uavs': uavs, 'cells': ref.n_cells, 'decisions': ref.decisions,
