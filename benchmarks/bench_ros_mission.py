@@ -255,6 +255,73 @@ def round_trip_s(domain_id):
         other.wait()
 
 
+def sink():
+    """Count every /bench/fan message until killed; print the count on SIGTERM (a reader)."""
+    import signal
+
+    import rclpy
+    from std_msgs.msg import String
+
+    from booby_inspection import ros_protocol as rp
+    from booby_inspection.nodes.common import make_executor
+    rclpy.init()
+    node = rclpy.create_node('bench_sink')
+    got = [0]
+    node.create_subscription(String, '/bench/fan', lambda msg: got.__setitem__(0, got[0] + 1),
+                             rp.qos('ordered'))
+    stop = []
+    signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
+    executor = make_executor()
+    executor.add_node(node)
+    while not stop:
+        executor.spin_once(timeout_sec=0.1)
+    print(got[0], flush=True)
+
+
+def delivery_cpu_s(domain_id, readers, n=1500, period=0.002):
+    """
+    Return the CPU s one reader process spends per message it receives (blocks ~10 s).
+
+    ``readers`` processes subscribe to one topic (the mission's ``ordered`` QoS and the
+    nodes' executor); this process publishes ``n`` 1 KB messages, one per ``period`` s,
+    and reads the readers' CPU time (/proc) before and after. The replicas of a
+    mission pay this for every log message they get, besides applying its entries.
+    """
+    import rclpy
+    from std_msgs.msg import String
+
+    from booby_inspection import ros_protocol as rp
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
+               FASTDDS_BUILTIN_TRANSPORTS=os.environ.get('FASTDDS_BUILTIN_TRANSPORTS',
+                                                         'UDPv4'))
+    procs = [subprocess.Popen([sys.executable, __file__, '--sink'], env=env,
+                              stdout=subprocess.PIPE, text=True) for _ in range(readers)]
+    context = rclpy.Context()
+    try:
+        os.environ['ROS_DOMAIN_ID'] = str(domain_id)
+        rclpy.init(context=context)
+        node = rclpy.create_node('bench_fan', context=context)
+        pub = node.create_publisher(String, '/bench/fan', rp.qos('ordered'))
+        deadline = time.monotonic() + 60
+        while pub.get_subscription_count() < readers and time.monotonic() < deadline:
+            time.sleep(0.1)
+        time.sleep(1.0)     # the readers' start-up CPU settles
+        before = [cpu_s(p.pid) for p in procs]
+        message = String(data='x' * 1000)
+        for _ in range(n):
+            pub.publish(message)
+            time.sleep(period)
+        time.sleep(0.5)
+        after = [cpu_s(p.pid) for p in procs]
+        node.destroy_node()
+    finally:
+        context.try_shutdown()
+        for p in procs:
+            p.terminate()
+    got = sum(int((p.communicate(timeout=30)[0] or '0').split()[-1]) for p in procs)
+    return (sum(after) - sum(before)) / max(1, got)     # a sink has no timers
+
+
 def same(a, b):
     """Whether two results are the same mission (sequences, detections; timing aside)."""
     return ([t.cells for t in a.tours] == [t.cells for t in b.tours]
@@ -276,10 +343,13 @@ def main(argv=None):
                         help='one in-process run and no ping-pong (quicker A/B runs)')
     parser.add_argument('--pong', action='store_true', help=argparse.SUPPRESS)
     parser.add_argument('--ping', action='store_true', help=argparse.SUPPRESS)
+    parser.add_argument('--sink', action='store_true', help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     if args.pong:
         return pong()
+    if args.sink:
+        return sink()
     if args.ping:
         return ping()
     rows = []
@@ -289,6 +359,7 @@ def main(argv=None):
         runs = [in_process(uavs, args.severity, args.seed)
                 for _ in range(1 if args.no_floor else 3)]
         rtt = float('nan') if args.no_floor else round_trip_s(args.domain_id + 1)
+        per_msg = float('nan') if args.no_floor else delivery_cpu_s(args.domain_id + 2, uavs)
         with tempfile.TemporaryDirectory() as out:
             res, wall_ros, stats = ros_mission(uavs, args.severity, args.seed, args.domain_id,
                                                out, args.node_param)
@@ -305,7 +376,7 @@ def main(argv=None):
                      'round_trip_s': rtt, 'floor_s': rtt * ref.decisions,
                      'ratio_floor': rtt * ref.decisions / wall_in,
                      'cpu_s_by_role': cpu, 'cpu_s': sum(cpu.values()),
-                     'mission_cpu_s_by_role': phase,
+                     'mission_cpu_s_by_role': phase, 'reader_cpu_s_per_message': per_msg,
                      'cpu_utilisation': sum(cpu.values()) / (wall_ros * (os.cpu_count() or 1))})
         r = rows[-1]
         print(f'U={uavs:3d}: in-process {wall_in:6.2f} s | ROS total {wall_ros:6.1f} s '
@@ -323,7 +394,8 @@ def main(argv=None):
                           if v > 0)
               + f' | total {1e3 * sum(phase.values()) / ref.decisions:.2f} ms = '
               f'{100 * sum(phase.values()) / (res.wall_time * (os.cpu_count() or 1)):.0f} % '
-              f'of the cores in that phase', flush=True)
+              f'of the cores in that phase | a bare rclpy reader (one of {uavs}) spends '
+              f'{1e6 * per_msg:.0f} us of CPU per 1 KB message it receives', flush=True)
     if args.json:
         with open(args.json, 'w', encoding='utf-8') as f:
             json.dump(rows, f, indent=1)
