@@ -16,7 +16,8 @@ process's CPU time from /proc: by role over the whole run, and over the mission 
 The transport floor is measured in the same run: a bare rclpy ping-pong between two
 processes (the mission's ``ordered`` QoS, the nodes' executor, a 1 KB turn and a 300 B
 answer), so ``decisions x round trip`` is the least a mission of strictly sequential
-world -> uav -> world turns can take here, whatever the nodes do.
+world -> uav -> world turns can take here, whatever the nodes do; and so is the CPU a bare
+rclpy reader process spends per message it receives (U readers of one writer).
 
 Usage: ``python benchmarks/bench_ros_mission.py [--uavs 4 16] [--domain-id 90]``.
 Blocks for a few minutes.
@@ -340,7 +341,7 @@ def main(argv=None):
     parser.add_argument('--node-param', action='append', default=[], metavar='NODE:NAME:=VALUE',
                         help='passed to the mission runner (A/B runs: world:log_period:=0.2)')
     parser.add_argument('--no-floor', action='store_true',
-                        help='one in-process run and no ping-pong (quicker A/B runs)')
+                        help='one in-process run each side, no rclpy floors (quicker A/B runs)')
     parser.add_argument('--pong', action='store_true', help=argparse.SUPPRESS)
     parser.add_argument('--ping', action='store_true', help=argparse.SUPPRESS)
     parser.add_argument('--sink', action='store_true', help=argparse.SUPPRESS)
