@@ -12,7 +12,7 @@ from booby_inspection.core.result import MissionResult
 from booby_inspection.core.simulator import Simulator
 from booby_inspection.core.world import World
 from booby_inspection.nodes.central_control import CentralControlNode, check_claim
-from booby_inspection.nodes.common import Diagnostics, make_executor
+from booby_inspection.nodes.common import Diagnostics, make_executor, wait_acked
 from booby_inspection.nodes.metrics import MetricsNode
 from booby_inspection.nodes.uav import UavNode
 from booby_inspection.nodes.world import WorldNode
@@ -267,6 +267,26 @@ def test_a_flood_of_rejected_input_is_counted_but_logged_and_published_sparingly
         assert spin_until(executor, lambda: diag.maybe_publish(0.3) or (
             heard and heard[-1].status[0].values[0].value == '2001'), 5)
         assert len(heard) <= 2 + (time.monotonic() - t0) / 0.3
+    finally:
+        node.destroy_node()
+
+
+def test_wait_acked_returns_once_every_reader_has_the_samples(ros_context):
+    node = rclpy.create_node('acker', context=ros_context)
+    got = []
+    node.create_subscription(String, '/acked', got.append, rp.qos('latched'))
+    pub = node.create_publisher(String, '/acked', rp.qos('latched'))
+    quick = node.create_publisher(String, '/quick', rp.qos('telemetry'))   # best effort
+    executor = make_executor(ros_context)
+    executor.add_node(node)
+    try:
+        assert spin_until(executor, lambda: pub.get_subscription_count() > 0, 10)
+        pub.publish(String(data='last words'))
+        quick.publish(String(data='gone'))
+        t0 = time.monotonic()
+        assert wait_acked([pub, quick], 5.0) == []
+        assert time.monotonic() - t0 < 5.0
+        assert spin_until(executor, lambda: got, 5) and got[-1].data == 'last words'
     finally:
         node.destroy_node()
 

@@ -174,6 +174,28 @@ class Diagnostics:
         self.pub.publish(msg)
 
 
+def wait_acked(publishers, timeout_s):
+    """
+    Block until every reliable reader acknowledged what ``publishers`` sent, or ``timeout_s``.
+
+    A node that ends right after its last publish can take unrepaired samples with it:
+    under load a datagram dropped on loopback is only sent again after the reader
+    asks, which needs the writer alive. Called before a node ends; best-effort
+    publishers return at once. Returns the topic names not acknowledged in time.
+    """
+    from rclpy.duration import Duration
+    deadline = time.monotonic() + float(timeout_s)
+    late = []
+    for pub in publishers:
+        left = max(0.0, deadline - time.monotonic())
+        try:
+            if not pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))):
+                late.append(pub.topic_name)
+        except Exception:  # noqa: B902 - a context shutting down: nothing more to deliver
+            late.append(getattr(pub, 'topic_name', '?'))
+    return late
+
+
 def guarded(topic):
     """
     Decorate a subscription callback ``(self, msg, *args)`` so that no input can raise out of it.

@@ -29,7 +29,7 @@ from std_msgs.msg import String
 from .common import buffer_log_entries, declare, declare_faults, declare_mission_config
 from .common import Diagnostics
 from .common import FaultyPublisher, guarded, load_mission_map, run_node, steady_clock
-from .common import Watchdog
+from .common import wait_acked, Watchdog
 from .flight_backend import SimFlightBackend
 from .. import ros_protocol as rp
 from ..core.config import resolve_path
@@ -96,7 +96,8 @@ class UavNode(Node):
         self.exit_on_end = declare(self, 'exit_on_end', True, 'end the node after the mission')
         self.end_linger = declare(self, 'end_linger', 1.0,
                                   'wall s the node stays after the mission before it ends, so '
-                                  'subscribers get the final path, pose and status')
+                                  'subscribers get the final path, pose and status (then up '
+                                  'to as long again until its readers acknowledged them)')
         self.heartbeat_period = declare(self, 'heartbeat_period', 0.2,
                                         'wall s between heartbeats on /booby/<uav>/heartbeat')
         self.exit_at_decision = declare(
@@ -250,6 +251,10 @@ class UavNode(Node):
         self.diag.maybe_publish()
         if self.ended_at is not None and self.exit_on_end and \
                 time.monotonic() - self.ended_at >= self.end_linger:
+            late = wait_acked([self.path_pub, self.status_pub], self.end_linger)
+            if late:
+                self.get_logger().warning('ending with samples not acknowledged by every '
+                                          f'reader on {", ".join(late)}')
             self.finished = True
         if self.ready_sent or self.shared is None:
             return

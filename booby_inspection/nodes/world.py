@@ -33,7 +33,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from .common import (check_sender, declare, declare_faults, declare_mission_config,
                      Diagnostics, FaultyPublisher, grid_message, guarded, load_mission_map,
-                     make_executor, run_node, steady_clock)
+                     make_executor, run_node, steady_clock, wait_acked)
 from .. import ros_protocol as rp
 from ..core.config import resolve_path
 from ..core.energy import EnergyModel
@@ -117,6 +117,10 @@ class WorldNode(Node):
             self, 'real_time_factor', 0.0,
             'sim s per wall s the mission may run at most (0 = as fast as the UAVs answer)')
         self.exit_on_end = declare(self, 'exit_on_end', True, 'end the node after the mission')
+        self.end_ack_timeout = declare(
+            self, 'end_ack_timeout', 3.0,
+            'wall s the node waits at the end for every reader of the coverage, markers, '
+            'detections and summary to acknowledge them (a lost sample is sent again)')
         faults = declare_faults(self)
         fleet_file = declare(self, 'fleet_file', 'config/crazyflies.yaml',
                              'crazyflies.yaml-style fleet file (robots: {cf1: ...})')
@@ -327,6 +331,11 @@ class WorldNode(Node):
                                              or now - self._t_end > 30.0):
             if not self.metrics_final and self.expect_metrics:
                 self.get_logger().warning('metrics did not report within 30 s; ending')
+            late = wait_acked([self.cov_pub, self.marker_pub, self.det_pub, self.summary_pub],
+                              self.end_ack_timeout)
+            if late:
+                self.get_logger().warning('ending with samples not acknowledged by every '
+                                          f'reader on {", ".join(late)}')
             self.finished = True
 
     def _fail(self, message):
