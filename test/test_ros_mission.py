@@ -120,8 +120,12 @@ def test_multiprocess_mission_equals_in_process(ros_domain_id, tmp_path):
     for u, name in enumerate(names):               # /<uav>/path: every arrival, in order
         xy = [(p.pose.position.x, p.pose.position.y) for p in watcher.paths[name].poses]
         np.testing.assert_allclose(xy, pipe_map.xy[ref.tours[u].cells])
-        last = watcher.poses[name][-1].pose.position
-        assert (last.x, last.y) == pytest.approx(xy[-1])
+        # /<uav>/pose is best-effort telemetry: any pose may be dropped under load, but
+        # each one heard is an arrival of that UAV's, heard in the order it flew them
+        seen = [(p.pose.position.x, p.pose.position.y) for p in watcher.poses[name]]
+        at = [int(np.argmin(np.hypot(*(np.array(xy) - q).T))) for q in seen]
+        assert all(np.hypot(*(np.array(xy[i]) - q)) < 1e-9 for i, q in zip(at, seen))
+        assert at == sorted(at), f'{name} poses out of order'
     assert watcher.coverage and watcher.coverage[-1].info.width == pipe_map.shape[1]
     last = watcher.coverage[-1].data
     assert sum(1 for v in last if v == 100) == pipe_map.n_cells
