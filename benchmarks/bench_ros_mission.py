@@ -241,11 +241,15 @@ def ping(n=3000, warmup=200):
     print((time.perf_counter() - t0) / n)
 
 
+def helper_env(domain_id):
+    """Environment of the floor measurements' helper processes: their own domain, UDP loopback."""
+    return dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
+                FASTDDS_BUILTIN_TRANSPORTS=os.environ.get('FASTDDS_BUILTIN_TRANSPORTS', 'UDPv4'))
+
+
 def round_trip_s(domain_id):
     """Return the mean wall s of one bare rclpy ping-pong between two processes (blocks)."""
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
-               FASTDDS_BUILTIN_TRANSPORTS=os.environ.get('FASTDDS_BUILTIN_TRANSPORTS',
-                                                         'UDPv4'))
+    env = helper_env(domain_id)
     other = subprocess.Popen([sys.executable, __file__, '--pong'], env=env)
     try:
         out = subprocess.run([sys.executable, __file__, '--ping'], env=env, check=True,
@@ -292,15 +296,12 @@ def delivery_cpu_s(domain_id, readers, n=1500, period=0.002):
     from std_msgs.msg import String
 
     from booby_inspection import ros_protocol as rp
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
-               FASTDDS_BUILTIN_TRANSPORTS=os.environ.get('FASTDDS_BUILTIN_TRANSPORTS',
-                                                         'UDPv4'))
+    env = helper_env(domain_id)
     procs = [subprocess.Popen([sys.executable, __file__, '--sink'], env=env,
                               stdout=subprocess.PIPE, text=True) for _ in range(readers)]
     context = rclpy.Context()
     try:
-        os.environ['ROS_DOMAIN_ID'] = str(domain_id)
-        rclpy.init(context=context)
+        rclpy.init(context=context, domain_id=domain_id)   # this process's env untouched
         node = rclpy.create_node('bench_fan', context=context)
         pub = node.create_publisher(String, '/bench/fan', rp.qos('ordered'))
         deadline = time.monotonic() + 60
@@ -354,6 +355,7 @@ def main(argv=None):
     if args.ping:
         return ping()
     rows = []
+    cores = os.cpu_count() or 1
     for uavs in args.uavs:
         # in-process runs on both sides of the ROS run (this machine's speed drifts by
         # up to 3x within an hour); the ratio uses their median
@@ -378,7 +380,7 @@ def main(argv=None):
                      'ratio_floor': rtt * ref.decisions / wall_in,
                      'cpu_s_by_role': cpu, 'cpu_s': sum(cpu.values()),
                      'mission_cpu_s_by_role': phase, 'reader_cpu_s_per_message': per_msg,
-                     'cpu_utilisation': sum(cpu.values()) / (wall_ros * (os.cpu_count() or 1))})
+                     'cpu_utilisation': sum(cpu.values()) / (wall_ros * cores)})
         r = rows[-1]
         print(f'U={uavs:3d}: in-process {wall_in:6.2f} s | ROS total {wall_ros:6.1f} s '
               f'({r["ratio_total"]:5.1f}x), mission phase {res.wall_time:6.1f} s '
@@ -389,14 +391,18 @@ def main(argv=None):
         print('       CPU s by role (whole run, start-up included): '
               + ', '.join(f'{k} {v:.1f}' for k, v in sorted(cpu.items()))
               + f' | total {r["cpu_s"]:.1f} s = {100 * r["cpu_utilisation"]:.0f} % of '
-              f'{os.cpu_count()} cores over the run', flush=True)
-        print('       mission phase CPU per decision: '
-              + ', '.join(f'{k} {1e3 * v / ref.decisions:.2f} ms' for k, v in sorted(phase.items())
-                          if v > 0)
-              + f' | total {1e3 * sum(phase.values()) / ref.decisions:.2f} ms = '
-              f'{100 * sum(phase.values()) / (res.wall_time * (os.cpu_count() or 1)):.0f} % '
-              f'of the cores in that phase | a bare rclpy reader (one of {uavs}) spends '
-              f'{1e6 * per_msg:.0f} us of CPU per 1 KB message it receives', flush=True)
+              f'{cores} cores over the run', flush=True)
+        if phase:
+            per_decision = (', '.join(f'{k} {1e3 * v / ref.decisions:.2f} ms'
+                                      for k, v in sorted(phase.items()) if v > 0)
+                            + f' | total {1e3 * sum(phase.values()) / ref.decisions:.2f} ms = '
+                            f'{100 * sum(phase.values()) / (res.wall_time * cores):.0f} % of '
+                            'the cores in that phase')
+        else:
+            per_decision = 'unknown (the world process was not seen)'
+        print(f'       mission phase CPU per decision: {per_decision} | a bare rclpy reader '
+              f'(one of {uavs}) spends {1e6 * per_msg:.0f} us of CPU per 1 KB message it '
+              'receives', flush=True)
     if args.json:
         with open(args.json, 'w', encoding='utf-8') as f:
             json.dump(rows, f, indent=1)
