@@ -197,7 +197,7 @@ def pong():
     from std_msgs.msg import String
 
     from booby_inspection import ros_protocol as rp
-    from booby_inspection.nodes.common import make_executor
+    from booby_inspection.nodes.runtime import make_executor
     rclpy.init()
     node = rclpy.create_node('bench_pong')
     pub = node.create_publisher(String, '/bench/pong', rp.qos('ordered'))
@@ -216,7 +216,7 @@ def ping(n=3000, warmup=200):
     from std_msgs.msg import String
 
     from booby_inspection import ros_protocol as rp
-    from booby_inspection.nodes.common import make_executor
+    from booby_inspection.nodes.runtime import make_executor
     rclpy.init()
     node = rclpy.create_node('bench_ping')
     pub = node.create_publisher(String, '/bench/ping', rp.qos('ordered'))
@@ -268,7 +268,7 @@ def sink():
     from std_msgs.msg import String
 
     from booby_inspection import ros_protocol as rp
-    from booby_inspection.nodes.common import make_executor
+    from booby_inspection.nodes.runtime import make_executor
     rclpy.init()
     node = rclpy.create_node('bench_sink')
     got = [0]

@@ -16,7 +16,7 @@ import json
 
 import numpy as np
 
-from .core.zoning import Zoning
+from .core.zoning import zoning_from_labels as _zoning_from_labels
 
 try:    # 3-5x faster JSON where installed (pip installs it); the standard library otherwise
     import orjson
@@ -292,6 +292,11 @@ def check_entry(entry, n_uavs, n_cells, k):
             _uav(item[0], n_uavs)
             _num(item[1], 'lost_at')
             _num(item[2], 'unflown')
+        for item in entry.get('returns') or []:
+            if not isinstance(item, list) or len(item) != 2:
+                raise ProtocolError('malformed returns list')
+            _uav(item[0], n_uavs)
+            check_flight(item[1], n_cells)
         return entry
     uav = _uav(entry.get('uav'), n_uavs)
     if kind == 'lost':
@@ -304,19 +309,37 @@ def check_entry(entry, n_uavs, n_cells, k):
         _int(entry.get('turn'), 'turn')
         check_target(entry.get('target'), n_cells)
         check_ops(entry.get('ops'), uav, k)
-        status = entry.get('status')
-        if not isinstance(status, list) or len(status) != 2 or status[0] not in ROLES:
-            raise ProtocolError(f'bad status {status!r:.40}')
-        _int(status[1], 'status zone')
+        check_status(entry.get('status'))
         _num(entry.get('decide_s'), 'decide_s')
-        flight = entry.get('flight')
-        if flight is not None:
-            if not isinstance(flight, dict):
-                raise ProtocolError('flight must be an object or null')
-            for key in ('leg_distance', 'leg_energy', 't_arrive'):
-                _num(flight.get(key), f'flight {key}')
-            check_target(flight.get('cell'), n_cells)
+        if entry.get('flight') is not None:
+            check_flight(entry['flight'], n_cells)
     return entry
+
+
+def check_status(status):
+    """Check a decision's ``status``: [role, zone] with a known role; returns it."""
+    if not isinstance(status, list) or len(status) != 2 or status[0] not in ROLES:
+        raise ProtocolError(f'bad status {status!r:.40}')
+    _int(status[1], 'status zone')
+    return status
+
+
+def check_flight(flight, n_cells):
+    """Check a ``flight`` field (a leg, see ``core.mission_log.leg_dict``); returns it."""
+    if not isinstance(flight, dict):
+        raise ProtocolError('flight must be an object or null')
+    for key in ('leg_distance', 'leg_energy', 't_depart', 't_arrive', 'battery'):
+        _num(flight.get(key), f'flight {key}')
+    cell = _int(flight.get('cell'), 'flight cell')
+    if cell != -1:
+        check_cell(cell, n_cells, 'flight cell')
+    return flight
+
+
+def json_ready(obj):
+    """Return ``obj`` as strict JSON data (NaN -> None, numpy -> Python, tuples -> lists)."""
+    from .core.result import strict_json
+    return loads(dumps(strict_json(obj)))
 
 
 def labels_checksum(labels):
@@ -325,25 +348,41 @@ def labels_checksum(labels):
 
 
 def zoning_from_labels(pipe_map, labels):
-    """Rebuild the core Zoning from zone labels (N,) exactly as ``core.zoning.make_zones`` does."""
+    """Return the core Zoning of published zone ``labels``; ProtocolError if they are invalid."""
     if not isinstance(labels, (list, np.ndarray)) or not all(
             isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in labels):
         raise ProtocolError('zone labels must be a list of integers')
-    if not all(-2 ** 31 <= int(v) < pipe_map.n_cells for v in labels):
+    if not all(-2 ** 31 <= int(v) < 2 ** 31 for v in labels):
         raise ProtocolError('zone label out of range (a zone id is below the cell count)')
-    labels = np.asarray(labels, dtype=np.int32)
-    if labels.shape != (pipe_map.n_cells,):
-        raise ProtocolError(f'zone table has {labels.size} labels for {pipe_map.n_cells} cells')
-    if labels.min() < 0:
-        raise ProtocolError('zone table has negative labels')
-    xy = pipe_map.xy
-    kk = int(labels.max()) + 1
-    sizes = np.bincount(labels, minlength=kk)
-    if (sizes == 0).any():
-        raise ProtocolError('zone table has empty zones')
-    centroids = np.stack([xy[labels == z].mean(axis=0) for z in range(kk)])
-    members = [np.flatnonzero(labels == z) for z in range(kk)]
-    return Zoning(labels=labels, sizes=sizes, centroids=centroids, members=members)
+    try:
+        return _zoning_from_labels(pipe_map, np.asarray(labels, dtype=np.int64))
+    except ValueError as exc:
+        raise ProtocolError(f'zone table: {exc}') from None
+
+
+def check_assignment(assignment, names):
+    """
+    Check central control's initial ``assignment`` ([[name, role, zone], ...]).
+
+    :returns: [(uav index, role, zone)], covering the fleet ``names`` exactly once.
+    :raises ProtocolError: otherwise.
+
+    """
+    if not isinstance(assignment, list):
+        raise ProtocolError('assignment must be a list')
+    out = []
+    for item in assignment:
+        if not isinstance(item, list) or len(item) != 3:
+            raise ProtocolError(f'malformed assignment item {item!r:.40}')
+        name, role, zone = item
+        if name not in names:
+            raise ProtocolError(f'assignment names unknown UAV {name!r:.40}')
+        if role not in ('primary', 'secondary'):
+            raise ProtocolError(f'assignment role {role!r:.40} is not primary or secondary')
+        out.append((names.index(name), role, _int(zone, 'assignment zone')))
+    if sorted(u for u, _, _ in out) != list(range(len(names))):
+        raise ProtocolError('assignment does not cover the fleet exactly once')
+    return out
 
 
 def load_fleet(path, n_uavs=None):

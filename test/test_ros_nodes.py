@@ -10,10 +10,10 @@ from booby_inspection.core.map_io import load_map
 from booby_inspection.core.planners.booby import BoobyPolicy
 from booby_inspection.core.result import MissionResult
 from booby_inspection.core.simulator import Simulator
-from booby_inspection.core.world import World
-from booby_inspection.nodes.central_control import CentralControlNode, check_claim
-from booby_inspection.nodes.common import Diagnostics, make_executor, wait_acked
+from booby_inspection.nodes.central_control import CentralControlNode
+from booby_inspection.nodes.diagnostics import Diagnostics
 from booby_inspection.nodes.metrics import MetricsNode
+from booby_inspection.nodes.runtime import make_executor, wait_acked
 from booby_inspection.nodes.uav import UavNode
 from booby_inspection.nodes.world import WorldNode
 from diagnostic_msgs.msg import DiagnosticArray
@@ -125,36 +125,45 @@ def test_world_rejects_bad_decisions(ros_context):
     world = WorldNode(config=cfg, pipe_map=pipe_map, defect_cells=defects, uav_names=names,
                       context=ros_context)
     try:
-        world.sim_world = World(pipe_map, np.zeros(pipe_map.n_cells, dtype=bool))
-        world.sim_world.reserve(5, 1)
-        world.zones = {'k': 7}
-        world.expect = (4, 0)
+        world.zones = {'k': 7, 'planning_s': 0.0}
+        world.start()                                   # turn 0: cf1, turn 2: cf2
+        world.on_decision(decision('cf1', 0, 0), 0)
+        world.on_decision(decision('cf2', 2, 5), 1)
+        seq, me = world.open[:2]                         # the first to arrive decides at seq 4
+        other = 1 - me
+        held = int(world.engine.target[other])           # still flying to it: reserved
+        free = int(np.flatnonzero(~world.engine.world.inspected
+                                  & (world.engine.world.reserved_by < 0))[0])
+        assert seq == 4 and held in (0, 5) and world.diag.rejected == 0
         cases = [       # (payload, the UAV whose topic it came on, the reason)
-            (String(data='{oops'), 0, 'malformed'),
-            (String(data=json.dumps({'v': 2, 'type': 'decision'})), 0, 'malformed'),
-            (decision('cf9', 4, 1), 0, 'impersonation'),   # not cf1's own name
-            (decision('cf2', 4, 1), 0, 'impersonation'),   # cf2's name on cf1's topic
-            (decision('cf2', 4, 1), 1, 'duplicate'),       # not cf2's turn
-            (decision('cf1', 2, 1), 0, 'duplicate'),       # an old turn
-            (decision('cf1', 9, 1), 0, 'future'),
-            (decision('cf1', 4, pipe_map.n_cells), 0, 'invalid'),    # off the map
-            (decision('cf1', 4, 5), 0, 'invalid'),         # reserved by cf2
-            (decision('cf1', 4, 1, ops=[['withdraw', 1]]), 0, 'invalid'),   # acts for cf2
-            (decision('cf1', 4, 1, status=['boss', 0]), 0, 'invalid'),
+            (String(data='{oops'), me, 'malformed'),
+            (String(data=json.dumps({'v': 2, 'type': 'decision'})), me, 'malformed'),
+            (decision('cf9', seq, free), me, 'impersonation'),         # no such UAV
+            (decision(names[other], seq, free), me, 'impersonation'),  # another's name
+            (decision(names[other], seq, free), other, 'duplicate'),   # not its turn
+            (decision(names[me], 2, free), me, 'duplicate'),           # an old turn
+            (decision(names[me], 9, free), me, 'future'),
+            (decision(names[me], seq, pipe_map.n_cells), me, 'invalid'),   # off the map
+            (decision(names[me], seq, held), me, 'invalid'),           # reserved by the other
+            (decision(names[me], seq, free, ops=[['withdraw', other]]), me, 'invalid'),
+            (decision(names[me], seq, free, status=['boss', 0]), me, 'invalid'),
         ]
         for count, (msg, sender, reason) in enumerate(cases, 1):
             world.on_decision(msg, sender)
             assert world.diag.rejected == count, (reason, world.diag.counts)
             assert world.diag.counts.get(reason), (reason, world.diag.counts)
-            assert world.accepted is None and world.candidate is None
-        world.on_decision(decision('cf1', 4, 1, ops=[['role', 0, 'primary', 2]]), 0)
-        assert world.candidate is not None and world.accepted is None   # awaits a verdict
-        world.on_verdict(String(data=rp.encode('verdict', turn=4, uav='cf1', ok=False,
+            assert world.open[:2] == (seq, me) and world.candidate is None
+        claim = decision(names[me], seq, free, ops=[['role', me, 'primary', 2]])
+        world.on_decision(claim, me)
+        assert world.candidate is not None and world.open[:2] == (seq, me)  # awaits a verdict
+        world.on_verdict(String(data=rp.encode('verdict', turn=seq, uav=names[me], ok=False,
                                                reason='zone 2 has a primary')))
-        assert world.accepted is None and world.diag.counts['claim'] == 1
-        world.on_decision(decision('cf1', 4, 1), 0)
-        assert world.accepted is not None and world.answer.is_set()
-        world.on_decision(decision('cf1', 4, 1), 0)
+        assert world.open[:2] == (seq, me) and world.diag.counts['claim'] == 1
+        world.on_decision(decision(names[me], seq, free), me)
+        accepted = world.mission.entries[seq + 1]
+        assert (accepted['kind'], accepted['uav'], accepted['target']) == ('decision', me, free)
+        assert accepted['flight']['cell'] == free and world.open[0] == seq + 2
+        world.on_decision(decision(names[me], seq, free), me)
         assert world.diag.counts['duplicate'] == 3
     finally:
         world.destroy_node()
@@ -177,10 +186,10 @@ def test_central_control_arbitrates_claims(ros_context):
         free = [z for z in range(central.zoning.k) if board.primary_of[z] < 0]
         holder = int(board.primary_of[held[0]])
         other = next(u for u in range(4) if board.role[u] != 'primary')
-        assert 'already has primary' in check_claim(board, [('role', other, 'primary',
-                                                             held[0])])
-        assert check_claim(board, [('role', other, 'primary', free[0])]) == ''
-        assert check_claim(board, [('role', holder, 'primary', held[0])]) == ''
+        assert 'already has primary' in board.check_claim([('role', other, 'primary',
+                                                            held[0])])
+        assert board.check_claim([('role', other, 'primary', free[0])]) == ''
+        assert board.check_claim([('role', holder, 'primary', held[0])]) == ''
         # a turn for `other`, then its two claims: one valid, one on a held zone
         central.on_log(String(data=rp.encode('log', entries=[
             {'seq': 0, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}])))
@@ -215,7 +224,7 @@ def test_uav_rejects_bad_log_input(ros_context):
     executor.add_node(central)
     executor.add_node(uav)
     try:
-        assert spin_until(executor, lambda: uav.shared is not None, 10)
+        assert spin_until(executor, lambda: uav.replica is not None, 10)
         uav.on_log(String(data='{"v": 1, "type": "log"'))
         uav.on_log(String(data=rp.encode('log', entries='nope')))
         uav.on_log(String(data=rp.encode('log', entries=[{'kind': 'turn'}])))
@@ -224,7 +233,7 @@ def test_uav_rejects_bad_log_input(ros_context):
             {'seq': 0, 'kind': 'turn', 'uav': 1, 't': 0.0, 'arrival': None}])))
         uav.on_log(String(data=rp.encode('log', entries=[
             {'seq': 0, 'kind': 'turn', 'uav': 1, 't': 0.0, 'arrival': None}])))
-        assert uav.diag.counts['duplicate'] == 1 and uav.next_seq == 1
+        assert uav.diag.counts['duplicate'] == 1 and uav.reader.next_seq == 1
         assert not uav.finished
         with pytest.raises(Exception, match='not among'):
             UavNode(uav_name='cf9', config=cfg, pipe_map=pipe_map, uav_names=names,
@@ -295,16 +304,19 @@ UAV_PROBE = r"""
 import sys, rclpy
 from booby_inspection import ros_protocol as rp
 from booby_inspection.core.config import MissionConfig
-from booby_inspection.nodes.uav import build_replica, UavNode
+from booby_inspection.core.replica import MissionReplica
+from booby_inspection.nodes.uav import UavNode
 import numpy as np
 rclpy.init()
 cfg = MissionConfig.load(None, map='maps/tiny_floor.yaml', depot=(10, 10), uavs=2)
 node = UavNode(uav_name='cf1', config=cfg, uav_names=['cf1', 'cf2'])
 labels = (np.arange(node.map.n_cells) * 2 // node.map.n_cells).tolist()
 zoning = rp.zoning_from_labels(node.map, labels)
-ctx, shared, agents = build_replica(node.map, cfg, zoning, [(0, 'primary', 0),
-                                                           (1, 'secondary', -1)], 2)
-assert agents[0].decide() >= 0 and agents[1].decide() >= 0    # the join and nearest-zone paths
+replica = MissionReplica(node.map, cfg, 2, zoning=zoning, deciders=[0, 1],
+                         assignment=[(0, 'primary', 0), (1, 'secondary', -1)])
+for uav in (0, 1):      # the primary's and the secondary's (join) paths
+    replica.apply({'seq': uav, 'kind': 'turn', 'uav': uav, 't': 0.0, 'arrival': None})
+    assert replica.decide(uav).target >= 0
 print(sorted({m.split('.')[0] for m in sys.modules} & {'scipy', 'sklearn', 'matplotlib'}))
 """
 

@@ -5,8 +5,8 @@ import string
 
 from booby_inspection import ros_protocol as rp
 from booby_inspection.nodes.central_control import CentralControlNode
-from booby_inspection.nodes.common import make_executor
 from booby_inspection.nodes.metrics import MetricsNode
+from booby_inspection.nodes.runtime import make_executor
 from booby_inspection.nodes.uav import UavNode
 from booby_inspection.nodes.world import WorldNode
 from hypothesis import given, HealthCheck, settings, strategies as st
@@ -62,7 +62,7 @@ def test_dropped_duplicated_reordered_messages_change_nothing(ros_context, seed)
     assert world.error is None
     assert all(n.finished and n.exit_code == 0 for n in nodes), \
         [(type(n).__name__, n.finished, n.exit_code) for n in nodes]
-    stats = [p.stats for p in world.turn_pubs + [world.log_pub]]
+    stats = [p.stats for p in world.fanout.turn_pubs + [world.fanout.log_pub]]
     assert sum(s['dropped'] for s in stats) > 5 and sum(s['duplicated'] for s in stats) > 5
     assert sum(s['reordered'] for s in stats) > 5
     assert_same_mission(metrics.result, ref)       # exactly once, nothing lost, same mission
@@ -196,7 +196,7 @@ def fleet_nodes(ros_context):
     executor = make_executor(ros_context)
     for node in (central, uav, metrics, world):
         executor.add_node(node)
-    assert spin_until(executor, lambda: uav.shared is not None and world.zones, 10)
+    assert spin_until(executor, lambda: uav.replica is not None and world.zones, 10)
     yield {'world': world, 'uav': uav, 'central_control': central, 'metrics': metrics}
     for node in (central, uav, metrics, world):
         node.destroy_node()
@@ -216,10 +216,8 @@ ON_OWN_TOPIC = ('on_decision', 'on_heartbeat')     # also given the sender (a UA
 def test_every_callback_survives_hostile_input(fleet_nodes, node_name):
     node = fleet_nodes[node_name]
     world = fleet_nodes['world']
-    world.expect = (3, 0)
-    world.sim_world = world.sim_world or __import__(
-        'booby_inspection.core.world', fromlist=['World']).World(
-            world.map, __import__('numpy').zeros(world.map.n_cells, dtype=bool))
+    if world.started is None:
+        world.start()            # turn 0 of cf1 is open: decisions are checked all the way
 
     @settings(max_examples=150, deadline=None,
               suppress_health_check=[HealthCheck.function_scoped_fixture])

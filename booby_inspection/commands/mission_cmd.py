@@ -196,7 +196,7 @@ def run(args):
     from ..core.energy import EnergyModel
     from ..core.map_io import load_map
     from ..core.pipe_map import check_depot, check_reachable
-    from ..nodes.common import with_depot
+    from ..nodes.parameters import with_depot
     from ..ros_protocol import load_fleet
     cfg = with_depot(cfg)
     map_path = resolve_path(cfg.map)

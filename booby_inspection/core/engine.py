@@ -282,15 +282,21 @@ class MissionEngine:
         :param status: the UAV's (role, zone) after deciding, for the record (None: none).
         :returns: the committed Leg (a cell, or home for FINISH), or None.
         :raises WorldRuleError: if the cell is not free (or the battery would run empty).
+        :raises ConfigError: if the cell is beyond the battery's range from the depot.
 
         """
         if uav != self._turn:
             raise EngineError(f'UAV {uav} decided, but the open turn is that of UAV {self._turn}')
         now = self.clock
         choice = int(choice)
-        if choice >= 0:
+        if choice >= 0:     # checked before anything changes: a refused decision leaves no trace
             if choice >= self._n_cells:
                 raise WorldRuleError(f'UAV {uav} chose cell {choice}, which is off the map')
+            if not self.world.is_free(choice):
+                self.world.reserve(choice, uav)     # raises, saying why
+            em = self.energy_model
+            move = em.plan_move(self.fleet.xy(uav), self.map.xy[choice], self.depot_xy,
+                                em.capacity if self.done[uav] else self.energy[uav])
             self.world.reserve(choice, uav)
         self._turn = -1
         self.record.decisions += 1
@@ -307,7 +313,7 @@ class MissionEngine:
             return None if self.done[uav] else self._finish(uav, now)
         if choice < 0:
             raise WorldRuleError(f'UAV {uav} answered {choice}, not a cell, WAIT, FINISH or LOST')
-        return self._fly(uav, choice, now)
+        return self._fly(uav, choice, now, move)
 
     def record_status(self, uav: int, status: Optional[Sequence]) -> None:
         """Record ``uav``'s (role, zone) now (after a LossDetected step); None: no roles."""
@@ -352,7 +358,7 @@ class MissionEngine:
                                   decision_time=decision_time, wall_time=wall_time)
 
     # -- events --------------------------------------------------------------
-    def _fly(self, uav, cell, now):
+    def _fly(self, uav, cell, now, move):
         em = self.energy_model
         relaunch = self.done[uav]
         if relaunch:    # a landed UAV re-tasked (after a loss) leaves with a fresh battery
@@ -360,8 +366,7 @@ class MissionEngine:
             self.done[uav] = False
             now = max(now, self.home_at[uav])
         goal = self.map.xy[cell]
-        via_depot, dist = em.plan_move(self.fleet.xy(uav), goal, self.depot_xy,
-                                       self.energy[uav])
+        via_depot, dist = move      # planned by decide() with the battery rule
         if via_depot:
             energy = em.capacity - em.energy(float(np.hypot(*(goal - self.depot_xy))))
         else:

@@ -81,7 +81,7 @@ class MissionRecord:
 
     def status(self, uav: int, time: float, status: Optional[Sequence]) -> None:
         """Record ``uav``'s (role, zone) at ``time`` (s) if it changed; None: no roles."""
-        if status is None or status == self._status[uav]:
+        if status is None or tuple(status) == self._status[uav]:
             return
         status = (str(status[0]), int(status[1]))
         self._status[uav] = status

@@ -112,6 +112,28 @@ class MissionResult:
             out[name] = m[name] / bound if bound > 0 else float('nan')
         return out
 
+    def differences(self, other, rel_tol=1e-9, abs_tol=1e-6):
+        """
+        Return how this record differs from ``other`` (a list of lines; empty: the same).
+
+        Compared: the defects found, and per tour the cells, times, waypoints and swaps
+        exactly, the distance, energy and return distance within the tolerances.
+        Timings (planner, wall) are not compared.
+        """
+        diffs = []
+        if len(self.defects) != len(other.defects):
+            diffs.append(f'{len(self.defects)} defects recorded, the other has '
+                         f'{len(other.defects)}')
+        for mine, theirs in zip(self.tours, other.tours):
+            for key in ('cells', 'times', 'waypoints', 'swaps'):
+                if getattr(mine, key) != getattr(theirs, key):
+                    diffs.append(f'{mine.name}: {key} differ')
+            for key in ('distance', 'energy', 'return_distance'):
+                a, b = getattr(mine, key), getattr(theirs, key)
+                if not math.isclose(a, b, rel_tol=rel_tol, abs_tol=abs_tol):
+                    diffs.append(f'{mine.name}: {key} {a} != {b}')
+        return diffs
+
     # -- persistence ---------------------------------------------------------
     def to_dict(self):
         """JSON-ready dict (record, metrics, bounds)."""
@@ -124,7 +146,7 @@ class MissionResult:
     def to_json(self, path):
         """Write the result as JSON to ``path`` (blocks on file I/O)."""
         with open(path, 'w', encoding='utf-8') as f:
-            json.dump(_clean(self.to_dict()), f, indent=1)
+            json.dump(strict_json(self.to_dict()), f, indent=1)
         return path
 
     @classmethod
@@ -148,12 +170,12 @@ class MissionResult:
             return cls.from_dict(json.load(f))
 
 
-def _clean(obj):
+def strict_json(obj):
     """Convert NaN -> None and numpy scalars -> Python, recursively, for strict JSON."""
     if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
+        return {k: strict_json(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
+        return [strict_json(v) for v in obj]
     if isinstance(obj, (np.integer,)):
         return int(obj)
     if isinstance(obj, (float, np.floating)):

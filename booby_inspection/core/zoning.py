@@ -104,10 +104,32 @@ def make_zones(pipe_map, k=7, seed=0, n_init=4, k_max=12):
     order = np.argsort(first)
     remap = np.empty(labels.max() + 1, dtype=np.int32)
     remap[np.unique(labels)[order]] = np.arange(order.size, dtype=np.int32)
-    labels = remap[labels]
+    zoning = zoning_from_labels(pipe_map, remap[labels])
+    zoning.scores = scores
+    return zoning
+
+
+def zoning_from_labels(pipe_map, labels):
+    """
+    Build the Zoning of ``pipe_map`` whose zone ids are ``labels`` (N,), ids 0..k-1.
+
+    The one place a Zoning is built (by :func:`make_zones`, and by every replica
+    from central control's published labels).
+
+    :raises ValueError: for a wrong shape, a negative id or an empty zone.
+
+    """
+    labels = np.asarray(labels)
+    if labels.shape != (pipe_map.n_cells,):
+        raise ValueError(f'{labels.size} zone labels for {pipe_map.n_cells} cells')
+    if labels.size and (labels.min() < 0 or labels.max() >= pipe_map.n_cells):
+        raise ValueError('zone labels must be ids in 0..k-1 with k at most the cell count')
+    labels = labels.astype(np.int32)
+    xy = pipe_map.xy
     kk = int(labels.max()) + 1
     sizes = np.bincount(labels, minlength=kk)
+    if (sizes == 0).any():
+        raise ValueError(f'zone {int(np.flatnonzero(sizes == 0)[0])} has no cells')
     centroids = np.stack([xy[labels == z].mean(axis=0) for z in range(kk)])
     members = [np.flatnonzero(labels == z) for z in range(kk)]
-    return Zoning(labels=labels, sizes=sizes, centroids=centroids, members=members,
-                  scores=scores)
+    return Zoning(labels=labels, sizes=sizes, centroids=centroids, members=members)

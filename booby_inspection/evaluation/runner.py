@@ -16,7 +16,7 @@ import socket
 from ..core.config import default_config_path, load_ros_params, MissionConfig, resolve_path
 from ..core.mission_setup import load_mission
 from ..core.planners.registry import make_planner
-from ..core.result import _clean
+from ..core.result import strict_json
 from ..core.simulator import Simulator
 
 RECORD_VERSION = 1
@@ -152,5 +152,5 @@ def run_task(task, settings, keep_result=False):
         'host': socket.gethostname(),
         'pid': os.getpid(),
     }
-    return {'record': _clean(record),
-            'result': _clean(result.to_dict()) if keep_result else None}
+    return {'record': strict_json(record),
+            'result': strict_json(result.to_dict()) if keep_result else None}

@@ -20,7 +20,7 @@ import json
 import os
 
 from ..core.errors import ConfigError
-from ..core.result import _clean
+from ..core.result import strict_json
 
 MANIFEST = 'sweep.json'
 RUNS = 'runs'
@@ -36,7 +36,7 @@ def atomic_write_json(path, data):
     folder = os.path.dirname(os.path.abspath(path))
     tmp = os.path.join(folder, f'.{os.path.basename(path)}.{os.getpid()}.tmp')
     with open(tmp, 'w', encoding='utf-8') as f:
-        json.dump(_clean(data), f, indent=1, sort_keys=True)
+        json.dump(strict_json(data), f, indent=1, sort_keys=True)
         f.write('\n')
         f.flush()
         os.fsync(f.fileno())

@@ -5,59 +5,32 @@ At start it clusters the map into zones (``core.zoning.make_zones``, the same se
 parameters as the in-process BoobyPolicy) and computes the initial assignment
 (``core.planners.booby.initial_assignment``); it publishes the zone map
 (OccupancyGrid, value = zone id), the zone table and the role table (latched JSON).
-It then keeps a replica of the mission board from the ordered log and judges every
-decision that claims a zone as primary: the claim passes only if, applied after
+It keeps a :class:`~booby_inspection.core.replica.MissionReplica` of the mission
+(board included) from the ordered log and judges every decision that claims a zone
+as primary with ``MissionBoard.check_claim``: the claim passes only if, applied after
 every earlier log entry, no zone ends up with two primaries (it answers on
 ``/booby/claim_verdicts``; the world accepts the claim only on a positive verdict).
-A ``lost`` log entry gives back the lost UAV's requests and zone (as
-``BoobyPolicy.on_uav_lost``). A gap in the log (a lost message) or a claim whose turn
-it has not seen is repaired by asking the world for a replay (``/booby/log_request``).
+A gap in the log (a lost message) or a claim whose turn it has not seen is repaired
+by asking the world for a replay (``/booby/log_request``).
 """
 
-import copy
 import time
 
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from .common import (buffer_log_entries, check_sender, declare, declare_faults,
-                     declare_mission_config, Diagnostics, FaultyPublisher, grid_message,
-                     guarded, load_mission_map, run_node, steady_clock, Watchdog)
+from .conversions import grid_message
+from .diagnostics import check_sender, Diagnostics, guarded, Watchdog
+from .faults import declare_faults, faulty
+from .log_reader import LogReader
+from .parameters import (declare, declare_exit_on_end, declare_fleet, declare_mission_config,
+                         load_mission_map)
+from .runtime import run_node, steady_clock
 from .. import ros_protocol as rp
-from ..core.config import resolve_path
-from ..core.planners.booby import initial_assignment, LOST, PRIMARY
-from ..core.planners.booby_board import MissionBoard
+from ..core.planners.booby import initial_assignment, PRIMARY
+from ..core.replica import MissionReplica, ReplicaError
+from ..core.world import WorldRuleError
 from ..core.zoning import make_zones
-
-
-def board_trial_copy(board):
-    """Return a copy of ``board`` whose changes do not touch the original (zoning shared)."""
-    trial = copy.copy(board)
-    trial.primary_of = board.primary_of.copy()
-    trial.remaining = board.remaining.copy()
-    trial.defects_found = board.defects_found.copy()
-    trial.role = list(board.role)
-    trial.zone_of_uav = list(board.zone_of_uav)
-    trial.requests = {rid: copy.copy(req) for rid, req in board.requests.items()}
-    trial.log = []
-    return trial
-
-
-def check_claim(board, ops):
-    """Apply ``ops`` to a trial copy of ``board``; returns '' if valid, else the reason."""
-    trial = board_trial_copy(board)
-    try:
-        for op in ops:
-            trial.apply(tuple(op))
-    except (ValueError, KeyError, IndexError, TypeError) as exc:
-        return str(exc) or type(exc).__name__
-    for op in ops:
-        if op[0] == 'role' and op[2] == PRIMARY and trial.remaining[op[3]] <= 0:
-            return f'zone {op[3]} is already inspected'
-    primaries = [int(p) for p in trial.primary_of if p >= 0]
-    if len(primaries) != len(set(primaries)):
-        return 'a UAV would be primary of two zones'
-    return ''
 
 
 class CentralControlNode(Node):
@@ -73,16 +46,14 @@ class CentralControlNode(Node):
     def __init__(self, config=None, pipe_map=None, uav_names=None, **kwargs):
         super().__init__('central_control', **kwargs)
         self.config = config or declare_mission_config(self)
-        fleet_file = declare(self, 'fleet_file', 'config/crazyflies.yaml',
-                             'crazyflies.yaml-style fleet file (robots: {cf1: ...})')
-        self.exit_on_end = declare(self, 'exit_on_end', True, 'end the node after the mission')
+        self.exit_on_end = declare_exit_on_end(self)
         self.retry_period = declare(self, 'retry_period', 1.0,
-                                    'wall s a log gap may last before a replay is requested')
+                                    'wall s a log gap may last before a replay is requested',
+                                    lo=0.01)
         faults = declare_faults(self)
         self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
         self.n = int(self.config.uavs)
-        self.names = list(uav_names) if uav_names else rp.load_fleet(
-            resolve_path(fleet_file), self.n)
+        self.names = list(uav_names) if uav_names else declare_fleet(self, self.n)
         self.diag = Diagnostics(self, 'central_control')
         cfg = self.config
         t0 = time.perf_counter()
@@ -90,19 +61,12 @@ class CentralControlNode(Node):
                                  cfg.zones_k_max)
         self.assignment = initial_assignment(self.zoning, self.n, cfg.seed)
         self.planning_s = time.perf_counter() - t0
-        self.board = MissionBoard(self.zoning, self.n)
-        for uav, role, zone in self.assignment:
-            if role == PRIMARY:
-                self.board.op_role(uav, PRIMARY, zone)
-                self.board.op_post('join', uav, zone)
-        for uav, role, _ in self.assignment:
-            if role != PRIMARY:
-                self.board.op_role(uav, 'idle', -1)
+        self.replica = MissionReplica(self.map, cfg, self.n, uav_names=self.names,
+                                      zoning=self.zoning, assignment=self.assignment)
+        self.board = self.replica.board
+        self.reader = LogReader(self.diag, self.n, self.map.n_cells, self.zoning.k)
         self.roles_version = 0
-        self.next_seq = 0
-        self.pending = {}            # seq -> log entry received early
-        self.claims = {}             # turn seq -> decision awaiting judgement
-        self.last_turn = (-1, -1)
+        self.claims = {}             # turn seq -> (uav, ops, payload) awaiting judgement
         self.finished = False
         self.exit_code = 0
         self.claims_judged = 0
@@ -113,11 +77,10 @@ class CentralControlNode(Node):
         self.zones_pub = self.create_publisher(String, rp.TOPIC_ZONES, latched)
         self.roles_pub = self.create_publisher(String, rp.TOPIC_ROLES, latched)
         self.ready_pub = self.create_publisher(String, rp.TOPIC_READY, latched)
-        self.verdict_pub = FaultyPublisher(self.create_publisher(
+        self.verdict_pub = faulty(self, self.create_publisher(
             String, rp.TOPIC_VERDICTS, rp.qos('ordered')), faults, 'verdicts')
         self.request_pub = self.create_publisher(String, rp.TOPIC_LOG_REQUEST,
                                                  rp.qos('ordered', depth=100))
-        self.t_progress = time.monotonic()
         self.t_heard = time.monotonic()
         self.t_request = 0.0
         self.create_subscription(String, rp.TOPIC_LOG, self.on_log, rp.qos('ordered'))
@@ -128,10 +91,11 @@ class CentralControlNode(Node):
         self.publish_zones()
         self.publish_roles()
         self.ready_pub.publish(String(data=rp.encode('ready', node='central_control')))
-        self.diag_timer = self.create_timer(1.0, self.diag.publish, clock=steady_clock())
+        steady = steady_clock()
+        self.diag_timer = self.create_timer(1.0, self.diag.publish, clock=steady)
         self.watchdog = Watchdog(self, 1.0)     # logs the stack of a stuck callback
         self.gap_timer = self.create_timer(max(0.02, self.retry_period / 2), self.check_gap,
-                                           clock=steady_clock())
+                                           clock=steady)
         self.get_logger().info(
             f'central_control: {self.zoning.k} zones on {self.map.n_cells} cells in '
             f'{self.planning_s:.2f} s; primaries '
@@ -162,15 +126,14 @@ class CentralControlNode(Node):
         """Steady timer: ask for a replay when the log has had a gap for ``retry_period``."""
         now = time.monotonic()
         idle = now - self.t_heard >= 2 * self.retry_period     # the end may have been lost
-        waiting = self.pending or any(turn >= self.next_seq for turn in self.claims) or idle
+        waiting = self.reader.gap or any(t >= self.reader.next_seq for t in self.claims) or idle
         if not waiting or self.finished:
-            self.t_progress = now
+            self.reader.t_progress = now
             return
-        if now - self.t_progress >= self.retry_period and now - self.t_request >= \
-                self.retry_period:
+        if now - self.reader.t_progress >= self.retry_period and \
+                now - self.t_request >= self.retry_period:
             self.t_request = now
-            self.request_pub.publish(String(data=rp.encode(
-                'log_request', node='central_control', **{'from': self.next_seq})))
+            self.request_pub.publish(String(data=self.reader.replay_request('central_control')))
 
     @guarded(rp.TOPIC_LOG)
     def on_log(self, msg):
@@ -178,48 +141,27 @@ class CentralControlNode(Node):
         if self.finished:
             return          # the mission is over: ignore (the world repeats its end)
         self.t_heard = time.monotonic()
-        try:
-            data = rp.decode(msg.data, 'log')
-            entries = data['entries']
-            if not isinstance(entries, list):
-                raise rp.ProtocolError('entries must be a list')
-        except rp.ProtocolError as exc:
-            self.diag.reject('malformed', f'log: {exc}')
+        if self.reader.add(msg, rp.TOPIC_LOG) is None:
             return
-        buffer_log_entries(self, entries, self.zoning.k)
-        if self.next_seq in self.pending:
-            self.t_progress = time.monotonic()
-        while self.next_seq in self.pending:
-            self.apply(self.pending.pop(self.next_seq))
-            self.next_seq += 1
+        for entry in self.reader.take():
+            self.apply(entry)
         self.judge_claims()
 
     def apply(self, entry):
-        """Apply one log entry to the board replica."""
-        kind = entry.get('kind')
-        arrival = entry.get('arrival')
-        if arrival:
-            self.board.op_inspected(int(arrival['cell']), bool(arrival['defect']))
-        if kind == 'turn':
-            self.last_turn = (entry['seq'], entry['uav'])
-        elif kind == 'decision':
-            changed = False
-            for op in entry['ops']:
-                try:
-                    self.board.apply(tuple(op))
-                except (ValueError, KeyError, IndexError, TypeError) as exc:
-                    self.diag.reject('violation', f'accepted op {op} breaks the board: {exc}')
-                changed = changed or op[0] == 'role'
-            if changed:
-                self.publish_roles()
-        elif kind == 'lost':
-            uav = int(entry['uav'])
-            self.board.op_withdraw(uav)
-            self.board.op_role(uav, LOST, -1)
-            self.get_logger().warning(f'{self.names[uav]} lost at t = '
+        """Apply one log entry to the replica; republish the roles when they changed."""
+        try:
+            changed = self.replica.apply(entry)
+        except (ReplicaError, WorldRuleError) as exc:
+            self.diag.reject('violation', f'accepted log entry {entry["seq"]} breaks the '
+                             f'replica: {exc}')
+            changed = True
+        if changed:
+            self.publish_roles()
+        kind = entry['kind']
+        if kind == 'lost':
+            self.get_logger().warning(f'{self.names[entry["uav"]]} lost at t = '
                                       f'{float(entry["lost_at"]):.2f} s: its zone and '
                                       'requests are given back')
-            self.publish_roles()
         elif kind == 'end':
             self.get_logger().info(f'mission ended; {self.claims_judged} zone claims judged, '
                                    f'{self.diag.rejected} inputs rejected')
@@ -236,15 +178,13 @@ class CentralControlNode(Node):
             if not check_sender(self.diag, data, self.names[uav], 'claim'):
                 return
             ops = rp.check_ops(data['ops'], uav, self.zoning.k)
-            turn = data['turn']
-            if not isinstance(turn, int):
-                raise rp.ProtocolError('turn must be an integer')
+            turn = rp._int(data['turn'], 'turn')
         except rp.ProtocolError as exc:
             self.diag.reject('invalid', f'decision: {exc}')
             return
         if not any(op[0] == 'role' and op[2] == 'primary' for op in ops):
             return
-        if turn < self.last_turn[0] or turn in self.claims:
+        if turn < self.replica.last_turn[0] or turn in self.claims:
             self.diag.reject('stale', f'claim of {data["uav"]} for old turn {turn}')
             return
         self.claims[turn] = (uav, ops, data)
@@ -253,14 +193,14 @@ class CentralControlNode(Node):
     def judge_claims(self):
         """Judge the claims whose turn entry the replica has applied."""
         for turn in sorted(self.claims):
-            if turn >= self.next_seq:
+            if turn >= self.reader.next_seq:
                 break
             uav, ops, data = self.claims.pop(turn)
-            if (turn, uav) != self.last_turn:
+            if (turn, uav) != self.replica.last_turn:
                 self.diag.reject('stale', f'claim of {data["uav"]} for turn {turn}, which is '
-                                 f'not its open turn {self.last_turn}')
+                                 f'not its open turn {self.replica.last_turn}')
                 continue
-            reason = check_claim(self.board, ops)
+            reason = self.board.check_claim(ops)
             self.claims_judged += 1
             if reason:
                 self.diag.reject('claim', f'claim of {data["uav"]} at turn {turn}: {reason}')

@@ -1,74 +1,40 @@
 """
-The ``uav`` node: one UAV's own booby agent, a replica of the mission board, its telemetry.
+The ``uav`` node: one UAV's own booby agent, a replica of the mission, its telemetry.
 
 One process per UAV (``uav_name`` from the fleet file; its index = its order there).
-It builds the same board/zone replica as the in-process BoobyPolicy from
-central_control's zone table and role assignment, applies every entry of the
-ordered mission log in sequence order (every arrival: ``board.op_inspected``; every
-other UAV's accepted decision: its board ops, its reservation), and on its own turn
-runs ITS agent: ``on_inspected`` for the arrival, then ``decide``; it publishes its
-new board ops and the target on ``/booby/<uav>/decision``. It flies through a
+From central_control's zone table and initial assignment it builds a
+:class:`~booby_inspection.core.replica.MissionReplica` whose only decider is this
+UAV, and applies every entry of the ordered mission log to it in sequence order;
+on its own turn the replica's agent decides, and the node publishes the decision
+(its board ops, target and status) on ``/booby/<uav>/decision`` (and, if it claims
+a zone, on ``/booby/<uav>/claim`` for central_control). It flies through a
 :class:`~.flight_backend.FlightBackend` and publishes ``/<uav>/pose``,
 ``/<uav>/path``, ``/<uav>/battery`` and ``/booby/<uav>/status``, and a heartbeat on
-``/booby/<uav>/heartbeat`` every ``heartbeat_period`` s (the world's loss detection). A
-``lost`` log entry about another UAV gives back its cell, requests and zone on this
-replica, exactly as ``BoobyPolicy.on_uav_lost`` does in-process. A repeated entry of
-its open turn (the world's retry) makes it send the same decision again.
+``/booby/<uav>/heartbeat`` every ``heartbeat_period`` s from a thread of its own
+(the world's loss detection). A repeated entry of its open turn (the world's retry)
+makes it send the same decision again.
 """
 
 import time
 
-from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
-import numpy as np
 from rclpy.node import Node
-from rclpy.time import Time
-from sensor_msgs.msg import BatteryState
 from std_msgs.msg import String
 
-from .common import buffer_log_entries, declare, declare_faults, declare_mission_config
-from .common import Diagnostics
-from .common import FaultyPublisher, guarded, load_mission_map, run_node, steady_clock
-from .common import wait_acked, Watchdog
+from .conversions import battery_message, pose_message
+from .diagnostics import Diagnostics, guarded, Watchdog
+from .faults import declare_faults, faulty, TurnFaults
 from .flight_backend import SimFlightBackend
+from .log_reader import LogReader
+from .parameters import (declare, declare_exit_on_end, declare_fleet, declare_mission_config,
+                         load_mission_map)
+from .runtime import run_node, steady_clock, wait_acked
 from .. import ros_protocol as rp
-from ..core.config import resolve_path
-from ..core.energy import EnergyModel
 from ..core.errors import ConfigError
-from ..core.planners.booby import (agent_rng, AgentState, BoobyAgent, BoobyParams,
-                                   BoobyShared, IDLE, LOST, PRIMARY)
-from ..core.policy import FINISH, FleetView, MissionContext, WAIT
-from ..core.simulator import planner_rng
-from ..core.world import World
-
+from ..core.replica import MissionReplica, ReplicaError
+from ..core.world import WorldRuleError
 
 MAX_GAP = 100000    # log entries a replica buffers ahead of a gap (then: fatal)
-
-
-def build_replica(pipe_map, config, zoning, assignment, n_uavs):
-    """
-    Build one UAV process's booby state (ctx, shared, agents) as BoobyPolicy.reset does.
-
-    ``assignment`` is central_control's [(uav, role, zone)]. The local World holds no
-    defects: what a cell held is learnt from the log.
-    """
-    depot = tuple(int(v) for v in config.depot)
-    world = World(pipe_map, np.zeros(pipe_map.n_cells, dtype=bool))
-    ctx = MissionContext(map=pipe_map, world=world, depot=depot,
-                         depot_xy=pipe_map.cell_to_xy(*depot),
-                         energy=EnergyModel.from_config(config), n_uavs=n_uavs,
-                         rng=planner_rng(config.seed), config=config,
-                         fleet=FleetView(pipe_map, depot, n_uavs))
-    shared = BoobyShared(ctx, zoning, BoobyParams.from_config(config))
-    agents = [BoobyAgent(u, shared, agent_rng(config.seed, u)) for u in range(n_uavs)]
-    for uav, role, zone in sorted(assignment):
-        if role == PRIMARY:
-            agents[uav].become_primary(zone)
-    for uav, role, zone in sorted(assignment):
-        if role != PRIMARY:
-            agents[uav].st.role = IDLE
-            shared.board.op_role(uav, IDLE, -1)
-    return ctx, shared, agents
 
 
 class UavNode(Node):
@@ -86,77 +52,73 @@ class UavNode(Node):
 
     def __init__(self, uav_name=None, config=None, pipe_map=None, uav_names=None,
                  backend_factory=None, **kwargs):
-        name = uav_name or _name_from_args(kwargs)
+        name = uav_name or _name_from_args()
         super().__init__(f'uav_{name}' if name else 'uav', **kwargs)
-        self.name = declare(self, 'uav_name', name or 'cf1', "this UAV's name in the fleet file")
+        self.name = declare(self, 'uav_name', name or 'cf1', "this UAV's name in the fleet file",
+                            read_only=True)
         self.config = config or declare_mission_config(self)
-        fleet_file = declare(self, 'fleet_file', 'config/crazyflies.yaml',
-                             'crazyflies.yaml-style fleet file (robots: {cf1: ...})')
-        self.altitude = declare(self, 'altitude', 1.0, 'flight altitude above the pipes (m)')
-        self.exit_on_end = declare(self, 'exit_on_end', True, 'end the node after the mission')
+        self.altitude = declare(self, 'altitude', 1.0, 'flight altitude above the pipes (m)',
+                                lo=0.0)
+        self.exit_on_end = declare_exit_on_end(self)
         self.end_linger = declare(self, 'end_linger', 1.0,
                                   'wall s the node stays after the mission before it ends, so '
                                   'subscribers get the final path, pose and status (then up '
-                                  'to as long again until its readers acknowledged them)')
-        self.heartbeat_period = declare(self, 'heartbeat_period', 0.2,
-                                        'wall s between heartbeats on /booby/<uav>/heartbeat')
-        self.exit_at_decision = declare(
-            self, 'exit_at_decision', 0,
-            'TEST ONLY: go silent and exit (status 17) on this N-th turn instead of '
-            'answering it, a deterministic UAV loss (0 = never)')
-        self.hang_at_decision = declare(
-            self, 'hang_at_decision', 0,
-            'TEST ONLY: hang inside the callback of this N-th turn (heartbeats go on), '
-            'hung software that the world must find by its turn_timeout (0 = never)')
-        self.stall_report = declare(self, 'stall_report', 5.0,
-                                    'wall s a callback may run before its stack is logged')
+                                  'to as long again until its readers acknowledged them)',
+                                  lo=0.0)
+        heartbeat_period = declare(self, 'heartbeat_period', 0.2,
+                                   'wall s between heartbeats on /booby/<uav>/heartbeat',
+                                   lo=0.01)
+        stall_report = declare(self, 'stall_report', 5.0,
+                               'wall s a callback may run before its stack is logged', lo=0.0)
+        pose_period = declare(self, 'pose_period', 0.1,
+                              'least wall s between /<uav>/pose messages (the latest arrival; '
+                              '/<uav>/path has every one)', lo=0.01)
         faults = declare_faults(self)
+        self.answer_turn = TurnFaults.declare(self).wrap(self, self.answer_turn)
         self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
         self.n = int(self.config.uavs)
-        self.names = list(uav_names) if uav_names else rp.load_fleet(
-            resolve_path(fleet_file), self.n)
+        self.names = list(uav_names) if uav_names else declare_fleet(self, self.n)
         if self.name not in self.names:
             raise ConfigError(f'UAV {self.name!r} is not among the first {self.n} robots of '
                               f'the fleet ({", ".join(self.names)})')
         self.me = self.names.index(self.name)
         self.diag = Diagnostics(self, f'uav {self.name}')
+        self.reader = LogReader(self.diag, self.n, self.map.n_cells, max_gap=MAX_GAP)
         self.depot_xy = self.map.cell_to_xy(*self.config.depot)
         factory = backend_factory or SimFlightBackend
         self.backend = factory(self, self.name, self.depot_xy, self.config.battery_capacity,
                                self.on_flight)
 
-        self.zones = None
-        self.roles = None
-        self.shared = None
-        self.agent = None
-        self.next_seq = 0
-        self.pending = {}
+        self.zones = None            # (payload, Zoning) of central_control's table
+        self.assignment = None
+        self.replica = None
         self.finished = False
         self.ended_at = None         # wall time of the end entry
         self.exit_code = 0
         self.ready_sent = False
         self.last_status = None
         self.n_decisions = 0
-        self.sent = None
-        self.sent_msgs = ()
-        self.sent_open = False
+        self.sent = None             # (turn seq, [(publisher, message)]) of the open turn
         self.silent = False
         self.n_beats = 0
+        self.track = []              # (cell, sim t s) of every arrival: the path
+        self.n_path = 0              # track items already in self.path
+        self.pose_due = False
+        self.battery_stamp = None
 
-        latched = rp.qos('latched')
-        tele = rp.qos('telemetry')
-        self.decision_pub = FaultyPublisher(self.create_publisher(
+        latched, tele = rp.qos('latched'), rp.qos('telemetry')
+        self.decision_pub = faulty(self, self.create_publisher(
             String, rp.decision_topic(self.name), rp.qos('ordered')), faults,
             f'decisions {self.name}')
-        self.claim_pub = FaultyPublisher(self.create_publisher(
-            String, rp.claim_topic(self.name), rp.qos('ordered')), faults,
-            f'claims {self.name}')
-        self.beat_pub = self.create_publisher(String, rp.heartbeat_topic(self.name),
-                                              rp.qos('telemetry'))
+        self.claim_pub = faulty(self, self.create_publisher(
+            String, rp.claim_topic(self.name), rp.qos('ordered')), faults, f'claims {self.name}')
+        self.beat_pub = self.create_publisher(String, rp.heartbeat_topic(self.name), tele)
         self.ready_pub = self.create_publisher(String, rp.TOPIC_READY, latched)
         self.status_pub = self.create_publisher(String, f'{rp.NS}/{self.name}/status', latched)
-        self.pose_pub = self.create_publisher(PoseStamped, f'/{self.name}/pose', tele)
-        self.battery_pub = self.create_publisher(BatteryState, f'/{self.name}/battery', tele)
+        self.pose_pub = self.create_publisher(type(pose_message(0, 0, 0, 0)),
+                                              f'/{self.name}/pose', tele)
+        self.battery_pub = self.create_publisher(type(battery_message(1.0, 0)),
+                                                 f'/{self.name}/battery', tele)
         self.path_pub = self.create_publisher(Path, f'/{self.name}/path', latched)
         self.path = Path()
         self.path.header.frame_id = rp.FRAME
@@ -164,21 +126,13 @@ class UavNode(Node):
                                                 rp.qos('ordered'))
         self.create_subscription(String, rp.TOPIC_ZONES, self.on_zones, latched)
         self.create_subscription(String, rp.TOPIC_ROLES, self.on_roles, latched)
-        self.track = []              # (cell, sim t s) of every arrival: the path
-        self.n_path = 0              # track items already in self.path
-        self.pose_due = False
-        self.battery_stamp = None
-        self.timer = self.create_timer(0.05, self.tick, clock=steady_clock())
-        self.pose_period = declare(self, 'pose_period', 0.1,
-                                   'least wall s between /<uav>/pose messages (the latest '
-                                   'arrival; /<uav>/path has every one)')
-        self.pose_timer = self.create_timer(max(0.01, self.pose_period), self.publish_latest_pose,
-                                            clock=steady_clock())
-        self.path_timer = self.create_timer(1.0, self.publish_path, clock=steady_clock())
+        steady = steady_clock()
+        self.timer = self.create_timer(0.05, self.tick, clock=steady)
+        self.pose_timer = self.create_timer(pose_period, self.publish_latest_pose, clock=steady)
+        self.path_timer = self.create_timer(1.0, self.publish_path, clock=steady)
         # heartbeats from a thread of their own: a long callback or a starved executor
         # does not make a live UAV look dead (a hung one is lost by the world's turn_timeout)
-        self.watchdog = Watchdog(self, self.heartbeat_period, self.heartbeat,
-                                 stall_s=self.stall_report)
+        self.watchdog = Watchdog(self, heartbeat_period, self.heartbeat, stall_s=stall_report)
 
     def heartbeat(self):
         """Watchdog thread (and the end entry): tell the world this UAV is alive (non-blocking)."""
@@ -186,7 +140,7 @@ class UavNode(Node):
             return
         self.n_beats += 1
         self.beat_pub.publish(String(data=rp.encode('heartbeat', uav=self.name,
-                                                    n=self.n_beats, seq=self.next_seq)))
+                                                    n=self.n_beats, seq=self.reader.next_seq)))
 
     # -- start-up ------------------------------------------------------------
     @guarded(rp.TOPIC_ZONES)
@@ -205,9 +159,10 @@ class UavNode(Node):
             if rp.labels_checksum(zoning.labels) != data['checksum']:
                 raise rp.ProtocolError('zone table checksum does not match its labels')
         except rp.ProtocolError as exc:
-            self.diag.reject('malformed', f'/booby/zones: {exc}')
+            self.diag.reject('malformed', f'{rp.TOPIC_ZONES}: {exc}')
             return
         self.zones = (data, zoning)
+        self.reader.zone_k = zoning.k
         self.build()
 
     @guarded(rp.TOPIC_ROLES)
@@ -215,39 +170,34 @@ class UavNode(Node):
         """central_control's role table; the initial assignment builds the replica."""
         try:
             data = rp.decode(msg.data, 'roles')
-            if self.roles is not None:
+            if self.assignment is not None:
                 return      # role updates: the replica follows the log instead
-            assignment = []
-            for name, role, zone in data['assignment']:
-                if name not in self.names:
-                    raise rp.ProtocolError(f'assignment names unknown UAV {name!r}')
-                assignment.append((self.names.index(name), role, int(zone)))
-            if sorted(u for u, _, _ in assignment) != list(range(self.n)):
-                raise rp.ProtocolError('assignment does not cover the fleet exactly once')
-        except (rp.ProtocolError, TypeError, ValueError) as exc:
-            self.diag.reject('malformed', f'/booby/roles: {exc}')
+            self.assignment = rp.check_assignment(data['assignment'], self.names)
+        except rp.ProtocolError as exc:
+            self.diag.reject('malformed', f'{rp.TOPIC_ROLES}: {exc}')
             return
-        self.roles = assignment
         self.build()
 
     def build(self):
         """Build the replica once both the zones and the roles are known."""
-        if self.shared is not None or self.zones is None or self.roles is None:
+        if self.replica is not None or self.zones is None or self.assignment is None:
             return
-        _, zoning = self.zones
-        self.ctx, self.shared, agents = build_replica(self.map, self.config, zoning,
-                                                      self.roles, self.n)
-        self.agent = agents[self.me]
-        self.board = self.shared.board
-        self.world = self.ctx.world
-        self.fleet = self.ctx.fleet
+        try:
+            self.replica = MissionReplica(self.map, self.config, self.n, uav_names=self.names,
+                                          zoning=self.zones[1], assignment=self.assignment,
+                                          deciders=[self.me])
+        except (IndexError, ValueError) as exc:     # an assignment that does not fit the zones
+            self.assignment = None
+            self.diag.reject('malformed', f'{rp.TOPIC_ROLES}: {exc}')
+            return
         self.backend.take_off(self.altitude)
         self.publish_status()
-        self.get_logger().info(f'{self.name} (UAV {self.me}): replica built, '
-                               f'{self.agent.st.role} in zone {self.agent.st.zone}')
+        role, zone = self.replica.status(self.me)
+        self.get_logger().info(f'{self.name} (UAV {self.me}): replica built, {role} in zone '
+                               f'{zone}')
 
     def tick(self):
-        """Steady timer: announce readiness once the replica and the DDS links are up."""
+        """Steady timer: announce readiness once the replica and the DDS links are up; end."""
         self.diag.maybe_publish()
         if self.ended_at is not None and self.exit_on_end and \
                 time.monotonic() - self.ended_at >= self.end_linger:
@@ -256,7 +206,7 @@ class UavNode(Node):
                 self.get_logger().warning('ending with samples not acknowledged by every '
                                           f'reader on {", ".join(late)}')
             self.finished = True
-        if self.ready_sent or self.shared is None:
+        if self.ready_sent or self.replica is None:
             return
         if (self.log_sub.get_publisher_count() < 1
                 or self.decision_pub.get_subscription_count() < 1
@@ -270,180 +220,109 @@ class UavNode(Node):
     @guarded('turn')
     def on_log(self, msg):
         """Ordered log batch: apply entries in sequence order, buffering early ones."""
-        try:
-            data = rp.decode(msg.data, 'log')
-            if not isinstance(data['entries'], list):
-                raise rp.ProtocolError('entries must be a list')
-        except rp.ProtocolError as exc:
-            self.diag.reject('malformed', f'log: {exc}')
-            return
         if self.silent or self.finished or self.ended_at is not None:
             return          # gone, or the mission is over for this UAV: ignore
-        if self.shared is None:
+        if self.replica is None:
             self.diag.reject('early', 'log entry before the replica was built')
             return
-        dups = buffer_log_entries(self, data['entries'], self.zones[1].k, MAX_GAP)
-        if dups:
-            if self.sent_open and self.sent[0] in dups:
-                for pub, msg in self.sent_msgs:    # the world asks again: same answer
-                    pub.publish(msg)
-        while self.next_seq in self.pending and not self.finished and self.ended_at is None:
-            entry = self.pending.pop(self.next_seq)
+        dups = self.reader.add(msg, 'log')
+        if dups and self.sent is not None and self.sent[0] in dups:
+            for pub, answer in self.sent[1]:     # the world asks again: the same answer
+                pub.publish(answer)
+        for entry in self.reader.take():
             try:
                 self.apply(entry)
-            except (KeyError, TypeError, ValueError, IndexError, RuntimeError) as exc:
-                self.get_logger().error(f'log entry {self.next_seq} cannot be applied: {exc}')
+            except (ReplicaError, WorldRuleError, KeyError, TypeError, ValueError,
+                    IndexError) as exc:
+                self.get_logger().error(f'log entry {entry["seq"]} cannot be applied: {exc}')
                 self.exit_code = 1
                 self.finished = True
-            self.next_seq += 1
-        if len(self.pending) > MAX_GAP:
-            self.get_logger().error(f'gap in the mission log at seq {self.next_seq}')
-            self.exit_code = 1
-            self.finished = True
-
-    def arrive(self, uav, cell, defect, t):
-        """Every replica: UAV ``uav`` inspected ``cell`` at ``t`` (s) and saw ``defect``."""
-        self.fleet.cell[uav] = cell
-        self.world.inspect(cell, uav, t)
-        self.board.op_inspected(cell, defect)
+            if self.finished or self.ended_at is not None:
+                return
 
     def apply(self, entry):
-        """Apply one log entry; on this UAV's turn, decide and publish."""
-        kind = entry['kind']
-        arrival = entry.get('arrival')
-        if kind == 'turn':
-            uav = int(entry['uav'])
-            t0 = time.perf_counter()
-            if arrival:
-                self.arrive(int(arrival['uav']), int(arrival['cell']), bool(arrival['defect']),
-                            float(entry['t']))
-            if uav == self.me and self.exit_at_decision and \
-                    self.n_decisions + 1 >= self.exit_at_decision:
-                self.get_logger().warning(f'{self.name}: exit_at_decision reached at turn '
-                                          f'{entry["seq"]}: going silent and exiting')
-                self.silent = True
-                self.exit_code = 17
-                self.finished = True
-                return
-            if uav == self.me and self.hang_at_decision and \
-                    self.n_decisions + 1 >= self.hang_at_decision:
-                self.get_logger().warning(f'{self.name}: hang_at_decision reached at turn '
-                                          f'{entry["seq"]}: hanging in this callback')
-                while True:             # until the runner stops the process (SIGINT)
-                    time.sleep(0.05)
-            if uav == self.me:
-                mark = len(self.board.log)
-                if arrival:
-                    self.agent.on_inspected(int(arrival['cell']), bool(arrival['defect']))
-                target = int(self.agent.decide())
-                ops = [list(op) for op in self.board.log[mark:]]
-                st = self.agent.st
-                decide_s = time.perf_counter() - t0
-                self.sent = (entry['seq'], target, ops)
-                msg = String(data=rp.encode(
-                    'decision', uav=self.name, turn=entry['seq'], target=target, ops=ops,
-                    status=[st.role, int(st.zone)], decide_s=decide_s))
-                self.decision_pub.publish(msg)
-                self.sent_msgs = [(self.decision_pub, msg)]
-                if any(op[0] == 'role' and op[2] == PRIMARY for op in ops):
-                    self.claim_pub.publish(msg)    # central_control arbitrates zone claims
-                    self.sent_msgs.append((self.claim_pub, msg))
-                self.sent_open = True
-                self.n_decisions += 1
-                if arrival:      # telemetry after the decision is on its way
-                    self.publish_pose(int(arrival['cell']), float(entry['t']))
-                self.publish_status()
-        elif kind == 'decision':
-            uav = int(entry['uav'])
-            target = int(entry['target'])
-            if uav != self.me:
-                for op in entry['ops']:
-                    self.board.apply(tuple(op))
-            elif self.sent is None or self.sent[0] != entry['turn']:
-                raise RuntimeError(f'the log accepted a decision of {self.name} it did not send')
-            else:
-                self.sent_open = False
-                self.backend.report(entry.get('flight'))
-            if target >= 0:
-                self.world.reserve(target, uav)
-                self.fleet.cell[uav] = target
-                if uav == self.me:
-                    x, y = (float(v) for v in self.map.xy[target])
-                    self.backend.go_to(x, y, self.altitude)
-            elif target == FINISH:
-                self.fleet.cell[uav] = -1
-                if uav == self.me:
-                    self.backend.go_to(float(self.depot_xy[0]), float(self.depot_xy[1]),
-                                       self.altitude)
-                    self.backend.land()
-            elif target != WAIT:
-                raise ValueError(f'bad target {target}')
-        elif kind == 'lost':
-            self.on_lost(entry)
-        elif kind == 'gone':
-            if int(entry['uav']) == self.me:
-                self.declared_lost(entry)
-        elif kind == 'end':
-            if arrival:
-                self.arrive(int(arrival['uav']), int(arrival['cell']), bool(arrival['defect']),
-                            float(entry['t']))
-                if int(arrival['uav']) == self.me:
-                    self.publish_pose(int(arrival['cell']), float(entry['t']))
-            if self.backend.state().mode != 'landed':   # the final flight home
-                self.backend.go_to(float(self.depot_xy[0]), float(self.depot_xy[1]),
-                                   self.altitude)
-                self.backend.land()
-            self.agent.st.role = 'done'
-            self.publish_latest_pose()
-            self.publish_path()
-            self.publish_status()
-            self.diag.publish()
-            self.get_logger().info(f'{self.name}: mission over after {self.n_decisions} '
-                                   'decisions')
-            self.next_seq = int(entry['seq']) + 1
-            self.heartbeat()        # acknowledges the end to the world
-            self.ended_at = time.monotonic()     # tick() ends the node after end_linger
-
-    def on_lost(self, entry):
-        """Every replica: the fleet learns that a UAV is lost (BoobyPolicy.on_uav_lost)."""
-        uav = int(entry['uav'])
-        cell = int(entry.get('released', -1))
-        if cell >= 0 and self.world.reserved_by[cell] == uav:
-            self.world.release(cell, uav)
-        self.board.op_withdraw(uav)
-        self.board.op_role(uav, LOST, -1)
-        if uav == self.me:
-            self.agent.st = AgentState(role=LOST)
+        """Apply one log entry to the replica; act on what concerns this UAV."""
+        self.replica.apply(entry)
+        kind, uav = entry['kind'], entry.get('uav')
+        if kind == 'turn' and uav == self.me:
+            self.answer_turn(entry)
+        elif kind == 'decision' and uav == self.me:
+            self.sent = None
+            self.fly(int(entry['target']), entry.get('flight'))
+        elif kind in ('lost', 'gone') and uav == self.me:
             self.declared_lost(entry)
+        elif kind == 'end':
+            self.end(entry)
+
+    def answer_turn(self, entry):
+        """Answer this UAV's turn: its agent decides on the replica; publish the decision."""
+        decision = self.replica.decide(self.me)
+        msg = String(data=rp.encode(
+            'decision', uav=self.name, turn=decision.turn, target=decision.target,
+            ops=decision.ops, status=list(decision.status), decide_s=decision.decide_s))
+        self.decision_pub.publish(msg)
+        sent = [(self.decision_pub, msg)]
+        if any(op[0] == 'role' and op[2] == 'primary' for op in decision.ops):
+            self.claim_pub.publish(msg)    # central_control arbitrates zone claims
+            sent.append((self.claim_pub, msg))
+        self.sent = (decision.turn, sent)
+        self.n_decisions += 1
+        arrival = entry.get('arrival')
+        if arrival:      # telemetry after the decision is on its way
+            self.note_arrival(int(arrival['cell']), float(entry['t']))
+        self.publish_status()
+
+    def fly(self, target, flight):
+        """Command the aircraft for this UAV's accepted decision."""
+        self.backend.report(flight)
+        if target >= 0:
+            x, y = (float(v) for v in self.map.xy[target])
+            self.backend.go_to(x, y, self.altitude)
+        elif target == rp.FINISH:
+            self.go_home()
+
+    def go_home(self):
+        """Fly back to the depot and land (non-blocking)."""
+        self.backend.go_to(float(self.depot_xy[0]), float(self.depot_xy[1]), self.altitude)
+        self.backend.land()
+
+    def end(self, entry):
+        """End the mission: the flight home, the final telemetry, then the node ends."""
+        arrival = entry.get('arrival')
+        if arrival and int(arrival['uav']) == self.me:
+            self.note_arrival(int(arrival['cell']), float(entry['t']))
+        if self.backend.state().mode != 'landed':   # the final flight home
+            self.go_home()
+        self.publish_latest_pose()
+        self.publish_path()
+        self.publish_status(done=True)
+        self.diag.publish()
+        self.get_logger().info(f'{self.name}: mission over after {self.n_decisions} decisions')
+        self.heartbeat()        # acknowledges the end to the world
+        self.ended_at = time.monotonic()     # tick() ends the node after end_linger
 
     def declared_lost(self, entry):
         """Leave the mission: the world declared THIS UAV lost (not heard in time)."""
-        self.get_logger().error(f'{self.name}: the world declared this UAV lost at t = '
-                                f'{float(entry["t"]):.2f} s (heartbeats not heard in time); '
-                                'landing and leaving the mission')
         self.backend.land()
+        self.go_silent(3, f'the world declared this UAV lost at t = {float(entry["t"]):.2f} s '
+                          '(not heard in time); landing and leaving the mission')
+
+    def go_silent(self, code, why):
+        """Stop answering and heartbeating; the node ends with exit status ``code``."""
+        self.get_logger().error(f'{self.name}: {why}')
         self.silent = True
-        self.exit_code = 3
+        self.exit_code = code
         self.finished = True
 
     # -- telemetry -----------------------------------------------------------
-    def _stamp(self, t):
-        return Time(nanoseconds=int(round(t * 1e9))).to_msg()
-
-    def publish_pose(self, cell, t):
+    def note_arrival(self, cell, t):
         """Note the arrival at ``cell`` (sim time ``t`` s) for /<uav>/pose and /<uav>/path."""
         self.track.append((cell, t))     # published by the timers, off the decision path
         self.pose_due = True
 
     def _pose(self, cell, t):
-        pose = PoseStamped()
-        pose.header.frame_id = rp.FRAME
-        pose.header.stamp = self._stamp(t)
         x, y = self.map.xy[cell]
-        pose.pose.position.x, pose.pose.position.y = float(x), float(y)
-        pose.pose.position.z = float(self.altitude)
-        pose.pose.orientation.w = 1.0
-        return pose
+        return pose_message(x, y, self.altitude, t, rp.FRAME)
 
     def publish_latest_pose(self):
         """Publish /<uav>/pose at the latest arrival, if there was one since (steady timer)."""
@@ -468,28 +347,19 @@ class UavNode(Node):
 
     def publish_battery(self):
         """Publish /<uav>/battery (energy fraction left) if a flight changed it."""
-        if self.battery_stamp is None:
-            return
-        msg = BatteryState()
-        msg.header.frame_id = rp.FRAME
-        msg.header.stamp = self._stamp(self.battery_stamp)
-        self.battery_stamp = None
-        msg.capacity = float('nan')
-        msg.design_capacity = float('nan')
-        msg.percentage = float(self.backend.battery())
-        msg.present = True
-        msg.power_supply_status = BatteryState.POWER_SUPPLY_STATUS_DISCHARGING
-        self.battery_pub.publish(msg)
+        if self.battery_stamp is not None:
+            self.battery_pub.publish(battery_message(self.backend.battery(), self.battery_stamp,
+                                                     rp.FRAME))
+            self.battery_stamp = None
 
-    def publish_status(self):
+    def publish_status(self, done=False):
         """Publish the role/mode status (latched JSON) when it changed."""
-        st = self.agent.st
-        status = (st.role, int(st.zone), 'ars' if st.ars else 'default')
-        if status == self.last_status:
-            return
-        self.last_status = status
-        self.status_pub.publish(String(data=rp.encode(
-            'uav_status', uav=self.name, role=status[0], zone=status[1], mode=status[2])))
+        st = self.replica.team.agents[self.me].st
+        status = ('done' if done else st.role, int(st.zone), 'ars' if st.ars else 'default')
+        if status != self.last_status:
+            self.last_status = status
+            self.status_pub.publish(String(data=rp.encode(
+                'uav_status', uav=self.name, role=status[0], zone=status[1], mode=status[2])))
 
     def destroy_node(self):
         """Stop the heartbeats, publish the path if it grew since, then destroy the node."""
@@ -501,10 +371,10 @@ class UavNode(Node):
         return super().destroy_node()
 
 
-def _name_from_args(kwargs):
+def _name_from_args():
     """Return the uav_name given as ``-p uav_name:=...`` on the command line, if any."""
     import sys
-    for i, arg in enumerate(sys.argv):
+    for arg in sys.argv:
         if arg.startswith('uav_name:='):
             return arg.split(':=', 1)[1]
     return None

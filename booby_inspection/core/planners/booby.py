@@ -350,6 +350,71 @@ def initial_assignment(zoning, n_uavs, seed):
     return sorted(plan)
 
 
+class BoobyTeam:
+    """
+    The booby state of one process: the board, the zones and one agent per UAV.
+
+    Built from central control's zoning and initial assignment (the same for the
+    in-process policy, every uav node's replica and central_control's), so every
+    copy starts from the same board. Only the UAVs in ``deciders`` run their agent
+    here: the others' agents are never asked, and their board changes arrive from
+    outside (the mission log), not from a local agent.
+
+    :param ctx: the MissionContext (map, world, fleet...).
+    :param zoning: the Zoning.
+    :param params: the BoobyParams.
+    :param assignment: [(uav, role, zone)] of :func:`initial_assignment`.
+    :param deciders: the UAVs whose agents decide in this process (None: all).
+
+    """
+
+    def __init__(self, ctx, zoning, params, assignment, deciders=None):
+        self.zoning = zoning
+        self.shared = BoobyShared(ctx, zoning, params)
+        self.agents = [BoobyAgent(u, self.shared, agent_rng(ctx.config.seed, u))
+                       for u in range(ctx.n_uavs)]
+        self.deciders = frozenset(range(ctx.n_uavs) if deciders is None else deciders)
+        for uav, role, zone in sorted(assignment):
+            if role == PRIMARY:
+                self.agents[uav].become_primary(zone)
+        for uav, role, zone in sorted(assignment):
+            if role != PRIMARY:
+                self.agents[uav].st.role = IDLE
+                self.shared.board.op_role(uav, IDLE, -1)
+
+    @property
+    def board(self):
+        """Return the shared MissionBoard."""
+        return self.shared.board
+
+    def on_inspected(self, uav, cell, defect):
+        """Record the inspection on the board; ``uav``'s agent, if it decides here, is told."""
+        self.shared.board.op_inspected(cell, defect)
+        if uav in self.deciders:
+            self.agents[uav].on_inspected(cell, defect)
+
+    def decide(self, uav):
+        """Return ``uav``'s next target cell, WAIT or FINISH (it must decide here)."""
+        return self.agents[uav].decide()
+
+    def uav_lost(self, uav):
+        """
+        Give back what lost ``uav`` held: its open requests and its zone.
+
+        A zone whose primary is lost becomes available again, so the next UAV
+        that looks for work takes it as primary.
+        """
+        board = self.shared.board
+        board.op_withdraw(uav)
+        board.op_role(uav, LOST, -1)
+        self.agents[uav].st = AgentState(role=LOST)
+
+    def status(self, uav):
+        """(role, zone) of ``uav``."""
+        st = self.agents[uav].st
+        return st.role, st.zone
+
+
 class BoobyPolicy(Policy):
     """The whole booby system in one process: central control plus one agent per UAV."""
 
@@ -367,44 +432,31 @@ class BoobyPolicy(Policy):
         from ..zoning import make_zones
         self.zoning = make_zones(ctx.map, params.k, ctx.config.seed, params.n_init,
                                  params.k_max)
-        self.shared = BoobyShared(ctx, self.zoning, params)
-        self.agents = [BoobyAgent(u, self.shared, agent_rng(ctx.config.seed, u))
-                       for u in range(ctx.n_uavs)]
-        for uav, role, zone in initial_assignment(self.zoning, ctx.n_uavs, ctx.config.seed):
-            if role == PRIMARY:
-                self.agents[uav].become_primary(zone)
-        for uav, role, zone in initial_assignment(self.zoning, ctx.n_uavs, ctx.config.seed):
-            if role == SECONDARY:
-                self.agents[uav].st.role = IDLE
-                self.shared.board.op_role(uav, IDLE, -1)
+        self.team = BoobyTeam(ctx, self.zoning, params,
+                              initial_assignment(self.zoning, ctx.n_uavs, ctx.config.seed))
 
     @property
     def board(self):
         """Return the shared MissionBoard."""
-        return self.shared.board
+        return self.team.board
+
+    @property
+    def agents(self):
+        """Return the agents, one per UAV."""
+        return self.team.agents
 
     def decide(self, uav, now):
         """Delegate to ``uav``'s agent."""
-        return self.agents[uav].decide()
+        return self.team.decide(uav)
 
     def on_inspected(self, uav, cell, defect, now):
         """Record the inspection on the board, then tell ``uav``'s agent."""
-        self.shared.board.op_inspected(cell, defect)
-        self.agents[uav].on_inspected(cell, defect)
+        self.team.on_inspected(uav, cell, defect)
 
     def on_uav_lost(self, uav, now):
-        """
-        Give back what lost ``uav`` held: its open requests and its zone.
-
-        A zone whose primary is lost becomes available again, so the next UAV
-        that looks for work takes it as primary.
-        """
-        board = self.shared.board
-        board.op_withdraw(uav)
-        board.op_role(uav, LOST, -1)
-        self.agents[uav].st = AgentState(role=LOST)
+        """Give back what lost ``uav`` held (:meth:`BoobyTeam.uav_lost`)."""
+        self.team.uav_lost(uav)
 
     def status(self, uav):
         """(role, zone) of ``uav``."""
-        st = self.agents[uav].st
-        return st.role, st.zone
+        return self.team.status(uav)

@@ -10,6 +10,7 @@ Zone states (DESIGN section 4): *available* = no primary and not inspected;
 *inspected* = every cell inspected.
 """
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -77,6 +78,46 @@ class MissionBoard:
         """Open requests of ``kind`` whose zone is not inspected, oldest first (FIFO)."""
         return [r for r in self.requests.values()
                 if r.kind == kind and r.open and self.remaining[r.zone] > 0]
+
+    def copy(self):
+        """Return a copy whose changes do not touch this board (the zoning is shared; no log)."""
+        other = MissionBoard.__new__(MissionBoard)
+        other.zoning = self.zoning
+        other.primary_of = self.primary_of.copy()
+        other.remaining = self.remaining.copy()
+        other.defects_found = self.defects_found.copy()
+        other.role = list(self.role)
+        other.zone_of_uav = list(self.zone_of_uav)
+        other.requests = {rid: dataclasses.replace(req) for rid, req in self.requests.items()}
+        other.log = []
+        other._next_rid = self._next_rid
+        return other
+
+    def check_claim(self, ops):
+        """
+        Judge a decision that claims a zone (central control's arbitration).
+
+        ``ops`` are the decision's board operations; they are applied to a copy of
+        this board, after every earlier entry. The claim is valid when every op
+        applies, no claimed zone is already inspected and no UAV ends up primary
+        of two zones (the board itself refuses a zone with two primaries).
+
+        :returns: '' if the claim is valid, else the reason.
+
+        """
+        trial = self.copy()
+        try:
+            for op in ops:
+                trial.apply(tuple(op))
+        except (ValueError, KeyError, IndexError, TypeError) as exc:
+            return str(exc) or type(exc).__name__
+        for op in ops:
+            if op[0] == 'role' and op[2] == 'primary' and trial.remaining[op[3]] <= 0:
+                return f'zone {op[3]} is already inspected'
+        primaries = [int(p) for p in trial.primary_of if p >= 0]
+        if len(primaries) != len(set(primaries)):
+            return 'a UAV would be primary of two zones'
+        return ''
 
     # -- operations (each logged) --------------------------------------------
     def apply(self, op):

@@ -1,0 +1,194 @@
+"""
+The mission log's entries: the facts of a mission, in the order they happened (ROS-free).
+
+The driver of the :class:`~.engine.MissionEngine` (the ROS ``world`` node) writes
+one entry per fact, numbered by ``seq``; every replica
+(:class:`~.replica.MissionReplica`) applies them in that order and so reaches the
+same state. Entries are plain JSON-ready dicts:
+
+- ``turn``: UAV ``uav`` must decide at ``t`` (s); ``arrival`` is its own inspection
+  just before (``{uav, cell, defect}``) or null.
+- ``decision``: the accepted answer of UAV ``uav`` to its ``turn`` (seq): ``target``
+  (a cell, -1 WAIT, -2 FINISH), its board ``ops``, its ``status`` [role, zone], its
+  own decision time ``decide_s`` (s) and the ``flight`` it committed to (a leg, or null).
+- ``gone``: UAV ``uav`` never answered its turn (lost at ``t``).
+- ``lost``: at ``t`` the fleet learns that ``uav`` was lost at ``lost_at`` with
+  ``unflown`` m of its leg not flown; ``released`` is the cell it held, or -1.
+- ``end``: every cell is inspected at ``t``; ``arrival`` is the last inspection,
+  ``lost`` lists [uav, lost_at, unflown] of every loss, ``returns`` [uav, flight] of
+  the flights home.
+
+:class:`MissionLog` drives an engine whose decisions come from elsewhere (the uav
+nodes) and writes these entries.
+"""
+
+import math
+from typing import Any, Dict, List, Optional, Sequence
+
+from .engine import Arrival, LossDetected, MissionEngine, MissionOver, Step, Turn
+from .flights import Leg
+from .policy import LOST
+
+Entry = Dict[str, Any]
+
+
+def arrival_dict(arrival: Optional[Arrival]) -> Optional[dict]:
+    """Return the ``arrival`` field of an entry (None: no arrival)."""
+    if arrival is None:
+        return None
+    return {'uav': int(arrival.uav), 'cell': int(arrival.cell), 'defect': bool(arrival.defect)}
+
+
+def leg_dict(leg: Optional[Leg], names: Sequence[str], pipe_map, depot_xy: Sequence[float],
+             capacity: float) -> Optional[dict]:
+    """
+    Return the ``flight`` field of a decision for ``leg`` (None: no leg).
+
+    Besides the leg (distance m, energy J, times s, battery J) it names the UAV and
+    gives the goal's (x, y) in m (the depot for the flight home) and the battery
+    capacity (J), for the UAV's flight backend and telemetry.
+    """
+    if leg is None:
+        return None
+    x, y = (float(v) for v in (pipe_map.xy[leg.cell] if leg.cell >= 0 else depot_xy))
+    return {'uav': names[leg.uav], 'cell': int(leg.cell), 'leg_distance': float(leg.distance),
+            'leg_energy': float(leg.energy), 't_depart': float(leg.t_depart),
+            't_arrive': float(leg.t_arrive), 'battery': float(leg.battery),
+            'capacity': float(capacity), 'via_depot': bool(leg.via_depot),
+            'relaunch': bool(leg.relaunch), 'return': bool(leg.home), 'x': x, 'y': y}
+
+
+def leg_from_dict(uav: int, data: dict) -> Leg:
+    """Rebuild UAV ``uav``'s Leg from a ``flight`` field made by :func:`leg_dict`."""
+    return Leg(int(uav), int(data['cell']), float(data['leg_distance']),
+               float(data['leg_energy']), float(data['t_depart']), float(data['t_arrive']),
+               float(data['battery']), bool(data.get('via_depot')), bool(data.get('relaunch')),
+               bool(data.get('return')))
+
+
+def turn_entry(uav: int, name: str, t: float, arrival: Optional[Arrival]) -> Entry:
+    """Return a ``turn`` entry (see the module docstring)."""
+    return {'kind': 'turn', 'uav': int(uav), 'name': name, 't': float(t),
+            'arrival': arrival_dict(arrival)}
+
+
+def decision_entry(uav: int, turn: int, target: int, ops: List[list], status: Sequence,
+                   decide_s: float, flight: Optional[dict]) -> Entry:
+    """Return a ``decision`` entry (see the module docstring)."""
+    return {'kind': 'decision', 'uav': int(uav), 'turn': int(turn), 'target': int(target),
+            'ops': [list(op) for op in ops], 'status': [str(status[0]), int(status[1])],
+            'decide_s': float(decide_s), 'flight': flight}
+
+
+def gone_entry(uav: int, turn: int, t: float) -> Entry:
+    """Return a ``gone`` entry (see the module docstring)."""
+    return {'kind': 'gone', 'uav': int(uav), 'turn': int(turn), 't': float(t)}
+
+
+def lost_entry(uav: int, t: float, lost_at: float, unflown: float, released: int) -> Entry:
+    """Return a ``lost`` entry (see the module docstring)."""
+    return {'kind': 'lost', 'uav': int(uav), 't': float(t), 'lost_at': float(lost_at),
+            'unflown': float(unflown), 'released': int(released)}
+
+
+def end_entry(t: float, arrival: Optional[Arrival], lost: Sequence[Sequence[float]],
+              returns: List[list]) -> Entry:
+    """Return the ``end`` entry (see the module docstring)."""
+    return {'kind': 'end', 't': float(t), 'arrival': arrival_dict(arrival),
+            'lost': [[int(u), float(at), float(d)] for u, at, d in lost], 'returns': returns}
+
+
+class MissionLog:
+    """
+    A mission engine whose UAVs decide elsewhere, with every fact written as an entry.
+
+    :meth:`advance` steps the engine until a UAV must decide (a ``turn`` entry), the
+    horizon is reached or the mission ends (the ``end`` entry), writing a ``lost``
+    entry for each loss the fleet learns of on the way. :meth:`decide` takes the
+    answer to the open turn (a ``decision`` entry with the committed flight);
+    :meth:`gone` closes it unanswered (the UAV is lost). Non-blocking.
+
+    :param engine: the MissionEngine.
+    :ivar entries: every entry so far, ``entries[seq]``.
+    :ivar status: each UAV's last reported (role, zone), or None.
+
+    """
+
+    def __init__(self, engine: MissionEngine):
+        self.engine = engine
+        self.entries: List[Entry] = []
+        self.status: List[Optional[tuple]] = [None] * engine.n
+        self.open_turn: Optional[tuple] = None      # (seq, uav) of the open turn
+        self.decide_s = 0.0                         # s, the UAVs' own decision time
+
+    def _append(self, entry):
+        entry['seq'] = len(self.entries)
+        self.entries.append(entry)
+        return entry
+
+    def advance(self, horizon: float = math.inf) -> Step:
+        """Step the engine to the next Turn, Idle or MissionOver, writing its entries."""
+        engine = self.engine
+        if self.open_turn is not None:
+            raise RuntimeError(f'turn {self.open_turn[0]} is still open')
+        while True:
+            step = engine.step(horizon)
+            if isinstance(step, LossDetected):
+                self.status[step.uav] = ('lost', -1)
+                engine.record_status(step.uav, self.status[step.uav])
+                u = step.uav
+                self._append(lost_entry(u, step.time, engine.record.tours[u].lost_at,
+                                        engine.unflown[u], step.released))
+                continue
+            if isinstance(step, Turn):
+                seq = self._append(turn_entry(step.uav, engine.names[step.uav], step.time,
+                                              step.arrival))['seq']
+                self.open_turn = (seq, step.uav)
+            elif isinstance(step, MissionOver) and (
+                    not self.entries or self.entries[-1]['kind'] != 'end'):
+                lost = [(u, tour.lost_at, engine.unflown[u])
+                        for u, tour in enumerate(engine.record.tours) if tour.lost_at is not None]
+                self._append(end_entry(step.time, step.arrival, lost,
+                                       [[leg.uav, self.flight(leg)] for leg in step.returns]))
+            return step
+
+    def flight(self, leg: Optional[Leg]) -> Optional[dict]:
+        """Return the ``flight`` field of ``leg`` (see :func:`leg_dict`)."""
+        engine = self.engine
+        return leg_dict(leg, engine.names, engine.map, engine.depot_xy,
+                        engine.energy_model.capacity)
+
+    def decide(self, uav: int, target: int, ops: List[list], status: Sequence,
+               decide_s: float) -> Entry:
+        """
+        Take UAV ``uav``'s answer to its open turn; returns the ``decision`` entry.
+
+        :raises WorldRuleError: if the target is not free (nothing is written then).
+
+        """
+        seq, _ = self._open(uav)
+        status = (str(status[0]), int(status[1]))
+        leg = self.engine.decide(uav, target, status)
+        self.open_turn = None
+        self.status[uav] = status
+        self.decide_s += float(decide_s)
+        return self._append(decision_entry(uav, seq, target, ops, status, decide_s,
+                                           self.flight(leg)))
+
+    def gone(self, uav: int) -> Entry:
+        """Close UAV ``uav``'s open turn unanswered: it is lost now; returns the ``gone`` entry."""
+        seq, _ = self._open(uav)
+        entry = self._append(gone_entry(uav, seq, self.engine.clock))
+        self.engine.decide(uav, LOST, self.status[uav])
+        self.open_turn = None
+        return entry
+
+    def _open(self, uav):
+        if self.open_turn is None or self.open_turn[1] != uav:
+            raise RuntimeError(f'UAV {uav} has no open turn (open: {self.open_turn})')
+        return self.open_turn
+
+    @property
+    def over(self) -> bool:
+        """Whether the ``end`` entry is written."""
+        return self.engine.over is not None

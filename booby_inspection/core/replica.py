@@ -1,0 +1,224 @@
+"""
+A node's replica of the mission, kept in step by applying the mission log (ROS-free).
+
+Every ROS node but the world keeps one :class:`MissionReplica` and applies the
+log's entries (:mod:`.mission_log`) in ``seq`` order, so all reach the same state:
+
+- the world record (inspected and reserved cells; what a cell held is learnt from
+  the log) and the fleet's positions, which the booby agents read;
+- with a zoning, the booby board and agents (:class:`~.planners.booby.BoobyTeam`),
+  set up from central control's initial assignment; a uav node runs the agents of
+  its own UAVs (``deciders``) and answers their turns with :meth:`decide`;
+- with ``record=True``, a :class:`~.record.MissionRecord` (the metrics node).
+"""
+
+from dataclasses import dataclass
+import time
+from typing import List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .energy import EnergyModel
+from .mission_log import Entry, leg_from_dict
+from .planners.booby import BoobyParams, BoobyTeam
+from .policy import FINISH, FleetView, MissionContext
+from .record import MissionRecord
+from .simulator import planner_rng
+from .world import World
+
+
+class ReplicaError(RuntimeError):
+    """A log entry this replica cannot apply: it has diverged from the world."""
+
+
+@dataclass
+class Decision:
+    """
+    A decider's answer to its turn.
+
+    :ivar uav: the UAV index.
+    :ivar turn: the seq of its turn entry.
+    :ivar target: a free cell, WAIT (-1) or FINISH (-2).
+    :ivar ops: the board operations the decision made, in order.
+    :ivar status: its (role, zone) after deciding.
+    :ivar decide_s: wall s it took (the turn's arrival and the decision).
+
+    """
+
+    uav: int
+    turn: int
+    target: int
+    ops: List[list]
+    status: Tuple[str, int]
+    decide_s: float
+
+
+class MissionReplica:
+    """
+    A mission replica; see the module docstring.
+
+    :param pipe_map: the PipeMap.
+    :param config: the MissionConfig (its depot must be concrete).
+    :param n_uavs: fleet size U.
+    :param uav_names: the fleet's names (for the record; default cf1..cfU).
+    :param zoning: the Zoning, to keep the booby board (None: no board).
+    :param assignment: central control's initial [(uav, role, zone)] (with ``zoning``).
+    :param deciders: the UAVs whose turns this replica answers.
+    :param record: keep a MissionRecord of tours and detections.
+
+    """
+
+    def __init__(self, pipe_map, config, n_uavs: int, *, uav_names: Sequence[str] = None,
+                 zoning=None, assignment=None, deciders: Sequence[int] = (),
+                 record: bool = False):
+        self.map = pipe_map
+        self.config = config
+        self.n = int(n_uavs)
+        depot = (int(config.depot[0]), int(config.depot[1]))
+        self.world = World(pipe_map, np.zeros(pipe_map.n_cells, dtype=bool))
+        self.fleet = FleetView(pipe_map, depot, self.n)
+        energy = EnergyModel.from_config(config)
+        self.ctx = MissionContext(map=pipe_map, world=self.world, depot=depot,
+                                  depot_xy=pipe_map.cell_to_xy(*depot), energy=energy,
+                                  n_uavs=self.n, rng=planner_rng(config.seed), config=config,
+                                  fleet=self.fleet)
+        self.deciders = frozenset(int(u) for u in deciders)
+        self.team = None
+        if zoning is not None:
+            self.team = BoobyTeam(self.ctx, zoning, BoobyParams.from_config(config),
+                                  assignment, self.deciders)
+        names = list(uav_names) if uav_names else [f'cf{i + 1}' for i in range(self.n)]
+        self.record = MissionRecord(pipe_map, depot, energy, names) if record else None
+        self.decide_s = 0.0             # s, the UAVs' own decision time (decision entries)
+        self.last_turn = (-1, -1)       # (seq, uav) of the last turn entry
+        self.turn_time = 0.0            # s, its time
+        self.ended = False
+        self._open = {}                 # decider -> (turn seq, board log mark, wall t0)
+        self._decided = {}              # decider -> turn seq answered, not yet in the log
+
+    @property
+    def board(self):
+        """Return the booby MissionBoard (None without a zoning)."""
+        return self.team.board if self.team is not None else None
+
+    def apply(self, entry: Entry) -> bool:
+        """
+        Apply one log entry (the next in ``seq`` order).
+
+        :returns: whether the fleet's roles may have changed (a decision with a role
+            op, or a loss).
+        :raises ReplicaError: if the entry contradicts this replica.
+
+        """
+        kind = entry['kind']
+        if kind == 'turn':
+            uav = int(entry['uav'])
+            if uav in self.deciders:
+                self._open[uav] = (int(entry['seq']), len(self.board.log) if self.team else 0,
+                                   time.perf_counter())
+        arrival = entry.get('arrival')
+        if arrival:
+            self._arrive(int(arrival['uav']), int(arrival['cell']), bool(arrival['defect']),
+                         float(entry['t']))
+        if kind == 'turn':
+            self.last_turn = (int(entry['seq']), int(entry['uav']))
+            self.turn_time = float(entry['t'])
+        elif kind == 'decision':
+            return self._decision(entry)
+        elif kind == 'gone':
+            self._open.pop(int(entry['uav']), None)
+            if self.record is not None:
+                self.record.decisions += 1     # the turn the lost UAV never answered
+        elif kind == 'lost':
+            self._lost(entry)
+            return True
+        elif kind == 'end':
+            self._end(entry)
+        return False
+
+    def decide(self, uav: int) -> Decision:
+        """
+        Answer decider ``uav``'s open turn (its arrival was applied with the turn entry).
+
+        :raises ReplicaError: if ``uav`` has no open turn here.
+
+        """
+        if uav not in self._open:
+            raise ReplicaError(f'UAV {uav} has no open turn in this replica')
+        turn, mark, t0 = self._open.pop(uav)
+        target = int(self.team.decide(uav))
+        ops = [list(op) for op in self.board.log[mark:] if op[0] != 'inspected']
+        self._decided[uav] = turn
+        return Decision(uav, turn, target, ops, self.status(uav), time.perf_counter() - t0)
+
+    def status(self, uav: int) -> Tuple[str, int]:
+        """Return ``uav``'s (role, zone) as its agent here knows it."""
+        return self.team.status(uav)
+
+    # -- entries -------------------------------------------------------------
+    def _arrive(self, uav, cell, defect, t):
+        self.fleet.cell[uav] = cell
+        self.world.inspect(cell, uav, t)
+        if self.team is not None:
+            self.team.on_inspected(uav, cell, defect)
+        if self.record is not None:
+            self.record.arrived(uav, cell, t, defect)
+
+    def _decision(self, entry):
+        uav, target = int(entry['uav']), int(entry['target'])
+        ops = entry['ops']
+        broken = []
+        if uav in self.deciders:
+            if self._decided.pop(uav, None) != entry['turn']:
+                raise ReplicaError(f'the log holds a decision of UAV {uav} for turn '
+                                   f'{entry["turn"]} that this replica did not take')
+        elif self.team is not None:
+            for op in ops:
+                try:
+                    self.board.apply(tuple(op))
+                except (ValueError, KeyError, IndexError, TypeError) as exc:
+                    broken.append(f'{op}: {exc}')
+        if target >= 0:
+            self.world.reserve(target, uav)
+            self.fleet.cell[uav] = target
+        elif target == FINISH:
+            self.fleet.cell[uav] = -1
+        if self.record is not None:
+            self.record.decisions += 1
+            self.record.status(uav, self.turn_time, entry['status'])
+            if entry.get('flight'):
+                self.record.flew(uav, leg_from_dict(uav, entry['flight']))
+        self.decide_s += float(entry['decide_s'])
+        if broken:
+            raise ReplicaError(f'accepted ops break the board: {"; ".join(broken)}')
+        return any(op[0] == 'role' for op in ops)
+
+    def _lost(self, entry):
+        uav, t = int(entry['uav']), float(entry['t'])
+        cell = int(entry.get('released', -1))
+        if cell >= 0 and self.world.reserved_by[cell] == uav:
+            self.world.release(cell, uav)
+        self._open.pop(uav, None)
+        self._decided.pop(uav, None)
+        if self.team is not None:
+            self.team.uav_lost(uav)
+        if self.record is not None:
+            self.record.lost(uav, float(entry['lost_at']), float(entry['unflown']))
+            self.record.status(uav, t, ('lost', -1))
+
+    def _end(self, entry):
+        self.ended = True
+        if self.record is None:
+            return
+        for uav, lost_at, unflown in entry.get('lost') or []:
+            self.record.lost(int(uav), float(lost_at), float(unflown))   # not yet detected
+        for uav, flight in entry.get('returns') or []:
+            self.record.flew(int(uav), leg_from_dict(int(uav), flight))
+
+    def result(self, planner: str, *, planning_time: float = 0.0, wall_time: float = 0.0,
+               severity: Optional[str] = None):
+        """Return the MissionResult of the record (``record=True``; the defects found)."""
+        return self.record.result(planner=planner, config=self.config,
+                                  severity=self.config.severity if severity is None
+                                  else severity, planning_time=planning_time,
+                                  decision_time=self.decide_s, wall_time=wall_time)

@@ -1,0 +1,199 @@
+"""
+Input guarding and health: rejected-input counts on /diagnostics, guarded callbacks, a watchdog.
+
+Bad input (malformed payload, unknown UAV, impossible cell, stale or duplicate
+message) is rejected with a log line and counted; it never raises out of a callback.
+"""
+
+import time
+
+from .. import ros_protocol as rp
+
+
+class Diagnostics:
+    """
+    Counts rejected inputs of a node and publishes them on /diagnostics (DiagnosticArray).
+
+    Every rejected input is counted, but a flood of them must not cost the node its
+    throughput (a foreign node on the domain can publish thousands a second): each
+    reason is logged at most once per ``log_period`` s (the next line says how many
+    were held back), and a rejection publishes the counts at most once per
+    ``publish_period`` s. The node's own periodic :meth:`maybe_publish` publishes the
+    final counts after the flood stops.
+    """
+
+    def __init__(self, node, name, log_period=1.0, publish_period=0.5):
+        from diagnostic_msgs.msg import DiagnosticArray
+        self.node = node
+        self.name = name
+        self.counts = {}
+        self.notes = {}
+        self.last = ''
+        self.log_period = float(log_period)
+        self.publish_period = float(publish_period)
+        self.pub = node.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._t_last = -float('inf')
+        self._logged = {}       # reason -> (wall time of its last log line, held back since)
+
+    def maybe_publish(self, period=1.0):
+        """Publish the status if ``period`` s (wall) passed since the last time (non-blocking)."""
+        if time.monotonic() - self._t_last >= period:
+            self.publish()
+
+    def reject(self, reason, message):
+        """Count a rejected input under ``reason``; log and publish it throttled (non-blocking)."""
+        self.counts[reason] = self.counts.get(reason, 0) + 1
+        self.last = f'{reason}: {message}'
+        now = time.monotonic()
+        t_logged, held = self._logged.get(reason, (-float('inf'), 0))
+        if now - t_logged >= self.log_period:
+            more = f' (and {held} more since the last such line)' if held else ''
+            self.node.get_logger().warning(f'rejected input ({reason}): {message}{more}')
+            self._logged[reason] = (now, 0)
+        else:
+            self._logged[reason] = (t_logged, held + 1)
+        self.maybe_publish(self.publish_period)
+
+    def decode(self, msg, kind, what):
+        """
+        Return the checked payload of a std_msgs/String ``msg``, or None if it was rejected.
+
+        A payload that is not a valid ``kind`` (see :func:`ros_protocol.decode`) is
+        rejected as ``malformed`` with ``what`` (the topic) in the log line.
+        """
+        try:
+            return rp.decode(msg.data, kind)
+        except rp.ProtocolError as exc:
+            self.reject('malformed', f'{what}: {exc}')
+            return None
+
+    @property
+    def rejected(self):
+        """Total rejected inputs."""
+        return sum(self.counts.values())
+
+    def publish(self):
+        """Publish one DiagnosticStatus: OK, or WARN with the rejected counts (non-blocking)."""
+        from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+        self._t_last = time.monotonic()
+        status = DiagnosticStatus()
+        status.name = f'{self.name}: coordination input'
+        status.hardware_id = self.name
+        status.level = DiagnosticStatus.WARN if self.counts else DiagnosticStatus.OK
+        status.message = (f'{self.rejected} rejected; last {self.last}' if self.counts
+                          else 'no rejected input')
+        values = [KeyValue(key='rejected', value=str(self.rejected))]
+        values += [KeyValue(key=f'rejected.{k}', value=str(v))
+                   for k, v in sorted(self.counts.items())]
+        values += [KeyValue(key=k, value=str(v)) for k, v in sorted(self.notes.items())]
+        status.values = values
+        msg = DiagnosticArray()
+        msg.header.stamp = self.node.get_clock().now().to_msg()
+        msg.status = [status]
+        self.pub.publish(msg)
+
+
+def guarded(topic):
+    """
+    Decorate a subscription callback ``(self, msg, *args)`` so that no input can raise out of it.
+
+    Anything the handler raises (hostile input reaching an unforeseen path) is
+    rejected once as ``malformed`` with the exception in the log line and counted
+    in /diagnostics (``self.diag``), instead of killing the node's executor.
+
+    :param topic: the topic name, for the log line.
+
+    """
+    import functools
+
+    def wrap(handler):
+        @functools.wraps(handler)
+        def callback(self, msg, *args):
+            watchdog = getattr(self, 'watchdog', None)
+            if watchdog is not None:
+                watchdog.t_busy = time.monotonic()
+            try:
+                return handler(self, msg, *args)
+            except Exception as exc:  # noqa: B902 - hostile input must not kill the node
+                self.diag.reject('malformed', f'{topic}: {type(exc).__name__}: {exc}'[:300])
+                return None
+            finally:
+                if watchdog is not None:
+                    watchdog.t_busy = None
+        return callback
+    return wrap
+
+
+class Watchdog:
+    """
+    A daemon thread beside a node's executor: periodic beats and stuck-callback reports.
+
+    Every ``period`` wall seconds it calls ``beat()`` (the uav node's heartbeat: it
+    then tells that the *process* lives even while a long callback or a starved
+    executor holds the main thread), and if a :func:`guarded` callback has been
+    running for more than ``stall_s`` it logs that callback's stack once (a stuck
+    node says where it is stuck). Non-blocking; :meth:`stop` ends the thread.
+
+    :param node: the node (its logger).
+    :param period: wall s between checks and beats.
+    :param beat: callable or None.
+    :param stall_s: wall s after which a running callback counts as stuck.
+
+    """
+
+    def __init__(self, node, period, beat=None, stall_s=5.0):
+        import threading
+        self.node = node
+        self.period = max(0.01, float(period))
+        self.beat = beat
+        self.stall_s = float(stall_s)
+        self.t_busy = None          # wall time the running guarded callback started
+        self.reported = None
+        self.main_id = threading.get_ident()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name=f'{node.get_name()}-watchdog',
+                                        daemon=True)
+        self._thread.start()
+
+    def _run(self):
+        while not self._stop.wait(self.period):
+            try:
+                if self.beat is not None:
+                    self.beat()
+                self._check_stall()
+            except Exception as exc:  # noqa: B902 - a shutting-down node: stop quietly
+                if self._stop.is_set() or not self.node.context.ok():
+                    return
+                self.node.get_logger().warning(f'watchdog: {type(exc).__name__}: {exc}')
+
+    def _check_stall(self):
+        import sys
+        import traceback
+        started = self.t_busy
+        if started is None or started == self.reported:
+            return
+        busy = time.monotonic() - started
+        if busy < self.stall_s:
+            return
+        self.reported = started
+        frame = sys._current_frames().get(self.main_id)
+        stack = ''.join(traceback.format_stack(frame)) if frame is not None else '?'
+        self.node.get_logger().error(f'a callback has been running for {busy:.1f} s; its '
+                                     f'stack:\n{stack}')
+
+    def stop(self):
+        """End the thread (returns at once; the thread ends within ``period``)."""
+        self._stop.set()
+
+
+def check_sender(diag, data, sender, what):
+    """
+    Whether payload ``data`` names ``sender``, the UAV whose own topic it came on.
+
+    Otherwise it is rejected as ``impersonation`` (logged, counted): a node may speak
+    only for the UAV whose topic it publishes on (SROS2 can pin that topic to it).
+    """
+    if data.get('uav') == sender:
+        return True
+    diag.reject('impersonation', f'{what} of {sender} names UAV {data.get("uav")!r:.40}')
+    return False

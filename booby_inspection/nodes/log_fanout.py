@@ -1,0 +1,105 @@
+"""
+The world's publication of the mission log: on /booby/log, and to each UAV on its turn topic.
+
+Every entry is encoded once. ``/booby/log`` gets them in batches at most every
+``log_period`` s (central_control, metrics and any observer read it); each UAV
+gets, on ``/booby/<uav>/turn``, every entry up to its own turn when the turn is
+opened, and in the background with each batch, so a turn message holds only the
+few entries since. Payloads stay below one UDP datagram (``rp.encode_log_chunks``).
+"""
+
+import time
+
+from std_msgs.msg import String
+
+from .faults import faulty
+from .. import ros_protocol as rp
+
+
+class LogFanout:
+    """
+    The log's publishers and what each reader has had; non-blocking.
+
+    :param node: the world node.
+    :param names: the fleet's names (UAV index order).
+    :param fault_spec: TEST ONLY fault injection on the log and turn publishers.
+    :param log_period: least wall s between /booby/log batches.
+
+    """
+
+    def __init__(self, node, names, fault_spec, log_period):
+        self.log_period = float(log_period)
+        self.log_pub = faulty(node, node.create_publisher(String, rp.TOPIC_LOG,
+                                                          rp.qos('ordered')), fault_spec, 'log')
+        self.turn_pubs = [faulty(node, node.create_publisher(
+            String, rp.turn_topic(name), rp.qos('ordered')), fault_spec, f'turn {name}')
+            for name in names]
+        self.encoded = []                  # JSON text of every entry, by seq
+        self.cursor = [0] * len(names)     # per UAV: entries sent to it
+        self.acked = [0] * len(names)      # per UAV: entries it surely applied
+        self.log_cursor = 0                # entries published on /booby/log
+        self._t_log = 0.0
+
+    def __len__(self):
+        """Return the number of entries."""
+        return len(self.encoded)
+
+    def append(self, entry):
+        """Encode one log entry (its ``seq`` is its index)."""
+        self.encoded.append(rp.encode_entry(entry))
+
+    @staticmethod
+    def _publish(pub, encoded):
+        for text in rp.encode_log_chunks(encoded):
+            pub.publish(String(data=text))
+
+    def send_turn(self, uav):
+        """Send ``uav`` every entry it has not had yet."""
+        if self.cursor[uav] < len(self.encoded):
+            entries = self.encoded[self.cursor[uav]:]
+            self.cursor[uav] = len(self.encoded)
+            self._publish(self.turn_pubs[uav], entries)
+
+    def flush(self, reachable, force=False):
+        """
+        Publish the pending entries on /booby/log (at most every ``log_period`` s, or now).
+
+        Every UAV for which ``reachable(uav)`` holds gets its entries too (not one that
+        is lost or quiet: a killed reader's unreleased buffers would fill the writer's
+        history and starve the others).
+        """
+        now = time.monotonic()
+        if self.log_cursor < len(self.encoded) and (force or now - self._t_log >= self.log_period):
+            self._t_log = now
+            entries = self.encoded[self.log_cursor:]
+            self.log_cursor = len(self.encoded)
+            self._publish(self.log_pub, entries)
+            for uav in range(len(self.cursor)):
+                if reachable(uav):
+                    self.send_turn(uav)
+
+    def resend(self, uav, turn=None):
+        """Send ``uav`` again what it has not acknowledged (and its open ``turn`` in any case)."""
+        start = self.acked[uav] if turn is None else min(self.acked[uav], turn)
+        self._publish(self.turn_pubs[uav], self.encoded[start:self.cursor[uav]])
+
+    def ack(self, uav, seq):
+        """``uav`` says it applied every entry before ``seq`` (its heartbeat)."""
+        if isinstance(seq, int) and not isinstance(seq, bool) and \
+                self.acked[uav] < seq <= len(self.encoded):
+            self.acked[uav] = seq
+
+    def replay(self, start):
+        """Publish again on /booby/log the entries from ``start`` already published; count."""
+        entries = self.encoded[start:self.log_cursor]
+        self._publish(self.log_pub, entries)
+        return len(entries)
+
+    def repeat_last(self):
+        """Publish the last entry again on /booby/log (a lost end has no later one to show it)."""
+        if self.encoded:
+            self.log_pub.publish(String(data=rp.encode_log(self.encoded[-1:])))
+
+    def behind(self, uavs):
+        """Return those of ``uavs`` that have not acknowledged every entry."""
+        return [u for u in uavs if self.acked[u] < len(self.encoded)]

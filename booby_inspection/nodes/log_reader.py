@@ -1,0 +1,83 @@
+"""The one in-order reader of the mission log, for the replica nodes (uav, central, metrics)."""
+
+import time
+
+from .. import ros_protocol as rp
+
+
+class LogReader:
+    """
+    Checks, de-duplicates and orders the mission log's entries as they arrive.
+
+    Entries that are malformed, seen already or (with ``max_gap``) too far ahead are
+    rejected and counted in ``diag``; the others wait in ``pending`` until every
+    earlier one is in. :meth:`take` then hands them over in ``seq`` order.
+
+    :param diag: the node's Diagnostics.
+    :param n_uavs: fleet size (UAV indices are checked).
+    :param n_cells: network cells of the map (cells are checked).
+    :param zone_k: zones, for the ops of decisions (None: not known yet, any).
+    :param max_gap: entries ahead of the next expected one that may wait (None: any).
+
+    """
+
+    def __init__(self, diag, n_uavs, n_cells, zone_k=None, max_gap=None):
+        self.diag = diag
+        self.n = int(n_uavs)
+        self.n_cells = int(n_cells)
+        self.zone_k = zone_k
+        self.max_gap = max_gap
+        self.next_seq = 0
+        self.pending = {}                    # seq -> entry received early
+        self.t_progress = time.monotonic()   # wall time the log last moved on
+
+    def add(self, msg, what):
+        """
+        Decode a ``log`` payload (a std_msgs/String) and buffer its entries.
+
+        :returns: the seqs of the duplicates (a world asking again), or None if the
+            payload was rejected.
+        """
+        data = self.diag.decode(msg, 'log', what)
+        if data is None:
+            return None
+        if not isinstance(data['entries'], list):
+            self.diag.reject('malformed', f'{what}: entries must be a list')
+            return None
+        k = self.zone_k if self.zone_k is not None else 10 ** 6
+        dups = []
+        for entry in data['entries']:
+            try:
+                rp.check_entry(entry, self.n, self.n_cells, k)
+            except rp.ProtocolError as exc:
+                self.diag.reject('malformed', f'log entry: {exc} ({entry!r:.80})')
+                continue
+            seq = entry['seq']
+            if seq < self.next_seq or seq in self.pending:
+                dups.append(seq)
+                continue
+            if self.max_gap is not None and seq > self.next_seq + self.max_gap:
+                self.diag.reject('future', f'log entry {seq} is far ahead of {self.next_seq}')
+                continue
+            self.pending[seq] = entry
+        if dups:
+            self.diag.reject('duplicate', f'{len(dups)} log entries seen already (first '
+                             f'{dups[0]})')
+        return dups
+
+    def take(self):
+        """Yield the entries that are next in ``seq`` order (each once)."""
+        while self.next_seq in self.pending:
+            self.t_progress = time.monotonic()
+            entry = self.pending.pop(self.next_seq)
+            self.next_seq += 1
+            yield entry
+
+    @property
+    def gap(self):
+        """Whether entries wait for an earlier one that has not arrived."""
+        return bool(self.pending)
+
+    def replay_request(self, node_name):
+        """Return the ``log_request`` payload asking the world to replay from the next seq."""
+        return rp.encode('log_request', node=node_name, **{'from': self.next_seq})

@@ -1,0 +1,108 @@
+"""Running a node: the Jazzy main(), executors, a steady clock, waiting for acknowledgements."""
+
+import time
+
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+
+from .parameters import MISSION_PARAMS
+from ..core.errors import BoobyInputError
+
+
+def steady_clock():
+    """Return a steady (wall) clock for timers that must run before /clock starts."""
+    return Clock(clock_type=ClockType.STEADY_TIME)
+
+
+def wait_acked(publishers, timeout_s):
+    """
+    Block until every reliable reader acknowledged what ``publishers`` sent, or ``timeout_s``.
+
+    A node that ends right after its last publish can take unrepaired samples with it:
+    under load a datagram dropped on loopback is only sent again after the reader
+    asks, which needs the writer alive. Called before a node ends; best-effort
+    publishers return at once. Returns the topic names not acknowledged in time.
+    """
+    from rclpy.duration import Duration
+    deadline = time.monotonic() + float(timeout_s)
+    late = []
+    for pub in publishers:
+        left = max(0.0, deadline - time.monotonic())
+        try:
+            if not pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))):
+                late.append(pub.topic_name)
+        except Exception:  # noqa: B902 - a context shutting down: nothing more to deliver
+            late.append(getattr(pub, 'topic_name', '?'))
+    return late
+
+
+def make_executor(context=None):
+    """
+    Return a single-threaded executor (non-blocking).
+
+    rclpy's C++ EventsExecutor when available (much less overhead per message), else
+    the SingleThreadedExecutor; BOOBY_EXECUTOR=single forces the latter.
+    """
+    import os
+    if os.environ.get('BOOBY_EXECUTOR', 'events') == 'events':
+        try:
+            from rclpy.experimental import EventsExecutor
+            return EventsExecutor(context=context)
+        except (ImportError, AttributeError):
+            pass
+    return SingleThreadedExecutor(context=context)
+
+
+def wants_help(args, exe, doc):
+    """
+    Print the usage of node executable ``exe`` and return True if ``args`` ask for it.
+
+    Only the arguments before ``--ros-args`` count (``-h``/``--help``).
+    """
+    import sys
+    argv = list(sys.argv[1:] if args is None else args)
+    if '--ros-args' in argv:
+        argv = argv[:argv.index('--ros-args')]
+    if '-h' not in argv and '--help' not in argv:
+        return False
+    print(f'usage: ros2 run booby_inspection {exe} --ros-args --params-file '
+          'config/mission.yaml -p use_sim_time:=true [-p NAME:=VALUE ...]\n')
+    print((doc or '').strip())
+    print('\nmission parameters (config/mission.yaml):')
+    for name, (default, text) in MISSION_PARAMS.items():
+        print(f'  {name:<24} {text} (default {default!r})')
+    print('\nnode parameters and topics: docs/ros_interfaces.md')
+    return True
+
+
+def run_node(factory, args=None, exe=None, doc=None):
+    """
+    Jazzy-style main: init, build the node, spin until it finishes or is interrupted.
+
+    ``factory()`` builds the node; a node with a ``finished`` attribute ends the spin
+    when it becomes True and its ``exit_code`` is returned. Blocks until then.
+    """
+    if exe is not None and wants_help(args, exe, doc):
+        return 0
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = factory()
+        executor = make_executor()
+        executor.add_node(node)
+        while rclpy.ok() and not getattr(node, 'finished', False):
+            executor.spin_once(timeout_sec=0.2)
+        code = int(getattr(node, 'exit_code', 0))
+    except (KeyboardInterrupt, ExternalShutdownException):
+        code = 130
+    except (BoobyInputError, ParameterException) as exc:
+        print(f'error: {exc}', flush=True)
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
