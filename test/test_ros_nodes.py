@@ -125,7 +125,7 @@ def test_world_rejects_bad_decisions(ros_context):
     world = WorldNode(config=cfg, pipe_map=pipe_map, defect_cells=defects, uav_names=names,
                       context=ros_context)
     try:
-        world.zones = {'k': 7, 'planning_s': 0.0}
+        world.gate.zones = {'k': 7, 'planning_s': 0.0}
         world.start()                                   # turn 0: cf1, turn 2: cf2
         world.on_decision(decision('cf1', 0, 0), 0)
         world.on_decision(decision('cf2', 2, 5), 1)

@@ -1,5 +1,6 @@
 """Hostile input and message faults, with real rclpy nodes in one process."""
 
+import functools
 import json
 import string
 
@@ -196,15 +197,15 @@ def fleet_nodes(ros_context):
     executor = make_executor(ros_context)
     for node in (central, uav, metrics, world):
         executor.add_node(node)
-    assert spin_until(executor, lambda: uav.replica is not None and world.zones, 10)
+    assert spin_until(executor, lambda: uav.replica is not None and world.gate.zones, 10)
     yield {'world': world, 'uav': uav, 'central_control': central, 'metrics': metrics}
     for node in (central, uav, metrics, world):
         node.destroy_node()
 
 
 CALLBACKS = {
-    'world': ('on_ready', 'on_zones', 'on_metrics', 'on_decision', 'on_verdict',
-              'on_heartbeat', 'on_log_request'),
+    'world': ('gate.on_ready', 'gate.on_zones', 'on_metrics', 'on_decision', 'on_verdict',
+              'on_heartbeat', 'fanout.on_log_request'),
     'uav': ('on_zones', 'on_roles', 'on_log'),
     'central_control': ('on_log', 'on_decision'),
     'metrics': ('on_zones', 'on_log', 'on_detection', 'on_summary'),
@@ -225,7 +226,8 @@ def test_every_callback_survives_hostile_input(fleet_nodes, node_name):
     def check(text, which):
         before = node.diag.rejected
         sender = (0,) if which in ON_OWN_TOPIC else ()
-        getattr(node, which)(String(data=text), *sender)      # must not raise
+        callback = functools.reduce(getattr, which.split('.'), node)
+        callback(String(data=text), *sender)      # must not raise
         after = node.diag.rejected
         try:
             data = rp.decode(text)

@@ -46,7 +46,17 @@ def load_mission(config, depot=None):
     depot = check_depot(pipe_map, depot)
     energy = EnergyModel.from_config(config)
     check_reachable(pipe_map, depot, energy.max_radius)
-    presets = load_presets(resolve_path(config.scenarios_file))
-    scenario = make_scenario(pipe_map, config.severity, config.seed, presets)
+    scenario = mission_scenario(pipe_map, config)
     return MissionSetup(config=config, map=pipe_map, depot=depot, scenario=scenario,
                         energy=energy, map_path=map_path)
+
+
+def mission_scenario(pipe_map, config):
+    """Return the seeded defect Scenario that ``config`` names on ``pipe_map`` (blocks on I/O)."""
+    presets = load_presets(resolve_path(config.scenarios_file))
+    return make_scenario(pipe_map, config.severity, config.seed, presets)
+
+
+def mission_defects(pipe_map, config):
+    """Return the hidden defect cells of :func:`mission_scenario`."""
+    return mission_scenario(pipe_map, config).defects

@@ -155,6 +155,10 @@ class MissionReplica:
         """Return ``uav``'s (role, zone) as its agent here knows it."""
         return self.team.status(uav)
 
+    def mode(self, uav: int) -> str:
+        """Return decider ``uav``'s next-location mode, 'ars' or 'default'."""
+        return self.team.mode(uav)
+
     # -- entries -------------------------------------------------------------
     def _arrive(self, uav, cell, defect, t):
         self.fleet.cell[uav] = cell

@@ -23,14 +23,16 @@ from .conversions import grid_message
 from .diagnostics import check_sender, Diagnostics, guarded, Watchdog
 from .faults import declare_faults, faulty
 from .log_reader import LogReader
-from .parameters import (declare, declare_exit_on_end, declare_fleet, declare_mission_config,
-                         load_mission_map)
+from .parameters import (declare_fleet, declare_mission_config, declare_params, EXIT_ON_END,
+                         load_mission_map, RETRY_PERIOD)
 from .runtime import run_node, steady_clock
 from .. import ros_protocol as rp
 from ..core.planners.booby import initial_assignment, PRIMARY
 from ..core.replica import MissionReplica, ReplicaError
 from ..core.world import WorldRuleError
 from ..core.zoning import make_zones
+
+PARAMS = (EXIT_ON_END, RETRY_PERIOD)
 
 
 class CentralControlNode(Node):
@@ -46,10 +48,8 @@ class CentralControlNode(Node):
     def __init__(self, config=None, pipe_map=None, uav_names=None, **kwargs):
         super().__init__('central_control', **kwargs)
         self.config = config or declare_mission_config(self)
-        self.exit_on_end = declare_exit_on_end(self)
-        self.retry_period = declare(self, 'retry_period', 1.0,
-                                    'wall s a log gap may last before a replay is requested',
-                                    lo=0.01)
+        p = declare_params(self, PARAMS)
+        self.exit_on_end, self.retry_period = p.exit_on_end, p.retry_period
         faults = declare_faults(self)
         self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
         self.n = int(self.config.uavs)
@@ -210,7 +210,7 @@ class CentralControlNode(Node):
 
 def main(args=None):
     """Run central_control (``ros2 run booby_inspection central_control``); blocks."""
-    return run_node(CentralControlNode, args, 'central_control', __doc__)
+    return run_node(CentralControlNode, args, 'central_control', __doc__, PARAMS)
 
 
 if __name__ == '__main__':

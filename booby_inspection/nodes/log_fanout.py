@@ -6,12 +6,14 @@ Every entry is encoded once. ``/booby/log`` gets them in batches at most every
 gets, on ``/booby/<uav>/turn``, every entry up to its own turn when the turn is
 opened, and in the background with each batch, so a turn message holds only the
 few entries since. Payloads stay below one UDP datagram (``rp.encode_log_chunks``).
+A reader that missed entries asks on ``/booby/log_request`` for a replay from a seq.
 """
 
 import time
 
 from std_msgs.msg import String
 
+from .diagnostics import guarded
 from .faults import faulty
 from .. import ros_protocol as rp
 
@@ -20,7 +22,7 @@ class LogFanout:
     """
     The log's publishers and what each reader has had; non-blocking.
 
-    :param node: the world node.
+    :param node: the world node (it has ``diag``).
     :param names: the fleet's names (UAV index order).
     :param fault_spec: TEST ONLY fault injection on the log and turn publishers.
     :param log_period: least wall s between /booby/log batches.
@@ -39,6 +41,14 @@ class LogFanout:
         self.acked = [0] * len(names)      # per UAV: entries it surely applied
         self.log_cursor = 0                # entries published on /booby/log
         self._t_log = 0.0
+        self.node = node
+        node.create_subscription(String, rp.TOPIC_LOG_REQUEST, self.on_log_request,
+                                 rp.qos('ordered', depth=100))
+
+    @property
+    def diag(self):
+        """Return the world's Diagnostics (for :func:`guarded`)."""
+        return self.node.diag
 
     def __len__(self):
         """Return the number of entries."""
@@ -89,11 +99,23 @@ class LogFanout:
                 self.acked[uav] < seq <= len(self.encoded):
             self.acked[uav] = seq
 
-    def replay(self, start):
-        """Publish again on /booby/log the entries from ``start`` already published; count."""
+    @guarded(rp.TOPIC_LOG_REQUEST)
+    def on_log_request(self, msg):
+        """Replay the published log from a seq on /booby/log (a reader missed entries)."""
+        try:
+            data = rp.decode(msg.data, 'log_request')
+            start = rp._int(data['from'], 'from')
+            if start < 0:
+                raise rp.ProtocolError(f'from {start} < 0')
+        except rp.ProtocolError as exc:
+            self.diag.reject('malformed', f'log request: {exc}')
+            return
         entries = self.encoded[start:self.log_cursor]
-        self._publish(self.log_pub, entries)
-        return len(entries)
+        if entries:
+            self._publish(self.log_pub, entries)
+            self.diag.notes['replays'] = self.diag.notes.get('replays', 0) + 1
+            self.node.get_logger().info(f'replayed log entries {start}..'
+                                        f'{start + len(entries) - 1} for {data["node"]!r:.40}')
 
     def repeat_last(self):
         """Publish the last entry again on /booby/log (a lost end has no later one to show it)."""

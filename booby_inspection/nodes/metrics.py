@@ -25,13 +25,16 @@ from std_msgs.msg import String
 
 from .diagnostics import Diagnostics, guarded
 from .log_reader import LogReader
-from .parameters import (declare, declare_exit_on_end, declare_fleet, declare_mission_config,
-                         load_mission_map)
+from .parameters import (declare_fleet, declare_mission_config, declare_params, EXIT_ON_END,
+                         load_mission_map, Param, RETRY_PERIOD)
 from .runtime import run_node, steady_clock
 from .. import ros_protocol as rp
 from ..core.replica import MissionReplica, ReplicaError
 from ..core.result import MissionResult, strict_json
 from ..core.world import WorldRuleError
+
+PARAMS = (Param('result_file', 'booby_result.json', "result JSON written at the end ('' = none)",
+                read_only=True), EXIT_ON_END, RETRY_PERIOD)
 
 
 class MetricsNode(Node):
@@ -49,13 +52,9 @@ class MetricsNode(Node):
                  **kwargs):
         super().__init__('metrics', **kwargs)
         self.config = config or declare_mission_config(self)
-        path = declare(self, 'result_file', 'booby_result.json',
-                       "result JSON written at the end ('' = none)", read_only=True)
-        self.result_file = path if result_file is None else result_file
-        self.exit_on_end = declare_exit_on_end(self)
-        self.retry_period = declare(self, 'retry_period', 1.0,
-                                    'wall s a log gap may last before a replay is requested',
-                                    lo=0.01)
+        p = declare_params(self, PARAMS)
+        self.result_file = p.result_file if result_file is None else result_file
+        self.exit_on_end, self.retry_period = p.exit_on_end, p.retry_period
         self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
         self.n = int(self.config.uavs)
         self.names = list(uav_names) if uav_names else declare_fleet(self, self.n)
@@ -212,7 +211,7 @@ class MetricsNode(Node):
 
 def main(args=None):
     """Run the metrics node (``ros2 run booby_inspection metrics``); blocks until it ends."""
-    return run_node(MetricsNode, args, 'metrics', __doc__)
+    return run_node(MetricsNode, args, 'metrics', __doc__, PARAMS)
 
 
 if __name__ == '__main__':

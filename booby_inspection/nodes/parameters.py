@@ -1,6 +1,8 @@
 """Node parameters: declared with descriptors (text, range, read-only), read from config/ YAML."""
 
 import dataclasses
+from dataclasses import dataclass
+from types import SimpleNamespace
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 
@@ -70,6 +72,29 @@ def declare(node, name, default, description, *, lo=None, hi=None, read_only=Fal
     return node.get_parameter(name).value
 
 
+@dataclass(frozen=True)
+class Param:
+    """One node parameter: name, default, meaning (with units), range, read-only."""
+
+    name: str
+    default: object
+    text: str
+    lo: float = None
+    hi: float = None
+    read_only: bool = False
+
+
+def declare_params(node, params):
+    """Declare every :class:`Param` of ``params`` on ``node``; return their values by name."""
+    return SimpleNamespace(**{p.name: declare(node, p.name, p.default, p.text, lo=p.lo, hi=p.hi,
+                                              read_only=p.read_only) for p in params})
+
+
+EXIT_ON_END = Param('exit_on_end', True, 'end the node after the mission')
+RETRY_PERIOD = Param('retry_period', 1.0,
+                     'wall s a log gap may last before a replay is requested', lo=0.01)
+
+
 def declare_mission_config(node):
     """Declare every mission parameter (read-only) on ``node``; return their MissionConfig."""
     values = {name: declare(node, name, default, text, read_only=True)
@@ -83,11 +108,6 @@ def declare_fleet(node, n_uavs):
     path = declare(node, 'fleet_file', 'config/crazyflies.yaml',
                    'crazyflies.yaml-style fleet file (robots: {cf1: ...})', read_only=True)
     return rp.load_fleet(resolve_path(path), n_uavs)
-
-
-def declare_exit_on_end(node):
-    """Declare ``exit_on_end``; returns it."""
-    return declare(node, 'exit_on_end', True, 'end the node after the mission')
 
 
 def with_depot(config):

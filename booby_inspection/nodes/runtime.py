@@ -55,11 +55,12 @@ def make_executor(context=None):
     return SingleThreadedExecutor(context=context)
 
 
-def wants_help(args, exe, doc):
+def wants_help(args, exe, doc, params=()):
     """
     Print the usage of node executable ``exe`` and return True if ``args`` ask for it.
 
-    Only the arguments before ``--ros-args`` count (``-h``/``--help``).
+    Only the arguments before ``--ros-args`` count (``-h``/``--help``). The usage lists
+    the mission parameters and the node's own ``params`` (:class:`~.parameters.Param`).
     """
     import sys
     argv = list(sys.argv[1:] if args is None else args)
@@ -70,21 +71,25 @@ def wants_help(args, exe, doc):
     print(f'usage: ros2 run booby_inspection {exe} --ros-args --params-file '
           'config/mission.yaml -p use_sim_time:=true [-p NAME:=VALUE ...]\n')
     print((doc or '').strip())
-    print('\nmission parameters (config/mission.yaml):')
+    print('\nmission parameters (config/mission.yaml; read-only):')
     for name, (default, text) in MISSION_PARAMS.items():
         print(f'  {name:<24} {text} (default {default!r})')
-    print('\nnode parameters and topics: docs/ros_interfaces.md')
+    if params:
+        print(f'\n{exe} parameters:')
+        for p in params:
+            print(f'  {p.name:<24} {p.text} (default {p.default!r})')
+    print('\ntopics, payloads and QoS: docs/ros_interfaces.md')
     return True
 
 
-def run_node(factory, args=None, exe=None, doc=None):
+def run_node(factory, args=None, exe=None, doc=None, params=()):
     """
     Jazzy-style main: init, build the node, spin until it finishes or is interrupted.
 
     ``factory()`` builds the node; a node with a ``finished`` attribute ends the spin
     when it becomes True and its ``exit_code`` is returned. Blocks until then.
     """
-    if exe is not None and wants_help(args, exe, doc):
+    if exe is not None and wants_help(args, exe, doc, params):
         return 0
     rclpy.init(args=args)
     node = None

@@ -26,8 +26,8 @@ from .diagnostics import Diagnostics, guarded, Watchdog
 from .faults import declare_faults, faulty, TurnFaults
 from .flight_backend import SimFlightBackend
 from .log_reader import LogReader
-from .parameters import (declare, declare_exit_on_end, declare_fleet, declare_mission_config,
-                         load_mission_map)
+from .parameters import (declare, declare_fleet, declare_mission_config, declare_params,
+                         EXIT_ON_END, load_mission_map, Param)
 from .runtime import run_node, steady_clock, wait_acked
 from .. import ros_protocol as rp
 from ..core.errors import ConfigError
@@ -35,6 +35,18 @@ from ..core.replica import MissionReplica, ReplicaError
 from ..core.world import WorldRuleError
 
 MAX_GAP = 100000    # log entries a replica buffers ahead of a gap (then: fatal)
+PARAMS = (
+    Param('altitude', 1.0, 'flight altitude above the pipes (m)', lo=0.0),
+    Param('heartbeat_period', 0.2, 'wall s between heartbeats on /booby/<uav>/heartbeat',
+          lo=0.01),
+    Param('pose_period', 0.1, 'least wall s between /<uav>/pose messages (the latest arrival; '
+          '/<uav>/path has every one)', lo=0.01),
+    Param('end_linger', 1.0, 'wall s the node stays after the mission before it ends, so '
+          'subscribers get the final path, pose and status (then up to as long again until '
+          'its readers acknowledged them)', lo=0.0),
+    Param('stall_report', 5.0, 'wall s a callback may run before its stack is logged', lo=0.0),
+    EXIT_ON_END,
+)
 
 
 class UavNode(Node):
@@ -57,22 +69,8 @@ class UavNode(Node):
         self.name = declare(self, 'uav_name', name or 'cf1', "this UAV's name in the fleet file",
                             read_only=True)
         self.config = config or declare_mission_config(self)
-        self.altitude = declare(self, 'altitude', 1.0, 'flight altitude above the pipes (m)',
-                                lo=0.0)
-        self.exit_on_end = declare_exit_on_end(self)
-        self.end_linger = declare(self, 'end_linger', 1.0,
-                                  'wall s the node stays after the mission before it ends, so '
-                                  'subscribers get the final path, pose and status (then up '
-                                  'to as long again until its readers acknowledged them)',
-                                  lo=0.0)
-        heartbeat_period = declare(self, 'heartbeat_period', 0.2,
-                                   'wall s between heartbeats on /booby/<uav>/heartbeat',
-                                   lo=0.01)
-        stall_report = declare(self, 'stall_report', 5.0,
-                               'wall s a callback may run before its stack is logged', lo=0.0)
-        pose_period = declare(self, 'pose_period', 0.1,
-                              'least wall s between /<uav>/pose messages (the latest arrival; '
-                              '/<uav>/path has every one)', lo=0.01)
+        self.p = p = declare_params(self, PARAMS)
+        self.altitude = p.altitude
         faults = declare_faults(self)
         self.answer_turn = TurnFaults.declare(self).wrap(self, self.answer_turn)
         self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
@@ -128,11 +126,11 @@ class UavNode(Node):
         self.create_subscription(String, rp.TOPIC_ROLES, self.on_roles, latched)
         steady = steady_clock()
         self.timer = self.create_timer(0.05, self.tick, clock=steady)
-        self.pose_timer = self.create_timer(pose_period, self.publish_latest_pose, clock=steady)
+        self.pose_timer = self.create_timer(p.pose_period, self.publish_latest_pose, clock=steady)
         self.path_timer = self.create_timer(1.0, self.publish_path, clock=steady)
         # heartbeats from a thread of their own: a long callback or a starved executor
         # does not make a live UAV look dead (a hung one is lost by the world's turn_timeout)
-        self.watchdog = Watchdog(self, heartbeat_period, self.heartbeat, stall_s=stall_report)
+        self.watchdog = Watchdog(self, p.heartbeat_period, self.heartbeat, stall_s=p.stall_report)
 
     def heartbeat(self):
         """Watchdog thread (and the end entry): tell the world this UAV is alive (non-blocking)."""
@@ -199,9 +197,9 @@ class UavNode(Node):
     def tick(self):
         """Steady timer: announce readiness once the replica and the DDS links are up; end."""
         self.diag.maybe_publish()
-        if self.ended_at is not None and self.exit_on_end and \
-                time.monotonic() - self.ended_at >= self.end_linger:
-            late = wait_acked([self.path_pub, self.status_pub], self.end_linger)
+        if self.ended_at is not None and self.p.exit_on_end and \
+                time.monotonic() - self.ended_at >= self.p.end_linger:
+            late = wait_acked([self.path_pub, self.status_pub], self.p.end_linger)
             if late:
                 self.get_logger().warning('ending with samples not acknowledged by every '
                                           f'reader on {", ".join(late)}')
@@ -354,8 +352,8 @@ class UavNode(Node):
 
     def publish_status(self, done=False):
         """Publish the role/mode status (latched JSON) when it changed."""
-        st = self.replica.team.agents[self.me].st
-        status = ('done' if done else st.role, int(st.zone), 'ars' if st.ars else 'default')
+        role, zone = self.replica.status(self.me)
+        status = ('done' if done else role, int(zone), self.replica.mode(self.me))
         if status != self.last_status:
             self.last_status = status
             self.status_pub.publish(String(data=rp.encode(
@@ -382,7 +380,7 @@ def _name_from_args():
 
 def main(args=None):
     """Run one uav node (``ros2 run booby_inspection uav --ros-args -p uav_name:=cf1``)."""
-    return run_node(UavNode, args, 'uav', __doc__)
+    return run_node(UavNode, args, 'uav', __doc__, PARAMS)
 
 
 if __name__ == '__main__':

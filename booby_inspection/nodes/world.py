@@ -26,24 +26,45 @@ import time
 
 import numpy as np
 from rclpy.node import Node
-from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
-from visualization_msgs.msg import MarkerArray
 
-from .conversions import clock_message, coverage_values, grid_message, markers_message
 from .diagnostics import check_sender, Diagnostics, guarded
 from .faults import declare_faults
-from .liveness import Liveness
 from .log_fanout import LogFanout
-from .parameters import (declare, declare_exit_on_end, declare_fleet, declare_mission_config,
-                         load_mission_map)
-from .runtime import run_node, steady_clock, wait_acked
+from .parameters import (declare_fleet, declare_mission_config, declare_params, EXIT_ON_END,
+                         load_mission_map, Param)
+from .runtime import run_node, steady_clock
+from .startup import StartGate
+from .world_display import WorldDisplay
 from .. import ros_protocol as rp
-from ..core.config import resolve_path
 from ..core.engine import Idle, MissionEngine, MissionOver, Turn
 from ..core.errors import BoobyInputError
+from ..core.liveness import Liveness
 from ..core.mission_log import MissionLog
+from ..core.mission_setup import mission_defects
 from ..core.world import WorldRuleError
+
+PARAMS = (
+    Param('turn_timeout', 10.0, 'wall s a UAV may take to answer its turn; a UAV that '
+          'heartbeats but does not answer is then lost', lo=0.0),
+    Param('heartbeat_timeout', 2.0, 'wall s without a heartbeat after which a UAV is lost '
+          '(while others are heard)', lo=0.0),
+    Param('retry_period', 1.0, 'wall s without an answer before a turn is sent again', lo=0.01),
+    Param('start_timeout', 120.0, 'wall s to wait for every node to be ready', lo=0.0),
+    Param('start_delay', 1.0, 'wall s between "every node ready" and the start, so observers '
+          '(RViz, loggers) discover the publishers', lo=0.0),
+    Param('expect_metrics', True, 'wait for the metrics node before starting / ending'),
+    Param('clock_period', 0.1, 'least wall s between /clock messages; 0 = every event (each '
+          'costs every node ~0.4 ms of CPU)', lo=0.0),
+    Param('log_period', 0.2, 'least wall s between /booby/log batches, and between the '
+          "background batches on every UAV's turn topic", lo=0.0),
+    Param('coverage_every', 200, 'publish the coverage grid every this many arrivals', lo=1),
+    Param('real_time_factor', 0.0, 'sim s per wall s the mission may run at most (0 = as fast '
+          'as the UAVs answer)', lo=0.0),
+    Param('end_ack_timeout', 3.0, 'wall s the node waits at the end for every reader of the '
+          'coverage, markers, detections and summary to acknowledge them', lo=0.0),
+    EXIT_ON_END,
+)
 
 
 class WorldNode(Node):
@@ -61,66 +82,25 @@ class WorldNode(Node):
                  **kwargs):
         super().__init__('world', **kwargs)
         self.config = config or declare_mission_config(self)
-        self.turn_timeout = declare(self, 'turn_timeout', 10.0,
-                                    'wall s a UAV may take to answer its turn; a UAV that '
-                                    'heartbeats but does not answer is then lost', lo=0.0)
-        self.start_timeout = declare(self, 'start_timeout', 120.0,
-                                     'wall time to wait for every node to be ready (s)', lo=0.0)
-        self.expect_metrics = declare(self, 'expect_metrics', True,
-                                      'wait for the metrics node before starting / ending')
-        self.start_delay = declare(self, 'start_delay', 1.0,
-                                   'wall time between "every node ready" and the start, so '
-                                   'observers (RViz, loggers) discover the publishers (s)',
-                                   lo=0.0)
-        self.clock_period = declare(self, 'clock_period', 0.1,
-                                    'least wall time between /clock messages (s); 0 = every '
-                                    'event (each costs every node ~0.4 ms of CPU)', lo=0.0)
-        log_period = declare(self, 'log_period', 0.2,
-                             'least wall time between /booby/log batches, and between the '
-                             "background batches on every UAV's turn topic (s)", lo=0.0)
-        self.coverage_every = declare(self, 'coverage_every', 200,
-                                      'publish the coverage grid every this many arrivals', lo=1)
-        heartbeat_timeout = declare(
-            self, 'heartbeat_timeout', 2.0,
-            'wall s without a heartbeat after which a UAV is lost (while others are heard)',
-            lo=0.0)
-        self.retry_period = declare(self, 'retry_period', 1.0,
-                                    'wall s without an answer before a turn is sent again',
-                                    lo=0.01)
-        self.real_time_factor = declare(
-            self, 'real_time_factor', 0.0,
-            'sim s per wall s the mission may run at most (0 = as fast as the UAVs answer)',
-            lo=0.0)
-        self.exit_on_end = declare_exit_on_end(self)
-        self.end_ack_timeout = declare(
-            self, 'end_ack_timeout', 3.0,
-            'wall s the node waits at the end for every reader of the coverage, markers, '
-            'detections and summary to acknowledge them (a lost sample is sent again)', lo=0.0)
+        self.p = p = declare_params(self, PARAMS)
         faults = declare_faults(self)
         self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
         self.n = int(self.config.uavs)
         self.names = list(uav_names) if uav_names else declare_fleet(self, self.n)
         if defect_cells is None:
-            from ..core.defects import load_presets, make_scenario
-            presets = load_presets(resolve_path(self.config.scenarios_file))
-            defect_cells = make_scenario(self.map, self.config.severity, self.config.seed,
-                                         presets).defects
+            defect_cells = mission_defects(self.map, self.config)
         self.defect_cells = np.asarray(defect_cells, dtype=np.int64)
         self.diag = Diagnostics(self, 'world')
-        self.liveness = Liveness(self.n, heartbeat_timeout)
-        self.fanout = LogFanout(self, self.names, faults, log_period)
+        self.liveness = Liveness(self.n, p.heartbeat_timeout)
+        self.fanout = LogFanout(self, self.names, faults, p.log_period)
+        self.gate = StartGate(self, p.expect_metrics, p.start_delay, p.start_timeout)
         self.engine = MissionEngine(self.map, self.config.depot, self.defect_cells, self.config,
                                     n_uavs=self.n, uav_names=self.names,
                                     loss_source=self.loss_source)
         self.mission = MissionLog(self.engine)
 
-        self.clock_pub = self.create_publisher(Clock, rp.TOPIC_CLOCK, rp.qos('clock'))
-        self.det_pub = self.create_publisher(String, rp.TOPIC_DETECTIONS, rp.qos('ordered'))
-        self.cov_pub = self.create_publisher(type(grid_message(self.map, np.zeros(1))),
-                                             rp.TOPIC_COVERAGE, rp.qos('latched'))
-        self.marker_pub = self.create_publisher(MarkerArray, rp.TOPIC_MARKERS,
-                                                rp.qos('latched'))
-        self.summary_pub = self.create_publisher(String, rp.TOPIC_SUMMARY, rp.qos('latched'))
+        self.display = WorldDisplay(self, self.names, self.defect_cells.size, p.clock_period,
+                                    p.coverage_every)
         for u, name in enumerate(self.names):     # each UAV speaks on topics of its own
             self.create_subscription(String, rp.decision_topic(name),
                                      lambda msg, u=u: self.on_decision(msg, u),
@@ -130,18 +110,9 @@ class WorldNode(Node):
                                      rp.qos('telemetry', depth=50))
         self.verdict_sub = self.create_subscription(String, rp.TOPIC_VERDICTS, self.on_verdict,
                                                     rp.qos('ordered'))
-        self.create_subscription(String, rp.TOPIC_LOG_REQUEST, self.on_log_request,
-                                 rp.qos('ordered', depth=100))
-        self.create_subscription(String, rp.TOPIC_READY, self.on_ready,
-                                 rp.qos('latched', depth=max(100, 4 * self.n)))
-        self.create_subscription(String, rp.TOPIC_ZONES, self.on_zones, rp.qos('latched'))
         self.create_subscription(String, rp.TOPIC_METRICS, self.on_metrics, rp.qos('latched'))
 
-        self.zones = None
-        self.ready = {}
         self.metrics_final = False
-        self.found_cells = []
-        self.n_arrivals = 0
         self.started = None          # wall time of the start
         self.open = None             # the open turn: (seq, uav, wall sent, deadline, retry at)
         self.candidate = None        # a zone claim awaiting central_control's verdict
@@ -151,11 +122,7 @@ class WorldNode(Node):
         self.error = None
         self.finished = False
         self.exit_code = 0
-        self._t_clock = -math.inf
-        self._last_clock = -1.0
         self._wake = None            # one-shot timer of a paced (real_time_factor) mission
-        self._t_created = time.monotonic()
-        self._t_ready = None
         self._t_end = None
         self._t_repeat = 0.0
         self.timer = self.create_timer(0.05, self.tick, clock=steady_clock())
@@ -164,51 +131,12 @@ class WorldNode(Node):
             f'{self.defect_cells.size} hidden defects ({self.config.severity}, seed '
             f'{self.config.seed}); waiting for the fleet')
 
-    # -- start-up ------------------------------------------------------------
-    @guarded(rp.TOPIC_READY)
-    def on_ready(self, msg):
-        """Note a node's readiness (latched)."""
-        data = self.diag.decode(msg, 'ready', rp.TOPIC_READY)
-        if data is None:
-            return
-        if data['node'] == 'uav' and data.get('uav') not in self.names:
-            self.diag.reject('unknown_uav', f'ready from unknown UAV {data.get("uav")!r}')
-            return
-        self.ready[data.get('uav') or data['node']] = data
-
-    @guarded(rp.TOPIC_ZONES)
-    def on_zones(self, msg):
-        """Keep central_control's zone table (latched)."""
-        try:
-            data = rp.decode(msg.data, 'zones')
-            if data['n_cells'] != self.map.n_cells:
-                raise rp.ProtocolError(f'zone table for {data["n_cells"]} cells, map has '
-                                       f'{self.map.n_cells}')
-        except rp.ProtocolError as exc:
-            self.diag.reject('malformed', f'{rp.TOPIC_ZONES}: {exc}')
-            return
-        self.zones = data
-
     @guarded(rp.TOPIC_METRICS)
     def on_metrics(self, msg):
         """Note the metrics node's report; the final one lets the world end."""
         data = self.diag.decode(msg, 'metrics', rp.TOPIC_METRICS)
         if data is not None and data['final']:
             self.metrics_final = True
-
-    def _all_ready(self):
-        if self.zones is None or any(name not in self.ready for name in self.names):
-            return False
-        if self.expect_metrics and 'metrics' not in self.ready:
-            return False
-        bad = [n for n in self.names if self.ready[n].get('checksum') != self.zones['checksum']]
-        if bad:
-            raise BoobyInputError(f'UAVs {bad} built different zones than central_control')
-        if any(p.get_subscription_count() < 1 for p in self.fanout.turn_pubs):
-            return False
-        if self.verdict_sub.get_publisher_count() < 1:    # central_control's verdicts
-            return False
-        return self.fanout.log_pub.get_subscription_count() >= 1 + int(self.expect_metrics)
 
     def tick(self):
         """Steady 50 ms timer: start when all are ready; watch the open turn; end the node."""
@@ -217,35 +145,22 @@ class WorldNode(Node):
         self.diag.maybe_publish()
         now = time.monotonic()
         if self.started is None:
-            self._wait_for_start(now)
+            verdict = self.gate.poll()
+            if verdict is True:
+                self.start()
+            elif verdict:
+                self._fail(verdict)
         elif self.open is not None:
             self._watch_turn(now)
         elif self.mission.over:
             self._wind_down(now)
 
-    def _wait_for_start(self, now):
-        try:
-            ready = self._all_ready()
-        except BoobyInputError as exc:
-            self._fail(str(exc))
-            return
-        if ready and self._t_ready is None:
-            self._t_ready = now
-            self.get_logger().info('every node is ready; mission starts in '
-                                   f'{self.start_delay:g} s')
-        if ready and now - self._t_ready >= self.start_delay:
-            self.start()
-        elif now - self._t_created > self.start_timeout:
-            missing = [n for n in self.names + ['metrics'] if n not in self.ready]
-            self._fail(f'not every node became ready within {self.start_timeout:g} s '
-                       f'(missing: {", ".join(missing) or "zones/subscriptions"})')
-
     def start(self):
         """Start the mission: every UAV's first turn (non-blocking)."""
         self.get_logger().info('mission starts')
         self.started = time.monotonic()
-        self.liveness.start()
-        self.publish_coverage()
+        self.liveness.start(self.started)
+        self.display.coverage(self.engine.world)
         self.advance()
 
     def _fail(self, message):
@@ -260,8 +175,8 @@ class WorldNode(Node):
         if self.open is not None or self.finished or self.mission.over:
             return
         horizon = math.inf
-        if self.real_time_factor > 0:
-            horizon = (time.monotonic() - self.started) * self.real_time_factor
+        if self.p.real_time_factor > 0:
+            horizon = (time.monotonic() - self.started) * self.p.real_time_factor
         try:
             step = self.mission.advance(horizon)
         except Exception as exc:  # noqa: B902 - the engine refused: the mission cannot go on
@@ -280,14 +195,14 @@ class WorldNode(Node):
         for entry in self.mission.entries[len(self.fanout):]:
             self.fanout.append(entry)
             if entry.get('arrival'):
-                self._arrived(entry['arrival'], entry['t'])
+                self.display.arrived(entry['arrival'], entry['t'], self.engine.world)
 
     def _open_turn(self, step):
         now = time.monotonic()
         seq = self.mission.open_turn[0]
-        self.open = (seq, step.uav, now, now + self.turn_timeout, now + self.retry_period)
+        self.open = (seq, step.uav, now, now + self.p.turn_timeout, now + self.p.retry_period)
         self.candidate = None
-        self._publish_clock(step.time)
+        self.display.clock(step.time)
         self.fanout.send_turn(step.uav)
         nxt = self.engine.upcoming(exclude=step.uav)
         if nxt >= 0 and self.liveness.reachable(nxt):
@@ -298,7 +213,7 @@ class WorldNode(Node):
         """With a real_time_factor: advance again once the wall clock reaches sim ``until`` s."""
         if self._wake is not None:
             self.destroy_timer(self._wake)
-        delay = max(0.001, self.started + until / self.real_time_factor - time.monotonic())
+        delay = max(0.001, self.started + until / self.p.real_time_factor - time.monotonic())
 
         def wake():
             self.destroy_timer(self._wake)
@@ -314,54 +229,53 @@ class WorldNode(Node):
         except (WorldRuleError, BoobyInputError) as exc:
             self.diag.reject('invalid', f'decision of {self.names[uav]}: {exc}')
             return
-        self._publish_entries()
         self.fanout.ack(uav, seq + 1)
         self.t_waiting += time.monotonic() - self.open[2]
         self.n_turns += 1
-        self.open = None
-        self.candidate = None
-        self.advance()
+        self._close_turn()
 
     def _watch_turn(self, now):
         seq, uav, _, deadline, retry_at = self.open
-        if self.liveness.stale(uav):
+        if self.liveness.stale(uav, now):
             self._gone(uav, 'no heartbeat')
         elif now > deadline:
             if self.candidate is not None:      # the UAV answered; the judge did not
                 self._fail(f'central_control did not judge the zone claim of '
-                           f'{self.names[uav]} at turn {seq} within {self.turn_timeout:g} s')
+                           f'{self.names[uav]} at turn {seq} within {self.p.turn_timeout:g} s')
             elif all(u in self.liveness.dead or u == uav for u in range(self.n)):
                 self._fail(f'UAV {self.names[uav]}, the last one, did not answer turn {seq} '
-                           f'within {self.turn_timeout:g} s')
+                           f'within {self.p.turn_timeout:g} s')
             else:   # alive (heartbeats) but not answering: hung software is as good as lost
-                self._gone(uav, f'turn {seq} not answered within {self.turn_timeout:g} s')
+                self._gone(uav, f'turn {seq} not answered within {self.p.turn_timeout:g} s')
         elif now >= retry_at:      # the turn or the answer may have been lost: send again
-            self.open = self.open[:4] + (now + self.retry_period,)
+            self.open = self.open[:4] + (now + self.p.retry_period,)
             self.fanout.resend(uav, seq)
 
     def _gone(self, uav, reason):
         """Close the open turn unanswered: its UAV is dead or hung."""
         self._declare_dead(uav, reason)
         self.mission.gone(uav)
+        self._close_turn()
+
+    def _close_turn(self):
+        """Publish the closed turn's entry; go on to the next turn."""
         self._publish_entries()
-        self.open = None
-        self.candidate = None
+        self.open = self.candidate = None
         self.advance()
 
     def loss_source(self, clock):
-        """Engine, before every event: the UAVs found dead (lost at ``clock`` s)."""
-        if self.liveness.t_any is None:
-            return ()
-        out = []
-        for u in range(self.n):
-            if u not in self.liveness.dead and not self.engine.done[u] and \
-                    self.liveness.stale(u):
-                self._declare_dead(u, 'no heartbeat')
-                out.append(u)
-        return out
+        """Engine, before every event: the flying UAVs found dead (lost at ``clock`` s)."""
+        lost = self.liveness.lost_now([u for u in range(self.n) if not self.engine.done[u]],
+                                      time.monotonic())
+        for u in lost:
+            self._log_loss(u, 'no heartbeat')
+        return lost
 
     def _declare_dead(self, uav, reason):
         self.liveness.dead.add(uav)
+        self._log_loss(uav, reason)
+
+    def _log_loss(self, uav, reason):
         self.get_logger().warning(
             f'UAV {self.names[uav]} lost ({reason}; heard {self.liveness.quiet_for(uav):.2f} s '
             f'ago, heartbeat_timeout {self.liveness.timeout:g} s); lost at t = '
@@ -370,35 +284,31 @@ class WorldNode(Node):
     def _end(self, over):
         result = self.engine.result(
             'booby', severity=self.config.severity, decision_time=self.mission.decide_s,
-            planning_time=float(self.zones.get('planning_s', 0.0)),
+            planning_time=float(self.gate.zones.get('planning_s', 0.0)),
             wall_time=time.monotonic() - self.started)
         for u in range(self.n):
             if u not in self.liveness.dead:
                 self.fanout.send_turn(u)
         self.fanout.flush(self.liveness.reachable, force=True)
-        self._publish_clock(over.time, force=True)
-        self.publish_coverage()
+        self.display.clock(over.time, force=True)
+        self.display.coverage(self.engine.world)
         self.result = result
-        self.summary_pub.publish(String(data=rp.encode(
-            'summary', result=rp.json_ready(result.to_dict()), decision_s=result.decision_time,
-            planning_s=result.planning_time)))
-        lost = ', '.join(f'{self.names[u]} at {t.lost_at:.1f} s' for u, t
-                         in enumerate(result.tours) if t.lost_at is not None)
+        self.display.summary(result)
+        lost = [f'{t.name} at {t.lost_at:.1f} s' for t in result.tours if t.lost_at is not None]
+        per_turn = 1e3 / max(1, self.n_turns)
         self.get_logger().info(
             f'mission complete: {self.map.n_cells} cells inspected by t = {over.time:.1f} s, '
-            f'{len(self.found_cells)} defects found, UAVs lost: {lost or "none"}, '
-            f'{self.diag.rejected} inputs rejected; {self.n_turns} turns in '
-            f'{result.wall_time:.2f} s wall, '
-            f'{1e3 * self.t_waiting / max(1, self.n_turns):.3f} ms per turn waiting for the UAV '
-            f'(their own decision time {1e3 * result.decision_time / max(1, self.n_turns):.3f}'
-            ' ms)')
+            f'{len(self.display.found_cells)} defects found, UAVs lost: '
+            f'{", ".join(lost) or "none"}, {self.diag.rejected} inputs rejected; {self.n_turns} '
+            f'turns in {result.wall_time:.2f} s wall, {per_turn * self.t_waiting:.3f} ms per '
+            f'turn waiting for the UAV (its own {per_turn * result.decision_time:.3f} ms)')
 
     def _wind_down(self, now):
         """After the end: repeat it to the readers behind, then end once metrics reported."""
         if self._t_end is None:
             self._t_end = self._t_repeat = now
         behind = self.fanout.behind([u for u in range(self.n) if u not in self.liveness.dead])
-        if now - self._t_repeat >= self.retry_period:
+        if now - self._t_repeat >= self.p.retry_period:
             # a lost last message has no later one to reveal the gap: send the end again to
             # the UAVs whose heartbeat has not acknowledged it, and on /booby/log (nodes
             # that have ended ignore it) until the metrics node reports
@@ -407,45 +317,15 @@ class WorldNode(Node):
                 self.fanout.resend(u)
             self.fanout.repeat_last()
         settled = not behind or now - self._t_end > 5.0
-        if self.exit_on_end and settled and (self.metrics_final or not self.expect_metrics
-                                             or now - self._t_end > 30.0):
-            if not self.metrics_final and self.expect_metrics:
+        metrics_done = self.metrics_final or not self.p.expect_metrics or now - self._t_end > 30
+        if self.p.exit_on_end and settled and metrics_done:
+            if not self.metrics_final and self.p.expect_metrics:
                 self.get_logger().warning('metrics did not report within 30 s; ending')
-            late = wait_acked([self.cov_pub, self.marker_pub, self.det_pub, self.summary_pub],
-                              self.end_ack_timeout)
+            late = self.display.wait_acked(self.p.end_ack_timeout)
             if late:
                 self.get_logger().warning('ending with samples not acknowledged by every '
                                           f'reader on {", ".join(late)}')
             self.finished = True
-
-    # -- what the world publishes ----------------------------------------------
-    def _publish_clock(self, now, force=False):
-        wall = time.monotonic()
-        if now != self._last_clock and (force or wall - self._t_clock >= self.clock_period):
-            self._last_clock = now
-            self._t_clock = wall
-            self.clock_pub.publish(clock_message(now))
-
-    def _arrived(self, arrival, t):
-        """Publish what a logged arrival shows: /clock, a detection, the coverage now and then."""
-        self._publish_clock(t)
-        self.n_arrivals += 1
-        if arrival['defect']:
-            cell = int(arrival['cell'])
-            self.found_cells.append(cell)
-            row, col = (int(v) for v in self.map.cells[cell])
-            x, y = (float(v) for v in self.map.xy[cell])
-            self.det_pub.publish(String(data=rp.encode(
-                'detection', uav=self.names[arrival['uav']], uav_index=int(arrival['uav']),
-                cell=cell, row=row, col=col, x=x, y=y, t=float(t), found=len(self.found_cells),
-                total=int(self.defect_cells.size))))
-        if self.n_arrivals % int(self.coverage_every) == 0:
-            self.publish_coverage()
-
-    def publish_coverage(self):
-        """Publish the coverage grid (100 inspected, 0 not yet, -1 no pipe) and the markers."""
-        self.cov_pub.publish(grid_message(self.map, coverage_values(self.engine.world)))
-        self.marker_pub.publish(markers_message(self.map, self.found_cells))
 
     # -- what the UAVs say ---------------------------------------------------
     @guarded('/booby/<uav>/decision')
@@ -480,7 +360,7 @@ class WorldNode(Node):
 
     def zone_count(self):
         """Return the number of zones in central_control's table."""
-        return int(self.zones['k']) if self.zones else 0
+        return int(self.gate.zones['k']) if self.gate.zones else 0
 
     @guarded(rp.TOPIC_VERDICTS)
     def on_verdict(self, msg):
@@ -505,30 +385,13 @@ class WorldNode(Node):
         data = self.diag.decode(msg, 'heartbeat', 'heartbeat')
         if data is None or not check_sender(self.diag, data, self.names[u], 'heartbeat'):
             return
-        self.liveness.beat(u)
+        self.liveness.beat(u, time.monotonic())
         self.fanout.ack(u, data.get('seq'))
-
-    @guarded(rp.TOPIC_LOG_REQUEST)
-    def on_log_request(self, msg):
-        """Replay the published log from a seq on /booby/log (a reader missed entries)."""
-        try:
-            data = rp.decode(msg.data, 'log_request')
-            start = rp._int(data['from'], 'from')
-            if start < 0:
-                raise rp.ProtocolError(f'from {start} < 0')
-        except rp.ProtocolError as exc:
-            self.diag.reject('malformed', f'log request: {exc}')
-            return
-        count = self.fanout.replay(start)
-        if count:
-            self.diag.notes['replays'] = self.diag.notes.get('replays', 0) + 1
-            self.get_logger().info(f'replayed log entries {start}..{start + count - 1} for '
-                                   f'{data["node"]!r:.40}')
 
 
 def main(args=None):
     """Run the world node (``ros2 run booby_inspection world``); blocks until it ends."""
-    return run_node(WorldNode, args, 'world', __doc__)
+    return run_node(WorldNode, args, 'world', __doc__, PARAMS)
 
 
 if __name__ == '__main__':

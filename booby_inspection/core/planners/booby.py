@@ -414,6 +414,10 @@ class BoobyTeam:
         st = self.agents[uav].st
         return st.role, st.zone
 
+    def mode(self, uav):
+        """Return ``uav``'s next-location mode: 'ars' (searching around a defect) or 'default'."""
+        return 'ars' if self.agents[uav].st.ars else 'default'
+
 
 class BoobyPolicy(Policy):
     """The whole booby system in one process: central control plus one agent per UAV."""

@@ -1,0 +1,106 @@
+"""The world's start gate: every node ready, central_control's zones in, every link matched."""
+
+import time
+
+from std_msgs.msg import String
+
+from .diagnostics import guarded
+from .. import ros_protocol as rp
+
+
+class StartGate:
+    """
+    Decides when the world may start the mission; non-blocking.
+
+    It reads the latched ``/booby/ready`` (every UAV with the zone checksum it built,
+    central_control, metrics) and ``/booby/zones``; :meth:`poll` says *start* once
+    all are in, every turn topic and the log have their readers and the verdicts a
+    writer, and ``start_delay`` s passed (observers discover the publishers); it
+    says why not once ``start_timeout`` s passed without that.
+
+    :param node: the world node (it has ``diag``, ``map``, ``names``, ``fanout``,
+        ``verdict_sub``).
+    :param expect_metrics: whether the metrics node must be ready too.
+    :param start_delay: wall s between "all ready" and the start.
+    :param start_timeout: wall s to wait for all to be ready.
+
+    """
+
+    def __init__(self, node, expect_metrics, start_delay, start_timeout):
+        self.node = node
+        self.expect_metrics = expect_metrics
+        self.start_delay = float(start_delay)
+        self.start_timeout = float(start_timeout)
+        self.zones = None            # central_control's zone table (payload)
+        self.ready = {}              # node or UAV name -> its ready payload
+        self._t_created = time.monotonic()
+        self._t_ready = None
+        node.create_subscription(String, rp.TOPIC_READY, self.on_ready,
+                                 rp.qos('latched', depth=max(100, 4 * len(node.names))))
+        node.create_subscription(String, rp.TOPIC_ZONES, self.on_zones, rp.qos('latched'))
+
+    @property
+    def diag(self):
+        """Return the world's Diagnostics (for :func:`guarded`)."""
+        return self.node.diag
+
+    @guarded(rp.TOPIC_READY)
+    def on_ready(self, msg):
+        """Note a node's readiness (latched)."""
+        data = self.diag.decode(msg, 'ready', rp.TOPIC_READY)
+        if data is None:
+            return
+        if data['node'] == 'uav' and data.get('uav') not in self.node.names:
+            self.diag.reject('unknown_uav', f'ready from unknown UAV {data.get("uav")!r:.40}')
+            return
+        self.ready[data.get('uav') or data['node']] = data
+
+    @guarded(rp.TOPIC_ZONES)
+    def on_zones(self, msg):
+        """Keep central_control's zone table (latched)."""
+        try:
+            data = rp.decode(msg.data, 'zones')
+            if data['n_cells'] != self.node.map.n_cells:
+                raise rp.ProtocolError(f'zone table for {data["n_cells"]} cells, map has '
+                                       f'{self.node.map.n_cells}')
+        except rp.ProtocolError as exc:
+            self.diag.reject('malformed', f'{rp.TOPIC_ZONES}: {exc}')
+            return
+        self.zones = data
+
+    def links_up(self):
+        """Whether every UAV reads its turn topic, the log has its readers, verdicts a writer."""
+        fanout = self.node.fanout
+        return (all(p.get_subscription_count() >= 1 for p in fanout.turn_pubs)
+                and self.node.verdict_sub.get_publisher_count() >= 1
+                and fanout.log_pub.get_subscription_count() >= 1 + int(self.expect_metrics))
+
+    def _all_in(self):
+        names = self.node.names
+        if self.zones is None or any(name not in self.ready for name in names):
+            return False
+        if self.expect_metrics and 'metrics' not in self.ready:
+            return False
+        bad = [n for n in names if self.ready[n].get('checksum') != self.zones['checksum']]
+        if bad:
+            raise rp.ProtocolError(f'UAVs {bad} built different zones than central_control')
+        return self.links_up()
+
+    def poll(self):
+        """Return True to start now, False to wait, or a message saying why the start failed."""
+        now = time.monotonic()
+        try:
+            ready = self._all_in()
+        except rp.ProtocolError as exc:
+            return str(exc)
+        if ready and self._t_ready is None:
+            self._t_ready = now
+            self.node.get_logger().info('every node is ready; mission starts in '
+                                        f'{self.start_delay:g} s')
+        if ready and now - self._t_ready >= self.start_delay:
+            return True
+        if now - self._t_created > self.start_timeout:
+            missing = [n for n in self.node.names + ['metrics'] if n not in self.ready]
+            return (f'not every node became ready within {self.start_timeout:g} s (missing: '
+                    f'{", ".join(missing) or "zones/subscriptions"})')
+        return False

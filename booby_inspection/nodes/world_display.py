@@ -1,0 +1,82 @@
+"""What the world node shows observers: /clock, detections, coverage, markers, the summary."""
+
+import math
+import time
+
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import String
+from visualization_msgs.msg import MarkerArray
+
+from .conversions import clock_message, coverage_values, grid_message, markers_message
+from .runtime import wait_acked
+from .. import ros_protocol as rp
+
+
+class WorldDisplay:
+    """
+    The world's observer-facing publishers; non-blocking but :meth:`wait_acked`.
+
+    :param node: the world node.
+    :param names: the fleet's names.
+    :param n_defects: hidden defects (the detections' ``total``).
+    :param clock_period: least wall s between /clock messages (0: every event).
+    :param coverage_every: publish the coverage grid every this many arrivals.
+
+    """
+
+    def __init__(self, node, names, n_defects, clock_period, coverage_every):
+        self.map = node.map
+        self.names = names
+        self.n_defects = int(n_defects)
+        self.clock_period = float(clock_period)
+        self.coverage_every = int(coverage_every)
+        self.clock_pub = node.create_publisher(Clock, rp.TOPIC_CLOCK, rp.qos('clock'))
+        self.det_pub = node.create_publisher(String, rp.TOPIC_DETECTIONS, rp.qos('ordered'))
+        self.cov_pub = node.create_publisher(type(grid_message(self.map, [0])),
+                                             rp.TOPIC_COVERAGE, rp.qos('latched'))
+        self.marker_pub = node.create_publisher(MarkerArray, rp.TOPIC_MARKERS, rp.qos('latched'))
+        self.summary_pub = node.create_publisher(String, rp.TOPIC_SUMMARY, rp.qos('latched'))
+        self.found_cells = []
+        self.n_arrivals = 0
+        self._t_clock = -math.inf
+        self._last_clock = -1.0
+
+    def clock(self, now, force=False):
+        """Publish /clock at sim time ``now`` (s), at most every ``clock_period`` wall s."""
+        wall = time.monotonic()
+        if now != self._last_clock and (force or wall - self._t_clock >= self.clock_period):
+            self._last_clock = now
+            self._t_clock = wall
+            self.clock_pub.publish(clock_message(now))
+
+    def arrived(self, arrival, t, world):
+        """Show a logged ``arrival`` at ``t`` s: /clock, a detection, the coverage now and then."""
+        self.clock(t)
+        self.n_arrivals += 1
+        if arrival['defect']:
+            cell = int(arrival['cell'])
+            self.found_cells.append(cell)
+            row, col = (int(v) for v in self.map.cells[cell])
+            x, y = (float(v) for v in self.map.xy[cell])
+            self.det_pub.publish(String(data=rp.encode(
+                'detection', uav=self.names[arrival['uav']], uav_index=int(arrival['uav']),
+                cell=cell, row=row, col=col, x=x, y=y, t=float(t), found=len(self.found_cells),
+                total=self.n_defects)))
+        if self.n_arrivals % self.coverage_every == 0:
+            self.coverage(world)
+
+    def coverage(self, world):
+        """Publish the coverage grid (100 inspected, 0 not yet, -1 no pipe) and the markers."""
+        self.cov_pub.publish(grid_message(self.map, coverage_values(world)))
+        self.marker_pub.publish(markers_message(self.map, self.found_cells))
+
+    def summary(self, result):
+        """Publish the authoritative MissionResult (latched), for the metrics node's check."""
+        self.summary_pub.publish(String(data=rp.encode(
+            'summary', result=rp.json_ready(result.to_dict()), decision_s=result.decision_time,
+            planning_s=result.planning_time)))
+
+    def wait_acked(self, timeout_s):
+        """Block up to ``timeout_s`` until every reader has the last samples; return the late."""
+        return wait_acked([self.cov_pub, self.marker_pub, self.det_pub, self.summary_pub],
+                          timeout_s)
