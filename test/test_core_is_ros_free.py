@@ -1,4 +1,4 @@
-"""booby_inspection.core must import without rclpy (DESIGN.md section 2)."""
+"""booby_inspection.core must import without rclpy: the nodes wrap it, it never needs ROS."""
 
 import json
 import os

@@ -1,5 +1,5 @@
 """
-Flight and battery model (paper Table 2, Eq. 4; DESIGN section 3).
+Flight and battery model (paper Table 2, Eq. 4).
 
 Flight is a straight line at constant speed v (m/s); energy is mu (J/s) per second
 of flight or dwell, so a leg of d metres costs ``mu * d / v`` joules. A UAV never

@@ -17,7 +17,7 @@ driver steps it::
         else:                               # MissionOver
             break
 
-Events, as DESIGN section 3 and the paper's assumptions have them: all UAVs start
+Events, as the paper's assumptions have them: all UAVs start
 at the depot at t = 0 and decide in index order; the next event is the earliest
 arrival (ties: lowest UAV index); on an arrival the UAV inspects its cell and
 decides again, then every UAV that said WAIT is asked again, in index order. A

@@ -17,6 +17,7 @@ are scored by the same metrics as the online ones.
 """
 
 from dataclasses import dataclass
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -56,12 +57,12 @@ class MissionContext:
 class FleetView:
     """Current positions of the UAVs: a network cell, or the depot (cell -1)."""
 
-    def __init__(self, pipe_map, depot, n_uavs):
+    def __init__(self, pipe_map, depot: Sequence[int], n_uavs: int):
         self._map = pipe_map
         self._depot = tuple(int(v) for v in depot)
         self.cell = np.full(n_uavs, -1, dtype=np.int64)
 
-    def grid(self, uav):
+    def grid(self, uav: int) -> Tuple[int, int]:
         """Grid (row, col) of ``uav``'s position."""
         c = self.cell[uav]
         if c < 0:
@@ -69,7 +70,7 @@ class FleetView:
         r, col = self._map.cells[c]
         return int(r), int(col)
 
-    def xy(self, uav):
+    def xy(self, uav: int) -> np.ndarray:
         """Metric (x, y) of ``uav``'s position (m)."""
         c = self.cell[uav]
         if c < 0:
@@ -82,18 +83,18 @@ class Policy:
 
     name = 'policy'
 
-    def reset(self, ctx):
+    def reset(self, ctx: MissionContext) -> None:
         """Initialise for a mission (called once, before t = 0)."""
         self.ctx = ctx
 
-    def decide(self, uav, now):
+    def decide(self, uav: int, now: float) -> int:
         """Return the next target cell for idle ``uav`` at time ``now`` (s), or WAIT / FINISH."""
         raise NotImplementedError
 
-    def on_inspected(self, uav, cell, defect, now):
+    def on_inspected(self, uav: int, cell: int, defect: bool, now: float) -> None:
         """Feedback after ``uav`` inspected ``cell`` at ``now`` (s); ``defect`` is what it saw."""
 
-    def on_uav_lost(self, uav, now):
+    def on_uav_lost(self, uav: int, now: float) -> None:
         """
         Handle the fleet learning at ``now`` (s) that ``uav`` is lost.
 
@@ -101,7 +102,7 @@ class Policy:
         back whatever else the UAV held (roles, zones, requests, planned cells).
         """
 
-    def status(self, uav):
+    def status(self, uav: int) -> Optional[Tuple[str, int]]:
         """``(role, zone)`` of ``uav`` for reports, or None when the planner has no roles."""
         return None
 
@@ -117,8 +118,8 @@ class PlanPolicy(Policy):
 
     name = 'plan'
 
-    def __init__(self, plans):
-        self.plans = [list(map(int, p)) for p in plans]
+    def __init__(self, plans: Sequence[Sequence[int]]):
+        self.plans: List[List[int]] = [list(map(int, p)) for p in plans]
         self._next = [0] * len(self.plans)
 
     def reset(self, ctx):

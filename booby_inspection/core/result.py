@@ -2,7 +2,7 @@
 MissionResult: what a mission did, the paper's five metrics, and lower bounds.
 
 One schema for the in-process simulator and the ROS ``metrics`` node. Units:
-seconds (s), metres (m), joules (J). Metrics (paper section 5.2, DESIGN section 4):
+seconds (s), metres (m), joules (J). Metrics (paper section 5.2):
 
 - ``mean_detection_time``: mean over defects of the time of their first inspection;
 - ``total_distance``: sum of the UAVs' tour lengths (battery-swap trips included,
@@ -20,6 +20,7 @@ time >= mean over defects of (depot-to-defect distance / v).
 from dataclasses import asdict, dataclass, field
 import json
 import math
+from typing import Dict, List, Optional
 
 import numpy as np
 
@@ -41,7 +42,7 @@ class UavTour:
     swaps: int = 0                                   # battery swaps at the depot
     return_distance: float = 0.0                     # m, final flight back to the depot
     roles: list = field(default_factory=list)        # [time s, role, zone] on each change
-    lost_at: float = None                            # s, when the UAV was lost (None: never)
+    lost_at: Optional[float] = None                  # s, when the UAV was lost (None: never)
 
 
 @dataclass
@@ -69,11 +70,11 @@ class MissionResult:
 
     # -- metrics -------------------------------------------------------------
     @property
-    def running_time(self):
+    def running_time(self) -> float:
         """Planner time (s): initialisation plus all decisions."""
         return self.planning_time + self.decision_time
 
-    def metrics(self):
+    def metrics(self) -> Dict[str, float]:
         """Return the five paper metrics plus makespan and counts, as a dict."""
         times = [d['time'] for d in self.defects]
         found = [t for t in times if t is not None and not math.isnan(t)]
@@ -94,7 +95,7 @@ class MissionResult:
             'mean_decision_us': 1e6 * self.decision_time / max(1, self.decisions),
         }
 
-    def bounds(self):
+    def bounds(self) -> Dict[str, float]:
         """Lower bounds of total distance (m), makespan (s) and mean detection time (s)."""
         dist = max(0, self.n_cells - self.n_uavs) * self.cell_size
         depot_detect = [d['depot_distance'] / self.speed for d in self.defects]
@@ -104,7 +105,7 @@ class MissionResult:
             'mean_detection_time': float(np.mean(depot_detect)) if depot_detect else 0.0,
         }
 
-    def bound_ratios(self):
+    def bound_ratios(self) -> Dict[str, float]:
         """Metric / lower bound for each bounded metric (>= 1; 1 is the physical limit)."""
         m = self.metrics()
         out = {}
@@ -112,7 +113,8 @@ class MissionResult:
             out[name] = m[name] / bound if bound > 0 else float('nan')
         return out
 
-    def differences(self, other, rel_tol=1e-9, abs_tol=1e-6):
+    def differences(self, other: 'MissionResult', rel_tol: float = 1e-9,
+                    abs_tol: float = 1e-6) -> List[str]:
         """
         Return how this record differs from ``other`` (a list of lines; empty: the same).
 
@@ -135,7 +137,7 @@ class MissionResult:
         return diffs
 
     # -- persistence ---------------------------------------------------------
-    def to_dict(self):
+    def to_dict(self) -> dict:
         """JSON-ready dict (record, metrics, bounds)."""
         out = asdict(self)
         out['metrics'] = self.metrics()
@@ -143,14 +145,14 @@ class MissionResult:
         out['bound_ratios'] = self.bound_ratios()
         return out
 
-    def to_json(self, path):
+    def to_json(self, path: str) -> str:
         """Write the result as JSON to ``path`` (blocks on file I/O)."""
         with open(path, 'w', encoding='utf-8') as f:
             json.dump(strict_json(self.to_dict()), f, indent=1)
         return path
 
     @classmethod
-    def from_dict(cls, data):
+    def from_dict(cls, data: dict) -> 'MissionResult':
         """Rebuild from :meth:`to_dict` output (derived keys are ignored)."""
         data = dict(data)
         if data.get('schema') != SCHEMA_VERSION:
@@ -164,7 +166,7 @@ class MissionResult:
         return cls(**data)
 
     @classmethod
-    def from_json(cls, path):
+    def from_json(cls, path: str) -> 'MissionResult':
         """Load a result written by :meth:`to_json`."""
         with open(path, encoding='utf-8') as f:
             return cls.from_dict(json.load(f))

@@ -2,7 +2,7 @@
 The authoritative mission record: exactly-once inspection and cell reservations.
 
 Every planner and the ROS ``world`` node go through this one object, so the
-world rules (DESIGN section 3) hold the same way for all of them:
+world rules hold the same way for all of them:
 
 - a network cell is inspected at most once, by the UAV that reserved it;
 - a cell is reserved by at most one UAV at a time (from the decision to fly there
@@ -44,8 +44,7 @@ class World:
         self.reserved_by = np.full(n, -1, dtype=np.int32)
         self.n_uninspected = n
         self._listeners = []
-        self.free_index = LiveCellIndex(np.arange(n), pipe_map.cells[:, 0], pipe_map.cells[:, 1])
-        self.add_listener(_IndexListener(self.free_index))
+        self._free_index = None   # built on first use: only some planners ask for it
 
     # -- listeners -----------------------------------------------------------
     def add_listener(self, listener):
@@ -66,6 +65,17 @@ class World:
     def complete(self):
         """Whether every network cell has been inspected."""
         return self.n_uninspected == 0
+
+    @property
+    def free_index(self):
+        """Return the LiveCellIndex of the free cells (built on first use, then kept in step)."""
+        if self._free_index is None:
+            cells = self.map.cells
+            live = ~self.inspected & (self.reserved_by < 0)
+            self._free_index = LiveCellIndex(np.arange(self.map.n_cells), cells[:, 0],
+                                             cells[:, 1], live)
+            self.add_listener(_IndexListener(self._free_index))
+        return self._free_index
 
     def nearest_free(self, row, col):
         """Return the free cell nearest to grid point (row, col) anywhere on the map, or -1."""

@@ -1,5 +1,5 @@
 """
-The booby-inspired heuristic (paper section 4.3; DESIGN section 4).
+The booby-inspired heuristic (paper section 4.3).
 
 Central control (``BoobyPolicy.reset``) clusters the map into zones, splits the
 fleet into ceil(U/2) primaries and floor(U/2) secondaries, and gives the primaries
@@ -34,13 +34,15 @@ in, and a ROS node running one agent reproduces the in-process mission.
 """
 
 from dataclasses import dataclass, field
+from typing import Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from .booby_board import MissionBoard
 from .booby_rules import join_fitness, role_split, temp_quota, temp_rounds
-from ..policy import FINISH, Policy, WAIT
+from ..policy import FINISH, MissionContext, Policy, WAIT
 from ..spatial_index import LiveCellIndex
+from ..zoning import Zoning
 
 PRIMARY, SECONDARY, TEMPORARY, IDLE, LOST = 'primary', 'secondary', 'temporary', 'idle', 'lost'
 
@@ -82,7 +84,7 @@ class AgentState:
 
 class BoobyAgent:
     """
-    The role state machine of one UAV (DESIGN section 4).
+    The role state machine of one UAV (see the module docstring).
 
     :param uav: its index.
     :param shared: the :class:`BoobyShared` state (board, zones, indices, world, fleet).
@@ -284,9 +286,15 @@ class BoobyAgent:
 
 
 class BoobyShared:
-    """What all agents of one process share: board, zones, per-zone free-cell indices."""
+    """
+    What all agents of one process share: board, zones, per-zone free-cell indices.
 
-    def __init__(self, ctx, zoning, params):
+    :param indexed: keep the per-zone free-cell indices (only deciding agents read them;
+        a replica that never decides saves their upkeep on every reservation).
+
+    """
+
+    def __init__(self, ctx, zoning, params, indexed=True):
         self.map = ctx.map
         self.world = ctx.world
         self.fleet = ctx.fleet
@@ -295,12 +303,14 @@ class BoobyShared:
         self.board = MissionBoard(zoning, ctx.n_uavs)
         self.centroids = np.asarray(zoning.centroids, dtype=float)
         cells = ctx.map.cells
-        self.zone_index = []
-        for members in zoning.members:
-            live = ~ctx.world.inspected[members] & (ctx.world.reserved_by[members] < 0)
-            self.zone_index.append(
-                LiveCellIndex(members, cells[members, 0], cells[members, 1], live))
-        ctx.world.add_listener(self)
+        self.zone_index = None
+        if indexed:
+            self.zone_index = []
+            for members in zoning.members:
+                live = ~ctx.world.inspected[members] & (ctx.world.reserved_by[members] < 0)
+                self.zone_index.append(
+                    LiveCellIndex(members, cells[members, 0], cells[members, 1], live))
+            ctx.world.add_listener(self)
 
     def zones_by_distance(self, xy):
         """Zone ids by the distance (m) of their centroid from point ``xy`` (ties: lower id)."""
@@ -326,7 +336,7 @@ def central_rng(seed):
     return np.random.default_rng(np.random.SeedSequence([int(seed), 0xCE47]))
 
 
-def initial_assignment(zoning, n_uavs, seed):
+def initial_assignment(zoning: Zoning, n_uavs: int, seed: int) -> List[Tuple[int, str, int]]:
     """
     Central control: [(uav, role, zone)] for every UAV (paper section 4.3.1).
 
@@ -368,12 +378,14 @@ class BoobyTeam:
 
     """
 
-    def __init__(self, ctx, zoning, params, assignment, deciders=None):
+    def __init__(self, ctx: MissionContext, zoning: Zoning, params: BoobyParams,
+                 assignment: Sequence[Tuple[int, str, int]],
+                 deciders: Optional[Iterable[int]] = None):
         self.zoning = zoning
-        self.shared = BoobyShared(ctx, zoning, params)
+        self.deciders = frozenset(range(ctx.n_uavs) if deciders is None else deciders)
+        self.shared = BoobyShared(ctx, zoning, params, indexed=bool(self.deciders))
         self.agents = [BoobyAgent(u, self.shared, agent_rng(ctx.config.seed, u))
                        for u in range(ctx.n_uavs)]
-        self.deciders = frozenset(range(ctx.n_uavs) if deciders is None else deciders)
         for uav, role, zone in sorted(assignment):
             if role == PRIMARY:
                 self.agents[uav].become_primary(zone)
@@ -387,17 +399,17 @@ class BoobyTeam:
         """Return the shared MissionBoard."""
         return self.shared.board
 
-    def on_inspected(self, uav, cell, defect):
+    def on_inspected(self, uav: int, cell: int, defect: bool) -> None:
         """Record the inspection on the board; ``uav``'s agent, if it decides here, is told."""
         self.shared.board.op_inspected(cell, defect)
         if uav in self.deciders:
             self.agents[uav].on_inspected(cell, defect)
 
-    def decide(self, uav):
+    def decide(self, uav: int) -> int:
         """Return ``uav``'s next target cell, WAIT or FINISH (it must decide here)."""
         return self.agents[uav].decide()
 
-    def uav_lost(self, uav):
+    def uav_lost(self, uav: int) -> None:
         """
         Give back what lost ``uav`` held: its open requests and its zone.
 
@@ -409,12 +421,12 @@ class BoobyTeam:
         board.op_role(uav, LOST, -1)
         self.agents[uav].st = AgentState(role=LOST)
 
-    def status(self, uav):
+    def status(self, uav: int) -> Tuple[str, int]:
         """(role, zone) of ``uav``."""
         st = self.agents[uav].st
         return st.role, st.zone
 
-    def mode(self, uav):
+    def mode(self, uav: int) -> str:
         """Return ``uav``'s next-location mode: 'ars' (searching around a defect) or 'default'."""
         return 'ars' if self.agents[uav].st.ars else 'default'
 

@@ -6,12 +6,13 @@ change goes through one of the ``op_*`` methods and is appended to ``log`` as a
 plain tuple ``(op, *args)``, so another replica reaches the same state by
 ``apply(op)`` in the same order. Reads are plain attributes.
 
-Zone states (DESIGN section 4): *available* = no primary and not inspected;
+Zone states: *available* = no primary and not inspected;
 *inspected* = every cell inspected.
 """
 
 import dataclasses
 from dataclasses import dataclass
+from typing import List, Sequence
 
 import numpy as np
 
@@ -36,7 +37,7 @@ class Request:
 class MissionBoard:
     """Shared booby state for a zoning of the map and a fleet of ``n_uavs``."""
 
-    def __init__(self, zoning, n_uavs):
+    def __init__(self, zoning, n_uavs: int):
         self.zoning = zoning
         k = zoning.k
         self.primary_of = np.full(k, -1, dtype=np.int64)     # zone -> its primary UAV
@@ -49,37 +50,37 @@ class MissionBoard:
         self._next_rid = 0
 
     # -- reads ---------------------------------------------------------------
-    def available(self, zone):
+    def available(self, zone: int) -> bool:
         """No primary and not inspected."""
         return self.primary_of[zone] < 0 and self.remaining[zone] > 0
 
-    def inspected(self, zone):
+    def inspected(self, zone: int) -> bool:
         """Every cell of ``zone`` inspected."""
         return self.remaining[zone] == 0
 
-    def available_zones(self):
+    def available_zones(self) -> np.ndarray:
         """Ids of the available zones."""
         return np.flatnonzero((self.primary_of < 0) & (self.remaining > 0))
 
-    def all_inspected(self):
+    def all_inspected(self) -> bool:
         """Every zone inspected."""
         return not self.remaining.any()
 
-    def uninspected_fraction(self, zone):
+    def uninspected_fraction(self, zone: int) -> float:
         """Uninspected cells / zone size."""
         return self.remaining[zone] / self.zoning.sizes[zone]
 
-    def has_secondary(self, zone):
+    def has_secondary(self, zone: int) -> bool:
         """Whether a secondary UAV works in ``zone``."""
         return any(r == 'secondary' and z == zone
                    for r, z in zip(self.role, self.zone_of_uav))
 
-    def open_requests(self, kind):
+    def open_requests(self, kind: str) -> List[Request]:
         """Open requests of ``kind`` whose zone is not inspected, oldest first (FIFO)."""
         return [r for r in self.requests.values()
                 if r.kind == kind and r.open and self.remaining[r.zone] > 0]
 
-    def copy(self):
+    def copy(self) -> 'MissionBoard':
         """Return a copy whose changes do not touch this board (the zoning is shared; no log)."""
         other = MissionBoard.__new__(MissionBoard)
         other.zoning = self.zoning
@@ -93,7 +94,7 @@ class MissionBoard:
         other._next_rid = self._next_rid
         return other
 
-    def check_claim(self, ops):
+    def check_claim(self, ops: Sequence[Sequence]) -> str:
         """
         Judge a decision that claims a zone (central control's arbitration).
 
@@ -120,7 +121,7 @@ class MissionBoard:
         return ''
 
     # -- operations (each logged) --------------------------------------------
-    def apply(self, op):
+    def apply(self, op: Sequence) -> None:
         """Apply a logged operation tuple from another replica."""
         name, *args = op
         getattr(self, 'op_' + name)(*args)
@@ -128,7 +129,7 @@ class MissionBoard:
     def _log(self, *op):
         self.log.append(op)
 
-    def op_role(self, uav, role, zone):
+    def op_role(self, uav: int, role: str, zone: int) -> None:
         """``uav`` now has ``role`` in ``zone`` (-1: none); a primary claims the zone."""
         old_role, old_zone = self.role[uav], self.zone_of_uav[uav]
         if old_role == 'primary' and old_zone >= 0 and self.primary_of[old_zone] == uav:
@@ -141,7 +142,7 @@ class MissionBoard:
         self.zone_of_uav[uav] = zone
         self._log('role', uav, role, zone)
 
-    def op_post(self, kind, primary, zone):
+    def op_post(self, kind: str, primary: int, zone: int) -> int:
         """Post a new open request; return its id."""
         rid = self._next_rid
         self._next_rid += 1
@@ -149,7 +150,7 @@ class MissionBoard:
         self._log('post', kind, primary, zone)
         return rid
 
-    def op_take(self, rid, uav):
+    def op_take(self, rid: int, uav: int) -> None:
         """``uav`` takes request ``rid`` (which must be open)."""
         req = self.requests[rid]
         if not req.open:
@@ -157,14 +158,14 @@ class MissionBoard:
         req.taken_by = uav
         self._log('take', rid, uav)
 
-    def op_withdraw(self, primary):
+    def op_withdraw(self, primary: int) -> None:
         """Withdraw every open request of ``primary``."""
         for req in self.requests.values():
             if req.primary == primary and req.open:
                 req.withdrawn = True
         self._log('withdraw', primary)
 
-    def op_inspected(self, cell, defect):
+    def op_inspected(self, cell: int, defect: bool) -> None:
         """``cell`` was inspected (``defect``: it held one)."""
         zone = int(self.zoning.labels[cell])
         self.remaining[zone] -= 1

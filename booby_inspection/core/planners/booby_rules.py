@@ -1,5 +1,5 @@
 """
-The booby heuristic's equations (paper Eqs. 5-9), as decided in DESIGN section 4.
+The booby heuristic's equations (paper Eqs. 5-9), with the sign of Eqs. 7 and 9 corrected.
 
 Eqs. 7 and 9 as printed multiply by (1 - U), which maps into [2 - U, 1], not the
 [1, U] range the text promises; we use (U - 1) so the range really is [1, U].
