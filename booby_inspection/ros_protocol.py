@@ -310,10 +310,17 @@ def check_entry(entry, n_uavs, n_cells, k):
         check_target(entry.get('target'), n_cells)
         check_ops(entry.get('ops'), uav, k)
         check_status(entry.get('status'))
-        _num(entry.get('decide_s'), 'decide_s')
+        check_decide_s(entry.get('decide_s'))
         if entry.get('flight') is not None:
             check_flight(entry['flight'], n_cells)
     return entry
+
+
+def check_decide_s(value):
+    """Check a decision's own time ``decide_s``: 0..3600 s; returns it."""
+    if not 0 <= _num(value, 'decide_s') <= 3600:
+        raise ProtocolError(f'decide_s {value!r:.20} is not in 0..3600 s')
+    return value
 
 
 def check_status(status):
@@ -360,11 +367,41 @@ def zoning_from_labels(pipe_map, labels):
         raise ProtocolError(f'zone table: {exc}') from None
 
 
-def check_assignment(assignment, names):
+def check_zones(data, pipe_map):
     """
-    Check central control's initial ``assignment`` ([[name, role, zone], ...]).
+    Check a decoded ``zones`` payload against ``pipe_map``; return its Zoning.
 
-    :returns: [(uav index, role, zone)], covering the fleet ``names`` exactly once.
+    The cell count must match, ``k`` be a positive integer equal to the labels' zone
+    count, ``planning_s`` a finite number >= 0 and the checksum that of the labels.
+
+    :raises ProtocolError: otherwise.
+
+    """
+    if data['n_cells'] != pipe_map.n_cells:
+        raise ProtocolError(f'zone table for {data["n_cells"]!r:.20} cells, map has '
+                            f'{pipe_map.n_cells}')
+    if not 0 <= _num(data['planning_s'], 'planning_s') < 1e9:
+        raise ProtocolError('planning_s out of range')
+    zoning = zoning_from_labels(pipe_map, data['labels'])
+    if _int(data['k'], 'k') != zoning.k:
+        raise ProtocolError(f'zone table says k = {data["k"]} but its labels have {zoning.k} '
+                            'zones')
+    if labels_checksum(zoning.labels) != data['checksum']:
+        raise ProtocolError('zone table checksum does not match its labels')
+    return zoning
+
+
+def claims_zone(ops):
+    """Whether decision ``ops`` claim a zone as primary (central control must judge them)."""
+    return any(op[0] == 'role' and op[2] == 'primary' for op in ops)
+
+
+def check_assignment(assignment, names, k):
+    """
+    Check central control's initial ``assignment`` ([[name, role, zone], ...]) for ``k`` zones.
+
+    :returns: [(uav index, role, zone)], covering the fleet ``names`` exactly once; a
+        primary holds a zone 0..k-1, a secondary none (-1).
     :raises ProtocolError: otherwise.
 
     """
@@ -379,7 +416,10 @@ def check_assignment(assignment, names):
             raise ProtocolError(f'assignment names unknown UAV {name!r:.40}')
         if role not in ('primary', 'secondary'):
             raise ProtocolError(f'assignment role {role!r:.40} is not primary or secondary')
-        out.append((names.index(name), role, _int(zone, 'assignment zone')))
+        zone = _int(zone, 'assignment zone')
+        if not (0 <= zone < k if role == 'primary' else zone == -1):
+            raise ProtocolError(f'assignment gives {name} zone {zone} as {role} ({k} zones)')
+        out.append((names.index(name), role, zone))
     if sorted(u for u, _, _ in out) != list(range(len(names))):
         raise ProtocolError('assignment does not cover the fleet exactly once')
     return out

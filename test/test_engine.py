@@ -61,6 +61,41 @@ def test_decisions_out_of_turn_are_refused():
     engine.decide(1, 2)
 
 
+def test_a_refused_decision_changes_nothing():
+    engine = engine_on_line()
+    engine.step()
+    before = (engine.record.decisions, list(engine.energy), engine.world.reserved_by.tolist())
+    for bad in (-7, 99):
+        with pytest.raises(WorldRuleError):
+            engine.decide(0, bad)
+    assert engine.turn == 0
+    assert (engine.record.decisions, list(engine.energy),
+            engine.world.reserved_by.tolist()) == before
+
+
+def test_a_relaunched_uav_lost_before_it_left_loses_only_that_leg():
+    # UAV 1 inspects cell 0 at 0.5 s and flies home (there at 1.0 s). UAV 0 is lost at
+    # 0.6 s, known at once: UAV 1 is re-tasked to cell 1 at 0.6 s but leaves the depot only
+    # at 1.0 s. It is lost at 0.8 s, before it left: the whole 1 m leg is unflown, no more.
+    engine = engine_on_line(loss_detection_delay=0.0, failures={0: 0.6, 1: 0.8})
+    engine.step()
+    engine.decide(0, 4)
+    engine.step()
+    engine.decide(1, 0)
+    assert engine.step().uav == 1
+    engine.decide(1, FINISH)
+    assert isinstance(engine.step(), LossDetected)
+    assert engine.step() == Turn(1, 0.6, None)
+    leg = engine.decide(1, 1)
+    assert leg.relaunch and leg.t_depart == 1.0 and leg.distance == pytest.approx(1.0)
+    with pytest.raises(SimulationStuck):
+        while True:
+            engine.step()
+    assert engine.unflown[1] == pytest.approx(1.0)
+    # 0.5 m out, 0.5 m home (part of the tour once relaunched), the leg flown 0 of 1 m
+    assert engine.record.tours[1].distance == pytest.approx(1.0)
+
+
 def test_a_waiting_uav_is_asked_again_after_every_arrival():
     engine = engine_on_line()
     engine.step()

@@ -83,6 +83,55 @@ def spin_until(executor, done, deadline_s):
     return done()
 
 
+@pytest.fixture
+def fleet_nodes(ros_context):
+    """One node of each kind (tiny map, 2 UAVs), zones and replica built, not flying."""
+    cfg, pipe_map, defects, names = mission('tiny', 2)
+    kw = {'config': cfg, 'pipe_map': pipe_map, 'uav_names': names, 'context': ros_context}
+    nodes = {'central_control': CentralControlNode(**kw),
+             'uav': UavNode(uav_name='cf1', **kw),
+             'metrics': MetricsNode(result_file='', **kw),
+             'world': WorldNode(defect_cells=defects, **kw)}
+    executor = make_executor(ros_context)
+    for node in nodes.values():
+        executor.add_node(node)
+    assert spin_until(executor, lambda: nodes['uav'].replica is not None
+                      and nodes['world'].gate.zones and nodes['metrics'].zones, 10)
+    yield nodes
+    for node in nodes.values():
+        node.destroy_node()
+
+
+@pytest.fixture
+def started_world(ros_context):
+    """Return a world node (small map, 2 UAVs) whose mission has started: cf1's turn 0 is open."""
+    cfg, pipe_map, defects, names = mission('small', 2)
+    world = WorldNode(config=cfg, pipe_map=pipe_map, defect_cells=defects, uav_names=names,
+                      context=ros_context)
+    world.gate.zones = {'k': 7, 'planning_s': 0.0}
+    world.start()
+    yield world
+    world.destroy_node()
+
+
+@pytest.fixture
+def central_and_verdicts(ros_context):
+    """Return (central_control on the small map with 4 UAVs, heard verdicts, executor, names)."""
+    cfg, pipe_map, defects, names = mission('small', 4)
+    central = CentralControlNode(config=cfg, pipe_map=pipe_map, uav_names=names,
+                                 context=ros_context)
+    verdicts = []
+    probe = rclpy.create_node('probe', context=ros_context)
+    probe.create_subscription(String, rp.TOPIC_VERDICTS, lambda m: verdicts.append(
+        json.loads(m.data)), rp.qos('ordered'))
+    executor = make_executor(ros_context)
+    executor.add_node(central)
+    executor.add_node(probe)
+    yield central, verdicts, executor, names
+    probe.destroy_node()
+    central.destroy_node()
+
+
 @pytest.mark.parametrize('name, uavs', [('tiny', 2), ('small', 4)])
 def test_in_process_nodes_reproduce_the_simulator(ros_context, tmp_path, name, uavs):
     cfg, pipe_map, defects, names = mission(name, uavs)
@@ -120,98 +169,78 @@ def decision(uav, turn, target, ops=(), status=('primary', 0), **extra):
     return String(data=rp.encode('decision', **fields))
 
 
-def test_world_rejects_bad_decisions(ros_context):
-    cfg, pipe_map, defects, names = mission('small', 2)
-    world = WorldNode(config=cfg, pipe_map=pipe_map, defect_cells=defects, uav_names=names,
-                      context=ros_context)
-    try:
-        world.gate.zones = {'k': 7, 'planning_s': 0.0}
-        world.start()                                   # turn 0: cf1, turn 2: cf2
-        world.on_decision(decision('cf1', 0, 0), 0)
-        world.on_decision(decision('cf2', 2, 5), 1)
-        seq, me = world.open[:2]                         # the first to arrive decides at seq 4
-        other = 1 - me
-        held = int(world.engine.target[other])           # still flying to it: reserved
-        free = int(np.flatnonzero(~world.engine.world.inspected
-                                  & (world.engine.world.reserved_by < 0))[0])
-        assert seq == 4 and held in (0, 5) and world.diag.rejected == 0
-        cases = [       # (payload, the UAV whose topic it came on, the reason)
-            (String(data='{oops'), me, 'malformed'),
-            (String(data=json.dumps({'v': 2, 'type': 'decision'})), me, 'malformed'),
-            (decision('cf9', seq, free), me, 'impersonation'),         # no such UAV
-            (decision(names[other], seq, free), me, 'impersonation'),  # another's name
-            (decision(names[other], seq, free), other, 'duplicate'),   # not its turn
-            (decision(names[me], 2, free), me, 'duplicate'),           # an old turn
-            (decision(names[me], 9, free), me, 'future'),
-            (decision(names[me], seq, pipe_map.n_cells), me, 'invalid'),   # off the map
-            (decision(names[me], seq, held), me, 'invalid'),           # reserved by the other
-            (decision(names[me], seq, free, ops=[['withdraw', other]]), me, 'invalid'),
-            (decision(names[me], seq, free, status=['boss', 0]), me, 'invalid'),
-        ]
-        for count, (msg, sender, reason) in enumerate(cases, 1):
-            world.on_decision(msg, sender)
-            assert world.diag.rejected == count, (reason, world.diag.counts)
-            assert world.diag.counts.get(reason), (reason, world.diag.counts)
-            assert world.open[:2] == (seq, me) and world.candidate is None
-        claim = decision(names[me], seq, free, ops=[['role', me, 'primary', 2]])
-        world.on_decision(claim, me)
-        assert world.candidate is not None and world.open[:2] == (seq, me)  # awaits a verdict
-        world.on_verdict(String(data=rp.encode('verdict', turn=seq, uav=names[me], ok=False,
-                                               reason='zone 2 has a primary')))
-        assert world.open[:2] == (seq, me) and world.diag.counts['claim'] == 1
-        world.on_decision(decision(names[me], seq, free), me)
-        accepted = world.mission.entries[seq + 1]
-        assert (accepted['kind'], accepted['uav'], accepted['target']) == ('decision', me, free)
-        assert accepted['flight']['cell'] == free and world.open[0] == seq + 2
-        world.on_decision(decision(names[me], seq, free), me)
-        assert world.diag.counts['duplicate'] == 3
-    finally:
-        world.destroy_node()
+def test_world_rejects_bad_decisions(started_world):
+    world, names, pipe_map = started_world, started_world.names, started_world.map
+    world.on_decision(decision('cf1', 0, 0), 0)
+    world.on_decision(decision('cf2', 2, 5), 1)
+    seq, me = world.open[:2]                         # the first to arrive decides at seq 4
+    other = 1 - me
+    held = int(world.engine.target[other])           # still flying to it: reserved
+    free = int(np.flatnonzero(~world.engine.world.inspected
+                              & (world.engine.world.reserved_by < 0))[0])
+    assert seq == 4 and held in (0, 5) and world.diag.rejected == 0
+    cases = [       # (payload, the UAV whose topic it came on, the reason)
+        (String(data='{oops'), me, 'malformed'),
+        (String(data=json.dumps({'v': 2, 'type': 'decision'})), me, 'malformed'),
+        (decision('cf9', seq, free), me, 'impersonation'),         # no such UAV
+        (decision(names[other], seq, free), me, 'impersonation'),  # another's name
+        (decision(names[other], seq, free), other, 'duplicate'),   # not its turn
+        (decision(names[me], 2, free), me, 'duplicate'),           # an old turn
+        (decision(names[me], 9, free), me, 'future'),
+        (decision(names[me], seq, pipe_map.n_cells), me, 'invalid'),   # off the map
+        (decision(names[me], seq, held), me, 'invalid'),           # reserved by the other
+        (decision(names[me], seq, free, ops=[['withdraw', other]]), me, 'invalid'),
+        (decision(names[me], seq, free, status=['boss', 0]), me, 'invalid'),
+    ]
+    for count, (msg, sender, reason) in enumerate(cases, 1):
+        world.on_decision(msg, sender)
+        assert world.diag.rejected == count, (reason, world.diag.counts)
+        assert world.diag.counts.get(reason), (reason, world.diag.counts)
+        assert world.open[:2] == (seq, me) and world.candidate is None
+    claim = decision(names[me], seq, free, ops=[['role', me, 'primary', 2]])
+    world.on_decision(claim, me)
+    assert world.candidate is not None and world.open[:2] == (seq, me)  # awaits a verdict
+    world.on_verdict(String(data=rp.encode('verdict', turn=seq, uav=names[me], ok=False,
+                                           reason='zone 2 has a primary')))
+    assert world.open[:2] == (seq, me) and world.diag.counts['claim'] == 1
+    world.on_decision(decision(names[me], seq, free), me)
+    accepted = world.mission.entries[seq + 1]
+    assert (accepted['kind'], accepted['uav'], accepted['target']) == ('decision', me, free)
+    assert accepted['flight']['cell'] == free and world.open[0] == seq + 2
+    world.on_decision(decision(names[me], seq, free), me)
+    assert world.diag.counts['duplicate'] == 3
 
 
-def test_central_control_arbitrates_claims(ros_context):
-    cfg, pipe_map, defects, names = mission('small', 4)
-    central = CentralControlNode(config=cfg, pipe_map=pipe_map, uav_names=names,
-                                 context=ros_context)
-    verdicts = []
-    probe = rclpy.create_node('probe', context=ros_context)
-    probe.create_subscription(String, rp.TOPIC_VERDICTS, lambda m: verdicts.append(
-        json.loads(m.data)), rp.qos('ordered'))
-    executor = make_executor(ros_context)
-    executor.add_node(central)
-    executor.add_node(probe)
-    try:
-        board = central.board
-        held = [z for z in range(central.zoning.k) if board.primary_of[z] >= 0]
-        free = [z for z in range(central.zoning.k) if board.primary_of[z] < 0]
-        holder = int(board.primary_of[held[0]])
-        other = next(u for u in range(4) if board.role[u] != 'primary')
-        assert 'already has primary' in board.check_claim([('role', other, 'primary',
-                                                            held[0])])
-        assert board.check_claim([('role', other, 'primary', free[0])]) == ''
-        assert board.check_claim([('role', holder, 'primary', held[0])]) == ''
-        # a turn for `other`, then its two claims: one valid, one on a held zone
-        central.on_log(String(data=rp.encode('log', entries=[
-            {'seq': 0, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}])))
-        central.on_decision(decision(names[other], 0, 1,
-                                     ops=[['role', other, 'primary', held[0]]]), other)
-        central.on_log(String(data=rp.encode('log', entries=[
-            {'seq': 1, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}])))
-        central.on_decision(decision(names[other], 1, 1,
-                                     ops=[['role', other, 'primary', free[0]]]), other)
-        central.on_decision(String(data='garbage'), other)
-        central.on_decision(decision('cf77', 1, 1, ops=[['role', 0, 'primary', 0]]), 0)
-        central.on_decision(decision(names[other], 0, 1,       # stale turn
-                                     ops=[['role', other, 'primary', free[0]]]), other)
-        central.on_log(String(data=rp.encode('log', entries=[
-            {'seq': 1, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}])))
-        assert spin_until(executor, lambda: len(verdicts) >= 2, 10)
-        assert [v['ok'] for v in verdicts] == [False, True]
-        assert central.diag.counts == {'claim': 1, 'invalid': 1, 'impersonation': 1,
-                                       'stale': 1, 'duplicate': 1}
-    finally:
-        probe.destroy_node()
-        central.destroy_node()
+def test_central_control_arbitrates_claims(central_and_verdicts):
+    central, verdicts, executor, names = central_and_verdicts
+    board = central.board
+    held = [z for z in range(central.zoning.k) if board.primary_of[z] >= 0]
+    free = [z for z in range(central.zoning.k) if board.primary_of[z] < 0]
+    holder = int(board.primary_of[held[0]])
+    other = next(u for u in range(4) if board.role[u] != 'primary')
+    assert 'already has primary' in board.check_claim([('role', other, 'primary',
+                                                        held[0])])
+    assert board.check_claim([('role', other, 'primary', free[0])]) == ''
+    assert board.check_claim([('role', holder, 'primary', held[0])]) == ''
+    # a turn for `other`, then its two claims: one valid, one on a held zone
+    central.on_log(String(data=rp.encode('log', entries=[
+        {'seq': 0, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}])))
+    central.on_decision(decision(names[other], 0, 1,
+                                 ops=[['role', other, 'primary', held[0]]]), other)
+    central.on_log(String(data=rp.encode('log', entries=[
+        {'seq': 1, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}])))
+    central.on_decision(decision(names[other], 1, 1,
+                                 ops=[['role', other, 'primary', free[0]]]), other)
+    central.on_decision(String(data='garbage'), other)
+    central.on_decision(decision('cf77', 1, 1, ops=[['role', 0, 'primary', 0]]), 0)
+    central.on_decision(decision(names[other], 0, 1,       # stale turn
+                                 ops=[['role', other, 'primary', free[0]]]), other)
+    central.on_log(String(data=rp.encode('log', entries=[
+        {'seq': 1, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}])))
+    assert spin_until(executor, lambda: len(verdicts) >= 2, 10)
+    assert [v['ok'] for v in verdicts] == [False, True]
+    assert central.diag.counts == {'claim': 1, 'invalid': 1, 'impersonation': 1,
+                                   'stale': 1, 'duplicate': 1}
 
 
 def test_uav_rejects_bad_log_input(ros_context):
@@ -351,3 +380,61 @@ def test_mission_runner_rejects_bad_arguments(argv, words, tmp_path, capsys):
     assert mission_cmd.main(argv + ['--out', str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert words in err and 'Traceback' not in err
+
+
+def test_a_second_or_malformed_zone_table_is_refused_by_every_node(fleet_nodes):
+    uav, world, metrics = fleet_nodes['uav'], fleet_nodes['world'], fleet_nodes['metrics']
+    pipe_map = world.map
+    kept = [uav.zones, world.gate.zones, metrics.zones]
+    labels = [int(v) for v in (np.arange(pipe_map.n_cells) % 2)]     # another valid table
+    other = {'map': pipe_map.name, 'n_cells': pipe_map.n_cells, 'k': 2, 'labels': labels,
+             'seed': 9, 'checksum': rp.labels_checksum(labels), 'planning_s': 0.5}
+    forged = [String(data=rp.encode('zones', **other)),
+              String(data=rp.encode('zones', **dict(other, k='2'))),
+              String(data=rp.encode('zones', **dict(other, planning_s=None)))]
+    for node, handler in ((uav, uav.on_zones), (world, world.gate.on_zones),
+                          (metrics, metrics.on_zones)):
+        for msg in forged:
+            handler(msg)
+        assert node.diag.counts.get('malformed') == 3, node.diag.counts
+    assert [uav.zones, world.gate.zones, metrics.zones] == kept
+    assert metrics.planning_s == kept[2]['planning_s']
+
+
+def test_a_failure_of_the_worlds_own_code_aborts_the_mission_cleanly(ros_context):
+    cfg, pipe_map, defects, names = mission('tiny', 2)
+    world = WorldNode(config=cfg, pipe_map=pipe_map, defect_cells=defects, uav_names=names,
+                      context=ros_context)
+    try:
+        def broken():
+            raise RuntimeError('a bug')
+        world.gate.poll = broken
+        world.tick()                                       # must not raise out of the timer
+        assert world.finished and world.exit_code == 1 and 'a bug' in world.error
+    finally:
+        world.destroy_node()
+
+
+def test_an_engine_refusal_ends_the_mission_as_it_would_in_process(started_world):
+    world = started_world
+    world.engine.world.reserve(5, 1)       # the engine's record changed under the check
+    world._accept(0, {'target': 5, 'ops': [], 'status': ['primary', 0], 'decide_s': 0.0})
+    assert world.finished and world.exit_code == 1
+    assert 'refused the decision of cf1 at turn 0' in world.error
+    assert world.open is None
+
+
+def test_central_control_judges_a_claim_even_after_an_entry_it_cannot_apply(
+        central_and_verdicts):
+    central, verdicts, executor, names = central_and_verdicts
+    free = next(z for z in range(central.zoning.k) if central.board.primary_of[z] < 0)
+    other = next(u for u in range(4) if central.board.role[u] != 'primary')
+    central.on_decision(decision(names[other], 0, 1,
+                                 ops=[['role', other, 'primary', free]]), other)
+    # its turn entry carries an arrival at a cell nobody reserved: it cannot be applied
+    central.on_log(String(data=rp.encode('log', entries=[
+        {'seq': 0, 'kind': 'turn', 'uav': other, 't': 0.0,
+         'arrival': {'uav': other, 'cell': 3, 'defect': False}}])))
+    assert central.diag.counts.get('violation') == 1
+    assert spin_until(executor, lambda: verdicts, 10)
+    assert verdicts[0]['turn'] == 0 and verdicts[0]['ok']

@@ -121,3 +121,42 @@ def test_qos_profiles():
     assert rp.qos('ordered').depth >= 1000
     assert rp.qos('telemetry').reliability == ReliabilityPolicy.BEST_EFFORT
     assert rp.qos('latched', depth=50).depth == 50
+
+
+def zones_payload(pipe_map, labels, **over):
+    data = {'map': pipe_map.name, 'n_cells': pipe_map.n_cells, 'k': int(max(labels)) + 1,
+            'labels': list(labels), 'seed': 1, 'checksum': rp.labels_checksum(labels),
+            'planning_s': 0.01}
+    data.update(over)
+    return data
+
+
+def test_check_zones_refuses_tables_that_do_not_add_up(repo_root):
+    pipe_map = load_map(str(repo_root / 'maps/tiny_floor.yaml'))
+    labels = [i * 2 // pipe_map.n_cells for i in range(pipe_map.n_cells)]
+    assert rp.check_zones(zones_payload(pipe_map, labels), pipe_map).k == 2
+    for over, words in (({'k': 1}, 'k = 1'), ({'k': 'two'}, 'k must be an integer'),
+                        ({'planning_s': 'x'}, 'planning_s'), ({'planning_s': -1.0}, 'range'),
+                        ({'checksum': '0' * 16}, 'checksum'), ({'n_cells': 3}, '3 cells')):
+        with pytest.raises(rp.ProtocolError, match=words):
+            rp.check_zones(zones_payload(pipe_map, labels, **over), pipe_map)
+
+
+def test_check_assignment_needs_a_zone_for_each_primary_and_none_for_secondaries():
+    names = ['cf1', 'cf2']
+    good = [['cf1', 'primary', 1], ['cf2', 'secondary', -1]]
+    assert rp.check_assignment(good, names, 2) == [(0, 'primary', 1), (1, 'secondary', -1)]
+    for bad, words in (([['cf1', 'primary', -1], ['cf2', 'secondary', -1]], 'zone -1'),
+                       ([['cf1', 'primary', 2], ['cf2', 'secondary', -1]], 'zone 2'),
+                       ([['cf1', 'primary', 0], ['cf2', 'secondary', 1]], 'zone 1'),
+                       ([['cf1', 'primary', 0]], 'exactly once'),
+                       ([['cf1', 'boss', 0], ['cf2', 'secondary', -1]], 'not primary')):
+        with pytest.raises(rp.ProtocolError, match=words):
+            rp.check_assignment(bad, names, 2)
+
+
+def test_decide_s_must_be_a_plausible_time():
+    assert rp.check_decide_s(0.001) == 0.001
+    for bad in (-1.0, 1e300, float('nan'), '1'):
+        with pytest.raises(rp.ProtocolError):
+            rp.check_decide_s(bad)

@@ -15,7 +15,8 @@ import pytest
 import rclpy
 from rclpy.parameter import Parameter
 from std_msgs.msg import String
-from test_ros_nodes import assert_same_mission, mission, reference, spin_until
+from test_ros_nodes import (assert_same_mission, fleet_nodes, mission,  # noqa: F401
+                            reference, spin_until)
 
 pytestmark = pytest.mark.ros
 
@@ -185,24 +186,6 @@ def test_zone_tables_raise_only_protocol_errors():
     check()
 
 
-@pytest.fixture
-def fleet_nodes(ros_context):
-    """One node of each kind (tiny map, 2 UAVs), replica built, not flying."""
-    cfg, pipe_map, defects, names = mission('tiny', 2)
-    kw = {'config': cfg, 'pipe_map': pipe_map, 'uav_names': names, 'context': ros_context}
-    central = CentralControlNode(**kw)
-    uav = UavNode(uav_name='cf1', **kw)
-    metrics = MetricsNode(result_file='', **kw)
-    world = WorldNode(defect_cells=defects, **kw)
-    executor = make_executor(ros_context)
-    for node in (central, uav, metrics, world):
-        executor.add_node(node)
-    assert spin_until(executor, lambda: uav.replica is not None and world.gate.zones, 10)
-    yield {'world': world, 'uav': uav, 'central_control': central, 'metrics': metrics}
-    for node in (central, uav, metrics, world):
-        node.destroy_node()
-
-
 CALLBACKS = {
     'world': ('gate.on_ready', 'gate.on_zones', 'on_metrics', 'on_decision', 'on_verdict',
               'on_heartbeat', 'fanout.on_log_request'),
@@ -214,7 +197,7 @@ ON_OWN_TOPIC = ('on_decision', 'on_heartbeat')     # also given the sender (a UA
 
 
 @pytest.mark.parametrize('node_name', sorted(CALLBACKS))
-def test_every_callback_survives_hostile_input(fleet_nodes, node_name):
+def test_every_callback_survives_hostile_input(fleet_nodes, node_name):  # noqa: F811
     node = fleet_nodes[node_name]
     world = fleet_nodes['world']
     if world.started is None:

@@ -289,15 +289,12 @@ class MissionEngine:
             raise EngineError(f'UAV {uav} decided, but the open turn is that of UAV {self._turn}')
         now = self.clock
         choice = int(choice)
+        plan = None
         if choice >= 0:     # checked before anything changes: a refused decision leaves no trace
-            if choice >= self._n_cells:
-                raise WorldRuleError(f'UAV {uav} chose cell {choice}, which is off the map')
-            if not self.world.is_free(choice):
-                self.world.reserve(choice, uav)     # raises, saying why
-            em = self.energy_model
-            move = em.plan_move(self.fleet.xy(uav), self.map.xy[choice], self.depot_xy,
-                                em.capacity if self.done[uav] else self.energy[uav])
+            plan = self._plan(uav, choice)
             self.world.reserve(choice, uav)
+        elif choice not in (WAIT, FINISH, LOST):
+            raise WorldRuleError(f'UAV {uav} answered {choice}, not a cell, WAIT, FINISH or LOST')
         self._turn = -1
         self.record.decisions += 1
         self.record.status(uav, now, status)
@@ -311,9 +308,27 @@ class MissionEngine:
         self.waiting.discard(uav)
         if choice == FINISH:
             return None if self.done[uav] else self._finish(uav, now)
-        if choice < 0:
-            raise WorldRuleError(f'UAV {uav} answered {choice}, not a cell, WAIT, FINISH or LOST')
-        return self._fly(uav, choice, now, move)
+        return self._fly(uav, choice, now, plan)
+
+    def _plan(self, uav, cell):
+        """Return (via depot, distance m, J left) of a flight to ``cell``; changes nothing."""
+        if cell >= self._n_cells:
+            raise WorldRuleError(f'UAV {uav} chose cell {cell}, which is off the map')
+        if not self.world.is_free(cell):
+            self.world.reserve(cell, uav)     # raises, saying why
+        em = self.energy_model
+        goal = self.map.xy[cell]
+        # a landed UAV re-tasked (after a loss) leaves from the depot with a fresh battery
+        via_depot, dist = em.plan_move(self.fleet.xy(uav), goal, self.depot_xy,
+                                       em.capacity if self.done[uav] else self.energy[uav])
+        if via_depot:
+            energy = em.capacity - em.energy(float(np.hypot(*(goal - self.depot_xy))))
+        else:
+            energy = (em.capacity if self.done[uav] else self.energy[uav]) - em.energy(dist)
+        energy -= em.rate * em.dwell
+        if energy < -1e-6:
+            raise WorldRuleError(f'UAV {uav} battery below zero ({energy:.3f} J)')
+        return via_depot, dist, energy
 
     def record_status(self, uav: int, status: Optional[Sequence]) -> None:
         """Record ``uav``'s (role, zone) now (after a LossDetected step); None: no roles."""
@@ -358,23 +373,14 @@ class MissionEngine:
                                   decision_time=decision_time, wall_time=wall_time)
 
     # -- events --------------------------------------------------------------
-    def _fly(self, uav, cell, now, move):
+    def _fly(self, uav, cell, now, plan):
         em = self.energy_model
+        via_depot, dist, energy = plan      # planned by _plan() with the battery rule
         relaunch = self.done[uav]
-        if relaunch:    # a landed UAV re-tasked (after a loss) leaves with a fresh battery
-            self.energy[uav] = em.capacity
+        if relaunch:
             self.done[uav] = False
             now = max(now, self.home_at[uav])
-        goal = self.map.xy[cell]
-        via_depot, dist = move      # planned by decide() with the battery rule
-        if via_depot:
-            energy = em.capacity - em.energy(float(np.hypot(*(goal - self.depot_xy))))
-        else:
-            energy = self.energy[uav] - em.energy(dist)
-        energy -= em.rate * em.dwell
         self.energy[uav] = energy
-        if energy < -1e-6:
-            raise WorldRuleError(f'UAV {uav} battery below zero ({energy:.3f} J)')
         leg = Leg(uav, cell, dist, em.energy(dist) + em.rate * em.dwell, now,
                   now + em.flight_time(dist) + em.dwell, energy, via_depot, relaunch)
         self.record.flew(uav, leg)
@@ -409,7 +415,9 @@ class MissionEngine:
         unflown = 0.0
         if self.target[uav] >= 0 and leg.t_arrive > leg.t_depart:
             unflown = leg.distance * (leg.t_arrive - now) / (leg.t_arrive - leg.t_depart)
-            unflown = min(leg.distance, max(0.0, unflown))   # reported legs may run late
+            # lost before it left (a relaunch waits for its flight home) or after its
+            # nominal arrival (a reported leg running late): never more than the leg
+            unflown = min(leg.distance, max(0.0, unflown))
         self.unflown[uav] = unflown
         self.record.lost(uav, now, unflown)
         heapq.heappush(self._events, (now + self.loss_detection_delay, uav, _DETECT))

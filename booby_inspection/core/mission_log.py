@@ -27,9 +27,11 @@ from typing import Any, Dict, List, Optional, Sequence
 
 from .engine import Arrival, LossDetected, MissionEngine, MissionOver, Step, Turn
 from .flights import Leg
+from .planners.booby import LOST as LOST_ROLE
 from .policy import LOST
 
 Entry = Dict[str, Any]
+LOST_STATUS = (LOST_ROLE, -1)     # the (role, zone) of a UAV the fleet knows is lost
 
 
 def arrival_dict(arrival: Optional[Arrival]) -> Optional[dict]:
@@ -134,7 +136,7 @@ class MissionLog:
         while True:
             step = engine.step(horizon)
             if isinstance(step, LossDetected):
-                self.status[step.uav] = ('lost', -1)
+                self.status[step.uav] = LOST_STATUS
                 engine.record_status(step.uav, self.status[step.uav])
                 u = step.uav
                 self._append(lost_entry(u, step.time, engine.record.tours[u].lost_at,

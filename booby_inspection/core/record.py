@@ -81,7 +81,10 @@ class MissionRecord:
 
     def status(self, uav: int, time: float, status: Optional[Sequence]) -> None:
         """Record ``uav``'s (role, zone) at ``time`` (s) if it changed; None: no roles."""
-        if status is None or tuple(status) == self._status[uav]:
+        if status is None:          # no roles now: a later role counts as a change
+            self._status[uav] = None
+            return
+        if tuple(status) == self._status[uav]:
             return
         status = (str(status[0]), int(status[1]))
         self._status[uav] = status
@@ -98,7 +101,7 @@ class MissionRecord:
 
         """
         cells = sorted(self.detections) if defect_cells is None else \
-            sorted(int(c) for c in defect_cells)
+            sorted({int(c) for c in defect_cells})
         defects = []
         for cell in cells:
             t, by = self.detections.get(cell, (math.nan, -1))

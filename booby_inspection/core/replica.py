@@ -19,7 +19,7 @@ from typing import List, Optional, Sequence, Tuple
 import numpy as np
 
 from .energy import EnergyModel
-from .mission_log import Entry, leg_from_dict
+from .mission_log import Entry, leg_from_dict, LOST_STATUS
 from .planners.booby import BoobyParams, BoobyTeam
 from .policy import FINISH, FleetView, MissionContext
 from .record import MissionRecord
@@ -107,12 +107,24 @@ class MissionReplica:
 
         :returns: whether the fleet's roles may have changed (a decision with a role
             op, or a loss).
-        :raises ReplicaError: if the entry contradicts this replica.
+        :raises ReplicaError: if the entry contradicts this replica (or cannot be applied:
+            the replica may then be partly updated, and has diverged).
 
         """
+        try:
+            return self._apply(entry)
+        except ReplicaError:
+            raise
+        except (KeyError, TypeError, ValueError, IndexError, RuntimeError) as exc:
+            raise ReplicaError(f'{entry.get("kind")} entry {entry.get("seq")}: '
+                               f'{type(exc).__name__}: {exc}') from None
+
+    def _apply(self, entry):
         kind = entry['kind']
-        if kind == 'turn':
+        if kind == 'turn':      # the turn is known even if its arrival cannot be applied
             uav = int(entry['uav'])
+            self.last_turn = (int(entry['seq']), uav)
+            self.turn_time = float(entry['t'])
             if uav in self.deciders:
                 self._open[uav] = (int(entry['seq']), len(self.board.log) if self.team else 0,
                                    time.perf_counter())
@@ -120,12 +132,9 @@ class MissionReplica:
         if arrival:
             self._arrive(int(arrival['uav']), int(arrival['cell']), bool(arrival['defect']),
                          float(entry['t']))
-        if kind == 'turn':
-            self.last_turn = (int(entry['seq']), int(entry['uav']))
-            self.turn_time = float(entry['t'])
-        elif kind == 'decision':
+        if kind == 'decision':
             return self._decision(entry)
-        elif kind == 'gone':
+        if kind == 'gone':
             self._open.pop(int(entry['uav']), None)
             if self.record is not None:
                 self.record.decisions += 1     # the turn the lost UAV never answered
@@ -140,13 +149,18 @@ class MissionReplica:
         """
         Answer decider ``uav``'s open turn (its arrival was applied with the turn entry).
 
-        :raises ReplicaError: if ``uav`` has no open turn here.
+        :raises ReplicaError: if ``uav`` has no open turn here, or its agent cannot decide
+            on this replica (it has diverged).
 
         """
         if uav not in self._open:
             raise ReplicaError(f'UAV {uav} has no open turn in this replica')
         turn, mark, t0 = self._open.pop(uav)
-        target = int(self.team.decide(uav))
+        try:
+            target = int(self.team.decide(uav))
+        except (KeyError, TypeError, ValueError, IndexError, RuntimeError) as exc:
+            raise ReplicaError(f'UAV {uav} cannot decide on this replica: '
+                               f'{type(exc).__name__}: {exc}') from None
         ops = [list(op) for op in self.board.log[mark:] if op[0] != 'inspected']
         self._decided[uav] = turn
         return Decision(uav, turn, target, ops, self.status(uav), time.perf_counter() - t0)
@@ -208,7 +222,7 @@ class MissionReplica:
             self.team.uav_lost(uav)
         if self.record is not None:
             self.record.lost(uav, float(entry['lost_at']), float(entry['unflown']))
-            self.record.status(uav, t, ('lost', -1))
+            self.record.status(uav, t, LOST_STATUS)
 
     def _end(self, entry):
         self.ended = True

@@ -89,6 +89,8 @@ class Simulator:
                     policy.on_inspected(step.arrival.uav, step.arrival.cell,
                                         step.arrival.defect, step.time)
                     decision_time += clock() - t
+                for leg in step.returns:        # the roles of the UAVs still out, at the end
+                    engine.record_status(leg.uav, policy.status(leg.uav))
                 break
             else:   # Idle: only reported flights wait for anything
                 raise RuntimeError(f'the simulated mission went idle ({step})')

@@ -29,7 +29,6 @@ from .runtime import run_node, steady_clock
 from .. import ros_protocol as rp
 from ..core.planners.booby import initial_assignment, PRIMARY
 from ..core.replica import MissionReplica, ReplicaError
-from ..core.world import WorldRuleError
 from ..core.zoning import make_zones
 
 PARAMS = (EXIT_ON_END, RETRY_PERIOD)
@@ -64,7 +63,8 @@ class CentralControlNode(Node):
         self.replica = MissionReplica(self.map, cfg, self.n, uav_names=self.names,
                                       zoning=self.zoning, assignment=self.assignment)
         self.board = self.replica.board
-        self.reader = LogReader(self.diag, self.n, self.map.n_cells, self.zoning.k)
+        self.reader = LogReader(self.diag, self.n, self.map.n_cells, self.zoning.k,
+                                name='central_control')
         self.roles_version = 0
         self.claims = {}             # turn seq -> (uav, ops, payload) awaiting judgement
         self.finished = False
@@ -82,7 +82,6 @@ class CentralControlNode(Node):
         self.request_pub = self.create_publisher(String, rp.TOPIC_LOG_REQUEST,
                                                  rp.qos('ordered', depth=100))
         self.t_heard = time.monotonic()
-        self.t_request = 0.0
         self.create_subscription(String, rp.TOPIC_LOG, self.on_log, rp.qos('ordered'))
         for u, name in enumerate(self.names):     # each UAV claims on a topic of its own
             self.create_subscription(String, rp.claim_topic(name),
@@ -124,16 +123,11 @@ class CentralControlNode(Node):
     # -- the log -------------------------------------------------------------
     def check_gap(self):
         """Steady timer: ask for a replay when the log has had a gap for ``retry_period``."""
-        now = time.monotonic()
-        idle = now - self.t_heard >= 2 * self.retry_period     # the end may have been lost
+        idle = time.monotonic() - self.t_heard >= 2 * self.retry_period   # the end lost?
         waiting = self.reader.gap or any(t >= self.reader.next_seq for t in self.claims) or idle
-        if not waiting or self.finished:
-            self.reader.t_progress = now
-            return
-        if now - self.reader.t_progress >= self.retry_period and \
-                now - self.t_request >= self.retry_period:
-            self.t_request = now
-            self.request_pub.publish(String(data=self.reader.replay_request('central_control')))
+        request = self.reader.replay_request(waiting and not self.finished, self.retry_period)
+        if request is not None:
+            self.request_pub.publish(String(data=request))
 
     @guarded(rp.TOPIC_LOG)
     def on_log(self, msg):
@@ -143,15 +137,17 @@ class CentralControlNode(Node):
         self.t_heard = time.monotonic()
         if self.reader.add(msg, rp.TOPIC_LOG) is None:
             return
-        for entry in self.reader.take():
-            self.apply(entry)
-        self.judge_claims()
+        try:
+            for entry in self.reader.take():
+                self.apply(entry)
+        finally:
+            self.judge_claims()     # a claim waiting on these entries is judged in any case
 
     def apply(self, entry):
         """Apply one log entry to the replica; republish the roles when they changed."""
         try:
             changed = self.replica.apply(entry)
-        except (ReplicaError, WorldRuleError) as exc:
+        except ReplicaError as exc:
             self.diag.reject('violation', f'accepted log entry {entry["seq"]} breaks the '
                              f'replica: {exc}')
             changed = True
@@ -182,7 +178,7 @@ class CentralControlNode(Node):
         except rp.ProtocolError as exc:
             self.diag.reject('invalid', f'decision: {exc}')
             return
-        if not any(op[0] == 'role' and op[2] == 'primary' for op in ops):
+        if not rp.claims_zone(ops):
             return
         if turn < self.replica.last_turn[0] or turn in self.claims:
             self.diag.reject('stale', f'claim of {data["uav"]} for old turn {turn}')

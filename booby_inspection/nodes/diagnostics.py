@@ -197,3 +197,24 @@ def check_sender(diag, data, sender, what):
         return True
     diag.reject('impersonation', f'{what} of {sender} names UAV {data.get("uav")!r:.40}')
     return False
+
+
+def check_zones_message(diag, msg, pipe_map, kept):
+    """
+    Return the zone table to keep after ``msg`` on /booby/zones: the first valid one counts.
+
+    A payload that is not a valid table for ``pipe_map`` (:func:`ros_protocol.check_zones`),
+    or a valid one that differs from the table ``kept``, is rejected (counted in ``diag``).
+    """
+    try:
+        data = rp.decode(msg.data, 'zones')
+        zoning = rp.check_zones(data, pipe_map)
+        if kept is not None and data['checksum'] != kept['checksum']:
+            raise rp.ProtocolError('a second, different zone table')
+    except rp.ProtocolError as exc:
+        diag.reject('malformed', f'{rp.TOPIC_ZONES}: {exc}')
+        return kept
+    if kept is not None:
+        return kept
+    data['zoning'] = zoning
+    return data

@@ -18,11 +18,14 @@ class LogReader:
     :param n_cells: network cells of the map (cells are checked).
     :param zone_k: zones, for the ops of decisions (None: not known yet, any).
     :param max_gap: entries ahead of the next expected one that may wait (None: any).
+    :param name: the reading node's name, for its replay requests.
 
     """
 
-    def __init__(self, diag, n_uavs, n_cells, zone_k=None, max_gap=None):
+    def __init__(self, diag, n_uavs, n_cells, zone_k=None, max_gap=None, name=''):
         self.diag = diag
+        self.name = name                     # the node, in its replay requests
+        self._t_request = -float('inf')
         self.n = int(n_uavs)
         self.n_cells = int(n_cells)
         self.zone_k = zone_k
@@ -78,6 +81,18 @@ class LogReader:
         """Whether entries wait for an earlier one that has not arrived."""
         return bool(self.pending)
 
-    def replay_request(self, node_name):
-        """Return the ``log_request`` payload asking the world to replay from the next seq."""
-        return rp.encode('log_request', node=node_name, **{'from': self.next_seq})
+    def replay_request(self, waiting, patience, now=None):
+        """
+        Return a ``log_request`` payload if a replay from the next seq is due, else None.
+
+        Due when ``waiting`` (the reader misses entries: a gap, or the end it expects)
+        and the log has not moved on for ``patience`` s, at most once per ``patience``.
+        """
+        now = time.monotonic() if now is None else now
+        if not waiting:
+            self.t_progress = now
+            return None
+        if now - self.t_progress < patience or now - self._t_request < patience:
+            return None
+        self._t_request = now
+        return rp.encode('log_request', node=self.name, **{'from': self.next_seq})

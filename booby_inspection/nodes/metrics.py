@@ -13,8 +13,9 @@ authoritative summary; a difference is logged and counted in /diagnostics.
 
 Everything it records comes from the ordered log (``/booby/detections`` is only
 cross-checked), so a metrics node restarted mid-mission loses nothing: on a gap in
-the log (it joined late, or a message was lost) it asks the world for a replay on
-``/booby/log_request`` and rebuilds the whole record from sequence 0.
+the log (a message was lost, or it joined late) it asks the world on
+``/booby/log_request`` for a replay from the first entry it misses; a restarted node
+misses them all and rebuilds the whole record from sequence 0.
 """
 
 import os
@@ -23,7 +24,7 @@ import time
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from .diagnostics import Diagnostics, guarded
+from .diagnostics import check_zones_message, Diagnostics, guarded
 from .log_reader import LogReader
 from .parameters import (declare_fleet, declare_mission_config, declare_params, EXIT_ON_END,
                          load_mission_map, Param, RETRY_PERIOD)
@@ -31,7 +32,6 @@ from .runtime import run_node, steady_clock
 from .. import ros_protocol as rp
 from ..core.replica import MissionReplica, ReplicaError
 from ..core.result import MissionResult, strict_json
-from ..core.world import WorldRuleError
 
 PARAMS = (Param('result_file', 'booby_result.json', "result JSON written at the end ('' = none)",
                 read_only=True), EXIT_ON_END, RETRY_PERIOD)
@@ -61,7 +61,8 @@ class MetricsNode(Node):
         self.diag = Diagnostics(self, 'metrics')
         self.replica = MissionReplica(self.map, self.config, self.n, uav_names=self.names,
                                       record=True)
-        self.reader = LogReader(self.diag, self.n, self.map.n_cells)
+        self.reader = LogReader(self.diag, self.n, self.map.n_cells, name='metrics')
+        self.zones = None            # central_control's zone table
         self.heard = {}              # cell -> (t, uav), from /booby/detections
         self.planning_s = 0.0
         self.summary = None
@@ -71,7 +72,6 @@ class MetricsNode(Node):
         self.t_first = None
         self.t_end = None
         self.t_summary = None
-        self.t_request = 0.0
 
         self.metrics_pub = self.create_publisher(String, rp.TOPIC_METRICS, rp.qos('latched'))
         self.ready_pub = self.create_publisher(String, rp.TOPIC_READY, rp.qos('latched'))
@@ -90,27 +90,22 @@ class MetricsNode(Node):
 
     def check_gap(self):
         """Steady timer: ask for a replay when the log has a gap (or the end is missing)."""
-        now = time.monotonic()
         waiting = self.reader.gap or (self.summary is not None and not self.replica.ended)
-        if not waiting or self.result is not None:
-            self.reader.t_progress = now
-            return
-        if now - self.reader.t_progress >= self.retry_period / 2 and \
-                now - self.t_request >= self.retry_period:
-            self.t_request = now
+        request = self.reader.replay_request(waiting and self.result is None,
+                                             self.retry_period / 2)
+        if request is not None:
             self.get_logger().info(f'asking the world to replay the log from '
                                    f'{self.reader.next_seq}')
-            self.request_pub.publish(String(data=self.reader.replay_request('metrics')))
+            self.request_pub.publish(String(data=request))
 
     # -- inputs --------------------------------------------------------------
     @guarded(rp.TOPIC_ZONES)
     def on_zones(self, msg):
-        """Planning time of central control (zoning + assignment), s; the zone count."""
-        data = self.diag.decode(msg, 'zones', rp.TOPIC_ZONES)
-        if data is not None and isinstance(data['planning_s'], (int, float)):
-            self.planning_s = float(data['planning_s'])
-        if data is not None and isinstance(data['k'], int) and data['k'] > 0:
-            self.reader.zone_k = data['k']
+        """central_control's zone table (the first valid one): its planning time, zone count."""
+        self.zones = check_zones_message(self.diag, msg, self.map, self.zones)
+        if self.zones is not None:
+            self.planning_s = float(self.zones['planning_s'])
+            self.reader.zone_k = self.zones['zoning'].k
 
     @guarded(rp.TOPIC_LOG)
     def on_log(self, msg):
@@ -123,8 +118,7 @@ class MetricsNode(Node):
         for entry in self.reader.take():
             try:
                 self.replica.apply(entry)
-            except (ReplicaError, WorldRuleError, KeyError, TypeError, ValueError,
-                    IndexError) as exc:
+            except ReplicaError as exc:
                 self.diag.reject('malformed', f'log entry {entry.get("seq")}: {exc}')
             if self.replica.ended:
                 self.t_end = time.monotonic()

@@ -4,7 +4,7 @@ import time
 
 from std_msgs.msg import String
 
-from .diagnostics import guarded
+from .diagnostics import check_zones_message, guarded
 from .. import ros_protocol as rp
 
 
@@ -57,16 +57,8 @@ class StartGate:
 
     @guarded(rp.TOPIC_ZONES)
     def on_zones(self, msg):
-        """Keep central_control's zone table (latched)."""
-        try:
-            data = rp.decode(msg.data, 'zones')
-            if data['n_cells'] != self.node.map.n_cells:
-                raise rp.ProtocolError(f'zone table for {data["n_cells"]} cells, map has '
-                                       f'{self.node.map.n_cells}')
-        except rp.ProtocolError as exc:
-            self.diag.reject('malformed', f'{rp.TOPIC_ZONES}: {exc}')
-            return
-        self.zones = data
+        """Keep central_control's zone table (latched); the first valid one counts."""
+        self.zones = check_zones_message(self.diag, msg, self.node.map, self.zones)
 
     def links_up(self):
         """Whether every UAV reads its turn topic, the log has its readers, verdicts a writer."""

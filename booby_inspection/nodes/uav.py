@@ -22,7 +22,7 @@ from rclpy.node import Node
 from std_msgs.msg import String
 
 from .conversions import battery_message, pose_message
-from .diagnostics import Diagnostics, guarded, Watchdog
+from .diagnostics import check_zones_message, Diagnostics, guarded, Watchdog
 from .faults import declare_faults, faulty, TurnFaults
 from .flight_backend import SimFlightBackend
 from .log_reader import LogReader
@@ -32,9 +32,8 @@ from .runtime import run_node, steady_clock, wait_acked
 from .. import ros_protocol as rp
 from ..core.errors import ConfigError
 from ..core.replica import MissionReplica, ReplicaError
-from ..core.world import WorldRuleError
 
-MAX_GAP = 100000    # log entries a replica buffers ahead of a gap (then: fatal)
+MAX_GAP = 100000    # log entries a replica buffers ahead of a gap (further ones: refused)
 PARAMS = (
     Param('altitude', 1.0, 'flight altitude above the pipes (m)', lo=0.0),
     Param('heartbeat_period', 0.2, 'wall s between heartbeats on /booby/<uav>/heartbeat',
@@ -81,14 +80,15 @@ class UavNode(Node):
                               f'the fleet ({", ".join(self.names)})')
         self.me = self.names.index(self.name)
         self.diag = Diagnostics(self, f'uav {self.name}')
-        self.reader = LogReader(self.diag, self.n, self.map.n_cells, max_gap=MAX_GAP)
+        self.reader = LogReader(self.diag, self.n, self.map.n_cells, max_gap=MAX_GAP,
+                                name=self.name)
         self.depot_xy = self.map.cell_to_xy(*self.config.depot)
         factory = backend_factory or SimFlightBackend
         self.backend = factory(self, self.name, self.depot_xy, self.config.battery_capacity,
                                self.on_flight)
 
-        self.zones = None            # (payload, Zoning) of central_control's table
-        self.assignment = None
+        self.zones = None            # central_control's zone table (its Zoning in 'zoning')
+        self.roles = None            # central_control's first valid role table
         self.replica = None
         self.finished = False
         self.ended_at = None         # wall time of the end entry
@@ -144,50 +144,38 @@ class UavNode(Node):
     @guarded(rp.TOPIC_ZONES)
     def on_zones(self, msg):
         """central_control's zone table (latched); the first valid one counts."""
-        try:
-            data = rp.decode(msg.data, 'zones')
-            if self.zones is not None:
-                if data['checksum'] != self.zones[0]['checksum']:
-                    raise rp.ProtocolError('a second, different zone table')
-                return
-            if data['n_cells'] != self.map.n_cells:
-                raise rp.ProtocolError(f'zone table for {data["n_cells"]} cells, map has '
-                                       f'{self.map.n_cells}')
-            zoning = rp.zoning_from_labels(self.map, data['labels'])
-            if rp.labels_checksum(zoning.labels) != data['checksum']:
-                raise rp.ProtocolError('zone table checksum does not match its labels')
-        except rp.ProtocolError as exc:
-            self.diag.reject('malformed', f'{rp.TOPIC_ZONES}: {exc}')
-            return
-        self.zones = (data, zoning)
-        self.reader.zone_k = zoning.k
-        self.build()
+        first = self.zones is None
+        self.zones = check_zones_message(self.diag, msg, self.map, self.zones)
+        if first and self.zones is not None:
+            self.reader.zone_k = self.zones['zoning'].k
+            self.build()
 
     @guarded(rp.TOPIC_ROLES)
     def on_roles(self, msg):
         """central_control's role table; the initial assignment builds the replica."""
         try:
             data = rp.decode(msg.data, 'roles')
-            if self.assignment is not None:
+            if self.roles is not None:
                 return      # role updates: the replica follows the log instead
-            self.assignment = rp.check_assignment(data['assignment'], self.names)
+            self.roles = data
         except rp.ProtocolError as exc:
             self.diag.reject('malformed', f'{rp.TOPIC_ROLES}: {exc}')
             return
         self.build()
 
     def build(self):
-        """Build the replica once both the zones and the roles are known."""
-        if self.replica is not None or self.zones is None or self.assignment is None:
+        """Build the replica once both the zones and the initial assignment are known."""
+        if self.replica is not None or self.zones is None or self.roles is None:
             return
+        zoning = self.zones['zoning']
         try:
-            self.replica = MissionReplica(self.map, self.config, self.n, uav_names=self.names,
-                                          zoning=self.zones[1], assignment=self.assignment,
-                                          deciders=[self.me])
-        except (IndexError, ValueError) as exc:     # an assignment that does not fit the zones
-            self.assignment = None
+            assignment = rp.check_assignment(self.roles['assignment'], self.names, zoning.k)
+        except rp.ProtocolError as exc:     # wait for a valid role table
+            self.roles = None
             self.diag.reject('malformed', f'{rp.TOPIC_ROLES}: {exc}')
             return
+        self.replica = MissionReplica(self.map, self.config, self.n, uav_names=self.names,
+                                      zoning=zoning, assignment=assignment, deciders=[self.me])
         self.backend.take_off(self.altitude)
         self.publish_status()
         role, zone = self.replica.status(self.me)
@@ -212,7 +200,7 @@ class UavNode(Node):
             return
         self.ready_sent = True
         self.ready_pub.publish(String(data=rp.encode(
-            'ready', node='uav', uav=self.name, checksum=self.zones[0]['checksum'])))
+            'ready', node='uav', uav=self.name, checksum=self.zones['checksum'])))
 
     # -- the log -------------------------------------------------------------
     @guarded('turn')
@@ -230,8 +218,7 @@ class UavNode(Node):
         for entry in self.reader.take():
             try:
                 self.apply(entry)
-            except (ReplicaError, WorldRuleError, KeyError, TypeError, ValueError,
-                    IndexError) as exc:
+            except ReplicaError as exc:
                 self.get_logger().error(f'log entry {entry["seq"]} cannot be applied: {exc}')
                 self.exit_code = 1
                 self.finished = True
@@ -246,7 +233,7 @@ class UavNode(Node):
             self.answer_turn(entry)
         elif kind == 'decision' and uav == self.me:
             self.sent = None
-            self.fly(int(entry['target']), entry.get('flight'))
+            self.fly(entry.get('flight'))
         elif kind in ('lost', 'gone') and uav == self.me:
             self.declared_lost(entry)
         elif kind == 'end':
@@ -260,7 +247,7 @@ class UavNode(Node):
             ops=decision.ops, status=list(decision.status), decide_s=decision.decide_s))
         self.decision_pub.publish(msg)
         sent = [(self.decision_pub, msg)]
-        if any(op[0] == 'role' and op[2] == 'primary' for op in decision.ops):
+        if rp.claims_zone(decision.ops):
             self.claim_pub.publish(msg)    # central_control arbitrates zone claims
             sent.append((self.claim_pub, msg))
         self.sent = (decision.turn, sent)
@@ -270,14 +257,15 @@ class UavNode(Node):
             self.note_arrival(int(arrival['cell']), float(entry['t']))
         self.publish_status()
 
-    def fly(self, target, flight):
-        """Command the aircraft for this UAV's accepted decision."""
+    def fly(self, flight):
+        """Command the aircraft along the leg of this UAV's accepted decision (None: hover)."""
+        if flight is None:
+            return
         self.backend.report(flight)
-        if target >= 0:
-            x, y = (float(v) for v in self.map.xy[target])
-            self.backend.go_to(x, y, self.altitude)
-        elif target == rp.FINISH:
+        if flight['return']:
             self.go_home()
+        else:
+            self.backend.go_to(float(flight['x']), float(flight['y']), self.altitude)
 
     def go_home(self):
         """Fly back to the depot and land (non-blocking)."""
@@ -289,8 +277,9 @@ class UavNode(Node):
         arrival = entry.get('arrival')
         if arrival and int(arrival['uav']) == self.me:
             self.note_arrival(int(arrival['cell']), float(entry['t']))
-        if self.backend.state().mode != 'landed':   # the final flight home
-            self.go_home()
+        for uav, flight in entry.get('returns') or []:     # the final flight home
+            if uav == self.me:
+                self.fly(flight)
         self.publish_latest_pose()
         self.publish_path()
         self.publish_status(done=True)

@@ -3,14 +3,16 @@ The ``world`` node: hidden defects, the authoritative record, simulated flight a
 
 It holds the mission engine (:class:`~booby_inspection.core.engine.MissionEngine`,
 the same one the in-process simulator runs), driven through a
-:class:`~booby_inspection.core.mission_log.MissionLog` from this node's callbacks:
+:class:`~booby_inspection.core.mission_log.MissionLog` from this node's callbacks
+(no thread of its own):
 when a UAV must decide, its *turn* entry (with the arrival it just had: cell,
 sensed defect) goes out on the ordered mission log; its decision arrives on
 ``/booby/<uav>/decision``, is checked (schema, turn, a free target, and
 central_control's verdict for a zone claim) and taken by the engine, and the
 accepted decision with the flight it committed to is the next log entry. Every
 replica applies the same entries in the same order. The world never decides for a
-UAV and never blocks in a callback.
+UAV, and blocks in a callback only at the very end (at most ``end_ack_timeout`` s, for
+the readers to acknowledge the last samples).
 
 UAV loss: every uav node publishes a heartbeat on ``/booby/<uav>/heartbeat``; a UAV
 not heard for ``heartbeat_timeout`` wall s (while the others are heard) is lost at
@@ -142,18 +144,23 @@ class WorldNode(Node):
         """Steady 50 ms timer: start when all are ready; watch the open turn; end the node."""
         if self.finished:
             return
-        self.diag.maybe_publish()
-        now = time.monotonic()
-        if self.started is None:
-            verdict = self.gate.poll()
-            if verdict is True:
-                self.start()
-            elif verdict:
-                self._fail(verdict)
-        elif self.open is not None:
-            self._watch_turn(now)
-        elif self.mission.over:
-            self._wind_down(now)
+        try:
+            self.diag.maybe_publish()
+            now = time.monotonic()
+            if self.started is None:
+                verdict = self.gate.poll()
+                if verdict is True:
+                    self.start()
+                elif verdict:
+                    self._fail(verdict)
+            elif self.open is not None:
+                self._watch_turn(now)
+            elif self.mission.over:
+                self._wind_down(now)
+            elif self._wake is not None:
+                self.advance()      # paced: a loss is found while the engine waits too
+        except Exception as exc:  # noqa: B902 - a bug of ours: abort cleanly, do not hang
+            self._fail(f'{type(exc).__name__}: {exc}')
 
     def start(self):
         """Start the mission: every UAV's first turn (non-blocking)."""
@@ -185,8 +192,10 @@ class WorldNode(Node):
         self._publish_entries()
         if isinstance(step, Turn):
             self._open_turn(step)
-        elif isinstance(step, Idle):
+        elif isinstance(step, Idle) and self.p.real_time_factor > 0:
             self._pace(step.until)
+        elif isinstance(step, Idle):
+            self._fail('the engine waits for flight reports, which this world never gets')
         elif isinstance(step, MissionOver):
             self._end(step)
 
@@ -222,15 +231,18 @@ class WorldNode(Node):
         self._wake = self.create_timer(delay, wake, clock=steady_clock())
 
     def _accept(self, uav, data):
-        seq = self.open[0]
+        """Take the open turn's checked decision; an engine refusal ends the mission."""
+        seq, _, t_sent = self.open[:3]
         try:
             self.mission.decide(uav, int(data['target']), data['ops'], data['status'],
                                 float(data['decide_s']))
-        except (WorldRuleError, BoobyInputError) as exc:
-            self.diag.reject('invalid', f'decision of {self.names[uav]}: {exc}')
+        except (WorldRuleError, BoobyInputError) as exc:   # as the in-process run would
+            self.open = self.candidate = None
+            self._fail(f'the engine refused the decision of {self.names[uav]} at turn {seq}: '
+                       f'{exc}')
             return
         self.fanout.ack(uav, seq + 1)
-        self.t_waiting += time.monotonic() - self.open[2]
+        self.t_waiting += time.monotonic() - t_sent
         self.n_turns += 1
         self._close_turn()
 
@@ -242,7 +254,7 @@ class WorldNode(Node):
             if self.candidate is not None:      # the UAV answered; the judge did not
                 self._fail(f'central_control did not judge the zone claim of '
                            f'{self.names[uav]} at turn {seq} within {self.p.turn_timeout:g} s')
-            elif all(u in self.liveness.dead or u == uav for u in range(self.n)):
+            elif sum(self.engine.alive) <= 1:         # the last UAV: nobody could cover
                 self._fail(f'UAV {self.names[uav]}, the last one, did not answer turn {seq} '
                            f'within {self.p.turn_timeout:g} s')
             else:   # alive (heartbeats) but not answering: hung software is as good as lost
@@ -259,8 +271,8 @@ class WorldNode(Node):
 
     def _close_turn(self):
         """Publish the closed turn's entry; go on to the next turn."""
-        self._publish_entries()
         self.open = self.candidate = None
+        self._publish_entries()
         self.advance()
 
     def loss_source(self, clock):
@@ -348,11 +360,11 @@ class WorldNode(Node):
                                        'reserved)')
             data['ops'] = rp.check_ops(data['ops'], uav, self.zone_count())
             rp.check_status(data['status'])
-            rp._num(data['decide_s'], 'decide_s')
+            rp.check_decide_s(data['decide_s'])
         except rp.ProtocolError as exc:
             self.diag.reject('invalid', f'decision of {name}: {exc}')
             return
-        if any(op[0] == 'role' and op[2] == 'primary' for op in data['ops']):
+        if rp.claims_zone(data['ops']):
             self.candidate = data     # a zone claim: central_control arbitrates
             self.fanout.flush(self.liveness.reachable, force=True)  # after every earlier entry
             return
