@@ -316,6 +316,22 @@ def check_entry(entry, n_uavs, n_cells, k):
     return entry
 
 
+def check_decision(data, uav, n_cells, k):
+    """
+    Check a decoded ``decision`` of UAV index ``uav`` (turn, target, ops, status, decide_s).
+
+    :returns: the payload with its ``ops`` as checked tuples.
+    :raises ProtocolError: if any field is impossible.
+
+    """
+    _int(data['turn'], 'turn')
+    check_target(data['target'], n_cells)
+    data['ops'] = check_ops(data['ops'], uav, k)
+    check_status(data['status'])
+    check_decide_s(data['decide_s'])
+    return data
+
+
 def check_decide_s(value):
     """Check a decision's own time ``decide_s``: 0..3600 s; returns it."""
     if not 0 <= _num(value, 'decide_s') <= 3600:

@@ -173,8 +173,8 @@ class CentralControlNode(Node):
             data = rp.decode(msg.data, 'decision')
             if not check_sender(self.diag, data, self.names[uav], 'claim'):
                 return
-            ops = rp.check_ops(data['ops'], uav, self.zoning.k)
-            turn = rp._int(data['turn'], 'turn')
+            rp.check_decision(data, uav, self.map.n_cells, self.zoning.k)
+            ops, turn = data['ops'], data['turn']
         except rp.ProtocolError as exc:
             self.diag.reject('invalid', f'decision: {exc}')
             return

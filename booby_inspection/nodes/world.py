@@ -305,15 +305,7 @@ class WorldNode(Node):
         self.display.clock(over.time, force=True)
         self.display.coverage(self.engine.world)
         self.result = result
-        self.display.summary(result)
-        lost = [f'{t.name} at {t.lost_at:.1f} s' for t in result.tours if t.lost_at is not None]
-        per_turn = 1e3 / max(1, self.n_turns)
-        self.get_logger().info(
-            f'mission complete: {self.map.n_cells} cells inspected by t = {over.time:.1f} s, '
-            f'{len(self.display.found_cells)} defects found, UAVs lost: '
-            f'{", ".join(lost) or "none"}, {self.diag.rejected} inputs rejected; {self.n_turns} '
-            f'turns in {result.wall_time:.2f} s wall, {per_turn * self.t_waiting:.3f} ms per '
-            f'turn waiting for the UAV (its own {per_turn * result.decision_time:.3f} ms)')
+        self.display.summary(result, self.n_turns, self.t_waiting, self.diag.rejected)
 
     def _wind_down(self, now):
         """After the end: repeat it to the readers behind, then end once metrics reported."""
@@ -354,13 +346,9 @@ class WorldNode(Node):
             self.diag.reject(kind, f'decision of {name} for turn {turn!r}, open turn {expect}')
             return
         try:
-            target = rp.check_target(data['target'], self.map.n_cells)
-            if target >= 0 and not self.engine.world.is_free(target):
-                raise rp.ProtocolError(f'target cell {target} is not free (inspected or '
-                                       'reserved)')
-            data['ops'] = rp.check_ops(data['ops'], uav, self.zone_count())
-            rp.check_status(data['status'])
-            rp.check_decide_s(data['decide_s'])
+            rp.check_decision(data, uav, self.map.n_cells, self.zone_count())
+            if data['target'] >= 0 and not self.engine.world.is_free(data['target']):
+                raise rp.ProtocolError(f'target cell {data["target"]} is not free')
         except rp.ProtocolError as exc:
             self.diag.reject('invalid', f'decision of {name}: {exc}')
             return

@@ -26,6 +26,7 @@ class WorldDisplay:
 
     def __init__(self, node, names, n_defects, clock_period, coverage_every):
         self.map = node.map
+        self.logger = node.get_logger()
         self.names = names
         self.n_defects = int(n_defects)
         self.clock_period = float(clock_period)
@@ -70,11 +71,25 @@ class WorldDisplay:
         self.cov_pub.publish(grid_message(self.map, coverage_values(world)))
         self.marker_pub.publish(markers_message(self.map, self.found_cells))
 
-    def summary(self, result):
-        """Publish the authoritative MissionResult (latched), for the metrics node's check."""
+    def summary(self, result, n_turns, t_waiting, rejected):
+        """
+        Publish the authoritative MissionResult (latched, for metrics' check) and log it.
+
+        :param n_turns: turns answered; ``t_waiting``: wall s the world waited for them.
+        :param rejected: inputs the world rejected.
+
+        """
         self.summary_pub.publish(String(data=rp.encode(
             'summary', result=rp.json_ready(result.to_dict()), decision_s=result.decision_time,
             planning_s=result.planning_time)))
+        lost = [f'{t.name} at {t.lost_at:.1f} s' for t in result.tours if t.lost_at is not None]
+        per_turn = 1e3 / max(1, n_turns)
+        self.logger.info(
+            f'mission complete: {self.map.n_cells} cells inspected by t = '
+            f'{result.makespan:.1f} s, {len(self.found_cells)} defects found, UAVs lost: '
+            f'{", ".join(lost) or "none"}, {rejected} inputs rejected; {n_turns} turns in '
+            f'{result.wall_time:.2f} s wall, {per_turn * t_waiting:.3f} ms per turn waiting '
+            f'for the UAV (its own {per_turn * result.decision_time:.3f} ms)')
 
     def wait_acked(self, timeout_s):
         """Block up to ``timeout_s`` until every reader has the last samples; return the late."""
