@@ -27,6 +27,7 @@ CONSOLE_SCRIPTS = [
     'world = booby_inspection.nodes.world:main',
     'metrics = booby_inspection.nodes.metrics:main',
     'mission = booby_inspection.commands.mission_cmd:main',
+    'crazyflie_server = booby_inspection.crazyflie_standin.server:main',
 ]
 
 setup(

@@ -61,6 +61,11 @@ def claim_topic(uav_name):
     return f'{NS}/{uav_name}/claim'
 
 
+def arrival_topic(uav_name):
+    """Return ``/booby/<uav>/arrival``: uav -> world, its robot's arrivals (real time, JSON)."""
+    return f'{NS}/{uav_name}/arrival'
+
+
 def heartbeat_topic(uav_name):
     """Return ``/booby/<uav>/heartbeat``: uav -> world, liveness (JSON)."""
     return f'{NS}/{uav_name}/heartbeat'
@@ -83,6 +88,7 @@ _REQUIRED = {
     'uav_status': ('uav', 'role', 'zone', 'mode'),
     'heartbeat': ('uav', 'n'),
     'log_request': ('node', 'from'),
+    'arrival': ('uav', 'cell', 'wall', 'x', 'y', 'z'),
 }
 
 

@@ -65,3 +65,13 @@ def ros_domain_id(monkeypatch):
     monkeypatch.delenv('ROS_STATIC_PEERS', raising=False)
     monkeypatch.delenv('ROS_LOCALHOST_ONLY', raising=False)
     return domain_id
+
+
+@pytest.fixture
+def ros_context(ros_domain_id):
+    """Give an rclpy context on the test's own domain, shut down afterwards."""
+    import rclpy
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    yield context
+    context.try_shutdown()

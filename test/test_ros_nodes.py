@@ -66,15 +66,6 @@ def assert_same_mission(result, ref):
             assert mine[key] == pytest.approx(theirs[key], rel=1e-12), key
 
 
-@pytest.fixture
-def ros_context(ros_domain_id):
-    """Give an rclpy context on the test's own domain, shut down afterwards."""
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    yield context
-    context.try_shutdown()
-
-
 def spin_until(executor, done, deadline_s):
     """Spin ``executor`` until ``done()`` or the deadline (s); returns done()."""
     end = time.monotonic() + deadline_s
@@ -171,8 +162,8 @@ def decision(uav, turn, target, ops=(), status=('primary', 0), **extra):
 
 def test_world_rejects_bad_decisions(started_world):
     world, names, pipe_map = started_world, started_world.names, started_world.map
-    world.on_decision(decision('cf1', 0, 0), 0)
-    world.on_decision(decision('cf2', 2, 5), 1)
+    world.intake.on_decision(decision('cf1', 0, 0), 0)
+    world.intake.on_decision(decision('cf2', 2, 5), 1)
     seq, me = world.open[:2]                         # the first to arrive decides at seq 4
     other = 1 - me
     held = int(world.engine.target[other])           # still flying to it: reserved
@@ -193,21 +184,21 @@ def test_world_rejects_bad_decisions(started_world):
         (decision(names[me], seq, free, status=['boss', 0]), me, 'invalid'),
     ]
     for count, (msg, sender, reason) in enumerate(cases, 1):
-        world.on_decision(msg, sender)
+        world.intake.on_decision(msg, sender)
         assert world.diag.rejected == count, (reason, world.diag.counts)
         assert world.diag.counts.get(reason), (reason, world.diag.counts)
         assert world.open[:2] == (seq, me) and world.candidate is None
     claim = decision(names[me], seq, free, ops=[['role', me, 'primary', 2]])
-    world.on_decision(claim, me)
+    world.intake.on_decision(claim, me)
     assert world.candidate is not None and world.open[:2] == (seq, me)  # awaits a verdict
-    world.on_verdict(String(data=rp.encode('verdict', turn=seq, uav=names[me], ok=False,
-                                           reason='zone 2 has a primary')))
+    world.intake.on_verdict(String(data=rp.encode('verdict', turn=seq, uav=names[me], ok=False,
+                                                  reason='zone 2 has a primary')))
     assert world.open[:2] == (seq, me) and world.diag.counts['claim'] == 1
-    world.on_decision(decision(names[me], seq, free), me)
+    world.intake.on_decision(decision(names[me], seq, free), me)
     accepted = world.mission.entries[seq + 1]
     assert (accepted['kind'], accepted['uav'], accepted['target']) == ('decision', me, free)
     assert accepted['flight']['cell'] == free and world.open[0] == seq + 2
-    world.on_decision(decision(names[me], seq, free), me)
+    world.intake.on_decision(decision(names[me], seq, free), me)
     assert world.diag.counts['duplicate'] == 3
 
 
@@ -418,7 +409,7 @@ def test_a_failure_of_the_worlds_own_code_aborts_the_mission_cleanly(ros_context
 def test_an_engine_refusal_ends_the_mission_as_it_would_in_process(started_world):
     world = started_world
     world.engine.world.reserve(5, 1)       # the engine's record changed under the check
-    world._accept(0, {'target': 5, 'ops': [], 'status': ['primary', 0], 'decide_s': 0.0})
+    world.accept(0, {'target': 5, 'ops': [], 'status': ['primary', 0], 'decide_s': 0.0})
     assert world.finished and world.exit_code == 1
     assert 'refused the decision of cf1 at turn 0' in world.error
     assert world.open is None

@@ -187,13 +187,14 @@ def test_zone_tables_raise_only_protocol_errors():
 
 
 CALLBACKS = {
-    'world': ('gate.on_ready', 'gate.on_zones', 'on_metrics', 'on_decision', 'on_verdict',
-              'on_heartbeat', 'fanout.on_log_request'),
+    'world': ('gate.on_ready', 'gate.on_zones', 'on_metrics', 'intake.on_decision',
+              'intake.on_verdict', 'intake.on_heartbeat', 'intake.on_arrival',
+              'fanout.on_log_request'),
     'uav': ('on_zones', 'on_roles', 'on_log'),
     'central_control': ('on_log', 'on_decision'),
     'metrics': ('on_zones', 'on_log', 'on_detection', 'on_summary'),
 }
-ON_OWN_TOPIC = ('on_decision', 'on_heartbeat')     # also given the sender (a UAV index)
+ON_OWN_TOPIC = ('intake.on_decision', 'intake.on_heartbeat', 'intake.on_arrival')  # + sender
 
 
 @pytest.mark.parametrize('node_name', sorted(CALLBACKS))

@@ -45,6 +45,17 @@ class EnergyModel:
         usable = self.capacity - self.reserve - self.rate * self.dwell
         return max(0.0, usable * self.speed / (2.0 * self.rate))
 
+    def must_return(self, energy_left, here, depot, margin=0.0):
+        """
+        Whether a battery with ``energy_left`` J must head home from ``here`` now.
+
+        True when it holds less than the flight to ``depot`` (metric (x, y), m) needs,
+        plus the reserve, plus ``margin`` J: the aircraft-side guard for a battery that
+        drains faster than this model (the plan itself never lets that happen).
+        """
+        need = self.energy(math.dist(here, depot)) + self.reserve + float(margin)
+        return energy_left < need
+
     def plan_move(self, here, target, depot, energy_left):
         """
         Decide how to fly from ``here`` to ``target`` (metric (x, y) pairs, m).

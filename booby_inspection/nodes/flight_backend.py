@@ -1,10 +1,11 @@
 """
 The flight-backend interface a uav node drives its aircraft through, and the simulated one.
 
-Every call is non-blocking: commands return at once, ``state()`` and ``battery()``
-report the last known values. A Crazyswarm2 backend (``/<cf>/takeoff``,
-``/<cf>/go_to``, ``/<cf>/land`` services, pose from ``/<cf>/pose``) can implement
-the same interface later; the uav node does not change.
+Every call is non-blocking but :meth:`FlightBackend.shutdown`: commands return at once,
+``state()`` and ``battery()`` report the last known values. Two implementations:
+:class:`SimFlightBackend` (the world simulates every flight; the backend follows its
+reports) and :class:`~.crazyswarm_backend.CrazyswarmBackend` (a robot behind
+Crazyswarm2's crazyflie_server, which reports its own arrivals).
 """
 
 from abc import ABC, abstractmethod
@@ -48,6 +49,29 @@ class FlightBackend(ABC):
         """Fraction of battery energy left, 0..1 (non-blocking)."""
         st = self.state()
         return max(0.0, min(1.0, st.battery / st.capacity)) if st.capacity > 0 else 0.0
+
+    def ready(self):
+        """Whether the aircraft can be commanded (its interface is up)."""
+        return True
+
+    def fly_via_depot(self, x, y, z):
+        """Fly to (x, y, z) m through the depot for a battery swap (non-blocking)."""
+        self.go_to(x, y, z)
+
+    def return_home(self, home, z):
+        """Fly back to ``home`` (x, y) m at altitude ``z`` and land there (non-blocking)."""
+        self.go_to(float(home[0]), float(home[1]), z)
+        self.land()
+
+    def report(self, flight):
+        """Take the committed leg of a decision (a ``flight`` field; simulated flights)."""
+
+    def check_deadline(self):
+        """Report a command that is overdue (backends with their own flights; call it often)."""
+
+    def shutdown(self, timeout_s=3.0):
+        """Bring the aircraft down safely before the node ends (may block ``timeout_s``)."""
+        return 'nothing'
 
 
 class SimFlightBackend(FlightBackend):

@@ -91,6 +91,11 @@ def declare_params(node, params):
 
 
 EXIT_ON_END = Param('exit_on_end', True, 'end the node after the mission')
+FLIGHT_BACKEND = Param('flight_backend', 'sim', 'sim: the world simulates every flight (sim '
+                       'time); crazyswarm: each uav flies its robot through crazyflie_server '
+                       'and reports its arrivals (real time, use_sim_time false)', read_only=True)
+ARRIVAL_TOLERANCE = Param('arrival_tolerance', 0.1, 'crazyswarm: a reported pose this close to '
+                          "a leg's goal is its arrival (m)", lo=0.001, read_only=True)
 RETRY_PERIOD = Param('retry_period', 1.0,
                      'wall s a log gap may last before a replay is requested', lo=0.01)
 

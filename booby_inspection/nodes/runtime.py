@@ -6,6 +6,7 @@ import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
 
 from .parameters import MISSION_PARAMS
 from ..core.errors import BoobyInputError
@@ -87,11 +88,14 @@ def run_node(factory, args=None, exe=None, doc=None, params=()):
     Jazzy-style main: init, build the node, spin until it finishes or is interrupted.
 
     ``factory()`` builds the node; a node with a ``finished`` attribute ends the spin
-    when it becomes True and its ``exit_code`` is returned. Blocks until then.
+    when it becomes True and its ``exit_code`` is returned. Blocks until then. A node's
+    ``on_exit()``, if it has one, runs before it is destroyed, also after Ctrl-C.
     """
     if exe is not None and wants_help(args, exe, doc, params):
         return 0
-    rclpy.init(args=args)
+    # Without rclpy's own signal handlers: Ctrl-C / SIGINT raises KeyboardInterrupt with the
+    # context still up, so a node can still act on its way out (a uav lands its aircraft).
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     code = 0
     try:
@@ -108,6 +112,12 @@ def run_node(factory, args=None, exe=None, doc=None, params=()):
         code = 2
     finally:
         if node is not None:
+            on_exit = getattr(node, 'on_exit', None)
+            if on_exit is not None and rclpy.ok():
+                try:
+                    on_exit()
+                except Exception as exc:  # noqa: B902 - best effort on the way out
+                    print(f'warning: {type(exc).__name__} on exit: {exc}', flush=True)
             node.destroy_node()
         rclpy.try_shutdown()
     return code

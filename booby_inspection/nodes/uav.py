@@ -7,29 +7,38 @@ From central_control's zone table and initial assignment it builds a
 UAV, and applies every entry of the ordered mission log to it in sequence order;
 on its own turn the replica's agent decides, and the node publishes the decision
 (its board ops, target and status) on ``/booby/<uav>/decision`` (and, if it claims
-a zone, on ``/booby/<uav>/claim`` for central_control). It flies through a
-:class:`~.flight_backend.FlightBackend` and publishes ``/<uav>/pose``,
-``/<uav>/path``, ``/<uav>/battery`` and ``/booby/<uav>/status``, and a heartbeat on
-``/booby/<uav>/heartbeat`` every ``heartbeat_period`` s from a thread of its own
-(the world's loss detection). A repeated entry of its open turn (the world's retry)
-makes it send the same decision again.
+a zone, on ``/booby/<uav>/claim`` for central_control). A repeated entry of its open
+turn (the world's retry) makes it send the same decision again. It publishes its
+telemetry (:mod:`.uav_telemetry`) and a heartbeat on ``/booby/<uav>/heartbeat`` every
+``heartbeat_period`` s from a thread of its own (the world's loss detection).
+
+It flies through a :class:`~.flight_backend.FlightBackend`. With ``flight_backend:
+sim`` the world simulates the legs. With ``crazyswarm`` a
+:class:`~.crazyswarm_backend.CrazyswarmBackend` flies the robot through crazyflie_server
+in real time, and the node reports each arrival (the robot's pose at the goal) on
+``/booby/<uav>/arrival``, again every ``report_period`` s until the world's next entry
+shows it. A go_to that does not arrive in time, or a measured battery that no longer
+holds the flight home plus the reserve and ``battery_margin``, brings the robot home
+(or down) and takes this UAV out of the mission (it stops heartbeating: the fleet covers
+for it). On its way out, also on Ctrl-C or a mission abort, the node lands its robot
+(emergency stop only if landing fails).
 """
 
 import time
 
-from nav_msgs.msg import Path
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from .conversions import battery_message, pose_message
 from .diagnostics import check_zones_message, Diagnostics, guarded, Watchdog
 from .faults import declare_faults, faulty, TurnFaults
-from .flight_backend import SimFlightBackend
 from .log_reader import LogReader
-from .parameters import (declare, declare_fleet, declare_mission_config, declare_params,
-                         EXIT_ON_END, load_mission_map, Param)
+from .parameters import (ARRIVAL_TOLERANCE, declare, declare_fleet, declare_mission_config,
+                         declare_params, EXIT_ON_END, FLIGHT_BACKEND, load_mission_map, Param)
 from .runtime import run_node, steady_clock, wait_acked
+from .uav_flight import make_backend
+from .uav_telemetry import UavTelemetry
 from .. import ros_protocol as rp
+from ..core.energy import EnergyModel
 from ..core.errors import ConfigError
 from ..core.replica import MissionReplica, ReplicaError
 
@@ -44,7 +53,16 @@ PARAMS = (
           'subscribers get the final path, pose and status (then up to as long again until '
           'its readers acknowledged them)', lo=0.0),
     Param('stall_report', 5.0, 'wall s a callback may run before its stack is logged', lo=0.0),
-    EXIT_ON_END,
+    EXIT_ON_END, FLIGHT_BACKEND, ARRIVAL_TOLERANCE,
+    Param('go_to_timeout_factor', 2.0, 'crazyswarm: a go_to fails after this many times its '
+          'duration...', lo=1.0),
+    Param('go_to_timeout_margin', 3.0, '...plus this many s (then this UAV leaves the mission)',
+          lo=0.0),
+    Param('takeoff_duration', 2.0, 'crazyswarm: take-off and landing time (s)', lo=0.1),
+    Param('report_period', 0.5, 'crazyswarm: wall s between repeats of an arrival report the '
+          'world has not shown yet', lo=0.05),
+    Param('battery_margin', 100.0, 'crazyswarm: J kept beyond the flight home and the reserve; '
+          'below that the robot goes home and leaves the mission', lo=0.0),
 )
 
 
@@ -56,8 +74,8 @@ class UavNode(Node):
     :param config: MissionConfig (default: the node's parameters).
     :param pipe_map: PipeMap (default: loaded from ``config.map``).
     :param uav_names: fleet names (default: the first U robots of ``fleet_file``).
-    :param backend_factory: callable(node, name, home_xy, capacity, on_flight) -> FlightBackend
-        (default :class:`SimFlightBackend`).
+    :param backend_factory: callable(node) -> FlightBackend (default: by ``flight_backend``,
+        :func:`~.uav_flight.make_backend`).
 
     """
 
@@ -83,10 +101,14 @@ class UavNode(Node):
         self.reader = LogReader(self.diag, self.n, self.map.n_cells, max_gap=MAX_GAP,
                                 name=self.name)
         self.depot_xy = self.map.cell_to_xy(*self.config.depot)
-        factory = backend_factory or SimFlightBackend
-        self.backend = factory(self, self.name, self.depot_xy, self.config.battery_capacity,
-                               self.on_flight)
-
+        self.energy = EnergyModel.from_config(self.config)
+        self.realtime = p.flight_backend == 'crazyswarm'
+        if p.flight_backend not in ('sim', 'crazyswarm'):
+            raise ConfigError(f'flight_backend {p.flight_backend!r}: sim or crazyswarm')
+        self.flight = None           # the real-time flight duties (crazyswarm), if any
+        self.backend = (backend_factory or make_backend)(self)
+        self.telemetry = UavTelemetry(self, self.name, self.altitude, p.pose_period,
+                                      publish_pose=not self.realtime)
         self.zones = None            # central_control's zone table (its Zoning in 'zoning')
         self.roles = None            # central_control's first valid role table
         self.replica = None
@@ -94,15 +116,10 @@ class UavNode(Node):
         self.ended_at = None         # wall time of the end entry
         self.exit_code = 0
         self.ready_sent = False
-        self.last_status = None
         self.n_decisions = 0
         self.sent = None             # (turn seq, [(publisher, message)]) of the open turn
         self.silent = False
         self.n_beats = 0
-        self.track = []              # (cell, sim t s) of every arrival: the path
-        self.n_path = 0              # track items already in self.path
-        self.pose_due = False
-        self.battery_stamp = None
 
         latched, tele = rp.qos('latched'), rp.qos('telemetry')
         self.decision_pub = faulty(self, self.create_publisher(
@@ -112,25 +129,23 @@ class UavNode(Node):
             String, rp.claim_topic(self.name), rp.qos('ordered')), faults, f'claims {self.name}')
         self.beat_pub = self.create_publisher(String, rp.heartbeat_topic(self.name), tele)
         self.ready_pub = self.create_publisher(String, rp.TOPIC_READY, latched)
-        self.status_pub = self.create_publisher(String, f'{rp.NS}/{self.name}/status', latched)
-        self.pose_pub = self.create_publisher(type(pose_message(0, 0, 0, 0)),
-                                              f'/{self.name}/pose', tele)
-        self.battery_pub = self.create_publisher(type(battery_message(1.0, 0)),
-                                                 f'/{self.name}/battery', tele)
-        self.path_pub = self.create_publisher(Path, f'/{self.name}/path', latched)
-        self.path = Path()
-        self.path.header.frame_id = rp.FRAME
         self.log_sub = self.create_subscription(String, rp.turn_topic(self.name), self.on_log,
                                                 rp.qos('ordered'))
         self.create_subscription(String, rp.TOPIC_ZONES, self.on_zones, latched)
         self.create_subscription(String, rp.TOPIC_ROLES, self.on_roles, latched)
         steady = steady_clock()
         self.timer = self.create_timer(0.05, self.tick, clock=steady)
-        self.pose_timer = self.create_timer(p.pose_period, self.publish_latest_pose, clock=steady)
-        self.path_timer = self.create_timer(1.0, self.publish_path, clock=steady)
         # heartbeats from a thread of their own: a long callback or a starved executor
         # does not make a live UAV look dead (a hung one is lost by the world's turn_timeout)
         self.watchdog = Watchdog(self, p.heartbeat_period, self.heartbeat, stall_s=p.stall_report)
+
+    def on_exit(self):
+        """Before the node ends (also on Ctrl-C): land the robot, emergency stop if that fails."""
+        done = self.backend.shutdown()
+        if done != 'nothing':
+            self.get_logger().warning(f'{self.name}: {done} on the way out')
+        if self.flight is not None and self.flight.summary():
+            self.get_logger().info(f'{self.name}: {self.flight.summary()}')
 
     def heartbeat(self):
         """Watchdog thread (and the end entry): tell the world this UAV is alive (non-blocking)."""
@@ -187,7 +202,8 @@ class UavNode(Node):
         self.diag.maybe_publish()
         if self.ended_at is not None and self.p.exit_on_end and \
                 time.monotonic() - self.ended_at >= self.p.end_linger:
-            late = wait_acked([self.path_pub, self.status_pub], self.p.end_linger)
+            late = wait_acked([self.telemetry.path_pub, self.telemetry.status_pub],
+                              self.p.end_linger)
             if late:
                 self.get_logger().warning('ending with samples not acknowledged by every '
                                           f'reader on {", ".join(late)}')
@@ -196,7 +212,7 @@ class UavNode(Node):
             return
         if (self.log_sub.get_publisher_count() < 1
                 or self.decision_pub.get_subscription_count() < 1
-                or self.claim_pub.get_subscription_count() < 1):
+                or self.claim_pub.get_subscription_count() < 1 or not self.backend.ready()):
             return
         self.ready_sent = True
         self.ready_pub.publish(String(data=rp.encode(
@@ -229,6 +245,9 @@ class UavNode(Node):
         """Apply one log entry to the replica; act on what concerns this UAV."""
         self.replica.apply(entry)
         kind, uav = entry['kind'], entry.get('uav')
+        arrival = entry.get('arrival')
+        if arrival and arrival['uav'] == self.me and self.flight is not None:
+            self.flight.shown()          # the world took the report
         if kind == 'turn' and uav == self.me:
             self.answer_turn(entry)
         elif kind == 'decision' and uav == self.me:
@@ -254,7 +273,7 @@ class UavNode(Node):
         self.n_decisions += 1
         arrival = entry.get('arrival')
         if arrival:      # telemetry after the decision is on its way
-            self.note_arrival(int(arrival['cell']), float(entry['t']))
+            self.telemetry.arrived(int(arrival['cell']), float(entry['t']))
         self.publish_status()
 
     def fly(self, flight):
@@ -262,26 +281,25 @@ class UavNode(Node):
         if flight is None:
             return
         self.backend.report(flight)
+        if self.flight is not None:
+            self.flight.leg(flight['cell'])
         if flight['return']:
-            self.go_home()
+            self.backend.return_home(self.depot_xy, self.altitude)
+        elif flight['via_depot']:
+            self.backend.fly_via_depot(float(flight['x']), float(flight['y']), self.altitude)
         else:
             self.backend.go_to(float(flight['x']), float(flight['y']), self.altitude)
-
-    def go_home(self):
-        """Fly back to the depot and land (non-blocking)."""
-        self.backend.go_to(float(self.depot_xy[0]), float(self.depot_xy[1]), self.altitude)
-        self.backend.land()
 
     def end(self, entry):
         """End the mission: the flight home, the final telemetry, then the node ends."""
         arrival = entry.get('arrival')
         if arrival and int(arrival['uav']) == self.me:
-            self.note_arrival(int(arrival['cell']), float(entry['t']))
+            self.telemetry.arrived(int(arrival['cell']), float(entry['t']))
         for uav, flight in entry.get('returns') or []:     # the final flight home
             if uav == self.me:
                 self.fly(flight)
-        self.publish_latest_pose()
-        self.publish_path()
+        self.telemetry.publish_latest_pose()
+        self.telemetry.publish_path()
         self.publish_status(done=True)
         self.diag.publish()
         self.get_logger().info(f'{self.name}: mission over after {self.n_decisions} decisions')
@@ -302,57 +320,20 @@ class UavNode(Node):
         self.finished = True
 
     # -- telemetry -----------------------------------------------------------
-    def note_arrival(self, cell, t):
-        """Note the arrival at ``cell`` (sim time ``t`` s) for /<uav>/pose and /<uav>/path."""
-        self.track.append((cell, t))     # published by the timers, off the decision path
-        self.pose_due = True
-
-    def _pose(self, cell, t):
-        x, y = self.map.xy[cell]
-        return pose_message(x, y, self.altitude, t, rp.FRAME)
-
-    def publish_latest_pose(self):
-        """Publish /<uav>/pose at the latest arrival, if there was one since (steady timer)."""
-        if self.pose_due:
-            self.pose_due = False
-            self.pose_pub.publish(self._pose(*self.track[-1]))
-
-    def publish_path(self):
-        """Publish /<uav>/path if it grew and /<uav>/battery (steady 1 s timer)."""
-        self.publish_battery()
-        if self.n_path < len(self.track):
-            self.path.poses.extend(self._pose(*item) for item in self.track[self.n_path:])
-            self.n_path = len(self.track)
-            self.path.header.stamp = self.path.poses[-1].header.stamp
-            self.path_pub.publish(self.path)
-
     def on_flight(self, data):
-        """Flight report from the backend: /<uav>/battery is due (1 s timer, or a swap)."""
-        self.battery_stamp = float(data['t_depart'])
-        if data.get('via_depot'):
-            self.publish_battery()
-
-    def publish_battery(self):
-        """Publish /<uav>/battery (energy fraction left) if a flight changed it."""
-        if self.battery_stamp is not None:
-            self.battery_pub.publish(battery_message(self.backend.battery(), self.battery_stamp,
-                                                     rp.FRAME))
-            self.battery_stamp = None
+        """Take a committed leg (the simulated backend's report): battery telemetry is due."""
+        self.telemetry.flight(data)
 
     def publish_status(self, done=False):
         """Publish the role/mode status (latched JSON) when it changed."""
         role, zone = self.replica.status(self.me)
-        status = ('done' if done else role, int(zone), self.replica.mode(self.me))
-        if status != self.last_status:
-            self.last_status = status
-            self.status_pub.publish(String(data=rp.encode(
-                'uav_status', uav=self.name, role=status[0], zone=status[1], mode=status[2])))
+        self.telemetry.status('done' if done else role, zone, self.replica.mode(self.me))
 
     def destroy_node(self):
         """Stop the heartbeats, publish the path if it grew since, then destroy the node."""
         self.watchdog.stop()
         try:
-            self.publish_path()
+            self.telemetry.publish_path()
         except Exception:  # noqa: B902 - best effort at shutdown
             pass
         return super().destroy_node()

@@ -30,17 +30,19 @@ import numpy as np
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from .diagnostics import check_sender, Diagnostics, guarded
+from .diagnostics import Diagnostics, guarded
 from .faults import declare_faults
 from .log_fanout import LogFanout
-from .parameters import (declare_fleet, declare_mission_config, declare_params, EXIT_ON_END,
-                         load_mission_map, Param)
+from .parameters import (ARRIVAL_TOLERANCE, declare_fleet, declare_mission_config,
+                         declare_params, EXIT_ON_END, FLIGHT_BACKEND, load_mission_map, Param)
 from .runtime import run_node, steady_clock
 from .startup import StartGate
 from .world_display import WorldDisplay
+from .world_intake import FleetIntake
 from .. import ros_protocol as rp
 from ..core.engine import Idle, MissionEngine, MissionOver, Turn
 from ..core.errors import BoobyInputError
+from ..core.flights import ReportedFlights
 from ..core.liveness import Liveness
 from ..core.mission_log import MissionLog
 from ..core.mission_setup import mission_defects
@@ -65,7 +67,9 @@ PARAMS = (
           'as the UAVs answer)', lo=0.0),
     Param('end_ack_timeout', 3.0, 'wall s the node waits at the end for every reader of the '
           'coverage, markers, detections and summary to acknowledge them', lo=0.0),
-    EXIT_ON_END,
+    EXIT_ON_END, FLIGHT_BACKEND, ARRIVAL_TOLERANCE,
+    Param('speed_tolerance', 1.5, 'crazyswarm: a reported leg may be flown at most this many '
+          'times faster than the mission speed (else the report is refused)', lo=1.0),
 )
 
 
@@ -96,26 +100,25 @@ class WorldNode(Node):
         self.liveness = Liveness(self.n, p.heartbeat_timeout)
         self.fanout = LogFanout(self, self.names, faults, p.log_period)
         self.gate = StartGate(self, p.expect_metrics, p.start_delay, p.start_timeout)
+        self.realtime = p.flight_backend == 'crazyswarm'    # reported flights, wall clock
+        if p.flight_backend not in ('sim', 'crazyswarm'):
+            raise BoobyInputError(f'flight_backend {p.flight_backend!r}: sim or crazyswarm')
+        flights = ReportedFlights(self.config.speed, p.speed_tolerance,
+                                  p.arrival_tolerance) if self.realtime else None
         self.engine = MissionEngine(self.map, self.config.depot, self.defect_cells, self.config,
-                                    n_uavs=self.n, uav_names=self.names,
+                                    n_uavs=self.n, uav_names=self.names, flights=flights,
                                     loss_source=self.loss_source)
         self.mission = MissionLog(self.engine)
 
         self.display = WorldDisplay(self, self.names, self.defect_cells.size, p.clock_period,
-                                    p.coverage_every)
-        for u, name in enumerate(self.names):     # each UAV speaks on topics of its own
-            self.create_subscription(String, rp.decision_topic(name),
-                                     lambda msg, u=u: self.on_decision(msg, u),
-                                     rp.qos('ordered'))
-            self.create_subscription(String, rp.heartbeat_topic(name),
-                                     lambda msg, u=u: self.on_heartbeat(msg, u),
-                                     rp.qos('telemetry', depth=50))
-        self.verdict_sub = self.create_subscription(String, rp.TOPIC_VERDICTS, self.on_verdict,
-                                                    rp.qos('ordered'))
+                                    p.coverage_every, publish_clock=not self.realtime)
+        self.intake = FleetIntake(self, arrivals=self.realtime)
+        self.verdict_sub = self.intake.verdict_sub
         self.create_subscription(String, rp.TOPIC_METRICS, self.on_metrics, rp.qos('latched'))
 
         self.metrics_final = False
-        self.started = None          # wall time of the start
+        self.started = None          # wall time of the start (monotonic)
+        self.t0_wall = None          # the same, epoch s: real-time arrivals are stamped so
         self.open = None             # the open turn: (seq, uav, wall sent, deadline, retry at)
         self.candidate = None        # a zone claim awaiting central_control's verdict
         self.t_waiting = 0.0         # wall s spent waiting for the UAVs' answers
@@ -157,15 +160,15 @@ class WorldNode(Node):
                 self._watch_turn(now)
             elif self.mission.over:
                 self._wind_down(now)
-            elif self._wake is not None:
-                self.advance()      # paced: a loss is found while the engine waits too
+            elif self._wake is not None or self.realtime:
+                self.advance()      # waiting for time or reports: a loss is found meanwhile
         except Exception as exc:  # noqa: B902 - a bug of ours: abort cleanly, do not hang
             self._fail(f'{type(exc).__name__}: {exc}')
 
     def start(self):
         """Start the mission: every UAV's first turn (non-blocking)."""
         self.get_logger().info('mission starts')
-        self.started = time.monotonic()
+        self.started, self.t0_wall = time.monotonic(), time.time()
         self.liveness.start(self.started)
         self.display.coverage(self.engine.world)
         self.advance()
@@ -182,7 +185,9 @@ class WorldNode(Node):
         if self.open is not None or self.finished or self.mission.over:
             return
         horizon = math.inf
-        if self.p.real_time_factor > 0:
+        if self.realtime:
+            horizon = time.time() - self.t0_wall     # the mission clock: wall s since the start
+        elif self.p.real_time_factor > 0:
             horizon = (time.monotonic() - self.started) * self.p.real_time_factor
         try:
             step = self.mission.advance(horizon)
@@ -192,10 +197,11 @@ class WorldNode(Node):
         self._publish_entries()
         if isinstance(step, Turn):
             self._open_turn(step)
-        elif isinstance(step, Idle) and self.p.real_time_factor > 0:
-            self._pace(step.until)
-        elif isinstance(step, Idle):
-            self._fail('the engine waits for flight reports, which this world never gets')
+        elif isinstance(step, Idle) and not self.realtime:    # (real time: the tick polls)
+            if self.p.real_time_factor > 0:
+                self._pace(step.until)
+            else:
+                self._fail('the engine waits for flight reports, which this world never gets')
         elif isinstance(step, MissionOver):
             self._end(step)
 
@@ -230,7 +236,7 @@ class WorldNode(Node):
             self.advance()
         self._wake = self.create_timer(delay, wake, clock=steady_clock())
 
-    def _accept(self, uav, data):
+    def accept(self, uav, data):
         """Take the open turn's checked decision; an engine refusal ends the mission."""
         seq, _, t_sent = self.open[:3]
         try:
@@ -330,63 +336,6 @@ class WorldNode(Node):
                 self.get_logger().warning('ending with samples not acknowledged by every '
                                           f'reader on {", ".join(late)}')
             self.finished = True
-
-    # -- what the UAVs say ---------------------------------------------------
-    @guarded('/booby/<uav>/decision')
-    def on_decision(self, msg, uav):
-        """Check UAV ``uav``'s decision (its own topic): accept it only for its open turn."""
-        data = self.diag.decode(msg, 'decision', 'decision')
-        if data is None or not check_sender(self.diag, data, self.names[uav], 'decision'):
-            return
-        name, turn = data['uav'], data['turn']
-        expect = None if self.open is None else self.open[:2]
-        if expect != (turn, uav) or self.candidate is not None:
-            kind = 'duplicate' if expect is None or not isinstance(turn, int) or \
-                turn <= expect[0] else 'future'
-            self.diag.reject(kind, f'decision of {name} for turn {turn!r}, open turn {expect}')
-            return
-        try:
-            rp.check_decision(data, uav, self.map.n_cells, self.zone_count())
-            if data['target'] >= 0 and not self.engine.world.is_free(data['target']):
-                raise rp.ProtocolError(f'target cell {data["target"]} is not free')
-        except rp.ProtocolError as exc:
-            self.diag.reject('invalid', f'decision of {name}: {exc}')
-            return
-        if rp.claims_zone(data['ops']):
-            self.candidate = data     # a zone claim: central_control arbitrates
-            self.fanout.flush(self.liveness.reachable, force=True)  # after every earlier entry
-            return
-        self._accept(uav, data)
-
-    def zone_count(self):
-        """Return the number of zones in central_control's table."""
-        return int(self.gate.zones['k']) if self.gate.zones else 0
-
-    @guarded(rp.TOPIC_VERDICTS)
-    def on_verdict(self, msg):
-        """Apply central_control's verdict on a zone claim."""
-        data = self.diag.decode(msg, 'verdict', 'verdict')
-        if data is None:
-            return
-        cand = self.candidate
-        if cand is None or cand['turn'] != data['turn'] or cand['uav'] != data['uav']:
-            self.diag.reject('stale', f'verdict for turn {data["turn"]!r} without an open claim')
-            return
-        self.candidate = None
-        if not data['ok']:
-            self.diag.reject('claim', f'central_control rejected the claim of {cand["uav"]} at '
-                             f'turn {cand["turn"]}: {data["reason"]}')
-            return
-        self._accept(self.open[1], cand)
-
-    @guarded('/booby/<uav>/heartbeat')
-    def on_heartbeat(self, msg, u):
-        """Note that UAV ``u`` (index; its own topic) is alive; its ``seq`` acknowledges."""
-        data = self.diag.decode(msg, 'heartbeat', 'heartbeat')
-        if data is None or not check_sender(self.diag, data, self.names[u], 'heartbeat'):
-            return
-        self.liveness.beat(u, time.monotonic())
-        self.fanout.ack(u, data.get('seq'))
 
 
 def main(args=None):

@@ -21,17 +21,20 @@ class WorldDisplay:
     :param n_defects: hidden defects (the detections' ``total``).
     :param clock_period: least wall s between /clock messages (0: every event).
     :param coverage_every: publish the coverage grid every this many arrivals.
+    :param publish_clock: publish /clock (not on a real-time mission: wall clock).
 
     """
 
-    def __init__(self, node, names, n_defects, clock_period, coverage_every):
+    def __init__(self, node, names, n_defects, clock_period, coverage_every,
+                 publish_clock=True):
         self.map = node.map
         self.logger = node.get_logger()
         self.names = names
         self.n_defects = int(n_defects)
         self.clock_period = float(clock_period)
         self.coverage_every = int(coverage_every)
-        self.clock_pub = node.create_publisher(Clock, rp.TOPIC_CLOCK, rp.qos('clock'))
+        self.clock_pub = node.create_publisher(Clock, rp.TOPIC_CLOCK, rp.qos('clock')) \
+            if publish_clock else None
         self.det_pub = node.create_publisher(String, rp.TOPIC_DETECTIONS, rp.qos('ordered'))
         self.cov_pub = node.create_publisher(type(grid_message(self.map, [0])),
                                              rp.TOPIC_COVERAGE, rp.qos('latched'))
@@ -45,6 +48,8 @@ class WorldDisplay:
     def clock(self, now, force=False):
         """Publish /clock at sim time ``now`` (s), at most every ``clock_period`` wall s."""
         wall = time.monotonic()
+        if self.clock_pub is None:
+            return
         if now != self._last_clock and (force or wall - self._t_clock >= self.clock_period):
             self._last_clock = now
             self._t_clock = wall

@@ -1,0 +1,227 @@
+"""
+The stand-in ``crazyflie_server``: Crazyswarm2's per-robot interface over simulated robots.
+
+For tests, demos and users without hardware, like Crazyswarm2's ``none`` backend: for
+every robot of the fleet (the first ``uavs`` enabled robots of ``fleet_file``) it serves
+``/<cf>/takeoff``, ``/<cf>/land``, ``/<cf>/go_to``, ``/<cf>/notify_setpoints_stop``,
+``/<cf>/arm`` and ``/<cf>/emergency`` with the crazyflie_interfaces types, plus
+``/all/land`` and ``/all/emergency`` (advertised last: the "server ready" signal), and
+publishes ``/<cf>/pose`` (geometry_msgs/PoseStamped, frame ``world``) and
+``/<cf>/status`` (crazyflie_interfaces/Status: battery voltage, pm_state, flying bits).
+The robots (:mod:`.robot`) fly in real time at a finite speed from the mission's depot,
+drain their batteries and recharge on landing at the depot.
+
+``faults`` (e.g. ``cf2:drop@8,cf3:freeze@12``) drops a robot (link loss: it stops
+reporting and answering) or freezes it (it stops obeying) that many s after its take-off.
+``trace_file`` writes every robot's pose and energy at each pose publication (CSV), so a
+test can check what the mission recorded against what the robots did.
+
+Needs the crazyflie_interfaces types (``scripts/build_interfaces``, or Crazyswarm2's own).
+"""
+
+import time
+
+from geometry_msgs.msg import PoseStamped
+from rclpy.node import Node
+
+from .robot import Robot, RobotParams
+from ..core import battery as lipo
+from ..nodes.parameters import (declare_fleet, declare_mission_config, declare_params,
+                                load_mission_map, Param)
+from ..nodes.runtime import run_node, steady_clock
+
+PARAMS = (
+    Param('max_speed', 2.0, 'horizontal speed limit of the robots (m/s)', lo=0.01),
+    Param('climb_speed', 1.0, 'take-off and landing speed (m/s)', lo=0.01),
+    Param('physics_rate', 50.0, 'robot model steps per s', lo=1.0),
+    Param('pose_rate', 20.0, '/<cf>/pose messages per s and robot', lo=0.1),
+    Param('status_rate', 2.0, '/<cf>/status messages per s and robot', lo=0.1),
+    Param('faults', '', 'NAME:drop@S or NAME:freeze@S, comma-separated: a fault S s after '
+          "that robot's take-off (empty: none)"),
+    Param('trace_file', '', 'CSV of every robot pose and energy, one line per pose message '
+          "('' = none)"),
+)
+
+
+def parse_faults(spec, names):
+    """Return {robot: (kind, delay s)} of a ``faults`` spec; ValueError if it is invalid."""
+    out = {}
+    for part in filter(None, (p.strip() for p in spec.split(','))):
+        name, _, rest = part.partition(':')
+        kind, _, delay = rest.partition('@')
+        if name not in names or kind not in ('drop', 'freeze'):
+            raise ValueError(f'faults: {part!r} needs ROBOT:drop@S or ROBOT:freeze@S with a '
+                             f'robot of {", ".join(names)}')
+        out[name] = (kind, float(delay or 0.0))
+    return out
+
+
+class CrazyflieServer(Node):
+    """
+    The stand-in server; dependencies may be injected (else read from parameters).
+
+    :param config: MissionConfig (default: the node's parameters; gives the depot,
+        the battery capacity and energy rate).
+    :param pipe_map: PipeMap (default: loaded from ``config.map``).
+    :param names: robot names (default: the first ``uavs`` robots of ``fleet_file``).
+
+    """
+
+    def __init__(self, config=None, pipe_map=None, names=None, **kwargs):
+        from crazyflie_interfaces.msg import Status
+        from crazyflie_interfaces.srv import Arm, GoTo, Land, NotifySetpointsStop, Takeoff
+        from std_srvs.srv import Empty
+        super().__init__('crazyflie_server', **kwargs)
+        self.config = config or declare_mission_config(self)
+        self.p = p = declare_params(self, PARAMS)
+        pipe_map = pipe_map if pipe_map is not None else load_mission_map(self.config)
+        self.names = list(names) if names else declare_fleet(self, int(self.config.uavs))
+        home = tuple(float(v) for v in pipe_map.cell_to_xy(*self.config.depot))
+        params = RobotParams(max_speed=p.max_speed, climb_speed=p.climb_speed,
+                             capacity=self.config.battery_capacity,
+                             energy_rate=self.config.energy_rate)
+        self.robots = {name: Robot(name, home, params) for name in self.names}
+        self.faults = parse_faults(p.faults, self.names)
+        self.took_off = {}          # name -> wall time of its first take-off
+        self.Status = Status
+        self.robot_services = {name: [] for name in self.names}
+        self.pose_pubs, self.status_pubs = {}, {}
+        for name in self.names:
+            self.pose_pubs[name] = self.create_publisher(PoseStamped, f'/{name}/pose', 10)
+            self.status_pubs[name] = self.create_publisher(Status, f'/{name}/status', 10)
+            for kind, srv, handler in (
+                    ('takeoff', Takeoff, self._takeoff), ('land', Land, self._land),
+                    ('go_to', GoTo, self._go_to),
+                    ('notify_setpoints_stop', NotifySetpointsStop, self._notify),
+                    ('arm', Arm, self._notify), ('emergency', Empty, self._emergency)):
+                self.robot_services[name].append(self.create_service(
+                    srv, f'/{name}/{kind}', lambda req, res, n=name, h=handler: h(n, req, res)))
+        self.create_service(Land, '/all/land', self._land_all)
+        self.create_service(Empty, '/all/emergency', self._emergency_all)   # last: ready
+        self.trace = open(p.trace_file, 'w', encoding='utf-8') if p.trace_file else None
+        if self.trace:
+            self.trace.write('t,robot,x,y,z,energy\n')
+        steady = steady_clock()
+        self._t_step = time.monotonic()
+        self.create_timer(1.0 / p.physics_rate, self.step, clock=steady)
+        self.create_timer(1.0 / p.pose_rate, self.publish_poses, clock=steady)
+        self.create_timer(1.0 / p.status_rate, self.publish_status, clock=steady)
+        self.get_logger().info(f'crazyflie_server (stand-in): {len(self.names)} robots at '
+                               f'({home[0]:.2f}, {home[1]:.2f}) m, up to {p.max_speed:g} m/s')
+
+    # -- services --------------------------------------------------------------
+    @staticmethod
+    def _seconds(duration):
+        return duration.sec + duration.nanosec * 1e-9
+
+    def _takeoff(self, name, req, res):
+        self.took_off.setdefault(name, time.monotonic())
+        self.robots[name].take_off(req.height, self._seconds(req.duration))
+        return res
+
+    def _land(self, name, req, res):
+        self.robots[name].land(self._seconds(req.duration))
+        return res
+
+    def _go_to(self, name, req, res):
+        robot = self.robots[name]
+        goal = req.goal
+        if req.relative:
+            goal.x, goal.y, goal.z = goal.x + robot.x, goal.y + robot.y, goal.z + robot.z
+        robot.go_to(goal.x, goal.y, goal.z, self._seconds(req.duration))
+        return res
+
+    def _notify(self, name, req, res):
+        return res
+
+    def _emergency(self, name, req, res):
+        self.robots[name].stop()
+        return res
+
+    def _land_all(self, req, res):
+        for name in self.names:
+            if not self.robots[name].dropped:
+                self._land(name, req, res)
+        return res
+
+    def _emergency_all(self, req, res):
+        for name in self.names:
+            if not self.robots[name].dropped:
+                self.robots[name].stop()
+        return res
+
+    # -- the robots ------------------------------------------------------------
+    def step(self):
+        """Physics timer: advance every robot by the wall time since the last step."""
+        now = time.monotonic()
+        dt, self._t_step = now - self._t_step, now
+        for name, robot in self.robots.items():
+            fault = self.faults.get(name)
+            if fault and name in self.took_off and now - self.took_off[name] >= fault[1]:
+                self._inject(name, fault[0])
+            robot.step(dt)
+
+    def _inject(self, name, kind):
+        robot = self.robots[name]
+        del self.faults[name]
+        if kind == 'freeze':
+            robot.frozen = True
+        else:
+            robot.dropped = True
+            for srv in self.robot_services[name]:     # it answers nothing any more
+                self.destroy_service(srv)
+            self.robot_services[name] = []
+        self.get_logger().warning(f'{name}: {kind} (test fault) at ({robot.x:.2f}, '
+                                  f'{robot.y:.2f}, {robot.z:.2f})')
+
+    def publish_poses(self):
+        """Pose timer: /<cf>/pose of every robot that still reports (and the trace)."""
+        stamp = self.get_clock().now().to_msg()
+        wall = time.time()
+        for name, robot in self.robots.items():
+            if robot.dropped:
+                continue
+            msg = PoseStamped()
+            msg.header.frame_id = 'world'
+            msg.header.stamp = stamp
+            msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = \
+                robot.x, robot.y, robot.z
+            msg.pose.orientation.w = 1.0
+            self.pose_pubs[name].publish(msg)
+            if self.trace:
+                self.trace.write(f'{wall:.4f},{name},{robot.x:.4f},{robot.y:.4f},'
+                                 f'{robot.z:.4f},{robot.energy:.3f}\n')
+
+    def publish_status(self):
+        """Status timer: /<cf>/status (battery voltage, pm_state, flying) of every robot."""
+        Status = self.Status
+        stamp = self.get_clock().now().to_msg()
+        for name, robot in self.robots.items():
+            if robot.dropped:
+                continue
+            msg = Status()
+            msg.header.stamp = stamp
+            msg.header.frame_id = name
+            frac = robot.energy / robot.params.capacity
+            msg.battery_voltage = lipo.voltage(frac)
+            msg.pm_state = Status.PM_STATE_LOW_POWER if msg.battery_voltage < \
+                lipo.LOW_POWER_V else Status.PM_STATE_BATTERY
+            msg.supervisor_info = Status.SUPERVISOR_INFO_CAN_FLY | (
+                Status.SUPERVISOR_INFO_IS_FLYING if robot.airborne else 0)
+            self.status_pubs[name].publish(msg)
+
+    def destroy_node(self):
+        """Close the trace, then destroy the node."""
+        if self.trace:
+            self.trace.close()
+            self.trace = None
+        return super().destroy_node()
+
+
+def main(args=None):
+    """Run the stand-in server (``ros2 run booby_inspection crazyflie_server``); blocks."""
+    return run_node(CrazyflieServer, args, 'crazyflie_server', __doc__, PARAMS)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,249 @@
+"""
+The Crazyswarm2 flight backend: a real (or stand-in) Crazyflie through crazyflie_server.
+
+It drives one robot with Crazyswarm2's per-robot interface, names relative to the robot
+(``/<cf>/takeoff``, ``/<cf>/go_to``, ``/<cf>/land``, ``/<cf>/notify_setpoints_stop``,
+``/<cf>/emergency``), and reads ``/<cf>/pose`` (position) and ``/<cf>/status`` (battery
+voltage, power state). Every command is an asynchronous service call: nothing blocks but
+:meth:`CrazyswarmBackend.shutdown`. A go_to's duration is its distance over the mission
+speed; it has *arrived* when the reported pose is within ``tolerance`` m of the goal, and
+it has *failed* when that has not happened ``timeout_factor`` x its duration +
+``timeout_margin`` s after it was sent (a dead link, a robot that stopped obeying).
+A leg through the depot (a battery swap) is flown as go_to depot, land (the swap: on the
+ground with its motors idle, as ``/<cf>/status`` says), take off, go_to the cell; only the
+cell's arrival is reported. The types come from
+``crazyflie_interfaces`` (Crazyswarm2's, or the project's build of it), imported here only.
+"""
+
+from dataclasses import dataclass
+import math
+import time
+
+from geometry_msgs.msg import PoseStamped
+from rclpy.qos import qos_profile_sensor_data
+
+from .flight_backend import FlightBackend, FlightState
+from ..core import battery as lipo
+
+LANDED_Z = 0.02     # m: a robot this low has landed
+
+
+@dataclass(frozen=True)
+class CrazyswarmSettings:
+    """
+    How the backend flies. Units: m, m/s, s.
+
+    :ivar altitude: flight altitude over the pipes.
+    :ivar speed: the mission speed (a go_to's duration is its distance over it).
+    :ivar tolerance: a pose this close to the goal (3-D) is an arrival.
+    :ivar timeout_factor: a go_to fails after this many times its duration...
+    :ivar timeout_margin: ...plus this many s.
+    :ivar takeoff_duration: take-off and landing time.
+
+    """
+
+    altitude: float = 1.0
+    speed: float = 1.0
+    tolerance: float = 0.1
+    timeout_factor: float = 2.0
+    timeout_margin: float = 3.0
+    takeoff_duration: float = 2.0
+
+    def __post_init__(self):
+        """Refuse impossible values."""
+        if not (self.speed > 0 and self.tolerance > 0 and self.timeout_factor >= 1
+                and self.timeout_margin >= 0 and self.takeoff_duration > 0):
+            raise ValueError('CrazyswarmSettings needs speed > 0, tolerance > 0, '
+                             'timeout_factor >= 1, timeout_margin >= 0, takeoff_duration > 0')
+
+
+def _duration(seconds):
+    from builtin_interfaces.msg import Duration
+    seconds = max(0.0, float(seconds))
+    return Duration(sec=int(seconds), nanosec=int((seconds - int(seconds)) * 1e9))
+
+
+class CrazyswarmBackend(FlightBackend):
+    """
+    One Crazyflie behind crazyflie_server; see the module docstring.
+
+    :param node: the uav node (service clients, subscriptions, a timer, its logger).
+    :param name: the robot's name (crazyflies.yaml), its topics' and services' prefix.
+    :param home: (x, y) of the depot (m).
+    :param capacity: battery capacity (J), to report the state of charge as energy.
+    :param settings: :class:`CrazyswarmSettings`.
+    :param on_arrival: callable(x, y, z, wall_time) told of each leg's arrival.
+    :param on_failure: callable(reason) told when a go_to fails.
+
+    """
+
+    def __init__(self, node, name, home, capacity, settings, on_arrival, on_failure):
+        from crazyflie_interfaces.msg import Status
+        from crazyflie_interfaces.srv import GoTo, Land, NotifySetpointsStop, Takeoff
+        from std_srvs.srv import Empty
+        self.node = node
+        self.name = name
+        self.home = (float(home[0]), float(home[1]))
+        self.settings = settings
+        self.on_arrival, self.on_failure = on_arrival, on_failure
+        self._types = {'takeoff': Takeoff, 'land': Land, 'go_to': GoTo,
+                       'notify_setpoints_stop': NotifySetpointsStop, 'emergency': Empty}
+        self.clients = {kind: node.create_client(srv, f'/{name}/{kind}')
+                        for kind, srv in self._types.items()}
+        self._state = FlightState(x=self.home[0], y=self.home[1], battery=float(capacity),
+                                  capacity=float(capacity))
+        self.pm_state = None
+        self.flying = None          # the IS_FLYING bit of the last /status (None: none yet)
+        self.pose_seen = False
+        self.steps = []             # what is left of the current leg: ('go_to', goal) ...
+        self.deadline = None        # wall time by which the current go_to must arrive
+        self.arrivals = 0
+        node.create_subscription(PoseStamped, f'/{name}/pose', self._on_pose,
+                                 qos_profile_sensor_data)
+        node.create_subscription(Status, f'/{name}/status', self._on_status, 10)
+        self.low_power = Status.PM_STATE_LOW_POWER
+        self.is_flying = Status.SUPERVISOR_INFO_IS_FLYING
+
+    # -- FlightBackend -------------------------------------------------------
+    def ready(self):
+        """Whether every service is advertised and a pose came in."""
+        return self.pose_seen and all(c.service_is_ready() for c in self.clients.values())
+
+    def take_off(self, z):
+        """Climb to ``z`` m over the current position (non-blocking)."""
+        self._call('takeoff', height=float(z), duration=_duration(self.settings.takeoff_duration))
+        self._state.mode, self._state.z = 'flying', float(z)
+
+    def go_to(self, x, y, z):
+        """Fly straight to (x, y, z) m at the mission speed; the arrival is reported."""
+        self.steps = [('go_to', (float(x), float(y), float(z)))]
+        self._next_step()
+
+    def fly_via_depot(self, x, y, z):
+        """Fly to the depot, land (battery swap), take off and fly to (x, y, z) m."""
+        hx, hy = self.home
+        self.steps = [('go_to', (hx, hy, float(z))), ('land', None), ('take_off', float(z)),
+                      ('go_to', (float(x), float(y), float(z)))]
+        self._next_step()
+
+    def return_home(self, home, z):
+        """Fly to ``home`` (x, y) m at ``z``, then land there (non-blocking; no arrival)."""
+        self.steps = [('go_to', (float(home[0]), float(home[1]), float(z))), ('land', None)]
+        self._next_step()
+
+    def land(self):
+        """Land where it is (non-blocking)."""
+        self.steps, self.deadline = [], None
+        self._call('land', height=0.0, duration=_duration(self.settings.takeoff_duration))
+        self._state.mode, self._state.goal = 'landed', None
+
+    def state(self):
+        """Return the last known :class:`FlightState` (pose from /<cf>/pose)."""
+        return self._state
+
+    def battery(self):
+        """Return the state of charge from the last /<cf>/status voltage (0..1)."""
+        return max(0.0, min(1.0, self._state.battery / self._state.capacity))
+
+    def shutdown(self, timeout_s=3.0):
+        """
+        Land the aircraft before the node goes away; emergency stop if landing fails.
+
+        Blocks up to ``timeout_s`` for the land service to answer (the node's context must
+        still be up); returns what was done: 'landed', 'emergency' or 'nothing'.
+        """
+        if self._state.mode == 'landed' and self._state.z <= LANDED_Z:
+            return 'nothing'
+        from rclpy.executors import SingleThreadedExecutor
+        future = self._call('land', height=0.0,
+                            duration=_duration(self.settings.takeoff_duration))
+        if future is not None:
+            executor = SingleThreadedExecutor(context=self.node.context)
+            executor.add_node(self.node)
+            executor.spin_until_future_complete(future, timeout_sec=timeout_s)
+            if future.done() and future.exception() is None:
+                return 'landed'
+        self._call('emergency')
+        return 'emergency'
+
+    # -- inside ----------------------------------------------------------------
+    def _call(self, kind, **fields):
+        client = self.clients[kind]
+        if not client.service_is_ready():
+            self.node.get_logger().warning(f'{self.name}: /{self.name}/{kind} is not '
+                                           'available; command not sent')
+            return None
+        request = self._types[kind].Request()
+        for key, value in fields.items():
+            setattr(request, key, value)
+        return client.call_async(request)
+
+    def _next_step(self):
+        """Start the next step of the current leg (non-blocking)."""
+        if not self.steps:
+            return
+        kind, arg = self.steps[0]
+        s = self.settings
+        if kind == 'go_to':
+            x, y, z = arg
+            st = self._state
+            duration = math.dist((st.x, st.y, st.z), arg) / s.speed
+            from geometry_msgs.msg import Point
+            self._call('go_to', relative=False, goal=Point(x=x, y=y, z=z), yaw=0.0,
+                       duration=_duration(duration))
+            st.goal, st.mode = arg, 'flying'
+            self.deadline = time.monotonic() + s.timeout_factor * duration + s.timeout_margin
+        elif kind == 'land':
+            self._call('land', height=0.0, duration=_duration(s.takeoff_duration))
+            self.deadline = time.monotonic() + s.timeout_factor * s.takeoff_duration + \
+                s.timeout_margin
+        else:
+            self._call('takeoff', height=arg, duration=_duration(s.takeoff_duration))
+            self.deadline = time.monotonic() + s.timeout_factor * s.takeoff_duration + \
+                s.timeout_margin
+
+    def _done(self, kind, arg, st):
+        if kind == 'go_to':
+            return math.dist((st.x, st.y, st.z), arg) <= self.settings.tolerance
+        if kind == 'land':          # on the ground and its motors idle (/status says so)
+            return st.z <= LANDED_Z and self.flying is False
+        return st.z >= arg - self.settings.tolerance
+
+    def _on_pose(self, msg):
+        """Follow /<cf>/pose: the position; then the leg."""
+        p = msg.pose.position
+        st = self._state
+        st.x, st.y, st.z = p.x, p.y, p.z
+        self.pose_seen = True
+        self._follow_leg()
+
+    def _follow_leg(self):
+        """Step through the current leg as far as the last pose and status allow."""
+        st = self._state
+        while self.steps and self._done(*self.steps[0], st):
+            kind, _ = self.steps.pop(0)
+            if not self.steps:
+                self.deadline = None
+                if kind == 'go_to':
+                    st.goal = None
+                    self.arrivals += 1
+                    self.on_arrival(st.x, st.y, st.z, time.time())
+            else:
+                self._next_step()
+        self.check_deadline()
+
+    def check_deadline(self):
+        """Report a failure if the current step is overdue (call it now and then)."""
+        if self.deadline is not None and time.monotonic() > self.deadline:
+            kind, arg = self.steps[0] if self.steps else ('?', None)
+            self.deadline = None
+            self.steps = []
+            self.on_failure(f'{kind} {arg} not done within its deadline (pose '
+                            f'{self._state.x:.2f}, {self._state.y:.2f}, {self._state.z:.2f})')
+
+    def _on_status(self, msg):
+        """Follow /<cf>/status: the battery's state of charge, the power state, flying."""
+        self._state.battery = lipo.charge(msg.battery_voltage) * self._state.capacity
+        self.pm_state = msg.pm_state
+        self.flying = bool(msg.supervisor_info & self.is_flying)
+        self._follow_leg()

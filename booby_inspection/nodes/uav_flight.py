@@ -1,0 +1,114 @@
+"""
+A uav node's aircraft: which flight backend, and the duties of a real-time flight.
+
+With ``flight_backend: sim`` the world simulates every leg and the node only follows
+(:class:`~.flight_backend.SimFlightBackend`). With ``crazyswarm`` the robot flies for
+real (:class:`~.crazyswarm_backend.CrazyswarmBackend`) and :class:`RealTimeFlight`:
+
+- reports each arrival (the robot's pose at its leg's goal, wall time) on
+  ``/booby/<uav>/arrival``, and again every ``report_period`` s until the world's log
+  shows it;
+- takes the UAV out of the mission when a go_to does not arrive in time (the backend's
+  deadline: the robot lands), or when the measured battery no longer holds the flight
+  home plus the reserve and ``battery_margin`` J (the robot goes home and lands): the
+  node stops heartbeating and the fleet covers for it;
+- measures the time from each arrival report to the next go_to sent (the real-time
+  mission's extra latency per decision).
+"""
+
+import time
+
+from std_msgs.msg import String
+
+from .flight_backend import SimFlightBackend
+from .runtime import steady_clock
+from .. import ros_protocol as rp
+
+
+def make_backend(node):
+    """Return the FlightBackend of ``node``'s ``flight_backend`` parameter (a uav node)."""
+    if not node.realtime:
+        return SimFlightBackend(node, node.name, node.depot_xy, node.config.battery_capacity,
+                                node.on_flight)
+    from .crazyswarm_backend import CrazyswarmBackend, CrazyswarmSettings
+    p = node.p
+    settings = CrazyswarmSettings(
+        altitude=p.altitude, speed=node.config.speed, tolerance=p.arrival_tolerance,
+        timeout_factor=p.go_to_timeout_factor, timeout_margin=p.go_to_timeout_margin,
+        takeoff_duration=p.takeoff_duration)
+    node.flight = RealTimeFlight(node)
+    return CrazyswarmBackend(node, node.name, node.depot_xy, node.config.battery_capacity,
+                             settings, node.flight.arrived, node.flight.failed)
+
+
+class RealTimeFlight:
+    """
+    The real-time duties of a uav node; see the module docstring. Non-blocking.
+
+    :param node: the uav node (it has ``name``, ``p``, ``energy``, ``depot_xy``,
+        ``backend``, ``silent``, ``replica`` and ``go_silent(code, why)``).
+
+    """
+
+    def __init__(self, node):
+        self.node = node
+        self.pub = node.create_publisher(String, rp.arrival_topic(node.name), rp.qos('ordered'))
+        self.leg_cell = -1           # the cell of the leg being flown
+        self.report = None           # the arrival report the world has not shown yet
+        self.t_reported = None       # wall time of the last report
+        self.latencies = []          # s from an arrival report to the next go_to
+        node.create_timer(node.p.report_period, self.watch, clock=steady_clock())
+
+    def leg(self, cell):
+        """Note that a leg to ``cell`` (-1: home) is sent: the latency since the report ends."""
+        self.leg_cell = int(cell)
+        if self.t_reported is not None:
+            self.latencies.append(time.monotonic() - self.t_reported)
+            self.t_reported = None
+
+    def shown(self):
+        """Stop repeating the report: the world's log shows this UAV's last arrival."""
+        self.report = None
+
+    def arrived(self, x, y, z, wall):
+        """Backend: the robot reached its leg's goal at (x, y, z) m, ``wall`` epoch s."""
+        node = self.node
+        if self.leg_cell < 0 or node.silent:
+            return
+        self.report = String(data=rp.encode('arrival', uav=node.name, cell=self.leg_cell,
+                                            wall=float(wall), x=x, y=y, z=z))
+        self.leg_cell = -1
+        self.t_reported = time.monotonic()
+        self.pub.publish(self.report)
+
+    def failed(self, reason):
+        """Backend: the robot did not do what it was told in time: land it, leave."""
+        self.node.backend.land()
+        self.node.go_silent(4, f'flight failed: {reason}; landing and leaving the mission')
+
+    def watch(self):
+        """Steady timer: repeat an unshown report; the go_to deadline; the battery guard."""
+        node = self.node
+        if node.silent or node.finished or node.replica is None:
+            return
+        if self.report is not None:
+            self.pub.publish(self.report)
+        backend = node.backend
+        backend.check_deadline()
+        st = backend.state()
+        energy = node.energy
+        if st.mode != 'landed' and energy.must_return(
+                backend.battery() * energy.capacity, (st.x, st.y), node.depot_xy,
+                node.p.battery_margin):
+            backend.return_home(node.depot_xy, node.p.altitude)
+            node.go_silent(5, f'measured battery {100 * backend.battery():.0f} % no longer holds '
+                              'the flight home plus the reserve: going home, leaving the mission')
+
+    def summary(self):
+        """Return a line on the arrival-to-go_to latencies (median, 99th percentile), or ''."""
+        if not self.latencies:
+            return ''
+        ms = sorted(1e3 * v for v in self.latencies)
+        p99 = ms[min(len(ms) - 1, int(0.99 * len(ms)))]
+        return (f'arrival report to next go_to over {len(ms)} legs: median {ms[len(ms) // 2]:.1f}'
+                f' ms, p99 {p99:.1f} ms, max {ms[-1]:.1f} ms')

@@ -1,0 +1,136 @@
+"""
+What the UAVs tell the world node, checked before the world acts on it.
+
+Each UAV speaks on topics of its own (``/booby/<uav>/decision``, ``/heartbeat``,
+``/arrival``), so the topic names the sender and a payload naming another UAV is
+refused as impersonation. A decision counts only for the UAV's open turn, with a
+free target and valid ops (a zone claim waits for central_control's verdict on
+``/booby/claim_verdicts``); a heartbeat feeds the liveness rule and acknowledges log
+entries; an arrival report (real-time flights) goes to the engine, which checks it
+against the leg. Everything else is rejected and counted in /diagnostics.
+"""
+
+import time
+
+from std_msgs.msg import String
+
+from .diagnostics import check_sender, guarded
+from .. import ros_protocol as rp
+from ..core.flights import FlightReportError
+
+
+class FleetIntake:
+    """
+    The world's subscriptions to the fleet; non-blocking.
+
+    :param world: the world node: it has ``names``, ``map``, ``diag``, ``engine``,
+        ``liveness``, ``fanout``, ``gate``, ``open`` (the open turn: seq, uav, ...),
+        ``candidate`` (a claim awaiting its verdict), ``accept(uav, data)`` and
+        ``advance()``.
+    :param arrivals: subscribe to the UAVs' arrival reports (real-time flights).
+
+    """
+
+    def __init__(self, world, arrivals=False):
+        self.world = world
+        self.last_report = {}           # uav -> (cell, wall) of its last accepted report
+        for u, name in enumerate(world.names):
+            world.create_subscription(String, rp.decision_topic(name),
+                                      lambda msg, u=u: self.on_decision(msg, u),
+                                      rp.qos('ordered'))
+            world.create_subscription(String, rp.heartbeat_topic(name),
+                                      lambda msg, u=u: self.on_heartbeat(msg, u),
+                                      rp.qos('telemetry', depth=50))
+            if arrivals:
+                world.create_subscription(String, rp.arrival_topic(name),
+                                          lambda msg, u=u: self.on_arrival(msg, u),
+                                          rp.qos('ordered'))
+        self.verdict_sub = world.create_subscription(String, rp.TOPIC_VERDICTS, self.on_verdict,
+                                                     rp.qos('ordered'))
+
+    @property
+    def diag(self):
+        """Return the world's Diagnostics (for :func:`guarded`)."""
+        return self.world.diag
+
+    def zone_count(self):
+        """Return the number of zones in central_control's table (0 before it is in)."""
+        zones = self.world.gate.zones
+        return int(zones['k']) if zones else 0
+
+    @guarded('/booby/<uav>/decision')
+    def on_decision(self, msg, uav):
+        """Check UAV ``uav``'s decision (its own topic): accept it only for its open turn."""
+        world = self.world
+        data = self.diag.decode(msg, 'decision', 'decision')
+        if data is None or not check_sender(self.diag, data, world.names[uav], 'decision'):
+            return
+        name, turn = data['uav'], data['turn']
+        expect = None if world.open is None else world.open[:2]
+        if expect != (turn, uav) or world.candidate is not None:
+            kind = 'duplicate' if expect is None or not isinstance(turn, int) or \
+                turn <= expect[0] else 'future'
+            self.diag.reject(kind, f'decision of {name} for turn {turn!r}, open turn {expect}')
+            return
+        try:
+            rp.check_decision(data, uav, world.map.n_cells, self.zone_count())
+            if data['target'] >= 0 and not world.engine.world.is_free(data['target']):
+                raise rp.ProtocolError(f'target cell {data["target"]} is not free')
+        except rp.ProtocolError as exc:
+            self.diag.reject('invalid', f'decision of {name}: {exc}')
+            return
+        if rp.claims_zone(data['ops']):
+            world.candidate = data    # a zone claim: central_control arbitrates
+            world.fanout.flush(world.liveness.reachable, force=True)  # after every entry
+            return
+        world.accept(uav, data)
+
+    @guarded(rp.TOPIC_VERDICTS)
+    def on_verdict(self, msg):
+        """Apply central_control's verdict on a zone claim."""
+        world = self.world
+        data = self.diag.decode(msg, 'verdict', 'verdict')
+        if data is None:
+            return
+        cand = world.candidate
+        if cand is None or cand['turn'] != data['turn'] or cand['uav'] != data['uav']:
+            self.diag.reject('stale', f'verdict for turn {data["turn"]!r} without an open claim')
+            return
+        world.candidate = None
+        if not data['ok']:
+            self.diag.reject('claim', f'central_control rejected the claim of {cand["uav"]} at '
+                             f'turn {cand["turn"]}: {data["reason"]}')
+            return
+        world.accept(world.open[1], cand)
+
+    @guarded('/booby/<uav>/heartbeat')
+    def on_heartbeat(self, msg, u):
+        """Note that UAV ``u`` (index; its own topic) is alive; its ``seq`` acknowledges."""
+        data = self.diag.decode(msg, 'heartbeat', 'heartbeat')
+        if data is None or not check_sender(self.diag, data, self.world.names[u], 'heartbeat'):
+            return
+        self.world.liveness.beat(u, time.monotonic())
+        self.world.fanout.ack(u, data.get('seq'))
+
+    @guarded('/booby/<uav>/arrival')
+    def on_arrival(self, msg, u):
+        """Hand UAV ``u``'s arrival report (its robot's pose at the goal) to the engine."""
+        world = self.world
+        data = self.diag.decode(msg, 'arrival', 'arrival')
+        if data is None or not check_sender(self.diag, data, world.names[u], 'arrival'):
+            return
+        if world.t0_wall is None:
+            self.diag.reject('early', f'arrival of {data["uav"]} before the mission started')
+            return
+        try:
+            cell = rp.check_cell(data['cell'], world.map.n_cells)
+            wall, x, y = (float(rp._num(data[k], k)) for k in ('wall', 'x', 'y'))
+            if self.last_report.get(u) == (cell, wall):
+                self.diag.reject('duplicate', f'arrival of {data["uav"]} at {cell} again')
+                return
+            world.engine.report_arrival(u, cell, wall - world.t0_wall, (x, y))
+        except (rp.ProtocolError, FlightReportError) as exc:
+            self.diag.reject('invalid', f'arrival of {data["uav"]:.40}: {exc}')
+            return
+        self.last_report[u] = (cell, wall)
+        world.advance()

@@ -1,0 +1,5 @@
+# A full-state setpoint (/<cf>/cmd_full_state).
+std_msgs/Header header
+geometry_msgs/Pose pose
+geometry_msgs/Twist twist
+geometry_msgs/Vector3 acc

@@ -1,0 +1,114 @@
+"""The Crazyswarm2 backend against the stand-in crazyflie_server, in one process over DDS."""
+
+import math
+import threading
+import time
+
+from booby_inspection.core import battery
+from booby_inspection.nodes.crazyswarm_backend import CrazyswarmBackend, CrazyswarmSettings
+from booby_inspection.nodes.runtime import make_executor
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from test_ros_nodes import mission, spin_until
+
+pytestmark = pytest.mark.ros
+pytest.importorskip('crazyflie_interfaces', reason='build it: scripts/build_interfaces')
+
+SETTINGS = CrazyswarmSettings(altitude=1.0, speed=4.0, tolerance=0.05, timeout_factor=2.0,
+                              timeout_margin=1.0, takeoff_duration=0.5)
+
+
+@pytest.fixture
+def server_and_backends(ros_context, tmp_path):
+    """Return (server, {name: backend}, events, executor): the stand-in and two backends."""
+    from booby_inspection.crazyflie_standin.server import CrazyflieServer
+    cfg, pipe_map, _, names = mission('small', 2)
+    server = CrazyflieServer(config=cfg, pipe_map=pipe_map, names=names, context=ros_context,
+                             parameter_overrides=[
+                                 Parameter('max_speed', value=4.0),
+                                 Parameter('climb_speed', value=2.0),
+                                 Parameter('faults', value='cf2:drop@1.5'),
+                                 Parameter('trace_file', value=str(tmp_path / 'trace.csv'))])
+    host = rclpy.create_node('backends', context=ros_context)
+    events = []
+    home = pipe_map.cell_to_xy(*cfg.depot)
+    backends = {name: CrazyswarmBackend(
+        host, name, home, cfg.battery_capacity, SETTINGS,
+        lambda x, y, z, t, n=name: events.append(('arrived', n, x, y, z)),
+        lambda reason, n=name: events.append(('failed', n, reason))) for name in names}
+    executor = make_executor(ros_context)
+    executor.add_node(host)
+    # the server spins in a thread of its own, as it runs in a process of its own in a
+    # mission: the backend's blocking shutdown() must get its answer meanwhile
+    server_executor = SingleThreadedExecutor(context=ros_context)
+    server_executor.add_node(server)
+    stop = threading.Event()
+    thread = threading.Thread(target=lambda: [server_executor.spin_once(timeout_sec=0.02)
+                                              for _ in iter(stop.is_set, True)], daemon=True)
+    thread.start()
+    yield server, backends, events, executor, home
+    stop.set()
+    thread.join(timeout=5)
+    host.destroy_node()
+    server.destroy_node()
+
+
+def test_the_backend_flies_the_stand_in_robot_and_reports_its_arrival(server_and_backends):
+    server, backends, events, executor, home = server_and_backends
+    cf1 = backends['cf1']
+    assert spin_until(executor, cf1.ready, 10)       # services up, a pose heard
+    cf1.take_off(1.0)
+    assert spin_until(executor, lambda: cf1.state().z >= 0.99, 5)
+    goal = (home[0] + 2.0, home[1] + 1.0, 1.0)
+    t0 = time.monotonic()
+    cf1.go_to(*goal)
+    assert spin_until(executor, lambda: events, 5), 'no arrival'
+    kind, name, x, y, z = events.pop()
+    assert (kind, name) == ('arrived', 'cf1')
+    assert math.dist((x, y, z), goal) <= SETTINGS.tolerance
+    assert time.monotonic() - t0 >= math.dist(home, goal[:2]) / 4.0 - 0.1   # at 4 m/s
+    robot = server.robots['cf1']
+    assert math.dist((robot.x, robot.y, robot.z), goal) <= SETTINGS.tolerance
+    spin_until(executor, lambda: False, 0.6)          # a /status message: the battery
+    assert cf1.battery() == pytest.approx(robot.energy / robot.params.capacity, abs=0.01)
+    # a leg through the depot: fly home, land (a fresh battery), take off, fly on
+    robot.energy = 0.5 * robot.params.capacity
+    cf1.fly_via_depot(home[0] - 1.0, home[1], 1.0)
+    assert spin_until(executor, lambda: events, 10), 'no arrival after the swap'
+    assert events.pop()[:2] == ('arrived', 'cf1')
+    assert robot.energy > 0.95 * robot.params.capacity
+    assert cf1.shutdown() == 'landed'
+    assert spin_until(executor, lambda: not robot.airborne, 5)
+
+
+def test_a_dropped_robot_misses_its_deadline_and_the_backend_says_so(server_and_backends):
+    server, backends, events, executor, home = server_and_backends
+    cf2 = backends['cf2']
+    assert spin_until(executor, cf2.ready, 10)
+    cf2.take_off(1.0)
+    assert spin_until(executor, lambda: cf2.state().z >= 0.99, 5)
+    spin_until(executor, lambda: server.robots['cf2'].dropped, 3)    # 1.5 s after take-off
+    cf2.go_to(home[0] + 3.0, home[1], 1.0)   # 0.75 s at 4 m/s: deadline 2 x 0.75 + 1 s
+    t0 = time.monotonic()
+    assert spin_until(executor, lambda: (cf2.check_deadline(), events)[1], 6)
+    kind, name, reason = events.pop()
+    assert (kind, name) == ('failed', 'cf2') and 'deadline' in reason
+    assert 2.0 <= time.monotonic() - t0 <= 4.0
+    assert cf2.shutdown(timeout_s=0.5) == 'emergency'    # nobody answers the landing
+
+
+def test_the_trace_and_the_status_follow_the_robots(server_and_backends, tmp_path):
+    server, backends, events, executor, home = server_and_backends
+    from crazyflie_interfaces.msg import Status
+    heard = []
+    host = backends['cf1'].node
+    host.create_subscription(Status, '/cf1/status', heard.append, 10)
+    assert spin_until(executor, lambda: heard, 5)
+    assert heard[-1].battery_voltage == pytest.approx(battery.FULL_V)
+    assert heard[-1].pm_state == Status.PM_STATE_BATTERY
+    server.trace.flush()
+    rows = (tmp_path / 'trace.csv').read_text().splitlines()
+    assert rows[0] == 't,robot,x,y,z,energy' and len(rows) > 2
+    assert {row.split(',')[1] for row in rows[1:]} == {'cf1', 'cf2'}
