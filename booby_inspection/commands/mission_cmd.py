@@ -3,14 +3,17 @@
 
 Starts ``central_control``, ``world``, ``metrics`` and U ``uav`` processes (each with
 ``--ros-args --params-file CONFIG -p use_sim_time:=true ...``) in their own process
-groups, waits for the mission to end, prints the metrics table with the bound ratios
-and writes ``result.json`` and ``mission.png`` into ``--out``. A ``uav`` child that
-dies does not stop the mission (the world detects the loss by its heartbeat and the
-survivors finish); a ``metrics`` child that dies is restarted (``--metrics-restarts``)
-and rebuilds its record from the world's log. On Ctrl-C, the failure of ``world`` or
-``central_control`` (or of metrics beyond its restarts) or the time limit it stops
-every child (SIGINT, then SIGTERM, then SIGKILL, with deadlines) and exits non-zero.
-Node logs go to ``OUT/logs/<node>.log``.
+groups; with ``--backend crazyswarm`` a real-time mission instead (``use_sim_time``
+false, ``config/crazyswarm.yaml`` as a second parameter file, each uav flying its robot
+through a crazyflie_server: the stand-in one, started first and stopped last, or an
+external Crazyswarm2 one). It waits for the mission to end, prints the metrics table
+with the bound ratios and writes ``result.json`` and ``mission.png`` into ``--out``.
+A ``uav`` child that dies does not stop the mission (the world detects the loss by its
+heartbeat and the survivors finish); a ``metrics`` child that dies is restarted
+(``--metrics-restarts``) and rebuilds its record from the world's log. On Ctrl-C, the
+failure of ``world`` or ``central_control`` (or of metrics beyond its restarts) or the
+time limit it stops every child (SIGINT, then SIGTERM, then SIGKILL, with deadlines)
+and exits non-zero. Node logs go to ``OUT/logs/<node>.log``.
 """
 
 import ctypes
@@ -25,7 +28,7 @@ from ..core.errors import ConfigError
 
 HELP = 'run the multi-node ROS 2 mission (central_control, world, metrics, one uav per UAV)'
 
-NODE_MODULE = 'booby_inspection.nodes.'
+PACKAGE = 'booby_inspection.'
 STOP_STEPS = ((signal.SIGINT, 5.0), (signal.SIGTERM, 3.0), (signal.SIGKILL, 2.0))
 
 
@@ -73,6 +76,18 @@ def add_arguments(parser):
     parser.add_argument('--enclaves', action='store_true',
                         help='SROS2: start each node with --enclave /booby/<node> (set '
                              'ROS_SECURITY_* yourself; see docs/robustness.md)')
+    parser.add_argument('--backend', choices=('sim', 'crazyswarm'), default='sim',
+                        help='sim (default): the world simulates every flight, on sim time; '
+                             'crazyswarm: each uav flies its robot through a crazyflie_server '
+                             'in real time (adds --params-file config/crazyswarm.yaml; needs '
+                             'the crazyflie_interfaces types, scripts/build_interfaces)')
+    parser.add_argument('--server', choices=('standin', 'external'), default='standin',
+                        help='with --backend crazyswarm: start the stand-in crazyflie_server '
+                             '(default), or use one already running (Crazyswarm2 with real '
+                             'robots, launched by you on the same ROS_DOMAIN_ID)')
+    parser.add_argument('--end-grace', type=float, default=None,
+                        help='s the uav nodes get after the mission ends to finish (fly home '
+                             'and land); then they are stopped (default 5, 60 with crazyswarm)')
     parser.add_argument('--no-png', action='store_true', help='do not draw mission.png')
     parser.add_argument('--quiet', action='store_true', help='print only the summary')
 
@@ -104,7 +119,7 @@ class MissionProcesses:
         os.makedirs(os.path.join(out, 'logs'), exist_ok=True)
 
     def start(self, name, module, ros_args):
-        """Start ``python -m booby_inspection.nodes.<module> --ros-args ...`` (non-blocking)."""
+        """Start ``python -m booby_inspection.<module> --ros-args ...`` (non-blocking)."""
         log_path = os.path.join(self.out, 'logs', f'{name}.log')
         restart = name in self.commands
         self.commands[name] = (module, ros_args)
@@ -117,7 +132,7 @@ class MissionProcesses:
             ros_args = ros_args + ['--enclave', f'/booby/{name}']
         try:
             proc = subprocess.Popen(
-                [sys.executable, '-m', NODE_MODULE + module, '--ros-args'] + ros_args,
+                [sys.executable, '-m', PACKAGE + module, '--ros-args'] + ros_args,
                 stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, env=self.env,
                 start_new_session=True, preexec_fn=_pdeathsig)
         finally:
@@ -154,10 +169,21 @@ class MissionProcesses:
         """Process ids of every child started."""
         return [proc.pid for _, proc, _ in self.children]
 
-    def stop(self):
-        """Stop every child still running: SIGINT, SIGTERM, SIGKILL (blocks, at most ~10 s)."""
+    def stop(self, last=()):
+        """
+        Stop every child still running: SIGINT, SIGTERM, SIGKILL (blocks, at most ~10 s each).
+
+        The children named in ``last`` are stopped after the others (the robots' server:
+        the uav nodes land their robots on the way out, through it).
+        """
+        first = [c for c in self.children if c[0] not in last]
+        if len(first) < len(self.children):
+            self._stop(first)
+        self._stop(self.children)
+
+    def _stop(self, children):
         for sig, grace in STOP_STEPS:
-            alive = [proc for _, proc, _ in self.children if proc.poll() is None]
+            alive = [proc for _, proc, _ in children if proc.poll() is None]
             if not alive:
                 break
             for proc in alive:
@@ -168,7 +194,7 @@ class MissionProcesses:
             deadline = time.monotonic() + grace
             while time.monotonic() < deadline and any(p.poll() is None for p in alive):
                 time.sleep(0.05)
-        for _, proc, _ in self.children:       # reap, and the groups' leftovers
+        for _, proc, _ in children:            # reap, and the groups' leftovers
             try:
                 proc.wait(timeout=1.0)
             except subprocess.TimeoutExpired:
@@ -177,6 +203,15 @@ class MissionProcesses:
                 os.killpg(proc.pid, signal.SIGKILL)
             except (ProcessLookupError, PermissionError):
                 pass
+
+
+def check_interfaces():
+    """Raise ConfigError unless the crazyflie_interfaces types import (the Crazyswarm2 backend)."""
+    try:
+        import crazyflie_interfaces.srv  # noqa: F401
+    except ImportError:
+        raise ConfigError('--backend crazyswarm needs the crazyflie_interfaces types: build them '
+                          'with scripts/build_interfaces (or install Crazyswarm2)') from None
 
 
 def _tail(path, lines=15):
@@ -220,11 +255,17 @@ def run(args):
     env['PYTHONUNBUFFERED'] = '1'
     for name in ('OMP_NUM_THREADS', 'OPENBLAS_NUM_THREADS', 'MKL_NUM_THREADS'):
         env.setdefault(name, '1')     # U + 3 processes: no thread pools each
-    common = ['--params-file', config_path, '-p', 'use_sim_time:=true',
-              '-p', f'map:={map_path}', '-p', f'uavs:={cfg.uavs}', '-p', f'seed:={cfg.seed}',
-              '-p', f'severity:={cfg.severity}',
-              '-p', f'depot:=[{cfg.depot[0]},{cfg.depot[1]}]',
-              '-p', f'fleet_file:={fleet_path}']
+    realtime = args.backend == 'crazyswarm'
+    if realtime:
+        check_interfaces()
+    overlay = ['--params-file', resolve_path('config/crazyswarm.yaml'), '-p',
+               'flight_backend:=crazyswarm'] if realtime else []
+    end_grace = args.end_grace if args.end_grace is not None else (60.0 if realtime else 5.0)
+    common = ['--params-file', config_path] + overlay + [
+        '-p', f'use_sim_time:={"false" if realtime else "true"}',
+        '-p', f'map:={map_path}', '-p', f'uavs:={cfg.uavs}', '-p', f'seed:={cfg.seed}',
+        '-p', f'severity:={cfg.severity}', '-p', f'depot:=[{cfg.depot[0]},{cfg.depot[1]}]',
+        '-p', f'fleet_file:={fleet_path}']
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))
     say(f'[mission] {pipe_map.name}: {pipe_map.n_cells} cells, {cfg.uavs} UAVs '
         f'({", ".join(names)}), severity {cfg.severity}, seed {cfg.seed}, '
@@ -237,13 +278,16 @@ def run(args):
             raise ConfigError(f'--node-param {spec!r}: expected NODE:NAME:=VALUE')
         procs.extra.setdefault(node, []).extend(['-p', param])
     t0 = time.monotonic()
+    server = ('crazyflie_server',) if realtime and args.server == 'standin' else ()
     try:
-        procs.start('central_control', 'central_control', common)
-        procs.start('metrics', 'metrics', common + ['-p', f'result_file:={result_path}'])
+        if server:
+            procs.start('crazyflie_server', 'crazyflie_standin.server', common)
+        procs.start('central_control', 'nodes.central_control', common)
+        procs.start('metrics', 'nodes.metrics', common + ['-p', f'result_file:={result_path}'])
         for name in names:
-            procs.start(f'uav_{name}', 'uav', common + ['-p', f'uav_name:={name}',
-                                                        '-r', f'__node:=uav_{name}'])
-        procs.start('world', 'world', common + [
+            procs.start(f'uav_{name}', 'nodes.uav', common + ['-p', f'uav_name:={name}',
+                                                              '-r', f'__node:=uav_{name}'])
+        procs.start('world', 'nodes.world', common + [
             '-p', f'turn_timeout:={args.turn_timeout}', '-p', f'start_delay:={args.start_delay}',
             '-p', f'heartbeat_timeout:={args.heartbeat_timeout}',
             '-p', f'real_time_factor:={float(args.real_time_factor)}'])
@@ -252,7 +296,7 @@ def run(args):
         t_done = None
         while not procs.all_done():
             codes = procs.codes()
-            fatal = [n for n in ('world', 'central_control') if codes[n] not in (None, 0)]
+            fatal = [n for n in ('world', 'central_control') + server if codes[n] not in (None, 0)]
             if codes['metrics'] not in (None, 0):
                 if restarts < args.metrics_restarts and codes['world'] is None:
                     restarts += 1
@@ -264,7 +308,7 @@ def run(args):
                 fatal.append('metrics')
             if fatal:
                 name = fatal[0]
-                procs.stop()
+                procs.stop(last=server)
                 print(f'[mission] error: node {name} exited with status {codes[name]}; the '
                       f'mission cannot go on without it. Its log ({procs.log_path(name)}) '
                       f'ends with:\n{_tail(procs.log_path(name))}', file=sys.stderr)
@@ -278,25 +322,26 @@ def run(args):
                           'heartbeat)', file=sys.stderr, flush=True)
             if codes['world'] == 0:
                 t_done = t_done or time.monotonic()
-                if codes['metrics'] == 0 and time.monotonic() - t_done > 5.0:
-                    break        # the rest (a UAV that missed the end) is stopped below
+                uavs_done = all(codes[f'uav_{n}'] is not None for n in names)
+                if codes['metrics'] == 0 and (uavs_done or time.monotonic() - t_done > end_grace):
+                    break        # the rest (a UAV that missed the end, the server) is stopped
                 if codes['metrics'] is None and time.monotonic() - t_done > 20.0:
-                    procs.stop()
+                    procs.stop(last=server)
                     print('[mission] error: the world ended but the metrics node did not '
                           'finish within 20 s; every node was stopped', file=sys.stderr)
                     return 1
             if time.monotonic() - t0 > args.timeout:
-                procs.stop()
+                procs.stop(last=server)
                 print(f'[mission] error: the mission did not end within {args.timeout:g} s; '
                       'every node was stopped', file=sys.stderr)
                 return 1
             time.sleep(0.1)
     except KeyboardInterrupt:
         print('[mission] interrupted: stopping every node', file=sys.stderr, flush=True)
-        procs.stop()
+        procs.stop(last=server)
         return 130
     finally:
-        procs.stop()
+        procs.stop(last=server)
     codes = procs.codes()
     bad = [n for n in ('world', 'central_control', 'metrics') if codes[n] not in (0, None)]
     if bad and not (codes['world'] == 0 and codes['metrics'] == 0):

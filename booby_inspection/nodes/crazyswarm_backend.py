@@ -137,6 +137,10 @@ class CrazyswarmBackend(FlightBackend):
         self._call('land', height=0.0, duration=_duration(self.settings.takeoff_duration))
         self._state.mode, self._state.goal = 'landed', None
 
+    def idle(self):
+        """Whether no leg is under way (its last step done, or failed)."""
+        return not self.steps
+
     def state(self):
         """Return the last known :class:`FlightState` (pose from /<cf>/pose)."""
         return self._state
@@ -222,6 +226,8 @@ class CrazyswarmBackend(FlightBackend):
         st = self._state
         while self.steps and self._done(*self.steps[0], st):
             kind, _ = self.steps.pop(0)
+            if kind == 'land':
+                st.mode = 'landed'
             if not self.steps:
                 self.deadline = None
                 if kind == 'go_to':

@@ -66,6 +66,10 @@ class FlightBackend(ABC):
     def report(self, flight):
         """Take the committed leg of a decision (a ``flight`` field; simulated flights)."""
 
+    def idle(self):
+        """Whether no command is under way (the aircraft is where it was sent, or down)."""
+        return True
+
     def check_deadline(self):
         """Report a command that is overdue (backends with their own flights; call it often)."""
 

@@ -1,5 +1,6 @@
 """Running a node: the Jazzy main(), executors, a steady clock, waiting for acknowledgements."""
 
+import signal
 import time
 
 import rclpy
@@ -93,18 +94,27 @@ def run_node(factory, args=None, exe=None, doc=None, params=()):
     """
     if exe is not None and wants_help(args, exe, doc, params):
         return 0
-    # Without rclpy's own signal handlers: Ctrl-C / SIGINT raises KeyboardInterrupt with the
-    # context still up, so a node can still act on its way out (a uav lands its aircraft).
+    # Without rclpy's own signal handlers: a first SIGINT / SIGTERM only ends the spin loop,
+    # between callbacks, with the context still up, so a node can act on its way out (a uav
+    # lands its aircraft) and no callback is cut short; a second one interrupts at once.
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = []
+
+    def on_signal(number, frame):
+        if stop:        # a second signal: a callback may hang, do not wait for it
+            raise KeyboardInterrupt
+        stop.append(number)
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, on_signal)
     node = None
     code = 0
     try:
         node = factory()
         executor = make_executor()
         executor.add_node(node)
-        while rclpy.ok() and not getattr(node, 'finished', False):
+        while rclpy.ok() and not stop and not getattr(node, 'finished', False):
             executor.spin_once(timeout_sec=0.2)
-        code = int(getattr(node, 'exit_code', 0))
+        code = 130 if stop else int(getattr(node, 'exit_code', 0))
     except (KeyboardInterrupt, ExternalShutdownException):
         code = 130
     except (BoobyInputError, ParameterException) as exc:

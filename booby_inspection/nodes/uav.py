@@ -200,7 +200,7 @@ class UavNode(Node):
     def tick(self):
         """Steady timer: announce readiness once the replica and the DDS links are up; end."""
         self.diag.maybe_publish()
-        if self.ended_at is not None and self.p.exit_on_end and \
+        if self.ended_at is not None and self.p.exit_on_end and self.backend.idle() and \
                 time.monotonic() - self.ended_at >= self.p.end_linger:
             late = wait_acked([self.telemetry.path_pub, self.telemetry.status_pub],
                               self.p.end_linger)
@@ -252,6 +252,8 @@ class UavNode(Node):
             self.answer_turn(entry)
         elif kind == 'decision' and uav == self.me:
             self.sent = None
+            if self.flight is not None:
+                self.flight.decided(entry.get('flight'))
             self.fly(entry.get('flight'))
         elif kind in ('lost', 'gone') and uav == self.me:
             self.declared_lost(entry)
@@ -281,8 +283,6 @@ class UavNode(Node):
         if flight is None:
             return
         self.backend.report(flight)
-        if self.flight is not None:
-            self.flight.leg(flight['cell'])
         if flight['return']:
             self.backend.return_home(self.depot_xy, self.altitude)
         elif flight['via_depot']:

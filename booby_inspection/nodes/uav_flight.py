@@ -59,12 +59,18 @@ class RealTimeFlight:
         self.latencies = []          # s from an arrival report to the next go_to
         node.create_timer(node.p.report_period, self.watch, clock=steady_clock())
 
-    def leg(self, cell):
-        """Note that a leg to ``cell`` (-1: home) is sent: the latency since the report ends."""
-        self.leg_cell = int(cell)
-        if self.t_reported is not None:
-            self.latencies.append(time.monotonic() - self.t_reported)
-            self.t_reported = None
+    def decided(self, flight):
+        """
+        Take this UAV's accepted decision: its leg (``flight``), or None (WAIT).
+
+        The latency from the last arrival report to this go_to is measured; a WAIT is not
+        a go_to, so it ends that measurement without one.
+        """
+        if flight is not None:
+            self.leg_cell = int(flight['cell'])
+            if self.t_reported is not None:
+                self.latencies.append(time.monotonic() - self.t_reported)
+        self.t_reported = None
 
     def shown(self):
         """Stop repeating the report: the world's log shows this UAV's last arrival."""

@@ -162,13 +162,16 @@ class WorldNode(Node):
                 self._wind_down(now)
             elif self._wake is not None or self.realtime:
                 self.advance()      # waiting for time or reports: a loss is found meanwhile
+                self.fanout.flush(self.liveness.reachable)   # the log goes on meanwhile too
         except Exception as exc:  # noqa: B902 - a bug of ours: abort cleanly, do not hang
             self._fail(f'{type(exc).__name__}: {exc}')
 
     def start(self):
         """Start the mission: every UAV's first turn (non-blocking)."""
-        self.get_logger().info('mission starts')
         self.started, self.t0_wall = time.monotonic(), time.time()
+        self.get_logger().info('mission starts')
+        if self.realtime:
+            self.get_logger().info(f'real time: t = 0 is wall clock {self.t0_wall:.3f} s')
         self.liveness.start(self.started)
         self.display.coverage(self.engine.world)
         self.advance()
@@ -250,7 +253,11 @@ class WorldNode(Node):
         self.fanout.ack(uav, seq + 1)
         self.t_waiting += time.monotonic() - t_sent
         self.n_turns += 1
-        self._close_turn()
+        self.open = self.candidate = None
+        self._publish_entries()
+        if self.realtime:        # its robot flies now: the go_to is in this entry
+            self.fanout.send_turn(uav)
+        self.advance()
 
     def _watch_turn(self, now):
         seq, uav, _, deadline, retry_at = self.open

@@ -1,0 +1,98 @@
+"""
+A real-time mission over real processes: the Crazyswarm2 backend and the stand-in server.
+
+central_control, world, metrics, 4 uav nodes flying their robots through the stand-in
+crazyflie_server (its own process), on the small map at 4 m/s, one robot's link dropped
+mid-mission: every cell inspected exactly once, every defect found, each recorded arrival
+where the server had the robot then, the batteries above the reserve, the others finishing
+the dropped robot's work.
+"""
+
+import bisect
+import csv
+import math
+import re
+import subprocess
+import time
+
+from booby_inspection.core.config import MissionConfig
+from booby_inspection.core.energy import EnergyModel
+from booby_inspection.core.result import MissionResult
+from mission_checks import assert_mission_invariants
+import pytest
+from test_ros_mission import runner_cmd
+from test_ros_nodes import mission
+
+pytestmark = [pytest.mark.ros, pytest.mark.multiprocess]
+pytest.importorskip('crazyflie_interfaces', reason='build it: scripts/build_interfaces')
+
+SPEED = 4.0         # m/s, the mission's and the robots' top speed
+TOLERANCE = 0.1     # m, arrival_tolerance (config/crazyswarm.yaml)
+
+
+def read_trace(path):
+    """Return {robot: ([wall s], [(x, y, z, energy J)])} of the server's trace, in time order."""
+    out = {}
+    with open(path, newline='', encoding='utf-8') as f:
+        for row in csv.DictReader(f):
+            times, states = out.setdefault(row['robot'], ([], []))
+            times.append(float(row['t']))
+            states.append(tuple(float(row[k]) for k in ('x', 'y', 'z', 'energy')))
+    return out
+
+
+def test_a_real_time_mission_with_a_dropped_robot(ros_domain_id, tmp_path, repo_root):
+    trace_file = tmp_path / 'trace.csv'
+    cmd = runner_cmd(ros_domain_id, tmp_path, '--backend', 'crazyswarm', '--map',
+                     'maps/small_floor.yaml', '--depot', '30', '26', '--uavs', '4',
+                     '--severity', 'simple', '--no-png', '--timeout', '150',
+                     '--node-param', f'all:speed:={SPEED}',
+                     '--node-param', f'crazyflie_server:max_speed:={SPEED}',
+                     '--node-param', f'crazyflie_server:trace_file:={trace_file}',
+                     '--node-param', 'crazyflie_server:faults:=cf3:drop@6')
+    t0 = time.monotonic()
+    proc = subprocess.run(cmd, cwd=repo_root, capture_output=True, text=True, timeout=240)
+    wall = time.monotonic() - t0
+    logs = {p.stem: p.read_text() for p in (tmp_path / 'logs').glob('*.log')}
+    assert proc.returncode == 0, proc.stdout + proc.stderr + logs.get('world', '')
+    print(f'real-time mission: {wall:.1f} s wall')
+    cfg, pipe_map, defects, names = mission('small', 4)
+    result = MissionResult.from_json(str(tmp_path / 'result.json'))
+
+    # exactly once, every defect found, no shared cell, the model's battery never empty
+    energy = EnergyModel.from_config(MissionConfig.load(None, speed=SPEED))
+    assert_mission_invariants(result, pipe_map, defects, energy)
+
+    # cf3's link dropped 6 s after its take-off: it left, the fleet covered for it
+    lost = {t.name: t.lost_at for t in result.tours}
+    assert lost['cf3'] is not None and all(lost[n] is None for n in ('cf1', 'cf2', 'cf4'))
+    assert 'cf3: flight failed' in logs['uav_cf3'] and 'UAV cf3 lost' in logs['world']
+    after = [c for t in result.tours if t.name != 'cf3'
+             for c, at in zip(t.cells, t.times) if at > lost['cf3']]
+    assert len(after) > 20, 'the survivors did not go on'
+
+    # each recorded arrival is where the server had that robot at that time
+    start = float(re.search(r'real time: t = 0 is wall clock ([0-9.]+) s',
+                            logs['world']).group(1))
+    trace = read_trace(trace_file)
+    worst = 0.0
+    for tour in result.tours:
+        times, states = trace[tour.name]
+        for cell, t in zip(tour.cells, tour.times):
+            goal = (*pipe_map.xy[cell], 1.0)
+            i = bisect.bisect_left(times, start + t)
+            near = [math.dist(states[j][:3], goal) for j in range(max(0, i - 3), i + 1)
+                    if j < len(times) and abs(times[j] - start - t) <= 0.2]
+            assert near, f'{tour.name}: no pose near t = {t:.2f} s'
+            worst = max(worst, min(near))
+    assert worst <= TOLERANCE + SPEED * 0.05, worst     # a pose comes every 0.05 s
+    # the batteries: never below the reserve (the model's and the server's agree)
+    lowest = min(state[3] for _, states in trace.values() for state in states)
+    assert lowest >= cfg.battery_reserve and lowest > 0.9 * cfg.battery_capacity
+    # the arrival-to-go_to latency each uav measured
+    lines = [re.search(r'median ([0-9.]+) ms, p99 ([0-9.]+) ms', logs[f'uav_{n}'])
+             for n in names]
+    assert all(lines), [logs[f'uav_{n}'][-500:] for n in names]
+    print('arrival report -> next go_to, median / p99 ms:',
+          [(float(m.group(1)), float(m.group(2))) for m in lines])
+    assert wall < 90
