@@ -58,9 +58,10 @@ def server_and_backends(ros_context, tmp_path):
 def test_the_backend_flies_the_stand_in_robot_and_reports_its_arrival(server_and_backends):
     server, backends, events, executor, home = server_and_backends
     cf1 = backends['cf1']
-    assert spin_until(executor, cf1.ready, 10)       # services up, a pose heard
-    cf1.take_off(1.0)
-    assert spin_until(executor, lambda: cf1.state().z >= 0.99, 5)
+    cf1.take_off(1.0)                                # before the server is even discovered
+    assert not cf1.ready()
+    assert spin_until(executor, cf1.ready, 10)       # linked, then up at 1 m
+    assert cf1.state().z >= 1.0 - SETTINGS.tolerance
     goal = (home[0] + 2.0, home[1] + 1.0, 1.0)
     t0 = time.monotonic()
     cf1.go_to(*goal)
@@ -86,9 +87,8 @@ def test_the_backend_flies_the_stand_in_robot_and_reports_its_arrival(server_and
 def test_a_dropped_robot_misses_its_deadline_and_the_backend_says_so(server_and_backends):
     server, backends, events, executor, home = server_and_backends
     cf2 = backends['cf2']
-    assert spin_until(executor, cf2.ready, 10)
     cf2.take_off(1.0)
-    assert spin_until(executor, lambda: cf2.state().z >= 0.99, 5)
+    assert spin_until(executor, cf2.ready, 10)
     spin_until(executor, lambda: server.robots['cf2'].dropped, 3)    # 1.5 s after take-off
     cf2.go_to(home[0] + 3.0, home[1], 1.0)   # 0.75 s at 4 m/s: deadline 2 x 0.75 + 1 s
     t0 = time.monotonic()

@@ -41,28 +41,37 @@ def read_trace(path):
     return out
 
 
-def test_a_real_time_mission_with_a_dropped_robot(ros_domain_id, tmp_path, repo_root):
+def fly_real_time(ros_domain_id, tmp_path, repo_root, *server_params):
+    """Run the real-time mission; return (result, logs, trace, start wall s, wall s, mission)."""
     trace_file = tmp_path / 'trace.csv'
+    extra = []
+    for param in server_params:
+        extra += ['--node-param', f'crazyflie_server:{param}']
     cmd = runner_cmd(ros_domain_id, tmp_path, '--backend', 'crazyswarm', '--map',
                      'maps/small_floor.yaml', '--depot', '30', '26', '--uavs', '4',
                      '--severity', 'simple', '--no-png', '--timeout', '150',
                      '--node-param', f'all:speed:={SPEED}',
                      '--node-param', f'crazyflie_server:max_speed:={SPEED}',
-                     '--node-param', f'crazyflie_server:trace_file:={trace_file}',
-                     '--node-param', 'crazyflie_server:faults:=cf3:drop@6')
+                     '--node-param', f'crazyflie_server:trace_file:={trace_file}', *extra)
     t0 = time.monotonic()
     proc = subprocess.run(cmd, cwd=repo_root, capture_output=True, text=True, timeout=240)
     wall = time.monotonic() - t0
     logs = {p.stem: p.read_text() for p in (tmp_path / 'logs').glob('*.log')}
     assert proc.returncode == 0, proc.stdout + proc.stderr + logs.get('world', '')
     print(f'real-time mission: {wall:.1f} s wall')
-    cfg, pipe_map, defects, names = mission('small', 4)
+    start = float(re.search(r'real time: t = 0 is wall clock ([0-9.]+) s',
+                            logs['world']).group(1))
     result = MissionResult.from_json(str(tmp_path / 'result.json'))
-
-    # exactly once, every defect found, no shared cell, the model's battery never empty
     energy = EnergyModel.from_config(MissionConfig.load(None, speed=SPEED))
+    cfg, pipe_map, defects, names = mission('small', 4)
+    # exactly once, every defect found, no shared cell, the model's battery never empty
     assert_mission_invariants(result, pipe_map, defects, energy)
+    return result, logs, read_trace(trace_file), start, wall, (cfg, pipe_map, names)
 
+
+def test_a_real_time_mission_with_a_dropped_robot(ros_domain_id, tmp_path, repo_root):
+    result, logs, trace, start, wall, (cfg, pipe_map, names) = fly_real_time(
+        ros_domain_id, tmp_path, repo_root, 'faults:=cf3:drop@6')
     # cf3's link dropped 6 s after its take-off: it left, the fleet covered for it
     lost = {t.name: t.lost_at for t in result.tours}
     assert lost['cf3'] is not None and all(lost[n] is None for n in ('cf1', 'cf2', 'cf4'))
@@ -72,9 +81,6 @@ def test_a_real_time_mission_with_a_dropped_robot(ros_domain_id, tmp_path, repo_
     assert len(after) > 20, 'the survivors did not go on'
 
     # each recorded arrival is where the server had that robot at that time
-    start = float(re.search(r'real time: t = 0 is wall clock ([0-9.]+) s',
-                            logs['world']).group(1))
-    trace = read_trace(trace_file)
     worst = 0.0
     for tour in result.tours:
         times, states = trace[tour.name]
@@ -96,3 +102,19 @@ def test_a_real_time_mission_with_a_dropped_robot(ros_domain_id, tmp_path, repo_
     print('arrival report -> next go_to, median / p99 ms:',
           [(float(m.group(1)), float(m.group(2))) for m in lines])
     assert wall < 90
+
+
+def test_a_robot_whose_battery_drains_fast_goes_home_and_lands(ros_domain_id, tmp_path,
+                                                               repo_root):
+    # cf2's battery empties 30 x faster than the mission's model says: the plan cannot
+    # know, the uav node's measured-battery guard must bring it home before it is empty
+    result, logs, trace, start, wall, (cfg, pipe_map, names) = fly_real_time(
+        ros_domain_id, tmp_path, repo_root, 'drain:=cf2:30')
+    assert 'cf2: measured battery' in logs['uav_cf2'] and 'going home' in logs['uav_cf2']
+    lost = {t.name: t.lost_at for t in result.tours}
+    assert lost['cf2'] is not None and all(lost[n] is None for n in ('cf1', 'cf3', 'cf4'))
+    times, states = trace['cf2']
+    home = pipe_map.cell_to_xy(*cfg.depot)
+    assert min(state[3] for state in states) > cfg.battery_reserve, 'cf2 ran empty'
+    x, y, z, _ = states[-1]
+    assert z == 0.0 and math.dist((x, y), home) <= 0.3, 'cf2 did not land on its pad'

@@ -93,3 +93,19 @@ def test_the_return_guard_keeps_the_flight_home_the_reserve_and_a_margin():
     home = 5.8 * 10.0                      # 10 m from the depot
     assert not em.must_return(home + 50.0 + 20.0, (10.0, 0.0), (0.0, 0.0), margin=20.0)
     assert em.must_return(home + 50.0 + 19.0, (10.0, 0.0), (0.0, 0.0), margin=20.0)
+
+
+def test_the_return_guard_costs_the_flight_home_at_a_worse_measured_drain():
+    em = EnergyModel(speed=2.0, rate=5.8, capacity=2430.0)
+    # 10 m from home at 2 m/s: 5 s, 29 J at the model's rate, 500 J at a measured 100 J/s
+    assert not em.must_return(400.0, (10.0, 0.0), (0.0, 0.0))
+    assert em.must_return(400.0, (10.0, 0.0), (0.0, 0.0), rate=100.0)
+    assert not em.must_return(40.0, (10.0, 0.0), (0.0, 0.0), rate=1.0)   # better: the model's
+
+
+def test_a_drain_factor_empties_the_battery_that_much_faster():
+    robot = Robot('cf1', (0.0, 0.0), RobotParams(capacity=100.0, energy_rate=1.0))
+    robot.drain = 10.0
+    robot.take_off(1.0, 0.0)
+    fly(robot, 2.0)
+    assert robot.energy == pytest.approx(80.0, abs=0.5)

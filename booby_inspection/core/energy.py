@@ -45,16 +45,20 @@ class EnergyModel:
         usable = self.capacity - self.reserve - self.rate * self.dwell
         return max(0.0, usable * self.speed / (2.0 * self.rate))
 
-    def must_return(self, energy_left, here, depot, margin=0.0):
+    def must_return(self, energy_left, here, depot, margin=0.0, rate=None, extra_s=0.0):
         """
         Whether a battery with ``energy_left`` J must head home from ``here`` now.
 
-        True when it holds less than the flight to ``depot`` (metric (x, y), m) needs,
-        plus the reserve, plus ``margin`` J: the aircraft-side guard for a battery that
-        drains faster than this model (the plan itself never lets that happen).
+        True when it holds less than the way home needs: the flight to ``depot`` (metric
+        (x, y), m) plus ``extra_s`` s more in the air (landing, the time to notice), plus
+        the reserve, plus ``margin`` J. The aircraft-side guard for a battery that drains
+        faster than this model (the plan itself never lets the model's battery get there):
+        the way home is costed at ``rate`` J/s when that is worse than the model's (a
+        measured drain), else at the model's.
         """
-        need = self.energy(math.dist(here, depot)) + self.reserve + float(margin)
-        return energy_left < need
+        rate = max(self.rate, float(rate or 0.0))
+        seconds = math.dist(here, depot) / self.speed + float(extra_s)
+        return energy_left < rate * seconds + self.reserve + float(margin)
 
     def plan_move(self, here, target, depot, energy_left):
         """

@@ -6,8 +6,9 @@ here at a finite speed: a take-off climbs at ``climb_speed``, a go_to flies a st
 line at the speed its duration asks for (capped at ``max_speed``), a landing descends.
 Its battery drains at ``energy_rate`` J/s while airborne; a landing on the charging pad
 (within ``pad_radius`` of its home) fills it again (the mission's battery swap). Faults
-for tests and demos: *dropped* (link loss: no pose, no status, no service answers) and
-*frozen* (it hangs in the air and stops obeying, but still reports). Units: m, s, J.
+for tests and demos: *dropped* (link loss: no pose, no status, no service answers),
+*frozen* (it hangs in the air and stops obeying, but still reports) and ``drain`` (its
+battery empties that many times faster than ``energy_rate``). Units: m, s, J.
 """
 
 from dataclasses import dataclass, field
@@ -67,6 +68,7 @@ class Robot:
     dropped: bool = False
     frozen: bool = False
     flown: float = 0.0             # m flown in all (horizontal and vertical)
+    drain: float = 1.0             # x energy_rate: a battery that drains faster (tests)
 
     def __post_init__(self):
         """Start on the pad, full."""
@@ -111,7 +113,7 @@ class Robot:
         """Advance ``dt`` s: move toward the goals, drain the battery, recharge on the pad."""
         if self.frozen or self.dropped:
             if self.airborne:       # a hanging robot still burns energy
-                self.energy = max(0.0, self.energy - self.params.energy_rate * dt)
+                self.energy = max(0.0, self.energy - self.drain * self.params.energy_rate * dt)
             return
         was_airborne = self.airborne
         if self.vz:
@@ -132,7 +134,7 @@ class Robot:
             if step >= d:
                 self.x, self.y, self.goal = gx, gy, None
         if was_airborne:
-            self.energy = max(0.0, self.energy - self.params.energy_rate * dt)
+            self.energy = max(0.0, self.energy - self.drain * self.params.energy_rate * dt)
             if self.energy <= 0:
                 self.stop()         # empty: it drops out of the air
         if not self.airborne and math.dist((self.x, self.y), self.home) <= self.params.pad_radius:

@@ -12,7 +12,8 @@ The robots (:mod:`.robot`) fly in real time at a finite speed from the mission's
 drain their batteries and recharge on landing at the depot.
 
 ``faults`` (e.g. ``cf2:drop@8,cf3:freeze@12``) drops a robot (link loss: it stops
-reporting and answering) or freezes it (it stops obeying) that many s after its take-off.
+reporting and answering) or freezes it (it stops obeying) that many s after its take-off;
+``drain`` (e.g. ``cf2:40``) makes a robot's battery empty that many times faster.
 ``trace_file`` writes every robot's pose and energy at each pose publication (CSV), so a
 test can check what the mission recorded against what the robots did.
 
@@ -40,7 +41,21 @@ PARAMS = (
           "that robot's take-off (empty: none)"),
     Param('trace_file', '', 'CSV of every robot pose and energy, one line per pose message '
           "('' = none)"),
+    Param('drain', '', 'NAME:FACTOR, comma-separated: the battery of that robot drains FACTOR '
+          'times faster than energy_rate (empty: none)'),
 )
+
+
+def parse_drain(spec, names):
+    """Return {robot: factor} of a ``drain`` spec; ValueError if it is invalid."""
+    out = {}
+    for part in filter(None, (p.strip() for p in spec.split(','))):
+        name, _, factor = part.partition(':')
+        if name not in names or not factor.replace('.', '', 1).isdigit() or float(factor) <= 0:
+            raise ValueError(f'drain: {part!r} needs ROBOT:FACTOR (a positive number) with a '
+                             f'robot of {", ".join(names)}')
+        out[name] = float(factor)
+    return out
 
 
 def parse_faults(spec, names):
@@ -82,6 +97,8 @@ class CrazyflieServer(Node):
                              energy_rate=self.config.energy_rate)
         self.robots = {name: Robot(name, home, params) for name in self.names}
         self.faults = parse_faults(p.faults, self.names)
+        for name, factor in parse_drain(p.drain, self.names).items():
+            self.robots[name].drain = factor
         self.took_off = {}          # name -> wall time of its first take-off
         self.Status = Status
         self.robot_services = {name: [] for name in self.names}

@@ -95,6 +95,8 @@ class CrazyswarmBackend(FlightBackend):
         self.pm_state = None
         self.flying = None          # the IS_FLYING bit of the last /status (None: none yet)
         self.pose_seen = False
+        self.want_z = None          # the take-off altitude asked for (m)
+        self.took_off = None        # the take-off altitude sent to the server (m)
         self.steps = []             # what is left of the current leg: ('go_to', goal) ...
         self.deadline = None        # wall time by which the current go_to must arrive
         self.arrivals = 0
@@ -106,13 +108,21 @@ class CrazyswarmBackend(FlightBackend):
 
     # -- FlightBackend -------------------------------------------------------
     def ready(self):
-        """Whether every service is advertised and a pose came in."""
+        """Whether it is up at its take-off altitude, with every service and its pose heard."""
+        return (self.took_off is not None and self._linked()
+                and self._state.z >= self.took_off - self.settings.tolerance)
+
+    def _linked(self):
         return self.pose_seen and all(c.service_is_ready() for c in self.clients.values())
 
     def take_off(self, z):
-        """Climb to ``z`` m over the current position (non-blocking)."""
-        self._call('takeoff', height=float(z), duration=_duration(self.settings.takeoff_duration))
-        self._state.mode, self._state.z = 'flying', float(z)
+        """Climb to ``z`` m over the current position, as soon as the server answers."""
+        self.want_z = float(z)
+        if self._linked() and self.took_off is None:
+            if self._call('takeoff', height=self.want_z,
+                          duration=_duration(self.settings.takeoff_duration)) is not None:
+                self.took_off = self.want_z
+                self._state.mode = 'flying'
 
     def go_to(self, x, y, z):
         """Fly straight to (x, y, z) m at the mission speed; the arrival is reported."""
@@ -156,7 +166,8 @@ class CrazyswarmBackend(FlightBackend):
         Blocks up to ``timeout_s`` for the land service to answer (the node's context must
         still be up); returns what was done: 'landed', 'emergency' or 'nothing'.
         """
-        if self._state.mode == 'landed' and self._state.z <= LANDED_Z:
+        if self.took_off is None or (self._state.mode == 'landed'
+                                     and self._state.z <= LANDED_Z):
             return 'nothing'
         from rclpy.executors import SingleThreadedExecutor
         future = self._call('land', height=0.0,
@@ -219,6 +230,8 @@ class CrazyswarmBackend(FlightBackend):
         st = self._state
         st.x, st.y, st.z = p.x, p.y, p.z
         self.pose_seen = True
+        if self.want_z is not None and self.took_off is None:
+            self.take_off(self.want_z)      # asked before the server was discovered
         self._follow_leg()
 
     def _follow_leg(self):

@@ -63,6 +63,8 @@ PARAMS = (
           'world has not shown yet', lo=0.05),
     Param('battery_margin', 100.0, 'crazyswarm: J kept beyond the flight home and the reserve; '
           'below that the robot goes home and leaves the mission', lo=0.0),
+    Param('leave_timeout', 60.0, 'crazyswarm: wall s a UAV that leaves the mission waits for '
+          'its robot to be home or down before the node ends', lo=0.0),
 )
 
 
@@ -119,6 +121,7 @@ class UavNode(Node):
         self.n_decisions = 0
         self.sent = None             # (turn seq, [(publisher, message)]) of the open turn
         self.silent = False
+        self.leaving = None          # wall time this UAV left the mission (its robot lingers)
         self.n_beats = 0
 
         latched, tele = rp.qos('latched'), rp.qos('telemetry')
@@ -200,6 +203,9 @@ class UavNode(Node):
     def tick(self):
         """Steady timer: announce readiness once the replica and the DDS links are up; end."""
         self.diag.maybe_publish()
+        if self.leaving is not None and (self.backend.idle() or time.monotonic()
+                                         - self.leaving > self.p.leave_timeout):
+            self.finished = True
         if self.ended_at is not None and self.p.exit_on_end and self.backend.idle() and \
                 time.monotonic() - self.ended_at >= self.p.end_linger:
             late = wait_acked([self.telemetry.path_pub, self.telemetry.status_pub],
@@ -310,14 +316,23 @@ class UavNode(Node):
         """Leave the mission: the world declared THIS UAV lost (not heard in time)."""
         self.backend.land()
         self.go_silent(3, f'the world declared this UAV lost at t = {float(entry["t"]):.2f} s '
-                          '(not heard in time); landing and leaving the mission')
+                          '(not heard in time); landing and leaving the mission', linger=True)
 
-    def go_silent(self, code, why):
-        """Stop answering and heartbeating; the node ends with exit status ``code``."""
+    def go_silent(self, code, why, linger=False):
+        """
+        Stop answering and heartbeating; the node ends with exit status ``code``.
+
+        :param linger: end only once the aircraft is idle (home, or down), at most
+            ``leave_timeout`` s from now, so that its last command is carried out.
+
+        """
         self.get_logger().error(f'{self.name}: {why}')
         self.silent = True
         self.exit_code = code
-        self.finished = True
+        if linger:
+            self.leaving = time.monotonic()
+        else:
+            self.finished = True
 
     # -- telemetry -----------------------------------------------------------
     def on_flight(self, data):

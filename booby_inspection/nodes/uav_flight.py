@@ -10,8 +10,9 @@ real (:class:`~.crazyswarm_backend.CrazyswarmBackend`) and :class:`RealTimeFligh
   shows it;
 - takes the UAV out of the mission when a go_to does not arrive in time (the backend's
   deadline: the robot lands), or when the measured battery no longer holds the flight
-  home plus the reserve and ``battery_margin`` J (the robot goes home and lands): the
-  node stops heartbeating and the fleet covers for it;
+  home, the landing and the time to notice plus the reserve and ``battery_margin`` J, all
+  costed at the drain measured over the last 3 s when that is worse than the model's (the
+  robot goes home and lands): the node stops heartbeating and the fleet covers for it;
 - measures the time from each arrival report to the next go_to sent (the real-time
   mission's extra latency per decision).
 """
@@ -57,6 +58,7 @@ class RealTimeFlight:
         self.report = None           # the arrival report the world has not shown yet
         self.t_reported = None       # wall time of the last report
         self.latencies = []          # s from an arrival report to the next go_to
+        self.samples = []            # (wall s, J) of the battery while flying
         node.create_timer(node.p.report_period, self.watch, clock=steady_clock())
 
     def decided(self, flight):
@@ -90,7 +92,8 @@ class RealTimeFlight:
     def failed(self, reason):
         """Backend: the robot did not do what it was told in time: land it, leave."""
         self.node.backend.land()
-        self.node.go_silent(4, f'flight failed: {reason}; landing and leaving the mission')
+        self.node.go_silent(4, f'flight failed: {reason}; landing and leaving the mission',
+                            linger=True)
 
     def watch(self):
         """Steady timer: repeat an unshown report; the go_to deadline; the battery guard."""
@@ -103,12 +106,31 @@ class RealTimeFlight:
         backend.check_deadline()
         st = backend.state()
         energy = node.energy
-        if st.mode != 'landed' and energy.must_return(
-                backend.battery() * energy.capacity, (st.x, st.y), node.depot_xy,
-                node.p.battery_margin):
+        left = backend.battery() * energy.capacity
+        rate = self.drain_rate(left, st.mode != 'landed')
+        # the way home: the flight, the landing, and two check periods to notice
+        extra_s = node.p.takeoff_duration + 2 * node.p.report_period
+        if st.mode != 'landed' and energy.must_return(left, (st.x, st.y), node.depot_xy,
+                                                      node.p.battery_margin, rate, extra_s):
             backend.return_home(node.depot_xy, node.p.altitude)
             node.go_silent(5, f'measured battery {100 * backend.battery():.0f} % no longer holds '
-                              'the flight home plus the reserve: going home, leaving the mission')
+                              'the flight home plus the reserve: going home, leaving the mission',
+                           linger=True)
+
+    def drain_rate(self, left, flying, window=3.0):
+        """
+        Return the measured drain (J/s) over the last ``window`` s of flight, or None.
+
+        ``left`` is the energy the robot reports now (J); samples taken on the ground are
+        dropped (a landing on the pad refills the battery).
+        """
+        now = time.monotonic()
+        if not flying:
+            self.samples = []
+            return None
+        self.samples = [(t, e) for t, e in self.samples if now - t <= window] + [(now, left)]
+        t_old, e_old = self.samples[0]
+        return (e_old - left) / (now - t_old) if now - t_old >= window / 2 else None
 
     def summary(self):
         """Return a line on the arrival-to-go_to latencies (median, 99th percentile), or ''."""
