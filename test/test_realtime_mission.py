@@ -11,7 +11,9 @@ the dropped robot's work.
 import bisect
 import csv
 import math
+import os
 import re
+import signal
 import subprocess
 import time
 
@@ -118,3 +120,31 @@ def test_a_robot_whose_battery_drains_fast_goes_home_and_lands(ros_domain_id, tm
     assert min(state[3] for state in states) > cfg.battery_reserve, 'cf2 ran empty'
     x, y, z, _ = states[-1]
     assert z == 0.0 and math.dist((x, y), home) <= 0.3, 'cf2 did not land on its pad'
+
+
+def test_an_aborted_mission_lands_every_robot(ros_domain_id, tmp_path, repo_root):
+    # the world dies mid-flight: the runner stops the uav nodes first, each lands its robot
+    # on the way out (through the server, still up), then the server
+    from test_ros_faults import _child, _finish, _wait_for_start
+    trace_file = tmp_path / 'trace.csv'
+    cmd = runner_cmd(ros_domain_id, tmp_path, '--backend', 'crazyswarm', '--map',
+                     'maps/small_floor.yaml', '--depot', '30', '26', '--uavs', '3',
+                     '--severity', 'simple', '--no-png', '--node-param', 'all:speed:=1.0',
+                     '--node-param', f'crazyflie_server:trace_file:={trace_file}')
+    proc = subprocess.Popen(cmd, cwd=repo_root, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    try:
+        assert _wait_for_start(proc, tmp_path), _finish(proc)
+        time.sleep(3.0)                          # airborne, flying their first legs
+        os.kill(_child(proc, 'nodes.world'), signal.SIGKILL)
+        out = _finish(proc)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 1 and 'node world exited' in out, out
+    logs = {p.stem: p.read_text() for p in (tmp_path / 'logs').glob('*.log')}
+    for name in ('cf1', 'cf2', 'cf3'):
+        assert 'landed on the way out' in logs[f'uav_{name}'], logs[f'uav_{name}'][-800:]
+        times, states = read_trace(trace_file)[name]
+        assert max(z for _, _, z, _ in states) >= 0.9, f'{name} never flew'
+        assert states[-1][2] == 0.0, f'{name} is still in the air: {states[-1]}'

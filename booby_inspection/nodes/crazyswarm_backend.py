@@ -159,24 +159,30 @@ class CrazyswarmBackend(FlightBackend):
         """Return the state of charge from the last /<cf>/status voltage (0..1)."""
         return max(0.0, min(1.0, self._state.battery / self._state.capacity))
 
-    def shutdown(self, timeout_s=3.0):
+    def shutdown(self, timeout_s=None):
         """
         Land the aircraft before the node goes away; emergency stop if landing fails.
 
-        Blocks up to ``timeout_s`` for the land service to answer (the node's context must
-        still be up); returns what was done: 'landed', 'emergency' or 'nothing'.
+        Blocks until the robot is down (its pose on the ground, its motors idle) or
+        ``timeout_s`` (default: twice the landing time + 1 s) passed; the node's context
+        must still be up. Returns what was done: 'landed', 'emergency' or 'nothing'.
         """
-        if self.took_off is None or (self._state.mode == 'landed'
-                                     and self._state.z <= LANDED_Z):
+        st = self._state
+        if self.took_off is None or (st.z <= LANDED_Z and self.flying is not True):
             return 'nothing'
         from rclpy.executors import SingleThreadedExecutor
+        if timeout_s is None:
+            timeout_s = 2 * self.settings.takeoff_duration + 1.0
+        self.steps = [('land', None)]
         future = self._call('land', height=0.0,
                             duration=_duration(self.settings.takeoff_duration))
         if future is not None:
             executor = SingleThreadedExecutor(context=self.node.context)
             executor.add_node(self.node)
-            executor.spin_until_future_complete(future, timeout_sec=timeout_s)
-            if future.done() and future.exception() is None:
+            end = time.monotonic() + timeout_s
+            while self.steps and time.monotonic() < end:
+                executor.spin_once(timeout_sec=0.05)
+            if not self.steps:
                 return 'landed'
         self._call('emergency')
         return 'emergency'
