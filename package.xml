@@ -20,6 +20,9 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <!-- The Crazyswarm2 backend and the stand-in crazyflie_server also need crazyflie_interfaces
+       (Crazyswarm2's, or interfaces/crazyflie_interfaces); simulated missions do not. -->
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
