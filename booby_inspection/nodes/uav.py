@@ -148,7 +148,8 @@ class UavNode(Node):
         if done != 'nothing':
             self.get_logger().warning(f'{self.name}: {done} on the way out')
         if self.flight is not None and self.flight.summary():
-            self.get_logger().info(f'{self.name}: {self.flight.summary()}')
+            self.get_logger().info(f'{self.name}: {self.flight.summary()}; every leg (ms): '
+                                   + ' '.join(f'{1e3 * v:.1f}' for v in self.flight.latencies))
 
     def heartbeat(self):
         """Watchdog thread (and the end entry): tell the world this UAV is alive (non-blocking)."""
