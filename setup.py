@@ -28,6 +28,7 @@ CONSOLE_SCRIPTS = [
     'metrics = booby_inspection.nodes.metrics:main',
     'mission = booby_inspection.commands.mission_cmd:main',
     'crazyflie_server = booby_inspection.crazyflie_standin.server:main',
+    'lander = booby_inspection.nodes.lander:main',
 ]
 
 setup(

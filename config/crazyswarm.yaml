@@ -10,4 +10,9 @@
     go_to_timeout_margin: 3.0      # ... + 3 s: the robot lands, the UAV leaves the mission
     takeoff_duration: 2.0          # uav: take-off and landing time
     report_period: 0.5             # uav: repeat an arrival report the world has not shown
-    battery_margin: 100.0          # uav: J kept beyond the flight home and battery_reserve
+    battery_margin: 100.0          # uav: J the battery guard keeps beyond the way home
+    # The plan's reserve beyond the flight home (a mission parameter): what a real aircraft
+    # spends that the plan does not count (take-off, landing, hovering while it waits) and
+    # what the guard keeps: at least energy_rate x (takeoff_duration + 2 x report_period) +
+    # battery_margin, or the guard trips before the plan's own battery swaps.
+    battery_reserve: 150.0

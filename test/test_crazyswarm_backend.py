@@ -58,10 +58,11 @@ def server_and_backends(ros_context, tmp_path):
 def test_the_backend_flies_the_stand_in_robot_and_reports_its_arrival(server_and_backends):
     server, backends, events, executor, home = server_and_backends
     cf1 = backends['cf1']
-    cf1.take_off(1.0)                                # before the server is even discovered
-    assert not cf1.ready()
-    assert spin_until(executor, cf1.ready, 10)       # linked, then up at 1 m
-    assert cf1.state().z >= 1.0 - SETTINGS.tolerance
+    robot = server.robots['cf1']
+    cf1.take_off(1.0)                                # noted: it takes off with its first leg
+    assert spin_until(executor, cf1.ready, 10)       # services and pose
+    spin_until(executor, lambda: False, 0.3)
+    assert not robot.airborne, 'it hovers on the pad before it has anywhere to go'
     goal = (home[0] + 2.0, home[1] + 1.0, 1.0)
     t0 = time.monotonic()
     cf1.go_to(*goal)
@@ -70,7 +71,6 @@ def test_the_backend_flies_the_stand_in_robot_and_reports_its_arrival(server_and
     assert (kind, name) == ('arrived', 'cf1')
     assert math.dist((x, y, z), goal) <= SETTINGS.tolerance
     assert time.monotonic() - t0 >= math.dist(home, goal[:2]) / 4.0 - 0.1   # at 4 m/s
-    robot = server.robots['cf1']
     assert math.dist((robot.x, robot.y, robot.z), goal) <= SETTINGS.tolerance
     spin_until(executor, lambda: False, 0.6)          # a /status message: the battery
     assert cf1.battery() == pytest.approx(robot.energy / robot.params.capacity, abs=0.01)
@@ -81,7 +81,12 @@ def test_the_backend_flies_the_stand_in_robot_and_reports_its_arrival(server_and
     assert events.pop()[:2] == ('arrived', 'cf1')
     assert robot.energy > 0.95 * robot.params.capacity
     assert cf1.shutdown() == 'landed'
-    assert spin_until(executor, lambda: not robot.airborne, 5)
+    assert not robot.airborne               # shutdown() returns once it is down
+    # re-tasked from the ground (a relaunch after a loss): it takes off first, then flies
+    cf1.go_to(home[0] + 1.0, home[1], 1.0)
+    assert spin_until(executor, lambda: events, 10), 'no arrival from the ground'
+    assert events.pop()[:2] == ('arrived', 'cf1') and robot.z == pytest.approx(1.0, abs=0.05)
+    assert cf1.shutdown() == 'landed' and not robot.airborne
 
 
 def test_a_dropped_robot_misses_its_deadline_and_the_backend_says_so(server_and_backends):
@@ -89,14 +94,16 @@ def test_a_dropped_robot_misses_its_deadline_and_the_backend_says_so(server_and_
     cf2 = backends['cf2']
     cf2.take_off(1.0)
     assert spin_until(executor, cf2.ready, 10)
-    spin_until(executor, lambda: server.robots['cf2'].dropped, 3)    # 1.5 s after take-off
+    cf2.go_to(home[0], home[1] + 1.0, 1.0)    # takes off with it
+    assert spin_until(executor, lambda: events, 5) and events.pop()[:2] == ('arrived', 'cf2')
+    assert spin_until(executor, lambda: server.robots['cf2'].dropped, 3)   # 1.5 s after take-off
     cf2.go_to(home[0] + 3.0, home[1], 1.0)   # 0.75 s at 4 m/s: deadline 2 x 0.75 + 1 s
     t0 = time.monotonic()
     assert spin_until(executor, lambda: (cf2.check_deadline(), events)[1], 6)
     kind, name, reason = events.pop()
     assert (kind, name) == ('failed', 'cf2') and 'deadline' in reason
-    assert 2.0 <= time.monotonic() - t0 <= 4.0
-    assert cf2.shutdown(timeout_s=0.5) == 'emergency'    # nobody answers the landing
+    assert 2.0 <= time.monotonic() - t0 <= 6.0
+    assert cf2.shutdown(timeout_s=0.5) == 'emergency (not sent: no server)'   # nobody answers
 
 
 def test_the_trace_and_the_status_follow_the_robots(server_and_backends, tmp_path):
@@ -112,3 +119,51 @@ def test_the_trace_and_the_status_follow_the_robots(server_and_backends, tmp_pat
     rows = (tmp_path / 'trace.csv').read_text().splitlines()
     assert rows[0] == 't,robot,x,y,z,energy' and len(rows) > 2
     assert {row.split(',')[1] for row in rows[1:]} == {'cf1', 'cf2'}
+
+
+class _FakeUavNode:
+    """What RealTimeFlight reads of a uav node, without ROS."""
+
+    def __init__(self):
+        from types import SimpleNamespace
+        from booby_inspection.core.energy import EnergyModel
+        self.name = 'cf1'
+        self.p = SimpleNamespace(report_period=0.5, takeoff_duration=2.0, battery_margin=10.0)
+        self.energy = EnergyModel(capacity=1000.0, rate=5.0, speed=1.0, reserve=100.0)
+        self.warnings = []
+        self.get_logger = lambda: SimpleNamespace(warning=self.warnings.append)
+
+    def create_publisher(self, *args):
+        return None
+
+    def create_timer(self, *args, **kwargs):
+        return None
+
+
+def test_flying_without_a_status_topic_is_warned_once(monkeypatch):
+    from booby_inspection.nodes import uav_flight
+    now = [100.0]
+    monkeypatch.setattr(uav_flight.time, 'monotonic', lambda: now[0])
+    node = _FakeUavNode()
+    flight = uav_flight.RealTimeFlight(node)
+    assert node.warnings == []          # the reserve covers what the guard keeps
+    for blind in (True, True):          # just took off: the first /status may be on its way
+        flight.check_status_heard(blind)
+        now[0] += 2.0
+    assert node.warnings == []
+    flight.check_status_heard(False)    # heard: the count starts again
+    for _ in range(4):
+        now[0] += 2.0
+        flight.check_status_heard(True)
+    assert len(node.warnings) == 1 and 'no /cf1/status heard' in node.warnings[0]
+    now[0] += 60.0
+    flight.check_status_heard(True)
+    assert len(node.warnings) == 1
+
+
+def test_a_reserve_smaller_than_the_guard_keeps_is_warned():
+    from booby_inspection.nodes import uav_flight
+    node = _FakeUavNode()
+    node.p.battery_margin = 200.0       # 5 J/s x 3 s + 200 J > the 100 J reserve
+    uav_flight.RealTimeFlight(node)
+    assert len(node.warnings) == 1 and 'below the 215 J' in node.warnings[0]

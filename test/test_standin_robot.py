@@ -88,19 +88,28 @@ def test_voltage_and_charge_are_inverse(fraction):
     assert battery.EMPTY_V <= battery.voltage(fraction) <= battery.FULL_V
 
 
-def test_the_return_guard_keeps_the_flight_home_the_reserve_and_a_margin():
-    em = EnergyModel(speed=1.0, rate=5.8, capacity=2430.0, reserve=50.0)
+def test_the_return_guard_never_trips_at_the_models_drain_with_a_reserve_that_covers_it():
+    em = EnergyModel(speed=1.0, rate=5.8, capacity=2430.0, reserve=150.0)
+    margin, extra_s = 100.0, 3.0
+    assert em.reserve >= em.guard_need(margin, extra_s) == pytest.approx(117.4)
     home = 5.8 * 10.0                      # 10 m from the depot
-    assert not em.must_return(home + 50.0 + 20.0, (10.0, 0.0), (0.0, 0.0), margin=20.0)
-    assert em.must_return(home + 50.0 + 19.0, (10.0, 0.0), (0.0, 0.0), margin=20.0)
+    # the least the plan leaves after a move: the flight home and the reserve
+    plan_floor = home + em.reserve
+    for rate in (None, 5.8, 8.0):          # the model's drain, or within the tolerance
+        assert not em.must_return(plan_floor, (10.0, 0.0), (0.0, 0.0), margin, rate, extra_s)
+    # below the guard's need (the battery reads lower than the plan): it trips
+    assert em.must_return(home + 117.0, (10.0, 0.0), (0.0, 0.0), margin, None, extra_s)
+    # and the engine plans a swap before it would leave less than the floor
+    assert em.plan_move((10.0, 0.0), (10.5, 0.0), (0.0, 0.0), plan_floor)[0]
 
 
-def test_the_return_guard_costs_the_flight_home_at_a_worse_measured_drain():
+def test_the_return_guard_costs_the_way_home_at_a_clearly_worse_drain():
     em = EnergyModel(speed=2.0, rate=5.8, capacity=2430.0)
-    # 10 m from home at 2 m/s: 5 s, 29 J at the model's rate, 500 J at a measured 100 J/s
-    assert not em.must_return(400.0, (10.0, 0.0), (0.0, 0.0))
-    assert em.must_return(400.0, (10.0, 0.0), (0.0, 0.0), rate=100.0)
-    assert not em.must_return(40.0, (10.0, 0.0), (0.0, 0.0), rate=1.0)   # better: the model's
+    # 10 m from home at 2 m/s: 5 s in the air + 3 s to land and notice, at 100 J/s: 800 J
+    assert em.must_return(850.0, (10.0, 0.0), (0.0, 0.0), margin=100.0, rate=100.0,
+                          extra_s=3.0)
+    assert not em.must_return(950.0, (10.0, 0.0), (0.0, 0.0), margin=100.0, rate=100.0,
+                              extra_s=3.0)
 
 
 def test_a_drain_factor_empties_the_battery_that_much_faster():

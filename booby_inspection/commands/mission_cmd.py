@@ -30,6 +30,9 @@ HELP = 'run the multi-node ROS 2 mission (central_control, world, metrics, one u
 
 PACKAGE = 'booby_inspection.'
 STOP_STEPS = ((signal.SIGINT, 5.0), (signal.SIGTERM, 3.0), (signal.SIGKILL, 2.0))
+# uav exit statuses after which its robot is down or on its way down (declared lost, a
+# failed flight, the battery guard, a signal): any other, a crash or a kill, gets a lander
+LANDED_ITSELF = (0, 3, 4, 5, 130)
 
 
 def add_arguments(parser):
@@ -320,6 +323,9 @@ def run(args):
                     print(f'[mission] uav_{name} exited with status {code} mid-mission; the '
                           'fleet goes on without it (the world detects the loss by its '
                           'heartbeat)', file=sys.stderr, flush=True)
+                    if realtime and code not in LANDED_ITSELF:     # its robot may hover
+                        procs.start(f'lander_{name}', 'nodes.lander',
+                                    common + ['-p', f'robots:=[{name}]'])
             if codes['world'] == 0:
                 t_done = t_done or time.monotonic()
                 uavs_done = all(codes[f'uav_{n}'] is not None for n in names)

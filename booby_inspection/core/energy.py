@@ -45,20 +45,30 @@ class EnergyModel:
         usable = self.capacity - self.reserve - self.rate * self.dwell
         return max(0.0, usable * self.speed / (2.0 * self.rate))
 
-    def must_return(self, energy_left, here, depot, margin=0.0, rate=None, extra_s=0.0):
+    def must_return(self, energy_left, here, depot, margin=0.0, rate=None, extra_s=0.0,
+                    tolerance=0.5):
         """
         Whether a battery with ``energy_left`` J must head home from ``here`` now.
 
-        True when it holds less than the way home needs: the flight to ``depot`` (metric
-        (x, y), m) plus ``extra_s`` s more in the air (landing, the time to notice), plus
-        the reserve, plus ``margin`` J. The aircraft-side guard for a battery that drains
-        faster than this model (the plan itself never lets the model's battery get there):
-        the way home is costed at ``rate`` J/s when that is worse than the model's (a
-        measured drain), else at the model's.
+        The aircraft-side guard: True when it holds less than the way home needs, that is
+        the flight to ``depot`` (metric (x, y), m) and ``extra_s`` s more in the air
+        (landing, the time to notice), plus ``margin`` J. The way home is costed at the
+        model's rate, or at the measured drain ``rate`` (J/s; None: not known) once that
+        is clearly worse (by more than ``tolerance``, a fraction: voltage readings are
+        noisy). The plan keeps ``reserve`` J beyond the flight home after every move, so
+        with a reserve of at least :meth:`guard_need` a battery that drains as the model
+        says never trips the guard; one that drains faster, or hovers more than planned,
+        does, early enough to get home and land.
         """
-        rate = max(self.rate, float(rate or 0.0))
+        drain = self.rate
+        if rate is not None and rate > self.rate * (1.0 + tolerance):
+            drain = float(rate)
         seconds = math.dist(here, depot) / self.speed + float(extra_s)
-        return energy_left < rate * seconds + self.reserve + float(margin)
+        return energy_left < drain * seconds + float(margin)
+
+    def guard_need(self, margin=0.0, extra_s=0.0):
+        """Return the J beyond the flight home the guard asks at the model's drain."""
+        return self.rate * float(extra_s) + float(margin)
 
     def plan_move(self, here, target, depot, energy_left):
         """

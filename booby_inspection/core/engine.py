@@ -249,10 +249,10 @@ class MissionEngine:
                         self._lose(u, self.clock)
             if not self._events:
                 if self._in_flight:
-                    return Idle(math.inf)
+                    return self._idle(math.inf, horizon)
                 self._stuck()
             if self._events[0][0] > horizon:
-                return Idle(self._events[0][0])
+                return self._idle(self._events[0][0], horizon)
             now, u, kind = heapq.heappop(self._events)
             self.clock = now
             if kind == _FAIL:
@@ -272,6 +272,23 @@ class MissionEngine:
                 self._queue.append(_SWEEP_STEP)     # after u, every waiting UAV
                 self._turn = u
                 return Turn(u, now, arrival)
+
+    def _idle(self, until, horizon):
+        # On a real clock nothing happened up to the horizon: the time now is the horizon
+        # (a loss found now is lost now, not at the last event).
+        if self.flights.real_time and math.isfinite(horizon):
+            self.clock = max(self.clock, float(horizon))
+        return Idle(until)
+
+    def overdue(self, now: float, factor: float = 2.0, margin: float = 10.0) -> List[int]:
+        """
+        Return the UAVs of reported legs not reported by ``now`` (s).
+
+        A leg is overdue ``factor`` x its nominal duration + ``margin`` s after it left:
+        its report was refused or lost, or the aircraft never got there.
+        """
+        return sorted(u for u in self._in_flight if now > self.legs[u].t_depart + factor * (
+            self.legs[u].t_arrive - self.legs[u].t_depart) + margin)
 
     def decide(self, uav: int, choice: int, status: Optional[Sequence] = None) -> Optional[Leg]:
         """

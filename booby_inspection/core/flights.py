@@ -59,6 +59,9 @@ class Leg:
 class FlightModel(ABC):
     """When a leg ends: known at once (simulated) or reported by the aircraft."""
 
+    #: whether the mission runs on a real clock (a driver's horizon is the time now)
+    real_time = False
+
     @abstractmethod
     def arrival(self, leg: Leg) -> Optional[float]:
         """Return the arrival time (s) of a leg that starts now, or None if it will be reported."""
@@ -106,6 +109,7 @@ class ReportedFlights(FlightModel):
     speed: float = 1.0
     speed_tolerance: float = 1.5
     position_tolerance: float = 0.25
+    real_time = True
 
     def __post_init__(self):
         """Check the parameters."""

@@ -118,6 +118,7 @@ class MissionLog:
 
     def __init__(self, engine: MissionEngine):
         self.engine = engine
+        self.epoch = None       # real time: the wall clock of t = 0 (s); turns then carry it
         self.entries: List[Entry] = []
         self.status: List[Optional[tuple]] = [None] * engine.n
         self.open_turn: Optional[tuple] = None      # (seq, uav) of the open turn
@@ -143,8 +144,10 @@ class MissionLog:
                                         engine.unflown[u], step.released))
                 continue
             if isinstance(step, Turn):
-                seq = self._append(turn_entry(step.uav, engine.names[step.uav], step.time,
-                                              step.arrival))['seq']
+                entry = turn_entry(step.uav, engine.names[step.uav], step.time, step.arrival)
+                if self.epoch is not None:
+                    entry['epoch'] = self.epoch + step.time     # for wall-clock stamps
+                seq = self._append(entry)['seq']
                 self.open_turn = (seq, step.uav)
             elif isinstance(step, MissionOver) and (
                     not self.entries or self.entries[-1]['kind'] != 'end'):

@@ -25,7 +25,8 @@ from rclpy.qos import qos_profile_sensor_data
 from .flight_backend import FlightBackend, FlightState
 from ..core import battery as lipo
 
-LANDED_Z = 0.02     # m: a robot this low has landed
+LANDED_Z = 0.03     # m: a robot this close to the ground it stood on before take-off is down
+MIN_DURATION = 0.1  # s: the shortest go_to duration sent
 
 
 @dataclass(frozen=True)
@@ -79,7 +80,7 @@ class CrazyswarmBackend(FlightBackend):
 
     def __init__(self, node, name, home, capacity, settings, on_arrival, on_failure):
         from crazyflie_interfaces.msg import Status
-        from crazyflie_interfaces.srv import GoTo, Land, NotifySetpointsStop, Takeoff
+        from crazyflie_interfaces.srv import Arm, GoTo, Land, NotifySetpointsStop, Takeoff
         from std_srvs.srv import Empty
         self.node = node
         self.name = name
@@ -88,6 +89,7 @@ class CrazyswarmBackend(FlightBackend):
         self.on_arrival, self.on_failure = on_arrival, on_failure
         self._types = {'takeoff': Takeoff, 'land': Land, 'go_to': GoTo,
                        'notify_setpoints_stop': NotifySetpointsStop, 'emergency': Empty}
+        self.arm_client = node.create_client(Arm, f'/{name}/arm')   # hardware server only
         self.clients = {kind: node.create_client(srv, f'/{name}/{kind}')
                         for kind, srv in self._types.items()}
         self._state = FlightState(x=self.home[0], y=self.home[1], battery=float(capacity),
@@ -95,6 +97,7 @@ class CrazyswarmBackend(FlightBackend):
         self.pm_state = None
         self.flying = None          # the IS_FLYING bit of the last /status (None: none yet)
         self.pose_seen = False
+        self.ground_z = None        # z of the ground it stood on (its first pose), m
         self.want_z = None          # the take-off altitude asked for (m)
         self.took_off = None        # the take-off altitude sent to the server (m)
         self.steps = []             # what is left of the current leg: ('go_to', goal) ...
@@ -102,44 +105,61 @@ class CrazyswarmBackend(FlightBackend):
         self.arrivals = 0
         node.create_subscription(PoseStamped, f'/{name}/pose', self._on_pose,
                                  qos_profile_sensor_data)
-        node.create_subscription(Status, f'/{name}/status', self._on_status, 10)
+        node.create_subscription(Status, f'/{name}/status', self._on_status,
+                                 qos_profile_sensor_data)
         self.low_power = Status.PM_STATE_LOW_POWER
         self.is_flying = Status.SUPERVISOR_INFO_IS_FLYING
 
     # -- FlightBackend -------------------------------------------------------
     def ready(self):
-        """Whether it is up at its take-off altitude, with every service and its pose heard."""
-        return (self.took_off is not None and self._linked()
-                and self._state.z >= self.took_off - self.settings.tolerance)
+        """Whether every service is advertised and its pose heard (it takes off with a leg)."""
+        return self._linked()
 
     def _linked(self):
         return self.pose_seen and all(c.service_is_ready() for c in self.clients.values())
 
     def take_off(self, z):
-        """Climb to ``z`` m over the current position, as soon as the server answers."""
+        """
+        Note the flight altitude ``z`` m; the robot takes off with its first leg.
+
+        A real aircraft hovering on the pad while the fleet gets ready spends energy the
+        plan does not count, so it stays down until it has somewhere to go.
+        """
+        self.want_z = float(z)
+
+    def _take_off_now(self, z):
         self.want_z = float(z)
         if self._linked() and self.took_off is None:
+            if self.arm_client.service_is_ready():
+                from crazyflie_interfaces.srv import Arm
+                self.arm_client.call_async(Arm.Request(arm=True))
             if self._call('takeoff', height=self.want_z,
                           duration=_duration(self.settings.takeoff_duration)) is not None:
                 self.took_off = self.want_z
                 self._state.mode = 'flying'
 
     def go_to(self, x, y, z):
-        """Fly straight to (x, y, z) m at the mission speed; the arrival is reported."""
-        self.steps = [('go_to', (float(x), float(y), float(z)))]
-        self._next_step()
+        """Fly straight to (x, y, z) m at the mission speed (from the ground: take off first)."""
+        self._start(self._up(z) + [('go_to', (float(x), float(y), float(z)))])
 
     def fly_via_depot(self, x, y, z):
         """Fly to the depot, land (battery swap), take off and fly to (x, y, z) m."""
         hx, hy = self.home
-        self.steps = [('go_to', (hx, hy, float(z))), ('land', None), ('take_off', float(z)),
-                      ('go_to', (float(x), float(y), float(z)))]
+        self._start(self._up(z) + [('go_to', (hx, hy, float(z))), ('land', None),
+                                   ('take_off', float(z)), ('go_to', (float(x), float(y),
+                                                                      float(z)))])
+
+    def _up(self, z):
+        """Return the take-off step a leg needs first if the robot is on the ground."""
+        return [('take_off', float(z))] if self._state.mode == 'landed' else []
+
+    def _start(self, steps):
+        self.steps = steps
         self._next_step()
 
     def return_home(self, home, z):
         """Fly to ``home`` (x, y) m at ``z``, then land there (non-blocking; no arrival)."""
-        self.steps = [('go_to', (float(home[0]), float(home[1]), float(z))), ('land', None)]
-        self._next_step()
+        self._start([('go_to', (float(home[0]), float(home[1]), float(z))), ('land', None)])
 
     def land(self):
         """Land where it is (non-blocking)."""
@@ -163,29 +183,50 @@ class CrazyswarmBackend(FlightBackend):
         """
         Land the aircraft before the node goes away; emergency stop if landing fails.
 
-        Blocks until the robot is down (its pose on the ground, its motors idle) or
-        ``timeout_s`` (default: twice the landing time + 1 s) passed; the node's context
-        must still be up. Returns what was done: 'landed', 'emergency' or 'nothing'.
+        Blocks until the robot is down (near the ground it took off from, its motors idle)
+        or ``timeout_s`` (default: the landing time + 1.5 s, inside the runner's 5 s of
+        grace) passed; a second signal meanwhile sends the emergency stop at once. The
+        node's context must still be up. Returns what was done: 'landed', 'emergency',
+        'emergency (not sent: no server)' or 'nothing'.
         """
         st = self._state
-        if self.took_off is None or (st.z <= LANDED_Z and self.flying is not True):
+        if self.took_off is None or (self._down() and self.flying is not True):
             return 'nothing'
         from rclpy.executors import SingleThreadedExecutor
         if timeout_s is None:
-            timeout_s = 2 * self.settings.takeoff_duration + 1.0
-        self.steps = [('land', None)]
+            timeout_s = self.settings.takeoff_duration + 1.5
+        self.steps, self.deadline = [('land', None)], None
+        st.goal = None
         future = self._call('land', height=0.0,
                             duration=_duration(self.settings.takeoff_duration))
-        if future is not None:
-            executor = SingleThreadedExecutor(context=self.node.context)
-            executor.add_node(self.node)
-            end = time.monotonic() + timeout_s
-            while self.steps and time.monotonic() < end:
-                executor.spin_once(timeout_sec=0.05)
-            if not self.steps:
-                return 'landed'
-        self._call('emergency')
+        previous = self.node.executor
+        executor = SingleThreadedExecutor(context=self.node.context)
+        try:
+            if future is not None:
+                executor.add_node(self.node)
+                end = time.monotonic() + timeout_s
+                while self.steps and time.monotonic() < end:
+                    executor.spin_once(timeout_sec=0.05)
+                if not self.steps:
+                    return 'landed'
+        except KeyboardInterrupt:       # asked to hurry: stop the motors now
+            self._emergency()
+            raise
+        finally:
+            executor.remove_node(self.node)
+            if previous is not None:
+                previous.add_node(self.node)
+        return self._emergency()
+
+    def _emergency(self):
+        self.steps = []
+        if self._call('emergency') is None:
+            return 'emergency (not sent: no server)'
         return 'emergency'
+
+    def _down(self):
+        ground = self.ground_z if self.ground_z is not None else 0.0
+        return self._state.z <= ground + LANDED_Z
 
     # -- inside ----------------------------------------------------------------
     def _call(self, kind, **fields):
@@ -205,29 +246,30 @@ class CrazyswarmBackend(FlightBackend):
             return
         kind, arg = self.steps[0]
         s = self.settings
+        st = self._state
+        duration = s.takeoff_duration
         if kind == 'go_to':
             x, y, z = arg
-            st = self._state
-            duration = math.dist((st.x, st.y, st.z), arg) / s.speed
+            duration = max(MIN_DURATION, math.dist((st.x, st.y, st.z), arg) / s.speed)
             from geometry_msgs.msg import Point
             self._call('go_to', relative=False, goal=Point(x=x, y=y, z=z), yaw=0.0,
                        duration=_duration(duration))
             st.goal, st.mode = arg, 'flying'
-            self.deadline = time.monotonic() + s.timeout_factor * duration + s.timeout_margin
         elif kind == 'land':
-            self._call('land', height=0.0, duration=_duration(s.takeoff_duration))
-            self.deadline = time.monotonic() + s.timeout_factor * s.takeoff_duration + \
-                s.timeout_margin
+            self._call('land', height=0.0, duration=_duration(duration))
         else:
-            self._call('takeoff', height=arg, duration=_duration(s.takeoff_duration))
-            self.deadline = time.monotonic() + s.timeout_factor * s.takeoff_duration + \
-                s.timeout_margin
+            if self.took_off is None:
+                self._take_off_now(arg)
+            else:
+                self._call('takeoff', height=arg, duration=_duration(duration))
+            st.mode = 'flying'
+        self.deadline = time.monotonic() + s.timeout_factor * duration + s.timeout_margin
 
     def _done(self, kind, arg, st):
         if kind == 'go_to':
             return math.dist((st.x, st.y, st.z), arg) <= self.settings.tolerance
-        if kind == 'land':          # on the ground and its motors idle (/status says so)
-            return st.z <= LANDED_Z and self.flying is False
+        if kind == 'land':          # on the ground, motors idle (if /status says: else pose)
+            return self._down() and self.flying is not True
         return st.z >= arg - self.settings.tolerance
 
     def _on_pose(self, msg):
@@ -236,8 +278,8 @@ class CrazyswarmBackend(FlightBackend):
         st = self._state
         st.x, st.y, st.z = p.x, p.y, p.z
         self.pose_seen = True
-        if self.want_z is not None and self.took_off is None:
-            self.take_off(self.want_z)      # asked before the server was discovered
+        if self.ground_z is None and self.took_off is None:
+            self.ground_z = p.z         # where it stands before it ever flies
         self._follow_leg()
 
     def _follow_leg(self):

@@ -94,6 +94,16 @@ EXIT_ON_END = Param('exit_on_end', True, 'end the node after the mission')
 FLIGHT_BACKEND = Param('flight_backend', 'sim', 'sim: the world simulates every flight (sim '
                        'time); crazyswarm: each uav flies its robot through crazyflie_server '
                        'and reports its arrivals (real time, use_sim_time false)', read_only=True)
+
+
+def is_real_time(flight_backend):
+    """Whether ``flight_backend`` (a parameter value) means a real-time mission; checks it."""
+    from ..core.errors import ConfigError
+    if flight_backend not in ('sim', 'crazyswarm'):
+        raise ConfigError(f'flight_backend {flight_backend!r}: sim or crazyswarm')
+    return flight_backend == 'crazyswarm'
+
+
 ARRIVAL_TOLERANCE = Param('arrival_tolerance', 0.1, 'crazyswarm: a reported pose this close to '
                           "a leg's goal is its arrival (m)", lo=0.001, read_only=True)
 RETRY_PERIOD = Param('retry_period', 1.0,

@@ -33,7 +33,8 @@ from .diagnostics import check_zones_message, Diagnostics, guarded, Watchdog
 from .faults import declare_faults, faulty, TurnFaults
 from .log_reader import LogReader
 from .parameters import (ARRIVAL_TOLERANCE, declare, declare_fleet, declare_mission_config,
-                         declare_params, EXIT_ON_END, FLIGHT_BACKEND, load_mission_map, Param)
+                         declare_params, EXIT_ON_END, FLIGHT_BACKEND, is_real_time,
+                         load_mission_map, Param)
 from .runtime import run_node, steady_clock, wait_acked
 from .uav_flight import make_backend
 from .uav_telemetry import UavTelemetry
@@ -63,6 +64,8 @@ PARAMS = (
           'world has not shown yet', lo=0.05),
     Param('battery_margin', 100.0, 'crazyswarm: J kept beyond the flight home and the reserve; '
           'below that the robot goes home and leaves the mission', lo=0.0),
+    Param('drain_window', 6.0, 'crazyswarm: s of flight over which the battery drain is '
+          'measured (longer: steadier on a noisy voltage, slower to notice)', lo=1.0),
     Param('leave_timeout', 60.0, 'crazyswarm: wall s a UAV that leaves the mission waits for '
           'its robot to be home or down before the node ends', lo=0.0),
 )
@@ -104,9 +107,7 @@ class UavNode(Node):
                                 name=self.name)
         self.depot_xy = self.map.cell_to_xy(*self.config.depot)
         self.energy = EnergyModel.from_config(self.config)
-        self.realtime = p.flight_backend == 'crazyswarm'
-        if p.flight_backend not in ('sim', 'crazyswarm'):
-            raise ConfigError(f'flight_backend {p.flight_backend!r}: sim or crazyswarm')
+        self.realtime = is_real_time(p.flight_backend)
         self.flight = None           # the real-time flight duties (crazyswarm), if any
         self.backend = (backend_factory or make_backend)(self)
         self.telemetry = UavTelemetry(self, self.name, self.altitude, p.pose_period,
@@ -144,6 +145,7 @@ class UavNode(Node):
 
     def on_exit(self):
         """Before the node ends (also on Ctrl-C): land the robot, emergency stop if that fails."""
+        self.silent = True      # while it lands: no heartbeat, no log entry flies it again
         done = self.backend.shutdown()
         if done != 'nothing':
             self.get_logger().warning(f'{self.name}: {done} on the way out')
@@ -282,7 +284,7 @@ class UavNode(Node):
         self.n_decisions += 1
         arrival = entry.get('arrival')
         if arrival:      # telemetry after the decision is on its way
-            self.telemetry.arrived(int(arrival['cell']), float(entry['t']))
+            self.telemetry.arrived(int(arrival['cell']), float(entry.get('epoch', entry['t'])))
         self.publish_status()
 
     def fly(self, flight):
@@ -290,6 +292,7 @@ class UavNode(Node):
         if flight is None:
             return
         self.backend.report(flight)
+        self.telemetry.flight(flight)       # /<uav>/battery is due
         if flight['return']:
             self.backend.return_home(self.depot_xy, self.altitude)
         elif flight['via_depot']:
@@ -301,7 +304,7 @@ class UavNode(Node):
         """End the mission: the flight home, the final telemetry, then the node ends."""
         arrival = entry.get('arrival')
         if arrival and int(arrival['uav']) == self.me:
-            self.telemetry.arrived(int(arrival['cell']), float(entry['t']))
+            self.telemetry.arrived(int(arrival['cell']), float(entry.get('epoch', entry['t'])))
         for uav, flight in entry.get('returns') or []:     # the final flight home
             if uav == self.me:
                 self.fly(flight)
@@ -337,8 +340,7 @@ class UavNode(Node):
 
     # -- telemetry -----------------------------------------------------------
     def on_flight(self, data):
-        """Take a committed leg (the simulated backend's report): battery telemetry is due."""
-        self.telemetry.flight(data)
+        """Take the simulated backend's flight report (the telemetry follows fly())."""
 
     def publish_status(self, done=False):
         """Publish the role/mode status (latched JSON) when it changed."""

@@ -9,10 +9,12 @@ real (:class:`~.crazyswarm_backend.CrazyswarmBackend`) and :class:`RealTimeFligh
   ``/booby/<uav>/arrival``, and again every ``report_period`` s until the world's log
   shows it;
 - takes the UAV out of the mission when a go_to does not arrive in time (the backend's
-  deadline: the robot lands), or when the measured battery no longer holds the flight
-  home, the landing and the time to notice plus the reserve and ``battery_margin`` J, all
-  costed at the drain measured over the last 3 s when that is worse than the model's (the
-  robot goes home and lands): the node stops heartbeating and the fleet covers for it;
+  deadline: the robot lands), or when the measured battery no longer holds the way home
+  (the flight, the landing, the time to notice) plus ``battery_margin`` J, costed at the
+  model's drain or at the drain measured over the last ``drain_window`` s when that is
+  clearly worse: the robot goes home and lands, the node stops heartbeating and the fleet
+  covers for it (``EnergyModel.must_return``; the plan's ``battery_reserve`` must cover
+  what the guard keeps, else it warns);
 - measures the time from each arrival report to the next go_to sent (the real-time
   mission's extra latency per decision).
 """
@@ -59,7 +61,15 @@ class RealTimeFlight:
         self.t_reported = None       # wall time of the last report
         self.latencies = []          # s from an arrival report to the next go_to
         self.samples = []            # (wall s, J) of the battery while flying
+        self.blind_since = None      # monotonic s since it flies with no /<cf>/status heard
+        self.blind_warned = False
         node.create_timer(node.p.report_period, self.watch, clock=steady_clock())
+        need = node.energy.guard_need(node.p.battery_margin, self.extra_s())
+        if node.energy.reserve < need:
+            node.get_logger().warning(
+                f'battery_reserve {node.energy.reserve:g} J is below the {need:.0f} J the '
+                'battery guard keeps beyond the flight home (battery_margin plus landing and '
+                'the time to notice): it may send a robot home before its planned swap')
 
     def decided(self, flight):
         """
@@ -105,19 +115,36 @@ class RealTimeFlight:
         backend = node.backend
         backend.check_deadline()
         st = backend.state()
+        self.check_status_heard(st.mode != 'landed' and backend.flying is None)
         energy = node.energy
         left = backend.battery() * energy.capacity
-        rate = self.drain_rate(left, st.mode != 'landed')
-        # the way home: the flight, the landing, and two check periods to notice
-        extra_s = node.p.takeoff_duration + 2 * node.p.report_period
+        rate = self.drain_rate(left, st.mode != 'landed', node.p.drain_window)
         if st.mode != 'landed' and energy.must_return(left, (st.x, st.y), node.depot_xy,
-                                                      node.p.battery_margin, rate, extra_s):
+                                                      node.p.battery_margin, rate,
+                                                      self.extra_s()):
             backend.return_home(node.depot_xy, node.p.altitude)
             node.go_silent(5, f'measured battery {100 * backend.battery():.0f} % no longer holds '
                               'the flight home plus the reserve: going home, leaving the mission',
                            linger=True)
 
-    def drain_rate(self, left, flying, window=3.0):
+    def check_status_heard(self, blind):
+        """Warn once when the robot has flown 5 s with no /<cf>/status: the guard is blind."""
+        if not blind:
+            self.blind_since = None
+        elif self.blind_since is None:
+            self.blind_since = time.monotonic()
+        elif time.monotonic() - self.blind_since > 5.0 and not self.blind_warned:
+            self.blind_warned = True
+            name = self.node.name
+            self.node.get_logger().warning(
+                f'{name}: flying with no /{name}/status heard: no battery reading, the battery '
+                'guard is blind (enable the status logging in crazyflies.yaml)')
+
+    def extra_s(self):
+        """Return the s in the air the way home takes beyond the flight: landing, noticing."""
+        return self.node.p.takeoff_duration + 2 * self.node.p.report_period
+
+    def drain_rate(self, left, flying, window=6.0):
         """
         Return the measured drain (J/s) over the last ``window`` s of flight, or None.
 

@@ -34,7 +34,8 @@ from .diagnostics import Diagnostics, guarded
 from .faults import declare_faults
 from .log_fanout import LogFanout
 from .parameters import (ARRIVAL_TOLERANCE, declare_fleet, declare_mission_config,
-                         declare_params, EXIT_ON_END, FLIGHT_BACKEND, load_mission_map, Param)
+                         declare_params, EXIT_ON_END, FLIGHT_BACKEND, is_real_time,
+                         load_mission_map, Param)
 from .runtime import run_node, steady_clock
 from .startup import StartGate
 from .world_display import WorldDisplay
@@ -70,6 +71,8 @@ PARAMS = (
     EXIT_ON_END, FLIGHT_BACKEND, ARRIVAL_TOLERANCE,
     Param('speed_tolerance', 1.5, 'crazyswarm: a reported leg may be flown at most this many '
           'times faster than the mission speed (else the report is refused)', lo=1.0),
+    Param('arrival_timeout', 15.0, 'crazyswarm: a leg with no valid arrival report 2 x its '
+          'duration + this many s after it left makes its UAV lost', lo=0.0),
 )
 
 
@@ -100,9 +103,7 @@ class WorldNode(Node):
         self.liveness = Liveness(self.n, p.heartbeat_timeout)
         self.fanout = LogFanout(self, self.names, faults, p.log_period)
         self.gate = StartGate(self, p.expect_metrics, p.start_delay, p.start_timeout)
-        self.realtime = p.flight_backend == 'crazyswarm'    # reported flights, wall clock
-        if p.flight_backend not in ('sim', 'crazyswarm'):
-            raise BoobyInputError(f'flight_backend {p.flight_backend!r}: sim or crazyswarm')
+        self.realtime = is_real_time(p.flight_backend)    # reported flights, wall clock
         flights = ReportedFlights(self.config.speed, p.speed_tolerance,
                                   p.arrival_tolerance) if self.realtime else None
         self.engine = MissionEngine(self.map, self.config.depot, self.defect_cells, self.config,
@@ -161,6 +162,7 @@ class WorldNode(Node):
             elif self.mission.over:
                 self._wind_down(now)
             elif self._wake is not None or self.realtime:
+                self._overdue()
                 self.advance()      # waiting for time or reports: a loss is found meanwhile
                 self.fanout.flush(self.liveness.reachable)   # the log goes on meanwhile too
         except Exception as exc:  # noqa: B902 - a bug of ours: abort cleanly, do not hang
@@ -169,6 +171,8 @@ class WorldNode(Node):
     def start(self):
         """Start the mission: every UAV's first turn (non-blocking)."""
         self.started, self.t0_wall = time.monotonic(), time.time()
+        if self.realtime:
+            self.mission.epoch = self.t0_wall
         self.get_logger().info('mission starts')
         if self.realtime:
             self.get_logger().info(f'real time: t = 0 is wall clock {self.t0_wall:.3f} s')
@@ -189,7 +193,7 @@ class WorldNode(Node):
             return
         horizon = math.inf
         if self.realtime:
-            horizon = time.time() - self.t0_wall     # the mission clock: wall s since the start
+            horizon = time.monotonic() - self.started   # the mission clock: s since the start
         elif self.p.real_time_factor > 0:
             horizon = (time.monotonic() - self.started) * self.p.real_time_factor
         try:
@@ -281,6 +285,17 @@ class WorldNode(Node):
         self._declare_dead(uav, reason)
         self.mission.gone(uav)
         self._close_turn()
+
+    def _overdue(self):
+        """Real time: a UAV whose leg is long overdue (no valid report) is lost."""
+        if not self.realtime or self.mission.over:
+            return
+        for u in self.engine.overdue(time.monotonic() - self.started, 2.0,
+                                     self.p.arrival_timeout):
+            self._log_loss(u, f'no valid arrival report within 2 x its leg + '
+                              f'{self.p.arrival_timeout:g} s')
+            self.liveness.dead.add(u)
+            self.engine.lose(u)
 
     def _close_turn(self):
         """Publish the closed turn's entry; go on to the next turn."""
