@@ -376,6 +376,12 @@ def labels_checksum(labels):
     return hashlib.sha256(np.asarray(labels, dtype=np.int32).tobytes()).hexdigest()[:16]
 
 
+def assignment_checksum(assignment):
+    """SHA-256 (hex, first 16 chars) of an initial assignment [[name, role, zone], ...]."""
+    text = json.dumps([[str(n), str(r), int(z)] for n, r, z in assignment])
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
 def zoning_from_labels(pipe_map, labels):
     """Return the core Zoning of published zone ``labels``; ProtocolError if they are invalid."""
     if not isinstance(labels, (list, np.ndarray)) or not all(
@@ -410,6 +416,8 @@ def check_zones(data, pipe_map):
                             'zones')
     if labels_checksum(zoning.labels) != data['checksum']:
         raise ProtocolError('zone table checksum does not match its labels')
+    if not isinstance(data.get('assignment_checksum', ''), str):
+        raise ProtocolError('assignment_checksum must be a string')
     return zoning
 
 
@@ -473,6 +481,11 @@ def load_fleet(path, n_uavs=None):
                               f'{n_uavs} UAVs requested')
         names = names[:n_uavs]
     return names
+
+
+#: history depth of a reader of a latched topic with one owner (zones, roles): a burst
+#: from a foreign writer does not push the owner's sample out before it is taken
+LATCHED_READER_DEPTH = 20
 
 
 def qos(kind, depth=None):

@@ -2,6 +2,7 @@
 
 import os
 import random
+import re
 import signal
 import subprocess
 import time
@@ -139,8 +140,13 @@ def test_a_restarted_metrics_node_loses_nothing(ros_domain_id, tmp_path):
     out = _finish(proc)
     assert proc.returncode == 0, out
     assert 'metrics exited with status -9; restarting it (1/3)' in out
-    assert_same_mission(MissionResult.from_json(str(tmp_path / 'result.json')), ref)
-    assert 'replayed log entries 0..' in (tmp_path / 'logs' / 'world.log').read_text()
+    result = MissionResult.from_json(str(tmp_path / 'result.json'))
+    assert_same_mission(result, ref)
+    world_log = (tmp_path / 'logs' / 'world.log').read_text()
+    assert 'replayed log entries 0..' in world_log
+    # the wall time is the mission's, not the restarted node's lifetime
+    world_wall = float(re.search(r'turns in ([0-9.]+) s wall', world_log).group(1))
+    assert result.wall_time == pytest.approx(world_wall, abs=0.2), (result.wall_time, world_wall)
 
 
 @pytest.mark.parametrize('victim', ['world', 'central_control'])

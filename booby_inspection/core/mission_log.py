@@ -7,7 +7,8 @@ one entry per fact, numbered by ``seq``; every replica
 same state. Entries are plain JSON-ready dicts:
 
 - ``turn``: UAV ``uav`` must decide at ``t`` (s); ``arrival`` is its own inspection
-  just before (``{uav, cell, defect}``) or null.
+  just before (``{uav, cell, defect}``) or null; in real time ``epoch`` is the wall clock
+  of ``t`` (s).
 - ``decision``: the accepted answer of UAV ``uav`` to its ``turn`` (seq): ``target``
   (a cell, -1 WAIT, -2 FINISH), its board ``ops``, its ``status`` [role, zone], its
   own decision time ``decide_s`` (s) and the ``flight`` it committed to (a leg, or null).
@@ -16,7 +17,7 @@ same state. Entries are plain JSON-ready dicts:
   ``unflown`` m of its leg not flown; ``released`` is the cell it held, or -1.
 - ``end``: every cell is inspected at ``t``; ``arrival`` is the last inspection,
   ``lost`` lists [uav, lost_at, unflown] of every loss, ``returns`` [uav, flight] of
-  the flights home.
+  the flights home; ``wall_s`` the wall s the driver took from the start (if it says).
 
 :class:`MissionLog` drives an engine whose decisions come from elsewhere (the uav
 nodes) and writes these entries.
@@ -119,6 +120,7 @@ class MissionLog:
     def __init__(self, engine: MissionEngine):
         self.engine = engine
         self.epoch = None       # real time: the wall clock of t = 0 (s); turns then carry it
+        self.elapsed = None     # callable: wall s since the start (the end entry carries it)
         self.entries: List[Entry] = []
         self.status: List[Optional[tuple]] = [None] * engine.n
         self.open_turn: Optional[tuple] = None      # (seq, uav) of the open turn
@@ -153,8 +155,11 @@ class MissionLog:
                     not self.entries or self.entries[-1]['kind'] != 'end'):
                 lost = [(u, tour.lost_at, engine.unflown[u])
                         for u, tour in enumerate(engine.record.tours) if tour.lost_at is not None]
-                self._append(end_entry(step.time, step.arrival, lost,
-                                       [[leg.uav, self.flight(leg)] for leg in step.returns]))
+                entry = end_entry(step.time, step.arrival, lost,
+                                  [[leg.uav, self.flight(leg)] for leg in step.returns])
+                if self.elapsed is not None:
+                    entry['wall_s'] = float(self.elapsed())   # the driver's whole mission
+                self._append(entry)
             return step
 
     def flight(self, leg: Optional[Leg]) -> Optional[dict]:

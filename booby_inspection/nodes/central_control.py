@@ -22,6 +22,7 @@ from std_msgs.msg import String
 from .conversions import grid_message
 from .diagnostics import check_sender, Diagnostics, guarded, Watchdog
 from .faults import declare_faults, faulty
+from .latched import LatchedSamples
 from .log_reader import LogReader
 from .parameters import (declare_fleet, declare_mission_config, declare_params, EXIT_ON_END,
                          load_mission_map, RETRY_PERIOD)
@@ -82,6 +83,7 @@ class CentralControlNode(Node):
         self.request_pub = self.create_publisher(String, rp.TOPIC_LOG_REQUEST,
                                                  rp.qos('ordered', depth=100))
         self.t_heard = time.monotonic()
+        self.latched = LatchedSamples(self)     # again until the log begins
         self.create_subscription(String, rp.TOPIC_LOG, self.on_log, rp.qos('ordered'))
         for u, name in enumerate(self.names):     # each UAV claims on a topic of its own
             self.create_subscription(String, rp.claim_topic(name),
@@ -89,7 +91,8 @@ class CentralControlNode(Node):
                                      rp.qos('ordered'))
         self.publish_zones()
         self.publish_roles()
-        self.ready_pub.publish(String(data=rp.encode('ready', node='central_control')))
+        self.latched.publish(self.ready_pub, String(data=rp.encode('ready',
+                                                                   node='central_control')))
         steady = steady_clock()
         self.diag_timer = self.create_timer(1.0, self.diag.publish, clock=steady)
         self.watchdog = Watchdog(self, 1.0)     # logs the stack of a stuck callback
@@ -104,20 +107,25 @@ class CentralControlNode(Node):
         """Publish the zone map (OccupancyGrid) and the zone table (latched JSON)."""
         self.map_pub.publish(grid_message(self.map, self.zoning.labels))
         z = self.zoning
-        self.zones_pub.publish(String(data=rp.encode(
+        self.latched.publish(self.zones_pub, String(data=rp.encode(
             'zones', map=self.map.name, n_cells=self.map.n_cells, k=z.k,
             labels=z.labels.tolist(), sizes=z.sizes.tolist(), centroids=z.centroids.tolist(),
             seed=int(self.config.seed), checksum=rp.labels_checksum(z.labels),
+            assignment_checksum=rp.assignment_checksum(self.assignment_table()),
             planning_s=self.planning_s, uavs=self.names)))
+
+    def assignment_table(self):
+        """Return the initial assignment as published: [[name, role, zone], ...]."""
+        return [[self.names[u], r, int(z)] for u, r, z in self.assignment]
 
     def publish_roles(self):
         """Publish the initial assignment and the current role table (latched JSON, versioned)."""
         self.roles_version += 1
         roles = {name: [self.board.role[i], int(self.board.zone_of_uav[i])]
                  for i, name in enumerate(self.names)}
-        self.roles_pub.publish(String(data=rp.encode(
+        self.latched.publish(self.roles_pub, String(data=rp.encode(
             'roles', version=self.roles_version, roles=roles,
-            assignment=[[self.names[u], r, int(z)] for u, r, z in self.assignment],
+            assignment=self.assignment_table(),
             primary_of=[int(p) for p in self.board.primary_of])))
 
     # -- the log -------------------------------------------------------------
@@ -145,6 +153,7 @@ class CentralControlNode(Node):
 
     def apply(self, entry):
         """Apply one log entry to the replica; republish the roles when they changed."""
+        self.latched.stop()         # the mission has started
         try:
             changed = self.replica.apply(entry)
         except ReplicaError as exc:

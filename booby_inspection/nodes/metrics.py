@@ -25,6 +25,7 @@ from rclpy.node import Node
 from std_msgs.msg import String
 
 from .diagnostics import check_zones_message, Diagnostics, guarded
+from .latched import LatchedSamples
 from .log_reader import LogReader
 from .parameters import (declare_fleet, declare_mission_config, declare_params, EXIT_ON_END,
                          load_mission_map, Param, RETRY_PERIOD)
@@ -71,6 +72,7 @@ class MetricsNode(Node):
         self.exit_code = 0
         self.t_first = None
         self.t_end = None
+        self.world_wall = None       # s the world took from start to end (its end entry)
         self.t_summary = None
 
         self.metrics_pub = self.create_publisher(String, rp.TOPIC_METRICS, rp.qos('latched'))
@@ -81,8 +83,10 @@ class MetricsNode(Node):
         self.create_subscription(String, rp.TOPIC_DETECTIONS, self.on_detection,
                                  rp.qos('ordered'))
         self.create_subscription(String, rp.TOPIC_SUMMARY, self.on_summary, rp.qos('latched'))
-        self.create_subscription(String, rp.TOPIC_ZONES, self.on_zones, rp.qos('latched'))
-        self.ready_pub.publish(String(data=rp.encode('ready', node='metrics')))
+        self.create_subscription(String, rp.TOPIC_ZONES, self.on_zones,
+                                 rp.qos('latched', depth=rp.LATCHED_READER_DEPTH))
+        self.latched = LatchedSamples(self)     # its ready again until the log begins
+        self.latched.publish(self.ready_pub, String(data=rp.encode('ready', node='metrics')))
         steady = steady_clock()
         self.timer = self.create_timer(0.5, self.tick, clock=steady)
         self.gap_timer = self.create_timer(max(0.02, self.retry_period / 2), self.check_gap,
@@ -116,12 +120,14 @@ class MetricsNode(Node):
             self.t_first = time.monotonic()
         self.reader.add(msg, rp.TOPIC_LOG)
         for entry in self.reader.take():
+            self.latched.stop()     # the mission has started
             try:
                 self.replica.apply(entry)
             except ReplicaError as exc:
                 self.diag.reject('malformed', f'log entry {entry.get("seq")}: {exc}')
             if self.replica.ended:
                 self.t_end = time.monotonic()
+                self.world_wall = entry.get('wall_s')   # the world's, whole mission long
                 self.try_finish()
                 return
 
@@ -157,6 +163,8 @@ class MetricsNode(Node):
     def build_result(self):
         """Return the MissionResult of what this node recorded."""
         wall = (self.t_end or time.monotonic()) - (self.t_first or time.monotonic())
+        if isinstance(self.world_wall, (int, float)) and 0.0 <= self.world_wall < 1e9:
+            wall = float(self.world_wall)   # also right after a restart of this node
         return self.replica.result('booby', planning_time=self.planning_s, wall_time=wall)
 
     def try_finish(self):

@@ -18,6 +18,11 @@ class StartGate:
     writer, and ``start_delay`` s passed (observers discover the publishers); it
     says why not once ``start_timeout`` s passed without that.
 
+    Anyone on the domain can publish a ``ready``: a UAV counts as ready when one of
+    the ready payloads heard for it carries central_control's checksum. One with
+    another checksum is suspect (forged, or a UAV that built other zones): it is
+    rejected and waited out, and named if the start times out.
+
     :param node: the world node (it has ``diag``, ``map``, ``names``, ``fanout``,
         ``verdict_sub``).
     :param expect_metrics: whether the metrics node must be ready too.
@@ -32,12 +37,14 @@ class StartGate:
         self.start_delay = float(start_delay)
         self.start_timeout = float(start_timeout)
         self.zones = None            # central_control's zone table (payload)
-        self.ready = {}              # node or UAV name -> its ready payload
+        self.ready = {}              # node or UAV name -> its ready payload (a matching one)
+        self.suspect = {}            # UAV name -> zone checksums of readies not matching
         self._t_created = time.monotonic()
         self._t_ready = None
         node.create_subscription(String, rp.TOPIC_READY, self.on_ready,
                                  rp.qos('latched', depth=max(100, 4 * len(node.names))))
-        node.create_subscription(String, rp.TOPIC_ZONES, self.on_zones, rp.qos('latched'))
+        node.create_subscription(String, rp.TOPIC_ZONES, self.on_zones,
+                                 rp.qos('latched', depth=rp.LATCHED_READER_DEPTH))
 
     @property
     def diag(self):
@@ -53,7 +60,13 @@ class StartGate:
         if data['node'] == 'uav' and data.get('uav') not in self.node.names:
             self.diag.reject('unknown_uav', f'ready from unknown UAV {data.get("uav")!r:.40}')
             return
-        self.ready[data.get('uav') or data['node']] = data
+        name = data.get('uav') or data['node']
+        if name in self.ready and self.zones is not None and (
+                self.ready[name].get('checksum') == self.zones['checksum']):
+            if data.get('checksum') != self.zones['checksum'] and data['node'] == 'uav':
+                self._suspect(name, data)
+            return          # a ready that matches counts: a later one cannot undo it
+        self.ready[name] = data
 
     @guarded(rp.TOPIC_ZONES)
     def on_zones(self, msg):
@@ -67,24 +80,30 @@ class StartGate:
                 and self.node.verdict_sub.get_publisher_count() >= 1
                 and fanout.log_pub.get_subscription_count() >= 1 + int(self.expect_metrics))
 
+    def _suspect(self, name, data):
+        checksums = self.suspect.setdefault(name, set())
+        if data.get('checksum') not in checksums and len(checksums) < 10:
+            checksums.add(data.get('checksum'))
+            self.diag.reject('invalid', f'ready for {name} with zone checksum '
+                             f'{data.get("checksum")!r:.24}, not that of central_control')
+
     def _all_in(self):
         names = self.node.names
         if self.zones is None or any(name not in self.ready for name in names):
             return False
         if self.expect_metrics and 'metrics' not in self.ready:
             return False
-        bad = [n for n in names if self.ready[n].get('checksum') != self.zones['checksum']]
-        if bad:
-            raise rp.ProtocolError(f'UAVs {bad} built different zones than central_control')
+        for n in names:
+            if self.ready[n].get('checksum') != self.zones['checksum']:
+                self._suspect(n, self.ready[n])
+        if any(self.ready[n].get('checksum') != self.zones['checksum'] for n in names):
+            return False    # waited out: the real one may come (nodes publish it again)
         return self.links_up()
 
     def poll(self):
         """Return True to start now, False to wait, or a message saying why the start failed."""
         now = time.monotonic()
-        try:
-            ready = self._all_in()
-        except rp.ProtocolError as exc:
-            return str(exc)
+        ready = self._all_in()
         if ready and self._t_ready is None:
             self._t_ready = now
             self.node.get_logger().info('every node is ready; mission starts in '
@@ -93,6 +112,11 @@ class StartGate:
             return True
         if now - self._t_created > self.start_timeout:
             missing = [n for n in self.node.names + ['metrics'] if n not in self.ready]
+            if self.zones is not None:
+                missing += [f'{n} (its ready has another zone checksum than central_control'
+                            ': forged, or it built other zones)' for n in self.node.names
+                            if n in self.ready and n in self.suspect
+                            and self.ready[n].get('checksum') != self.zones['checksum']]
             return (f'not every node became ready within {self.start_timeout:g} s (missing: '
                     f'{", ".join(missing) or "zones/subscriptions"})')
         return False

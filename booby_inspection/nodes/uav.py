@@ -31,6 +31,7 @@ from std_msgs.msg import String
 
 from .diagnostics import check_zones_message, Diagnostics, guarded, Watchdog
 from .faults import declare_faults, faulty, TurnFaults
+from .latched import LatchedSamples
 from .log_reader import LogReader
 from .parameters import (ARRIVAL_TOLERANCE, declare, declare_fleet, declare_mission_config,
                          declare_params, EXIT_ON_END, FLIGHT_BACKEND, is_real_time,
@@ -133,10 +134,12 @@ class UavNode(Node):
             String, rp.claim_topic(self.name), rp.qos('ordered')), faults, f'claims {self.name}')
         self.beat_pub = self.create_publisher(String, rp.heartbeat_topic(self.name), tele)
         self.ready_pub = self.create_publisher(String, rp.TOPIC_READY, latched)
+        self.latched = LatchedSamples(self)     # its ready again until the log begins
         self.log_sub = self.create_subscription(String, rp.turn_topic(self.name), self.on_log,
                                                 rp.qos('ordered'))
-        self.create_subscription(String, rp.TOPIC_ZONES, self.on_zones, latched)
-        self.create_subscription(String, rp.TOPIC_ROLES, self.on_roles, latched)
+        deep = rp.qos('latched', depth=rp.LATCHED_READER_DEPTH)     # outlasts a burst
+        self.create_subscription(String, rp.TOPIC_ZONES, self.on_zones, deep)
+        self.create_subscription(String, rp.TOPIC_ROLES, self.on_roles, deep)
         steady = steady_clock()
         self.timer = self.create_timer(0.05, self.tick, clock=steady)
         # heartbeats from a thread of their own: a long callback or a starved executor
@@ -191,7 +194,11 @@ class UavNode(Node):
         zoning = self.zones['zoning']
         try:
             assignment = rp.check_assignment(self.roles['assignment'], self.names, zoning.k)
-        except rp.ProtocolError as exc:     # wait for a valid role table
+            want = self.zones.get('assignment_checksum')
+            if want is not None and rp.assignment_checksum(self.roles['assignment']) != want:
+                raise rp.ProtocolError('its initial assignment is not the one the zone table '
+                                       'names (forged?)')
+        except rp.ProtocolError as exc:     # wait for a valid role table (it comes again)
             self.roles = None
             self.diag.reject('malformed', f'{rp.TOPIC_ROLES}: {exc}')
             return
@@ -224,7 +231,7 @@ class UavNode(Node):
                 or self.claim_pub.get_subscription_count() < 1 or not self.backend.ready()):
             return
         self.ready_sent = True
-        self.ready_pub.publish(String(data=rp.encode(
+        self.latched.publish(self.ready_pub, String(data=rp.encode(
             'ready', node='uav', uav=self.name, checksum=self.zones['checksum'])))
 
     # -- the log -------------------------------------------------------------
@@ -252,6 +259,7 @@ class UavNode(Node):
 
     def apply(self, entry):
         """Apply one log entry to the replica; act on what concerns this UAV."""
+        self.latched.stop()         # the mission has started
         self.replica.apply(entry)
         kind, uav = entry['kind'], entry.get('uav')
         arrival = entry.get('arrival')

@@ -171,6 +171,7 @@ class WorldNode(Node):
     def start(self):
         """Start the mission: every UAV's first turn (non-blocking)."""
         self.started, self.t0_wall = time.monotonic(), time.time()
+        self.mission.elapsed = lambda: time.monotonic() - self.started
         if self.realtime:
             self.mission.epoch = self.t0_wall
         self.get_logger().info('mission starts')
