@@ -9,7 +9,7 @@ import pytest
 import rclpy
 from std_msgs.msg import String
 from test_ros_nodes import assert_same_mission, mission, reference
-from test_ros_robustness import fly, ros_context  # noqa: F401
+from test_ros_robustness import fly
 
 pytestmark = pytest.mark.ros
 
@@ -41,7 +41,7 @@ def forged_roles(cfg, pipe_map, names):
     return rp.encode('roles', version=1, roles={}, assignment=swapped, primary_of=[])
 
 
-def test_a_foreign_writer_cannot_stop_the_start_or_corrupt_the_record(ros_context):  # noqa: F811
+def test_a_foreign_writer_cannot_stop_the_start_or_corrupt_the_record(ros_context):
     cfg, pipe_map, defects, names = mission('small', 4, seed=2)
     ref = reference(cfg, pipe_map, defects, names)
     intruder = rclpy.create_node('intruder', context=ros_context)

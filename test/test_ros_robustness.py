@@ -21,15 +21,6 @@ from test_ros_nodes import (assert_same_mission, fleet_nodes, mission,  # noqa: 
 pytestmark = pytest.mark.ros
 
 
-@pytest.fixture
-def ros_context(ros_domain_id):
-    """Give an rclpy context on the test's own domain, shut down afterwards."""
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    yield context
-    context.try_shutdown()
-
-
 def fly(context, cfg, pipe_map, defects, names, params=(), extra_nodes=(), deadline=90):
     """Fly an in-process mission (every node on one executor); returns (world, metrics, nodes)."""
     kw = {'context': context, 'parameter_overrides': list(params)}
