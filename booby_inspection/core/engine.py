@@ -162,6 +162,7 @@ class MissionEngine:
             config.loss_detection_delay if loss_detection_delay is None
             else loss_detection_delay)
         self.loss_source = loss_source
+        self.n_events = 0       # events processed so far (a position a restart can find again)
         # Per-UAV state in plain lists: scalar access to numpy arrays costs several
         # times more, and the arithmetic is the same IEEE double arithmetic.
         self.clock = 0.0                             # s, the time of the last event
@@ -255,6 +256,7 @@ class MissionEngine:
                 return self._idle(self._events[0][0], horizon)
             now, u, kind = heapq.heappop(self._events)
             self.clock = now
+            self.n_events += 1
             if kind == _FAIL:
                 if not self.done[u]:    # a UAV already home and landed is not lost
                     self._lose(u, now)

@@ -1,0 +1,145 @@
+"""
+The mission journal: every log entry on disk before it is published (ROS-free).
+
+An append-only text file, one record per line: ``<crc32 hex, 8 chars> <JSON>``.
+The first record is the ``header`` (the mission's identity: map, seed, severity,
+fleet, settings and code digests); then ``start`` (the wall clock of t = 0),
+the log ``entry`` records in ``seq`` order, and ``loss`` records (a UAV the
+driver found dead, with the engine position where it did, so a replay finds it
+at the same place).
+
+Why a file of checksummed lines and not SQLite: the journal is written once and
+read only after a crash, in order; an append is one ``write`` (a process that is
+killed loses nothing the kernel has), the records are the log's own JSON, and a
+torn tail after a power loss is a line whose checksum fails, cut back on
+reading. ``fsync`` runs at most every ``fsync_period`` s (a power loss costs at
+most that much of the log, never its consistency).
+"""
+
+import hashlib
+import json
+import os
+from pathlib import Path
+import time
+from typing import Any, Dict, List, Optional, Tuple
+import zlib
+
+from .errors import BoobyInputError
+
+VERSION = 1
+Record = Dict[str, Any]
+
+
+class JournalError(BoobyInputError):
+    """A journal that cannot be used for this mission (another mission, unreadable)."""
+
+
+def code_digest() -> str:
+    """Return a digest (hex, 16 chars) of the core's source: a journal is for one version."""
+    here = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for path in sorted(here.rglob('*.py')):
+        h.update(path.relative_to(here).as_posix().encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def _line(record: Record) -> str:
+    text = json.dumps(record, separators=(',', ':'), allow_nan=False)
+    return f'{zlib.crc32(text.encode()):08x} {text}\n'
+
+
+def _parse(line: bytes) -> Optional[Record]:
+    """Return the record of one complete line, or None if it is torn or corrupt."""
+    if not line.endswith(b'\n') or len(line) < 11 or line[8:9] != b' ':
+        return None
+    text = line[9:-1]
+    if line[:8] != b'%08x' % zlib.crc32(text):       # exactly as written (lower-case hex)
+        return None
+    try:
+        record = json.loads(text)
+    except ValueError:
+        return None
+    return record if isinstance(record, dict) and 'kind' in record else None
+
+
+class JournalWriter:
+    """
+    Appends records to a journal file; each :meth:`append` is written at once.
+
+    :param path: the file (created, or appended to after :func:`read_journal`).
+    :param fsync_period: least s between two ``fsync`` (0: after every write).
+
+    """
+
+    def __init__(self, path, fsync_period: float = 1.0):
+        self.path = Path(path)
+        self.fsync_period = float(fsync_period)
+        self._file = open(self.path, 'ab', buffering=0)
+        self._t_sync = time.monotonic()
+        self.bytes = self.path.stat().st_size
+        self.records = 0
+
+    def append(self, *records: Record) -> None:
+        """Write ``records`` (one ``write`` call; blocks for it, and for fsync when due)."""
+        data = ''.join(_line(r) for r in records).encode()
+        self._file.write(data)
+        self.bytes += len(data)
+        self.records += len(records)
+        if time.monotonic() - self._t_sync >= self.fsync_period:
+            self.sync()
+
+    def sync(self) -> None:
+        """Flush the file to the disk (blocks)."""
+        os.fsync(self._file.fileno())
+        self._t_sync = time.monotonic()
+
+    def close(self) -> None:
+        """Flush the file to the disk and release it (idempotent)."""
+        if not self._file.closed:
+            self.sync()
+            self._file.close()
+
+
+def header(mission: Dict[str, Any]) -> Record:
+    """Return the header record of a mission described by ``mission`` (JSON-ready)."""
+    return {'kind': 'header', 'version': VERSION, 'code': code_digest(), **mission}
+
+
+def read_journal(path, expect: Record) -> Tuple[List[Record], List[str]]:
+    """
+    Read a journal for the mission whose header is ``expect``; returns (records, warnings).
+
+    A torn or corrupt tail (a record whose checksum fails, and all after it) is cut
+    off the file, with a warning. The header must equal ``expect`` in every field.
+
+    :raises JournalError: if it cannot be read, has no valid header, or is another
+        mission's (map, seed, fleet, settings) or another code version's.
+
+    """
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise JournalError(f'journal {path}: {exc.strerror or exc}') from None
+    records, good, warnings = [], 0, []
+    for line in data.splitlines(keepends=True):
+        record = _parse(line)
+        if record is None:
+            break
+        records.append(record)
+        good += len(line)
+    if not records or records[0].get('kind') != 'header':
+        raise JournalError(f'journal {path}: no valid header (not a mission journal)')
+    if good < len(data):
+        warnings.append(f'journal {path}: cut {len(data) - good} bytes of a torn or corrupt '
+                        f'tail after record {len(records) - 1}')
+        with open(path, 'r+b') as f:
+            f.truncate(good)
+    head = records[0]
+    differ = sorted(k for k in set(head) | set(expect) if head.get(k) != expect.get(k))
+    if differ:
+        what = ', '.join(f'{k} {head.get(k)!r:.40} (this mission: {expect.get(k)!r:.40})'
+                         for k in differ)
+        raise JournalError(f'journal {path} is of another mission or code version: {what}')
+    return records, warnings

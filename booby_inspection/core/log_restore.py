@@ -1,0 +1,78 @@
+"""
+Rebuild a mission from its journal: the same engine, driven through the same inputs (ROS-free).
+
+A :class:`~.mission_log.MissionLog` is deterministic in its inputs: the decisions
+(``decision`` entries), the turns closed unanswered (``gone``) and the losses its
+driver found (``loss`` records, each at the engine position where it was found).
+:func:`restore` feeds a fresh MissionLog those inputs in order and checks that it
+writes, entry for entry, the log the journal holds; the mission then goes on from
+there as if it had never stopped.
+"""
+
+import math
+from typing import Any, Dict, List, Sequence
+
+from .journal import JournalError
+from .mission_log import MissionLog
+
+#: entry fields that depend on the wall clock, not on the mission
+WALL_FIELDS = ('wall_s', 'epoch')
+
+
+def loss_record(mission: MissionLog, uav: int) -> Dict[str, Any]:
+    """Return the ``loss`` record of UAV ``uav`` found dead by the driver now."""
+    return {'kind': 'loss', 'uav': int(uav), 'events': mission.engine.n_events,
+            'entries': len(mission.entries)}
+
+
+def _same(mine: Dict[str, Any], theirs: Dict[str, Any]) -> bool:
+    strip = [{k: v for k, v in e.items() if k not in WALL_FIELDS} for e in (mine, theirs)]
+    return strip[0] == strip[1]
+
+
+def restore(mission: MissionLog, records: Sequence[Dict[str, Any]]) -> int:
+    """
+    Replay the journal ``records`` into the fresh ``mission``; returns the entries restored.
+
+    The log may run a few entries past the journal's last one (the driver would have
+    written them next): they are the mission's, not an error. Non-blocking.
+
+    :raises JournalError: if the mission writes another log than the journal's.
+
+    """
+    engine = mission.engine
+    entries = [r['entry'] for r in records if r.get('kind') == 'entry']
+    if [e.get('seq') for e in entries] != list(range(len(entries))):
+        raise JournalError('journal entries are not in sequence')
+    losses: List[tuple] = [(int(r['events']), int(r['entries']), int(r['uav']))
+                           for r in records if r.get('kind') == 'loss']
+
+    def replayed_losses(clock):
+        here = (engine.n_events, len(mission.entries))
+        found = [u for e, n, u in losses if (e, n) == here]
+        losses[:] = [x for x in losses if (x[0], x[1]) != here]
+        return found
+
+    live_source, engine.loss_source = engine.loss_source, replayed_losses
+    try:
+        while len(mission.entries) < len(entries):
+            k = len(mission.entries)
+            want = entries[k]
+            if want['kind'] == 'decision':
+                mission.decide(int(want['uav']), int(want['target']), want['ops'],
+                               want['status'], float(want['decide_s']))
+            elif want['kind'] == 'gone':
+                mission.gone(int(want['uav']))
+            else:
+                mission.advance(math.inf)
+            for mine, theirs in zip(mission.entries[k:], entries[k:]):
+                if not _same(mine, theirs):
+                    raise JournalError(f'the mission replayed from the journal differs at '
+                                       f'entry {mine["seq"]}: {mine} against {theirs}')
+            if len(mission.entries) == k:
+                raise JournalError(f'the journal cannot be replayed past entry {k}')
+    finally:
+        engine.loss_source = live_source
+    if losses:
+        raise JournalError(f'{len(losses)} loss records of the journal were never reached')
+    return len(entries)

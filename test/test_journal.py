@@ -1,0 +1,167 @@
+"""The mission journal and the restore from it, without ROS: a restarted mission is the same."""
+
+from booby_inspection.core.config import MissionConfig
+from booby_inspection.core.engine import MissionEngine, MissionOver
+from booby_inspection.core.journal import header, JournalError, JournalWriter, read_journal
+from booby_inspection.core.log_restore import loss_record, restore
+from booby_inspection.core.mission_log import MissionLog
+from booby_inspection.core.planners.booby import initial_assignment
+from booby_inspection.core.replica import MissionReplica
+from booby_inspection.core.zoning import make_zones
+from hypothesis import given, HealthCheck, settings, strategies as st
+from maps_for_tests import battery_for, line_map
+import numpy as np
+import pytest
+from test_replica import same_mission
+
+MISSION = {'map': 'line', 'seed': 1, 'uavs': 3}
+
+
+def test_records_round_trip_and_a_torn_tail_is_cut_back(tmp_path):
+    path = tmp_path / 'j.log'
+    writer = JournalWriter(path, fsync_period=0.0)
+    writer.append(header(MISSION))
+    writer.append(*({'kind': 'entry', 'entry': {'seq': i}} for i in range(5)))
+    writer.close()
+    records, warnings = read_journal(path, header(MISSION))
+    assert [r['entry']['seq'] for r in records[1:]] == [0, 1, 2, 3, 4] and warnings == []
+    whole = path.read_bytes()
+    path.write_bytes(whole[:-7])               # power lost in the middle of the last write
+    records, warnings = read_journal(path, header(MISSION))
+    assert [r['entry']['seq'] for r in records[1:]] == [0, 1, 2, 3]
+    assert 'cut' in warnings[0] and path.read_bytes() == whole[:whole.rindex(b'\n', 0, -1) + 1]
+    JournalWriter(path).append({'kind': 'entry', 'entry': {'seq': 4}})  # it goes on from there
+    assert len(read_journal(path, header(MISSION))[0]) == 6
+
+
+@settings(max_examples=60, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(cut=st.integers(0, 10 ** 6), flip=st.booleans())
+def test_any_damage_keeps_exactly_the_records_before_it(tmp_path, cut, flip):
+    path = tmp_path / 'j.log'
+    path.unlink(missing_ok=True)
+    writer = JournalWriter(path)
+    writer.append(header(MISSION), *({'kind': 'entry', 'entry': {'seq': i, 'x': 'y' * i}}
+                                     for i in range(12)))
+    writer.close()
+    whole = path.read_bytes()
+    at = len(whole.split(b'\n')[0]) + 1 + cut % (len(whole) - len(whole.split(b'\n')[0]) - 1)
+    damaged = (whole[:at] + bytes([whole[at] ^ 0x20]) + whole[at + 1:]) if flip else whole[:at]
+    path.write_bytes(damaged)
+    records, _ = read_journal(path, header(MISSION))
+    intact = whole[:at].count(b'\n')           # the lines wholly before the damage
+    assert len(records) == intact
+    assert path.read_bytes() == whole[:len(b''.join(whole.splitlines(keepends=True)[:intact]))]
+
+
+def test_another_missions_or_versions_journal_is_refused(tmp_path):
+    path = tmp_path / 'j.log'
+    JournalWriter(path).append(header(MISSION))
+    with pytest.raises(JournalError, match='seed 1 .this mission: 2'):
+        read_journal(path, header({**MISSION, 'seed': 2}))
+    other = header(MISSION)
+    other['code'] = '0' * 16
+    with pytest.raises(JournalError, match='code'):
+        read_journal(path, other)
+    (tmp_path / 'x.log').write_text('not a journal\n')
+    with pytest.raises(JournalError, match='no valid header'):
+        read_journal(tmp_path / 'x.log', header(MISSION))
+    with pytest.raises(JournalError, match='No such file'):
+        read_journal(tmp_path / 'missing.log', header(MISSION))
+
+
+# -- restore -------------------------------------------------------------------
+def fly(pipe_map, cfg, defects, path, crash_at=None, lose=None):
+    """
+    Fly a journaled mission through a MissionLog and UAV replicas; returns the result.
+
+    ``crash_at``: after this many entries the driver dies; a new one restores the mission
+    from the journal and goes on. ``lose``: (uav, entries) — the driver finds that UAV dead
+    once the log has that many entries (a heartbeat timeout).
+    """
+    n = cfg.uavs
+    zoning = make_zones(pipe_map, cfg.zones_k, cfg.seed, cfg.zones_n_init, cfg.zones_k_max)
+    assignment = initial_assignment(zoning, n, cfg.seed)
+    uavs = [MissionReplica(pipe_map, cfg, n, zoning=zoning, assignment=assignment, deciders=[u])
+            for u in range(n)]
+    found = set()
+
+    def driver():
+        log = MissionLog(MissionEngine(pipe_map, cfg.depot, defects, cfg))
+        journal = JournalWriter(path)
+
+        def source(clock):
+            if lose and lose[0] not in found and len(log.entries) >= lose[1]:
+                found.add(lose[0])
+                journal.append(loss_record(log, lose[0]))
+                return [lose[0]]
+            return []
+        log.engine.loss_source = source
+        return log, journal
+    log, journal = driver()
+    journal.append(header(MISSION))
+    applied, written, crashed = 0, 0, False
+    while True:
+        step = None if log.open_turn else log.advance()
+        journal.append(*({'kind': 'entry', 'entry': e} for e in log.entries[written:]))
+        written = len(log.entries)
+        if crash_at is not None and not crashed and written >= crash_at:
+            crashed = True                          # the driver dies; another takes over
+            log, journal = driver()
+            records, _ = read_journal(path, header(MISSION))
+            restore(log, records)
+            journaled = sum(r['kind'] == 'entry' for r in records)
+            journal.append(*({'kind': 'entry', 'entry': e} for e in log.entries[journaled:]))
+            written = len(log.entries)
+            continue
+        for entry in log.entries[applied:]:
+            for replica in uavs:
+                replica.apply(entry)
+        applied = len(log.entries)
+        if isinstance(step, MissionOver) or log.over:
+            break
+        u = log.open_turn[1]
+        if u in found:
+            log.gone(u)
+            continue
+        decision = uavs[u].decide(u)
+        log.decide(u, decision.target, decision.ops, decision.status, 0.0)
+    return log.engine.result('booby', decision_time=0.0), log
+
+
+@settings(max_examples=25, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(seed=st.integers(0, 3000), uavs=st.integers(2, 5), crash=st.floats(0.0, 1.0),
+       lose=st.one_of(st.none(), st.floats(0.0, 1.0)))
+def test_a_mission_restored_from_its_journal_ends_as_the_uninterrupted_one(
+        tmp_path, seed, uavs, crash, lose):
+    pipe_map, depot = line_map(seed)
+    cfg = MissionConfig(uavs=uavs, seed=seed, zones_k=2, depot=depot,
+                        battery_capacity=battery_for(pipe_map, depot, 1.6))
+    defects = np.random.default_rng(seed).choice(pipe_map.n_cells, size=5, replace=False)
+    for old in tmp_path.glob('*.log'):
+        old.unlink()
+    ref, ref_log = fly(pipe_map, cfg, defects, tmp_path / 'ref.log')
+    total = len(ref_log.entries)
+    loss = None if lose is None else (1, int(lose * total * 0.8))
+    if loss:
+        ref, ref_log = fly(pipe_map, cfg, defects, tmp_path / 'ref2.log', lose=loss)
+    got, log = fly(pipe_map, cfg, defects, tmp_path / 'j.log', crash_at=int(crash * total),
+                   lose=loss)
+    same_mission(got, ref)
+    assert [e.get('seq') for e in log.entries] == list(range(len(ref_log.entries)))
+    records, _ = read_journal(tmp_path / 'j.log', header(MISSION))
+    assert [r['entry'] for r in records if r['kind'] == 'entry'] == ref_log.entries
+
+
+def test_a_journal_that_does_not_replay_is_refused(tmp_path):
+    pipe_map, depot = line_map(3)
+    cfg = MissionConfig(uavs=2, seed=3, depot=depot,
+                        battery_capacity=battery_for(pipe_map, depot, 1.6))
+    _, log = fly(pipe_map, cfg, [1, 2], tmp_path / 'j.log')
+    records, _ = read_journal(tmp_path / 'j.log', header(MISSION))
+    decision = next(r for r in records if r['kind'] == 'entry'
+                    and r['entry']['kind'] == 'decision' and r['entry']['target'] >= 0)
+    decision['entry']['flight']['leg_distance'] += 1.0     # not what this engine computes
+    with pytest.raises(JournalError, match='differs at entry'):
+        restore(MissionLog(MissionEngine(pipe_map, cfg.depot, [1, 2], cfg)), records)
