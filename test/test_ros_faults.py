@@ -151,7 +151,8 @@ def test_a_restarted_metrics_node_loses_nothing(ros_domain_id, tmp_path):
 
 @pytest.mark.parametrize('victim', ['world', 'central_control'])
 def test_runner_exits_non_zero_when_world_or_central_dies(ros_domain_id, tmp_path, victim):
-    proc = subprocess.Popen(runner_cmd(ros_domain_id, tmp_path, '--uavs', '4'),
+    # without restarts (test_ros_restart.py has them)
+    proc = subprocess.Popen(runner_cmd(ros_domain_id, tmp_path, '--uavs', '4', '--restarts', '0'),
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         assert _wait_for_start(proc, tmp_path), _finish(proc)

@@ -18,6 +18,7 @@ and exits non-zero. Node logs go to ``OUT/logs/<node>.log``.
 
 import ctypes
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -68,6 +69,15 @@ def add_arguments(parser):
                              'possible)')
     parser.add_argument('--metrics-restarts', type=int, default=3,
                         help='times a dead metrics node is restarted (default 3)')
+    parser.add_argument('--restarts', type=int, default=3,
+                        help='times a dead world or central_control is restarted (default 3; '
+                             'simulated missions): the world goes on from its journal '
+                             '(OUT/journal.log), central_control rebuilds its board from the '
+                             'log')
+    parser.add_argument('--resume', metavar='JOURNAL',
+                        help='go on with the mission of the journal a crashed run left (its '
+                             'OUT/journal.log; same map, seed and settings): every node starts '
+                             'afresh and catches up from the log'),
     parser.add_argument('--node-param', action='append', default=[], metavar='NODE:NAME:=VALUE',
                         help='extra ROS parameter for one node (world, central_control, metrics, '
                              'uav_<name>) or "all", e.g. uav_cf2:exit_at_decision:=40 '
@@ -280,6 +290,18 @@ def run(args):
         if not sep or ':=' not in param:
             raise ConfigError(f'--node-param {spec!r}: expected NODE:NAME:=VALUE')
         procs.extra.setdefault(node, []).extend(['-p', param])
+    journal = os.path.join(out, 'journal.log')
+    resuming = 'false'
+    if args.resume:
+        if realtime:
+            raise ConfigError('--resume: a real-time mission cannot be resumed (its flights '
+                              'were flown by robots)')
+        source = os.path.abspath(args.resume)
+        if not os.path.isfile(source):
+            raise ConfigError(f'--resume {args.resume}: no such journal file')
+        if source != journal:
+            shutil.copyfile(source, journal)
+        resuming = 'true'
     t0 = time.monotonic()
     server = ('crazyflie_server',) if realtime and args.server == 'standin' else ()
     try:
@@ -290,16 +312,32 @@ def run(args):
         for name in names:
             procs.start(f'uav_{name}', 'nodes.uav', common + ['-p', f'uav_name:={name}',
                                                               '-r', f'__node:=uav_{name}'])
-        procs.start('world', 'nodes.world', common + [
+        world_args = common + [
             '-p', f'turn_timeout:={args.turn_timeout}', '-p', f'start_delay:={args.start_delay}',
             '-p', f'heartbeat_timeout:={args.heartbeat_timeout}',
-            '-p', f'real_time_factor:={float(args.real_time_factor)}'])
+            '-p', f'real_time_factor:={float(args.real_time_factor)}',
+            '-p', f'journal:={journal}']
+        procs.start('world', 'nodes.world', world_args + ['-p', f'resume:={resuming}'])
         restarts = 0
+        node_restarts = 0
         gone = set()
         t_done = None
         while not procs.all_done():
             codes = procs.codes()
             fatal = [n for n in ('world', 'central_control') + server if codes[n] not in (None, 0)]
+            if fatal and fatal[0] in ('world', 'central_control') and not realtime and \
+                    codes[fatal[0]] != 2 and node_restarts < args.restarts:   # 2: bad input
+                name = fatal[0]
+                node_restarts += 1
+                how = ('it goes on from its journal' if name == 'world' else
+                       'it rebuilds its board from the log')
+                print(f'[mission] {name} exited with status {codes[name]}; restarting it '
+                      f'({node_restarts}/{args.restarts}), {how}', file=sys.stderr, flush=True)
+                if name == 'world':
+                    procs.start('world', 'nodes.world', world_args + ['-p', 'resume:=true'])
+                else:
+                    procs.restart(name)
+                continue
             if codes['metrics'] not in (None, 0):
                 if restarts < args.metrics_restarts and codes['world'] is None:
                     restarts += 1

@@ -24,6 +24,8 @@ import time
 from typing import Any, Dict, List, Optional, Tuple
 import zlib
 
+import numpy as np
+
 from .errors import BoobyInputError
 
 VERSION = 1
@@ -101,9 +103,36 @@ class JournalWriter:
             self._file.close()
 
 
+def mission_identity(pipe_map, config, names, defects, mode: str = 'sim') -> Dict[str, Any]:
+    """
+    Return what makes a mission this one (JSON-ready), for a journal's header.
+
+    The map (name and a digest of its cells, resolution and origin), every setting of
+    ``config`` (a MissionConfig), the fleet ``names``, a digest of the hidden
+    ``defects`` and the flight ``mode``.
+    """
+    grid = hashlib.sha256(np.ascontiguousarray(pipe_map.occupied).tobytes())
+    grid.update(json.dumps([pipe_map.resolution, list(pipe_map.origin)]).encode())
+    hidden = hashlib.sha256(np.asarray(sorted(int(c) for c in defects), np.int64).tobytes())
+    return {'map': pipe_map.name, 'map_digest': grid.hexdigest()[:16],
+            'config': config.as_dict(), 'names': [str(n) for n in names],
+            'defects_digest': hidden.hexdigest()[:16], 'mode': str(mode)}
+
+
 def header(mission: Dict[str, Any]) -> Record:
     """Return the header record of a mission described by ``mission`` (JSON-ready)."""
     return {'kind': 'header', 'version': VERSION, 'code': code_digest(), **mission}
+
+
+def _flat(record: Record) -> Record:
+    """Return ``record`` with its dict fields spread out as ``field.key``."""
+    out = {}
+    for key, value in record.items():
+        if isinstance(value, dict):
+            out.update({f'{key}.{k}': v for k, v in value.items()})
+        else:
+            out[key] = value
+    return out
 
 
 def read_journal(path, expect: Record) -> Tuple[List[Record], List[str]]:
@@ -136,10 +165,10 @@ def read_journal(path, expect: Record) -> Tuple[List[Record], List[str]]:
                         f'tail after record {len(records) - 1}')
         with open(path, 'r+b') as f:
             f.truncate(good)
-    head = records[0]
-    differ = sorted(k for k in set(head) | set(expect) if head.get(k) != expect.get(k))
+    head, want = _flat(records[0]), _flat(expect)
+    differ = sorted(k for k in set(head) | set(want) if head.get(k) != want.get(k))
     if differ:
-        what = ', '.join(f'{k} {head.get(k)!r:.40} (this mission: {expect.get(k)!r:.40})'
-                         for k in differ)
+        what = ', '.join(f'{k} {head.get(k)!r:.40} (this mission: {want.get(k)!r:.40})'
+                         for k in differ[:4]) + (', ...' if len(differ) > 4 else '')
         raise JournalError(f'journal {path} is of another mission or code version: {what}')
     return records, warnings

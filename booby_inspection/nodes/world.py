@@ -40,6 +40,7 @@ from .runtime import run_node, steady_clock
 from .startup import StartGate
 from .world_display import WorldDisplay
 from .world_intake import FleetIntake
+from .world_journal import WorldJournal
 from .. import ros_protocol as rp
 from ..core.engine import Idle, MissionEngine, MissionOver, Turn
 from ..core.errors import BoobyInputError
@@ -73,6 +74,12 @@ PARAMS = (
           'times faster than the mission speed (else the report is refused)', lo=1.0),
     Param('arrival_timeout', 15.0, 'crazyswarm: a leg with no valid arrival report 2 x its '
           'duration + this many s after it left makes its UAV lost', lo=0.0),
+    Param('journal', '', 'file the world writes every log entry to before it publishes it '
+          "('': none)", read_only=True),
+    Param('resume', False, 'go on with the mission of the journal (a restarted world)',
+          read_only=True),
+    Param('journal_fsync_period', 1.0, 'least s between two fsync of the journal (0: every '
+          'write)', lo=0.0),
 )
 
 
@@ -110,6 +117,7 @@ class WorldNode(Node):
                                     n_uavs=self.n, uav_names=self.names, flights=flights,
                                     loss_source=self.loss_source)
         self.mission = MissionLog(self.engine)
+        self.journal = WorldJournal(self, p.journal, p.resume, p.journal_fsync_period)
 
         self.display = WorldDisplay(self, self.names, self.defect_cells.size, p.clock_period,
                                     p.coverage_every, publish_clock=not self.realtime)
@@ -132,6 +140,14 @@ class WorldNode(Node):
         self._t_end = None
         self._t_repeat = 0.0
         self.timer = self.create_timer(0.05, self.tick, clock=steady_clock())
+        self.rejoin_since = None     # a restarted world: wall time it began to wait for the fleet
+        if self.journal.restored:
+            self.rejoin_since = time.monotonic()
+            self.get_logger().warning(
+                f'world restarted: {len(self.mission.entries)} log entries restored from '
+                f'{self.journal.path}, mission time {self.engine.clock:.1f} s; waiting for '
+                'the fleet to be heard')
+            return
         self.get_logger().info(
             f'world: map {self.map.name} ({self.map.n_cells} cells), {self.n} UAVs, '
             f'{self.defect_cells.size} hidden defects ({self.config.severity}, seed '
@@ -151,7 +167,9 @@ class WorldNode(Node):
         try:
             self.diag.maybe_publish()
             now = time.monotonic()
-            if self.started is None:
+            if self.started is None and self.rejoin_since is not None:
+                self._rejoin(now)
+            elif self.started is None:
                 verdict = self.gate.poll()
                 if verdict is True:
                     self.start()
@@ -170,16 +188,55 @@ class WorldNode(Node):
 
     def start(self):
         """Start the mission: every UAV's first turn (non-blocking)."""
-        self.started, self.t0_wall = time.monotonic(), time.time()
-        self.mission.elapsed = lambda: time.monotonic() - self.started
-        if self.realtime:
-            self.mission.epoch = self.t0_wall
+        self._set_start(time.time())
+        self.journal.started(self.t0_wall)
         self.get_logger().info('mission starts')
         if self.realtime:
             self.get_logger().info(f'real time: t = 0 is wall clock {self.t0_wall:.3f} s')
         self.liveness.start(self.started)
         self.display.coverage(self.engine.world)
         self.advance()
+
+    def _set_start(self, t0_wall):
+        self.t0_wall = float(t0_wall)       # epoch s of t = 0; monotonic: the same instant
+        self.started = time.monotonic() - (time.time() - self.t0_wall)
+        self.mission.elapsed = lambda: time.monotonic() - self.started
+        if self.realtime:
+            self.mission.epoch = self.t0_wall
+
+    def _rejoin(self, now):
+        """Go on (a restarted world) once every UAV still flying is heard and reads its turns."""
+        live = [u for u in range(self.n) if self.engine.alive[u] and not self.engine.done[u]]
+        heard = all(self.liveness.last_beat[u] is not None
+                    and self.fanout.turn_pubs[u].get_subscription_count() >= 1 for u in live)
+        late = now - self.rejoin_since > self.p.start_timeout
+        if heard or late:
+            if late:
+                self.get_logger().warning(f'not every UAV was heard within '
+                                          f'{self.p.start_timeout:g} s; going on')
+            self.resume()
+
+    def resume(self):
+        """Go on with the mission restored from the journal (a restarted world)."""
+        self._set_start(self.journal.t0_wall)
+        self.rejoin_since = None
+        self.liveness.start(time.monotonic())    # nobody is lost because the world was away
+        self.liveness.dead.update(u for u in range(self.n) if not self.engine.alive[u])
+        self.n_turns = sum(e['kind'] == 'decision' for e in self.mission.entries)
+        self.get_logger().info('the fleet is heard: the mission goes on')
+        self._publish_entries()
+        self.display.coverage(self.engine.world)
+        if self.mission.open_turn is not None:
+            seq, uav = self.mission.open_turn
+            self._open_turn(Turn(uav, self.engine.clock))
+        elif self.mission.over:
+            self._end(self.engine.over)
+        else:
+            self.advance()
+
+    def on_exit(self):
+        """Before the node ends: the journal to the disk."""
+        self.journal.close()
 
     def _fail(self, message):
         self.get_logger().error(f'mission aborted: {message}')
@@ -215,6 +272,7 @@ class WorldNode(Node):
 
     def _publish_entries(self):
         """Hand the entries written since the last call to the fan-out."""
+        self.journal.entries(self.mission.entries)      # on disk before it is published
         for entry in self.mission.entries[len(self.fanout):]:
             self.fanout.append(entry)
             if entry.get('arrival'):
@@ -310,6 +368,7 @@ class WorldNode(Node):
                                       time.monotonic())
         for u in lost:
             self._log_loss(u, 'no heartbeat')
+            self.journal.loss(u)
         return lost
 
     def _declare_dead(self, uav, reason):
@@ -325,7 +384,7 @@ class WorldNode(Node):
     def _end(self, over):
         result = self.engine.result(
             'booby', severity=self.config.severity, decision_time=self.mission.decide_s,
-            planning_time=float(self.gate.zones.get('planning_s', 0.0)),
+            planning_time=float((self.gate.zones or {}).get('planning_s', 0.0)),
             wall_time=time.monotonic() - self.started)
         for u in range(self.n):
             if u not in self.liveness.dead:
