@@ -71,3 +71,19 @@ def test_a_crashed_mission_resumes_from_its_journal(ros_domain_id, tmp_path):
     assert other.returncode == 1, other.stdout + other.stderr
     assert 'restarting' not in other.stderr
     assert 'is of another mission or code version' in other.stderr and 'seed' in other.stderr
+
+
+def test_a_claim_pending_when_central_control_dies_is_judged_after_its_restart(
+        ros_domain_id, tmp_path):
+    cfg, pipe_map, defects, names = mission('small', 4, seed=2)
+    ref = reference(cfg, pipe_map, defects, names)
+    flag = tmp_path / 'crashed'
+    done = subprocess.run(runner_cmd(ros_domain_id, tmp_path, *SMALL, '--node-param',
+                                     f'central_control:exit_at_claim:={flag}'),
+                          capture_output=True, text=True, timeout=150)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert flag.exists()
+    assert 'central_control exited with status 17; restarting it (1/3)' in done.stderr
+    central_log = (tmp_path / 'logs' / 'central_control.log').read_text()
+    assert 'exiting with a zone claim pending' in central_log
+    assert_same_mission(MissionResult.from_json(str(tmp_path / 'result.json')), ref)

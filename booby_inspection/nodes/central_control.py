@@ -21,7 +21,7 @@ from std_msgs.msg import String
 
 from .conversions import grid_message
 from .diagnostics import check_sender, Diagnostics, guarded, Watchdog
-from .faults import declare_faults, faulty
+from .faults import crash_at_first_claim, declare_faults, faulty
 from .latched import LatchedSamples
 from .log_reader import LogReader
 from .parameters import (declare_fleet, declare_mission_config, declare_params, EXIT_ON_END,
@@ -51,6 +51,7 @@ class CentralControlNode(Node):
         p = declare_params(self, PARAMS)
         self.exit_on_end, self.retry_period = p.exit_on_end, p.retry_period
         faults = declare_faults(self)
+        self.crash_hook = crash_at_first_claim(self)
         self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
         self.n = int(self.config.uavs)
         self.names = list(uav_names) if uav_names else declare_fleet(self, self.n)
@@ -192,6 +193,8 @@ class CentralControlNode(Node):
         if turn < self.replica.last_turn[0] or turn in self.claims:
             self.diag.reject('stale', f'claim of {data["uav"]} for old turn {turn}')
             return
+        if self.crash_hook is not None:
+            self.crash_hook()
         self.claims[turn] = (uav, ops, data)
         self.judge_claims()
 
