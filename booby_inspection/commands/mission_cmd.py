@@ -10,9 +10,10 @@ external Crazyswarm2 one). It waits for the mission to end, prints the metrics t
 with the bound ratios and writes ``result.json`` and ``mission.png`` into ``--out``.
 A ``uav`` child that dies does not stop the mission (the world detects the loss by its
 heartbeat and the survivors finish); a ``metrics`` child that dies is restarted
-(``--metrics-restarts``) and rebuilds its record from the world's log. On Ctrl-C, the
-failure of ``world`` or ``central_control`` (or of metrics beyond its restarts) or the
-time limit it stops every child (SIGINT, then SIGTERM, then SIGKILL, with deadlines)
+(``--metrics-restarts``) and rebuilds its record from the world's log; so are a ``world``
+(it goes on from its journal, ``OUT/journal.log``) and ``central_control`` (``--restarts``,
+simulated missions). ``--resume JOURNAL`` goes on with a crashed run's mission. On
+Ctrl-C, the failure of a node beyond its restarts or the time limit it stops every child (SIGINT, then SIGTERM, then SIGKILL, with deadlines)
 and exits non-zero. Node logs go to ``OUT/logs/<node>.log``.
 """
 
