@@ -88,7 +88,13 @@ def fly(args, out, kills=()):
 
 
 def write_cost(journal, work):
-    """Return (records, bytes, µs per record) of appending ``journal``'s records again."""
+    """
+    Return (records, bytes, µs per record) of appending ``journal``'s records again.
+
+    Each record is encoded and written by itself (one ``write`` each, ``fsync`` every
+    second), as the world does for a batch of one; the world encodes each entry once for
+    both the journal and the log, so this counts the encoding too.
+    """
     with open(journal, 'rb') as f:
         lines = f.readlines()
     records = [json.loads(line[9:]) for line in lines]

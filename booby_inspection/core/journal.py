@@ -26,6 +26,11 @@ import zlib
 
 import numpy as np
 
+try:
+    import orjson
+except ImportError:     # pragma: no cover - optional: json does the same, slower
+    orjson = None
+
 from .errors import BoobyInputError
 
 VERSION = 1
@@ -46,9 +51,14 @@ def code_digest() -> str:
     return h.hexdigest()[:16]
 
 
-def _line(record: Record) -> str:
-    text = json.dumps(record, separators=(',', ':'), allow_nan=False)
-    return f'{zlib.crc32(text.encode()):08x} {text}\n'
+def _dumps(record: Record) -> bytes:
+    if orjson is not None:
+        return orjson.dumps(record)
+    return json.dumps(record, separators=(',', ':'), allow_nan=False).encode()
+
+
+def _line(text: bytes) -> bytes:
+    return b'%08x %s\n' % (zlib.crc32(text), text)
 
 
 def _parse(line: bytes) -> Optional[Record]:
@@ -84,10 +94,14 @@ class JournalWriter:
 
     def append(self, *records: Record) -> None:
         """Write ``records`` (one ``write`` call; blocks for it, and for fsync when due)."""
-        data = ''.join(_line(r) for r in records).encode()
+        self.append_json(*(_dumps(r) for r in records))
+
+    def append_json(self, *texts: bytes) -> None:
+        """Write records already encoded as compact JSON objects (as :meth:`append`)."""
+        data = b''.join(_line(t) for t in texts)
         self._file.write(data)
         self.bytes += len(data)
-        self.records += len(records)
+        self.records += len(texts)
         if time.monotonic() - self._t_sync >= self.fsync_period:
             self.sync()
 

@@ -54,9 +54,9 @@ class LogFanout:
         """Return the number of entries."""
         return len(self.encoded)
 
-    def append(self, entry):
-        """Encode one log entry (its ``seq`` is its index)."""
-        self.encoded.append(rp.encode_entry(entry))
+    def append(self, text):
+        """Add one log entry, encoded (``rp.encode_entry``; its ``seq`` is its index)."""
+        self.encoded.append(text)
 
     @staticmethod
     def _publish(pub, encoded):

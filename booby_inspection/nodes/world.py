@@ -272,9 +272,12 @@ class WorldNode(Node):
 
     def _publish_entries(self):
         """Hand the entries written since the last call to the fan-out."""
-        self.journal.entries(self.mission.entries)      # on disk before it is published
-        for entry in self.mission.entries[len(self.fanout):]:
-            self.fanout.append(entry)
+        first = len(self.fanout)
+        new = self.mission.entries[first:]
+        texts = [rp.encode_entry(entry) for entry in new]      # encoded once, for both
+        self.journal.entries(texts, first)          # on disk before it is published
+        for entry, text in zip(new, texts):
+            self.fanout.append(text)
             if entry.get('arrival'):
                 self.display.arrived(entry['arrival'], entry['t'], self.engine.world)
 

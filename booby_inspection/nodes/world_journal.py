@@ -64,12 +64,13 @@ class WorldJournal:
         if self.writer is not None:
             self.writer.append({'kind': 'start', 't0_wall': float(t0_wall)})
 
-    def entries(self, entries):
-        """Write every entry of ``entries`` (the whole log) not written yet."""
-        if self.writer is not None and self.written < len(entries):
-            self.writer.append(*({'kind': 'entry', 'entry': e}
-                                 for e in entries[self.written:]))
-            self.written = len(entries)
+    def entries(self, texts, first):
+        """Write the encoded log entries ``texts`` (seq ``first`` on) not written yet."""
+        skip = self.written - first
+        if self.writer is not None and skip < len(texts):
+            self.writer.append_json(*(b'{"kind":"entry","entry":%s}' % t.encode()
+                                      for t in texts[max(0, skip):]))
+            self.written = first + len(texts)
 
     def loss(self, uav):
         """Write that the world found ``uav`` dead now (before the engine acts on it)."""
