@@ -14,7 +14,8 @@ heartbeat and the survivors finish); a ``metrics`` child that dies is restarted
 (it goes on from its journal, ``OUT/journal.log``) and ``central_control`` (``--restarts``,
 simulated missions). ``--resume JOURNAL`` goes on with a crashed run's mission. On
 Ctrl-C, the failure of a node beyond its restarts or the time limit it stops every
-child (SIGINT, then SIGTERM, then SIGKILL, with deadlines) and exits non-zero. Node logs go to ``OUT/logs/<node>.log``.
+child (SIGINT, then SIGTERM, then SIGKILL, with deadlines) and exits non-zero. Node
+logs go to ``OUT/logs/<node>.log``.
 """
 
 import ctypes
