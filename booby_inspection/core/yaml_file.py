@@ -16,6 +16,11 @@ def read_yaml(path, error, what):
             return yaml.safe_load(f)
     except FileNotFoundError:
         raise error(f'{what} not found: {path}') from None
+    except UnicodeDecodeError as exc:
+        raise error(f'{what} {path} is not UTF-8 text (byte {exc.start}): a YAML file is '
+                    'expected here') from None
+    except RecursionError:
+        raise error(f'cannot read {what} {path}: nested too deeply') from None
     except (OSError, yaml.YAMLError) as exc:
         reason = ' '.join(str(exc).split()) or type(exc).__name__
         raise error(f'cannot read {what} {path}: {reason}') from None
