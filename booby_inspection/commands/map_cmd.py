@@ -66,6 +66,13 @@ def run(args):
 
 
 def _generate(args):
+    from ..core.errors import ConfigError
+    from .checks import positive, writable_file
+    if min(args.size) < 16:
+        raise ConfigError(f'--size must be at least 16 16 cells, got {args.size[0]} '
+                          f'{args.size[1]}')
+    positive(args.resolution, '--resolution', 'm')
+    writable_file(args.out, '--out')
     pipe_map, depot = generate_sprinkler_map(args.size[0], args.size[1], args.resolution,
                                              args.seed)
     check_reachable(pipe_map, depot, default_range_m())
@@ -106,7 +113,9 @@ def _info(args):
 
 
 def _render(args):
+    from .checks import writable_file
     pipe_map = load_map(resolve_path(args.map))
+    writable_file(args.out, '--out')
     depot = check_depot(pipe_map, args.depot) if args.depot is not None else None
     scenario = None
     if args.severity:

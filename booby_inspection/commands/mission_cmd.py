@@ -224,30 +224,28 @@ def _tail(path, lines=15):
 
 def run(args):
     """Run the mission; returns the exit status (blocks until it ends)."""
+    from .checks import writable_folder
+    from .mission_checks import check_options, parse_node_params
+    check_options(args)
     config_path = resolve_path(args.config) if args.config else default_config_path()
     depot = tuple(args.depot) if args.depot else None
     cfg = MissionConfig.load(config_path, uavs=args.uavs, map=args.map, depot=depot,
                              seed=args.seed, severity=args.severity)
-    from ..core.energy import EnergyModel
-    from ..core.map_io import load_map
-    from ..core.pipe_map import check_depot, check_reachable
+    from ..core.mission_setup import load_mission
     from ..nodes.parameters import with_depot
     from ..ros_protocol import load_fleet
     cfg = with_depot(cfg)
     map_path = resolve_path(cfg.map)
-    pipe_map = load_map(map_path)
-    check_depot(pipe_map, cfg.depot)
-    check_reachable(pipe_map, cfg.depot, EnergyModel.from_config(cfg).max_radius)
+    pipe_map = load_mission(cfg).map      # map, depot, range and defect scenario checked
     fleet_path = resolve_path(args.fleet)
     names = load_fleet(fleet_path, cfg.uavs)
-    out = os.path.abspath(args.out)
+    extra = parse_node_params(args.node_param, names)
+    out = os.path.abspath(writable_folder(args.out, '--out'))
     result_path = os.path.join(out, 'result.json')
     if os.path.exists(result_path):
         os.remove(result_path)
     env = dict(os.environ)
     if args.domain_id is not None:
-        if not 0 <= args.domain_id <= 232:
-            raise ConfigError(f'--domain-id must be in 0..232, got {args.domain_id}')
         env['ROS_DOMAIN_ID'] = str(args.domain_id)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     if not args.shm:
@@ -272,11 +270,7 @@ def run(args):
         f'ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}; logs in {out}/logs')
     procs = MissionProcesses(out, env)
     procs.enclaves = args.enclaves
-    for spec in args.node_param:
-        node, sep, param = spec.partition(':')
-        if not sep or ':=' not in param:
-            raise ConfigError(f'--node-param {spec!r}: expected NODE:NAME:=VALUE')
-        procs.extra.setdefault(node, []).extend(['-p', param])
+    procs.extra = extra
     t0 = time.monotonic()
     server = ('crazyflie_server',) if realtime and args.server == 'standin' else ()
     try:
@@ -388,17 +382,8 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog='mission', description=HELP)
     add_arguments(parser)
     args = parser.parse_args(argv)
-    try:
-        return run(args)
-    except ConfigError as exc:
-        print(f'mission: error: {exc}', file=sys.stderr)
-        return 2
-    except Exception as exc:  # noqa: B902 - BoobyInputError and friends: one line
-        from ..core.errors import BoobyInputError
-        if isinstance(exc, BoobyInputError):
-            print(f'mission: error: {exc}', file=sys.stderr)
-            return 2
-        raise
+    from ..cli import run_guarded
+    return run_guarded('mission', run, args)
 
 
 if __name__ == '__main__':

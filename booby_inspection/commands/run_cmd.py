@@ -33,7 +33,9 @@ def run(args):
     """Run the mission; returns the exit status."""
     from ..evaluation.runner import run_one
     from ..report import metrics_table
+    from .checks import writable_folder
 
+    writable_folder(args.out, '--out')
     mission = run_one(args.planner, uavs=args.uavs, severity=args.severity, seed=args.seed,
                       map_path=args.map, config_path=args.config, depot=args.depot)
     result, setup, config = mission.result, mission.setup, mission.setup.config

@@ -36,7 +36,9 @@ def run(args):
 
 
 def _generate(args):
+    from .checks import writable_file
     pipe_map = load_map(resolve_path(args.map))
+    writable_file(args.out, '--out')
     presets = load_presets(resolve_path(args.presets))
     scenario = make_scenario(pipe_map, args.severity, args.seed, presets)
     save_scenario(scenario, args.out)

@@ -44,6 +44,7 @@ def run(args):
     from ..core.errors import ConfigError
     from ..evaluation.profiles import load_profile
     from ..evaluation.sweep import default_jobs, run_sweep
+    from .checks import scheduler_answers, writable_folder
 
     profile = load_profile(args.profile)
     if args.jobs is not None and args.jobs < 1:
@@ -51,6 +52,9 @@ def run(args):
     if args.limit is not None and args.limit < 0:
         raise ConfigError(f'--limit must be >= 0, got {args.limit}')
     out = args.out or os.path.join('results', f'sweep_{profile.name}')
+    if args.scheduler:
+        scheduler_answers(args.scheduler)
+    writable_folder(out, '--out')
     where = (f'Dask scheduler {args.scheduler}' if args.scheduler
              else f'{args.jobs or default_jobs()} local processes')
     print(f'{profile.describe()}; {where}; folder {out}')

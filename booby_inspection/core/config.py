@@ -7,6 +7,7 @@ declare, so a mission run in-process and over ROS uses identical settings.
 """
 
 from dataclasses import asdict, dataclass, fields
+import math
 import os
 
 
@@ -46,18 +47,30 @@ def default_config_path():
 
 
 def load_ros_params(path, node_name=None):
-    """Flat ``{name: value}`` from a ROS parameter YAML (``/**`` merged with ``node_name``)."""
-    doc = read_yaml(path, ConfigError, 'config file') or {}
-    if not isinstance(doc, dict):
-        raise ConfigError(f'config {path} must map node names to ros__parameters')
+    """
+    Flat ``{name: value}`` from a ROS parameter YAML (``/**`` merged with ``node_name``).
+
+    Every top-level key must be a node section (``/**`` or a node name) holding a
+    ``ros__parameters`` mapping, as rcl requires; a parameter that no node or planner
+    reads is an error (:func:`.config_keys.check_keys`).
+
+    :raises ConfigError: naming the file and the offending key.
+    """
+    from .config_keys import check_keys
+    doc = read_yaml(path, ConfigError, 'config file')
+    if not isinstance(doc, dict) or not doc:
+        raise ConfigError(f'config {path} must map node names to ros__parameters '
+                          "(e.g. '/**: {ros__parameters: {uavs: 4}}')")
+    for key, section in doc.items():
+        if not isinstance(section, dict) or not isinstance(section.get('ros__parameters'), dict):
+            raise ConfigError(f'config {path}: top-level key {key!r} is not a node section '
+                              "with a ros__parameters mapping (expected '/**:' or a node "
+                              "name, then 'ros__parameters:', then the parameters)")
+        check_keys(path, flatten(section['ros__parameters']))
     params = {}
     for key in ['/**'] + ([node_name, '/' + node_name] if node_name else []):
-        section = doc.get(key)
-        if section is None:
-            continue
-        if not isinstance(section, dict) or not isinstance(section.get('ros__parameters'), dict):
-            raise ConfigError(f'config {path}: section {key!r} needs a ros__parameters mapping')
-        params.update(flatten(section['ros__parameters']))
+        if key in doc:
+            params.update(flatten(doc[key]['ros__parameters']))
     return params
 
 
@@ -83,19 +96,33 @@ def coerce(value, default, name, what='config value'):
     """
     try:
         if isinstance(default, tuple):
-            return tuple(int(v) for v in value)
+            if isinstance(value, (str, bytes)) or any(isinstance(v, bool) for v in value):
+                raise TypeError
+            return tuple(_integer(v) for v in value)
         if isinstance(default, bool):
-            return bool(value)
+            if not isinstance(value, bool):
+                raise TypeError
+            return value
+        if isinstance(value, bool) and isinstance(default, (int, float)):
+            raise TypeError     # True is not a number of UAVs
         if isinstance(default, int):
-            if isinstance(value, float) and not value.is_integer():
-                raise ValueError
-            return int(value)
+            return _integer(value)
         if isinstance(default, float):
-            return float(value)
+            number = float(value)
+            if not math.isfinite(number):
+                raise ValueError
+            return number
         return str(value)
-    except (TypeError, ValueError):
-        raise ConfigError(f'{what} {name}={value!r} is not a valid '
-                          f'{type(default).__name__}') from None
+    except (TypeError, ValueError, OverflowError):
+        kind = 'finite float' if isinstance(default, float) else type(default).__name__
+        raise ConfigError(f'{what} {name}={value!r} is not a valid {kind}') from None
+
+
+def _integer(value):
+    """Return ``value`` as an int; ValueError for a float with a fractional part or inf/nan."""
+    if isinstance(value, float) and not value.is_integer():
+        raise ValueError
+    return int(value)
 
 
 @dataclass
@@ -126,6 +153,7 @@ class MissionConfig:
         """Raise ConfigError on impossible values; return self."""
         checks = [
             (self.uavs >= 1, f'uavs must be >= 1, got {self.uavs}'),
+            (self.seed >= 0, f'seed must be >= 0, got {self.seed}'),
             (self.speed > 0, f'speed must be > 0 m/s, got {self.speed}'),
             (self.energy_rate > 0, f'energy_rate must be > 0 J/s, got {self.energy_rate}'),
             (self.battery_capacity > 0, 'battery_capacity must be > 0 J'),
@@ -135,6 +163,9 @@ class MissionConfig:
             (self.loss_detection_delay >= 0, 'loss_detection_delay must be >= 0 s'),
             (self.zones_k >= 0, 'zones_k must be >= 1, or 0 for auto'),
             (self.zones_k_max >= 2, 'zones_k_max must be >= 2'),
+            (self.zones_n_init >= 1, f'zones_n_init must be >= 1, got {self.zones_n_init}'),
+            (self.fitness_w_defects >= 0 and self.fitness_w_cost >= 0,
+             'fitness_w_defects and fitness_w_cost must be >= 0'),
             (0 <= self.temp_request_threshold <= 1, 'temp_request_threshold must be in [0, 1]'),
             (0 <= self.leave_threshold <= 1, 'leave_threshold must be in [0, 1]'),
             (len(tuple(self.depot)) == 2, 'depot must be [row, col]'),

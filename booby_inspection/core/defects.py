@@ -103,9 +103,9 @@ class DefectScenario:
     map_name: str = ''
 
     def __post_init__(self):
-        self.hotspots = np.asarray(self.hotspots, dtype=np.int64).reshape(-1)
-        self.defects = np.asarray(self.defects, dtype=np.int64).reshape(-1)
-        self.defect_hotspot = np.asarray(self.defect_hotspot, dtype=np.int64).reshape(-1)
+        self.hotspots = _indices(self.hotspots, 'hotspots')
+        self.defects = _indices(self.defects, 'defects')
+        self.defect_hotspot = _indices(self.defect_hotspot, 'defect_hotspot')
         if self.defects.shape != self.defect_hotspot.shape:
             raise ScenarioError('scenario: defects and defect_hotspot differ in length')
         if self.defects.size and np.any(np.diff(self.defects) <= 0):
@@ -155,8 +155,9 @@ class DefectScenario:
                        defects=data['defects'], defect_hotspot=data['defect_hotspot'],
                        n_cells=int(data.get('n_cells', 0)),
                        map_name=str(data.get('map_name', '')))
-        except (TypeError, ValueError):
-            raise ScenarioError('scenario fields must be numbers or lists of cell indices') \
+        except (TypeError, ValueError, OverflowError):
+            raise ScenarioError('scenario fields must be numbers, and hotspots, defects and '
+                                'defect_hotspot lists of cell indices (64-bit integers)') \
                 from None
 
     def check_map(self, pipe_map):
@@ -166,6 +167,24 @@ class DefectScenario:
                                 f'this map has {pipe_map.n_cells}')
         self.mask(pipe_map.n_cells)
         return self
+
+
+def _indices(values, what):
+    """Return ``values`` as an int64 array (N,); ScenarioError unless all are indices >= 0."""
+    try:
+        arr = np.asarray(values)
+        if arr.size and arr.dtype.kind not in 'iu':
+            if arr.dtype.kind != 'f' or not np.all(np.isfinite(arr)):
+                raise ValueError
+            if np.any(arr != np.round(arr)) or np.any(np.abs(arr) >= 2 ** 53):
+                raise ValueError
+        arr = arr.astype(np.int64).reshape(-1)
+    except (TypeError, ValueError, OverflowError):
+        raise ScenarioError(f'scenario: {what} must be a list of cell indices (integers), '
+                            f'got {str(values)[:60]}') from None
+    if arr.size and arr.min() < 0:
+        raise ScenarioError(f'scenario: {what} must be cell indices >= 0, got {int(arr.min())}')
+    return arr
 
 
 def save_scenario(scenario, path):
@@ -184,9 +203,14 @@ def load_scenario(path):
             data = json.load(f)
     except FileNotFoundError:
         raise ScenarioError(f'scenario file not found: {path}') from None
+    except RecursionError:
+        raise ScenarioError(f'cannot read scenario {path}: nested too deeply') from None
     except (OSError, ValueError) as exc:
         raise ScenarioError(f'cannot read scenario {path}: {" ".join(str(exc).split())}') from None
-    return DefectScenario.from_dict(data)
+    try:
+        return DefectScenario.from_dict(data)
+    except ScenarioError as exc:
+        raise ScenarioError(f'{path}: {exc}') from None
 
 
 def resolve_preset(severity, presets=None):

@@ -84,6 +84,38 @@ def wants_help(args, exe, doc, params=()):
     return True
 
 
+def user_error(exe, reason):
+    """Print ``EXE: error: REASON`` as one line on stderr; return exit status 2."""
+    import sys
+    text = ' '.join(str(reason).split()) or type(reason).__name__
+    print(f'{exe or "node"}: error: {text}', file=sys.stderr, flush=True)
+    return 2
+
+
+def check_params_files(args=None):
+    """
+    Check each ``--params-file`` of ``args`` (default ``sys.argv``) as the CLI does (blocks).
+
+    Before rcl reads them: a file without ``ros__parameters`` sections or with a
+    parameter no node reads is a one-line error (rcl would log its own lines first,
+    or ignore the unknown name).
+
+    :raises ConfigError: naming the file and the offending key.
+    """
+    import sys
+    from ..core.config import load_ros_params
+    argv = list(sys.argv[1:] if args is None else args)
+    for i, arg in enumerate(argv[:-1]):
+        if arg == '--params-file':
+            load_ros_params(argv[i + 1])
+
+
+def _rcl_reason(exc):
+    """The user-facing part of an RCLError: without rcl's source locations ("at x.c:1")."""
+    import re
+    return re.sub(r',? at /?[\w./-]+\.c:\d+', '', str(exc)).strip()
+
+
 def run_node(factory, args=None, exe=None, doc=None, params=()):
     """
     Jazzy-style main: init, build the node, spin until it finishes or is interrupted.
@@ -97,7 +129,13 @@ def run_node(factory, args=None, exe=None, doc=None, params=()):
     # Without rclpy's own signal handlers: a first SIGINT / SIGTERM only ends the spin loop,
     # between callbacks, with the context still up, so a node can act on its way out (a uav
     # lands its aircraft) and no callback is cut short; a second one interrupts at once.
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        check_params_files(args)
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except BoobyInputError as exc:
+        return user_error(exe, exc)
+    except RuntimeError as exc:     # rclpy's RCLError: bad --ros-args, an unparsable file
+        return user_error(exe, _rcl_reason(exc))
     stop = []
 
     def on_signal(number, frame):
@@ -118,8 +156,7 @@ def run_node(factory, args=None, exe=None, doc=None, params=()):
     except (KeyboardInterrupt, ExternalShutdownException):
         code = 130
     except (BoobyInputError, ParameterException) as exc:
-        print(f'error: {exc}', flush=True)
-        code = 2
+        code = user_error(exe, exc)
     finally:
         if node is not None:
             on_exit = getattr(node, 'on_exit', None)

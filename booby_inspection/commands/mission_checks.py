@@ -1,0 +1,114 @@
+"""
+What ``mission`` checks before it starts a node: its options, and each ``--node-param``.
+
+A ``--node-param NODE:NAME:=VALUE`` must name a node of the mission and a parameter
+that node declares, with a value of the parameter's type and within its range:
+rclpy would otherwise ignore an unknown name silently, or end the node with a type
+error mid-start. A float parameter given an integer (``turn_timeout:=3``) is passed
+on as ``3.0``, which rclpy requires.
+"""
+
+import math
+
+import yaml
+
+from .checks import non_negative, positive
+from ..core.errors import ConfigError
+
+NODES = ('world', 'central_control', 'metrics', 'crazyflie_server')
+
+
+def check_options(args):
+    """Raise ConfigError for a mission option out of range (non-blocking)."""
+    positive(args.timeout, '--timeout')
+    positive(args.turn_timeout, '--turn-timeout')
+    positive(args.heartbeat_timeout, '--heartbeat-timeout')
+    non_negative(args.start_delay, '--start-delay')
+    non_negative(args.real_time_factor, '--real-time-factor', '(sim s per wall s)')
+    non_negative(args.end_grace, '--end-grace')
+    if args.metrics_restarts < 0:
+        raise ConfigError(f'--metrics-restarts must be >= 0, got {args.metrics_restarts}')
+    if args.domain_id is not None and not 0 <= args.domain_id <= 232:
+        raise ConfigError(f'--domain-id must be in 0..232, got {args.domain_id}')
+
+
+def node_params():
+    """Return ``{node: {name: Param}}`` of what each mission node declares (imports rclpy)."""
+    from ..crazyflie_standin import server
+    from ..nodes import central_control, metrics, parameters, uav, world
+    from ..nodes.parameters import Param
+    mission = {name: Param(name, default, text)
+               for name, (default, text) in parameters.MISSION_PARAMS.items()}
+    common = dict(mission, fleet_file=Param('fleet_file', '', 'fleet file'),
+                  use_sim_time=Param('use_sim_time', False, 'sim time'))
+    faults = {n: Param(n, d, 'test faults') for n, d in (
+        ('fault_injection', ''), ('exit_at_decision', 0), ('hang_at_decision', 0))}
+    out = {}
+    for node, module in (('world', world), ('central_control', central_control),
+                         ('metrics', metrics), ('uav', uav)):
+        out[node] = dict(common, **{p.name: p for p in module.PARAMS})
+        out[node]['fault_injection'] = faults['fault_injection']
+    out['uav'].update(faults, uav_name=Param('uav_name', '', 'uav name'))
+    out['crazyflie_server'] = dict(common, **{p.name: p for p in server.PARAMS})
+    return out
+
+
+def parse_node_params(specs, uav_names):
+    """
+    Return ``{node: ['-p', 'NAME:=VALUE', ...]}`` from ``--node-param`` specs, checked.
+
+    :param specs: the ``NODE:NAME:=VALUE`` strings.
+    :param uav_names: the fleet's UAV names (nodes ``uav_<name>``).
+    :raises ConfigError: naming the spec for an unknown node or parameter, or a bad value.
+    """
+    if not specs:
+        return {}
+    declared = node_params()
+    nodes = NODES + tuple(f'uav_{n}' for n in uav_names)
+    extra = {}
+    for spec in specs:
+        node, sep, param = spec.partition(':')
+        name, sep2, text = param.partition(':=')
+        if not sep or not sep2 or not name:
+            raise ConfigError(f'--node-param {spec!r}: expected NODE:NAME:=VALUE')
+        if node != 'all' and node not in nodes:
+            raise ConfigError(f'--node-param {spec!r}: no node {node!r} in this mission; '
+                              f'nodes: all, {", ".join(nodes)}')
+        kinds = list(declared.values()) if node == 'all' else [
+            declared['uav' if node.startswith('uav_') else node]]
+        found = [k[name] for k in kinds if name in k]
+        if not found:
+            raise ConfigError(f'--node-param {spec!r}: node {node} has no parameter {name!r}')
+        value = _check_value(spec, found[0], text)
+        extra.setdefault(node, []).extend(['-p', f'{name}:={value}'])
+    return extra
+
+
+def _check_value(spec, param, text):
+    """Return the value text to pass to rclpy; ConfigError if it does not fit ``param``."""
+    try:
+        value = yaml.safe_load(text) if text.strip() else ''
+    except yaml.YAMLError:
+        value = text
+    default = param.default
+    want = type(default).__name__
+    ok = isinstance(value, type(default))
+    if isinstance(default, bool) != isinstance(value, bool):
+        ok = False
+    elif isinstance(default, float) and isinstance(value, int):
+        value, ok = float(value), True
+        text = repr(value)
+    elif isinstance(default, list):
+        ok = isinstance(value, list)
+    if ok and isinstance(value, float) and not math.isfinite(value):
+        ok, want = False, 'finite float'
+    if not ok:
+        raise ConfigError(f'--node-param {spec!r}: {param.name} expects a {want} '
+                          f'({param.text}), got {text!r}')
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        lo = -math.inf if param.lo is None else param.lo
+        hi = math.inf if param.hi is None else param.hi
+        if not lo <= value <= hi:
+            raise ConfigError(f'--node-param {spec!r}: {param.name} must be in '
+                              f'[{lo:g}, {hi:g}], got {value:g}')
+    return text
