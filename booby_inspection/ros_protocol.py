@@ -74,6 +74,7 @@ def heartbeat_topic(uav_name):
 ROLES = ('primary', 'secondary', 'temporary', 'idle', 'done', 'none')
 WAIT, FINISH = -1, -2
 ENTRY_KINDS = ('turn', 'decision', 'gone', 'lost', 'end')
+NAME_FIELDS = ('node', 'uav')       # fields that hold a node's or a UAV's name
 
 _REQUIRED = {
     'zones': ('map', 'n_cells', 'k', 'labels', 'seed', 'checksum', 'planning_s'),
@@ -188,6 +189,10 @@ def decode(text, kind=None):
     missing = [f for f in _REQUIRED[got] if f not in data]
     if missing:
         raise ProtocolError(f'{got} payload lacks {", ".join(missing)}')
+    for name in NAME_FIELDS:        # names key tables: a list or a dict there is not one
+        if name in data and not isinstance(data[name], str):
+            raise ProtocolError(f'{got} payload: {name} must be a name (a string), '
+                                f'got {data[name]!r:.40}')
     return data
 
 

@@ -198,15 +198,19 @@ def verdict(case, proc):
     return ''
 
 
-def run_corpus(folder, code_root=None, jobs=2, first_domain=150, cases=CASES):
-    """Run every case (``jobs`` at a time); return [(case, proc, verdict)] in corpus order."""
+def run_corpus(folder, code_root=None, jobs=2, first_domain=150, cases=CASES, domain_id=None):
+    """
+    Run every case (``jobs`` at a time); return [(case, proc, verdict)] in corpus order.
+
+    Each case gets ROS_DOMAIN_ID ``domain_id``, or else its own from ``first_domain`` on.
+    """
     make_fixtures(folder)
 
     def one(index):
         case = cases[index]
         cwd = Path(folder) / f'cwd{index}'
         cwd.mkdir(exist_ok=True)
-        env = case_env(first_domain + index % 40, code_root)
+        env = case_env(domain_id or first_domain + index % 40, code_root)
         proc = run_case(case, folder, env, cwd)
         return case, proc, verdict(case, proc)
     with ThreadPoolExecutor(max_workers=jobs) as pool:

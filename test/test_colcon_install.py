@@ -206,9 +206,6 @@ def test_executable_help(builds, exe):
     except subprocess.TimeoutExpired as exc:
         pytest.fail(f'{exe} --help did not exit within {HELP_TIMEOUT} s '
                     f'(every executable must answer --help):\n{exc.stdout}{exc.stderr}')
-    if proc.returncode != 0 and f"No module named '{PACKAGE}." in proc.stderr:
-        # Sub-command and node modules are still being written (issue 2).
-        pytest.xfail(f'{exe} imports a module of {PACKAGE} that does not exist yet:\n'
-                     + proc.stderr.strip().splitlines()[-1])
+    # A broken entry point (a module or function renamed in setup.py) is a failure.
     assert proc.returncode == 0, f'{exe} --help exited {proc.returncode}:\n' \
                                  f'{proc.stdout}{proc.stderr}'

@@ -194,7 +194,8 @@ CALLBACKS = {
     'central_control': ('on_log', 'on_decision'),
     'metrics': ('on_zones', 'on_log', 'on_detection', 'on_summary'),
 }
-ON_OWN_TOPIC = ('intake.on_decision', 'intake.on_heartbeat', 'intake.on_arrival')  # + sender
+# Called with the sender's index too (the UAV whose own topic the message came on).
+ON_OWN_TOPIC = ('intake.on_decision', 'intake.on_heartbeat', 'intake.on_arrival', 'on_decision')
 
 
 @pytest.mark.parametrize('node_name', sorted(CALLBACKS))
@@ -211,7 +212,9 @@ def test_every_callback_survives_hostile_input(fleet_nodes, node_name):  # noqa:
         before = node.diag.rejected
         sender = (0,) if which in ON_OWN_TOPIC else ()
         callback = functools.reduce(getattr, which.split('.'), node)
+        errors = node.diag.handler_errors
         callback(String(data=text), *sender)      # must not raise
+        assert node.diag.handler_errors == errors, (which, text, node.diag.last)  # no bug
         after = node.diag.rejected
         try:
             data = rp.decode(text)

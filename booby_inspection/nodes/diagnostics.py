@@ -3,11 +3,15 @@ Input guarding and health: rejected-input counts on /diagnostics, guarded callba
 
 Bad input (malformed payload, unknown UAV, impossible cell, stale or duplicate
 message) is rejected with a log line and counted; it never raises out of a callback.
+An exception raised inside a handler is not a rejection but a bug the input found:
+it is counted apart, as ``handler_error``, and logged with its stack.
 """
 
 import time
 
 from .. import ros_protocol as rp
+
+HANDLER_ERROR = 'handler_error'     # the reason under which handler exceptions are counted
 
 
 class Diagnostics:
@@ -27,6 +31,7 @@ class Diagnostics:
         self.node = node
         self.name = name
         self.counts = {}
+        self.handler_errors = 0     # exceptions raised inside guarded handlers (bugs)
         self.notes = {}
         self.last = ''
         self.log_period = float(log_period)
@@ -39,6 +44,13 @@ class Diagnostics:
         """Publish the status if ``period`` s (wall) passed since the last time (non-blocking)."""
         if time.monotonic() - self._t_last >= period:
             self.publish()
+
+    def handler_error(self, topic, exc):
+        """Count and log (with the stack, throttled) an exception a handler raised."""
+        import traceback
+        self.handler_errors += 1
+        stack = ''.join(traceback.format_exception(exc)[-3:])
+        self.reject(HANDLER_ERROR, f'{topic}: {type(exc).__name__}: {exc}'[:300] + f'\n{stack}')
 
     def reject(self, reason, message):
         """Count a rejected input under ``reason``; log and publish it throttled (non-blocking)."""
@@ -97,9 +109,10 @@ def guarded(topic):
     """
     Decorate a subscription callback ``(self, msg, *args)`` so that no input can raise out of it.
 
-    Anything the handler raises (hostile input reaching an unforeseen path) is
-    rejected once as ``malformed`` with the exception in the log line and counted
-    in /diagnostics (``self.diag``), instead of killing the node's executor.
+    Anything the handler raises (hostile input reaching an unforeseen path: a bug)
+    is counted once as ``handler_error`` with the exception and its stack in the log
+    line (``self.diag``, /diagnostics), instead of killing the node's executor; a
+    handler rejects bad input itself, with :meth:`Diagnostics.reject`.
 
     :param topic: the topic name, for the log line.
 
@@ -115,7 +128,7 @@ def guarded(topic):
             try:
                 return handler(self, msg, *args)
             except Exception as exc:  # noqa: B902 - hostile input must not kill the node
-                self.diag.reject('malformed', f'{topic}: {type(exc).__name__}: {exc}'[:300])
+                self.diag.handler_error(topic, exc)
                 return None
             finally:
                 if watchdog is not None:
