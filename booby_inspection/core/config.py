@@ -119,10 +119,13 @@ def coerce(value, default, name, what='config value'):
 
 
 def _integer(value):
-    """Return ``value`` as an int; ValueError for a float with a fractional part or inf/nan."""
+    """Return ``value`` as an int; ValueError unless a whole number that fits 64 bits (ROS)."""
     if isinstance(value, float) and not value.is_integer():
         raise ValueError
-    return int(value)
+    number = int(value)
+    if not -2 ** 63 <= number < 2 ** 63:
+        raise ValueError
+    return number
 
 
 @dataclass

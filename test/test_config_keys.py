@@ -1,0 +1,69 @@
+"""Config files: node sections, unknown keys, and values refused where they make no sense."""
+
+from booby_inspection.core.config import coerce, load_ros_params, MissionConfig
+from booby_inspection.core.config_keys import known_keys, NODE_KEYS
+from booby_inspection.core.errors import ConfigError
+import pytest
+
+
+def _config(tmp_path, text):
+    path = tmp_path / 'c.yaml'
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.ros
+def test_node_keys_are_what_the_nodes_declare():
+    from booby_inspection.commands.mission_checks import node_params
+    from booby_inspection.nodes.parameters import MISSION_PARAMS
+    declared = set().union(*(set(p) for p in node_params().values()))
+    declared -= set(MISSION_PARAMS) | {'use_sim_time'}
+    assert declared == set(NODE_KEYS)
+
+
+def test_bundled_configs_pass(repo_root):
+    for name in ('mission.yaml', 'crazyswarm.yaml'):
+        load_ros_params(repo_root / 'config' / name)
+    for profile in (repo_root / 'config' / 'profiles').glob('*.yaml'):
+        assert profile.is_file()
+
+
+def test_a_flat_file_is_an_error(tmp_path):
+    with pytest.raises(ConfigError, match="top-level key 'uavs' is not a node section"):
+        load_ros_params(_config(tmp_path, 'uavs: 4\n'))
+
+
+def test_a_mistyped_key_is_an_error_with_a_suggestion(tmp_path):
+    path = _config(tmp_path, '/**:\n  ros__parameters:\n    uav: 4\n')
+    with pytest.raises(ConfigError, match="unknown parameter 'uav'; did you mean 'uavs'"):
+        load_ros_params(path)
+
+
+def test_node_sections_and_planner_keys_are_known(tmp_path):
+    path = _config(tmp_path, '/**:\n  ros__parameters:\n    uavs: 3\n    aco: {alpha: 2.0}\n'
+                   'world:\n  ros__parameters:\n    turn_timeout: 3.0\n'
+                   '    qos_overrides: {/clock: {depth: 5}}\n')
+    assert load_ros_params(path, 'world')['turn_timeout'] == 3.0
+    assert 'aco.alpha' in known_keys()
+
+
+@pytest.mark.parametrize('name, value', [('uavs', True), ('speed', float('inf')),
+                                         ('speed', float('nan')), ('uavs', 2.5),
+                                         ('depot', [True, 3]), ('uavs', 1e300)])
+def test_values_of_the_wrong_kind_are_refused(name, value):
+    with pytest.raises(ConfigError, match=name):
+        MissionConfig.from_params({name: value})
+
+
+@pytest.mark.parametrize('name, value', [('seed', -1), ('zones_n_init', 0), ('uavs', 0),
+                                         ('speed', 0.0), ('fitness_w_cost', -1.0)])
+def test_values_out_of_range_are_refused(name, value):
+    with pytest.raises(ConfigError, match=name):
+        MissionConfig.from_params({name: value})
+
+
+def test_coerce_keeps_good_values():
+    assert coerce(3, 1.0, 'speed') == 3.0
+    assert coerce(4.0, 1, 'uavs') == 4
+    assert coerce(False, True, 'flag') is False
+    assert coerce([1, 2], (0, 0), 'depot') == (1, 2)
