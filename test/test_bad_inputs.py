@@ -1,6 +1,8 @@
 """
-Every user mistake of the corpus (test/bad_inputs.py) through every command and node
-executable: exit status 2, no traceback, one line on stderr naming the offending input.
+Every user mistake of the corpus (test/bad_inputs.py) through every executable.
+
+Each must end with exit status 2, no traceback, one line on stderr naming the
+offending input.
 """
 
 import os

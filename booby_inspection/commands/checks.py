@@ -1,6 +1,8 @@
 """
-Checks the commands make before any work: output folders writable, numbers in range, a
-scheduler that answers. Each failure is a ConfigError naming the option and its value.
+Checks the commands make before any work.
+
+Output folders writable, numbers in range, a scheduler that answers. Each failure is
+a ConfigError naming the option and its value.
 """
 
 import math

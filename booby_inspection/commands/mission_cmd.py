@@ -25,6 +25,7 @@ import time
 
 from ..core.config import default_config_path, MissionConfig, resolve_path
 from ..core.errors import ConfigError
+from ..progress import add_progress_option, CellProgress, LogProgress, wanted
 
 HELP = 'run the multi-node ROS 2 mission (central_control, world, metrics, one uav per UAV)'
 
@@ -90,6 +91,7 @@ def add_arguments(parser):
                              'and land); then they are stopped (default 5, 60 with crazyswarm)')
     parser.add_argument('--no-png', action='store_true', help='do not draw mission.png')
     parser.add_argument('--quiet', action='store_true', help='print only the summary')
+    add_progress_option(parser)
 
 
 def _pdeathsig():
@@ -272,6 +274,8 @@ def run(args):
     procs.enclaves = args.enclaves
     procs.extra = extra
     t0 = time.monotonic()
+    shown = wanted(args) and (args.progress or not args.quiet)
+    progress = LogProgress(procs.log_path('world'), CellProgress('mission', shown))
     server = ('crazyflie_server',) if realtime and args.server == 'standin' else ()
     try:
         if server:
@@ -329,12 +333,16 @@ def run(args):
                 print(f'[mission] error: the mission did not end within {args.timeout:g} s; '
                       'every node was stopped', file=sys.stderr)
                 return 1
+            progress.poll()
             time.sleep(0.1)
     except KeyboardInterrupt:
         print('[mission] interrupted: stopping every node', file=sys.stderr, flush=True)
         procs.stop(last=server)
         return 130
     finally:
+        if procs.codes().get('world') == 0:        # every cell inspected
+            progress.bar(pipe_map.n_cells, pipe_map.n_cells)
+        progress.bar.close()
         procs.stop(last=server)
     codes = procs.codes()
     bad = [n for n in ('world', 'central_control', 'metrics') if codes[n] not in (0, None)]

@@ -7,6 +7,8 @@ MissionResult JSON and a PNG (zones, UAV paths, defects with detection times).
 
 import os
 
+from ..progress import add_progress_option, CellProgress, wanted
+
 HELP = 'fly one mission in-process with a chosen planner; print metrics, write JSON and PNG'
 
 
@@ -27,6 +29,7 @@ def add_arguments(parser):
     parser.add_argument('--out', default='results',
                         help='folder for the result JSON and PNG (default: results)')
     parser.add_argument('--no-plot', action='store_true', help='skip the PNG')
+    add_progress_option(parser)
 
 
 def run(args):
@@ -36,8 +39,13 @@ def run(args):
     from .checks import writable_folder
 
     writable_folder(args.out, '--out')
-    mission = run_one(args.planner, uavs=args.uavs, severity=args.severity, seed=args.seed,
-                      map_path=args.map, config_path=args.config, depot=args.depot)
+    bar = CellProgress(f'run {args.planner}', wanted(args))
+    try:
+        mission = run_one(args.planner, uavs=args.uavs, severity=args.severity,
+                          seed=args.seed, map_path=args.map, config_path=args.config,
+                          depot=args.depot, progress=bar)
+    finally:
+        bar.close()
     result, setup, config = mission.result, mission.setup, mission.setup.config
     print(f'{args.planner} on {setup.map.name} ({setup.map.n_cells} cells), U = {config.uavs}, '
           f'{config.severity} ({len(setup.scenario.defects)} defects), seed {config.seed}')

@@ -8,8 +8,8 @@ nodes' own parameters are listed here (the core does not import rclpy);
 test/test_config_keys.py checks the list against what the nodes declare.
 """
 
-import difflib
 from dataclasses import fields
+import difflib
 
 from .errors import ConfigError
 

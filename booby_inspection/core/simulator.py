@@ -58,8 +58,13 @@ class Simulator:
                                     loss_detection_delay=loss_detection_delay,
                                     loss_source=loss_source)
 
-    def run(self) -> MissionResult:
-        """Fly the whole mission; returns a MissionResult (blocks)."""
+    def run(self, progress=None) -> MissionResult:
+        """
+        Fly the whole mission; returns a MissionResult (blocks).
+
+        :param progress: optional callable ``(inspected, n_cells)`` called after each
+            inspection (cells; it must be cheap).
+        """
         clock = _time.perf_counter
         wall0 = clock()
         engine, policy = self.engine, self.policy
@@ -77,6 +82,9 @@ class Simulator:
                 if step.arrival is not None:
                     policy.on_inspected(step.uav, step.arrival.cell, step.arrival.defect,
                                         step.time)
+                    if progress is not None:
+                        world = engine.world
+                        progress(world.map.n_cells - world.n_uninspected, world.map.n_cells)
                 choice = policy.decide(step.uav, step.time)
                 decision_time += clock() - t
                 engine.decide(step.uav, choice, policy.status(step.uav))
@@ -89,6 +97,8 @@ class Simulator:
                     policy.on_inspected(step.arrival.uav, step.arrival.cell,
                                         step.arrival.defect, step.time)
                     decision_time += clock() - t
+                if progress is not None:
+                    progress(engine.world.map.n_cells, engine.world.map.n_cells)
                 for leg in step.returns:        # the roles of the UAVs still out, at the end
                     engine.record_status(leg.uav, policy.status(leg.uav))
                 break

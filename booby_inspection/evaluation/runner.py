@@ -53,7 +53,7 @@ def mission_params(config_path=None, params=None, **overrides):
 
 
 def run_one(planner, uavs=None, severity=None, seed=None, map_path=None, params=None,
-            config_path=None, depot=None):
+            config_path=None, depot=None, progress=None):
     """
     Fly one mission in the in-process simulator (blocks: 0.1 s to about 30 s).
 
@@ -65,6 +65,7 @@ def run_one(planner, uavs=None, severity=None, seed=None, map_path=None, params=
     :param params: flat parameter overrides applied over the config file.
     :param config_path: ROS parameter YAML (None: the bundled config/mission.yaml).
     :param depot: grid (row, col) of the depot (None: config, else the map's own).
+    :param progress: optional callable ``(inspected, n_cells)`` (see Simulator.run).
     :returns: a :class:`MissionRun`.
     :raises BoobyInputError: for a bad planner name, map, preset or config value.
     """
@@ -75,7 +76,7 @@ def run_one(planner, uavs=None, severity=None, seed=None, map_path=None, params=
     policy = make_planner(planner, flat)
     sim = Simulator(setup.map, setup.depot, setup.scenario.defects, policy, config,
                     severity=config.severity)
-    return MissionRun(result=sim.run(), setup=setup, policy=policy, params=flat)
+    return MissionRun(result=sim.run(progress), setup=setup, policy=policy, params=flat)
 
 
 def sweep_settings(profile, map_override=None):

@@ -111,7 +111,7 @@ def check_params_files(args=None):
 
 
 def _rcl_reason(exc):
-    """The user-facing part of an RCLError: without rcl's source locations ("at x.c:1")."""
+    """Return the user-facing part of an RCLError: without rcl's source locations."""
     import re
     return re.sub(r',? at /?[\w./-]+\.c:\d+', '', str(exc)).strip()
 

@@ -12,6 +12,14 @@ from .runtime import wait_acked
 from .. import ros_protocol as rp
 
 
+PROGRESS_PERIOD = 2.0     # wall s between progress lines in the log
+
+
+def progress_line(inspected, n_cells, t):
+    """Return the log line ``mission`` reads its progress from (cells of N, sim ``t`` s)."""
+    return f'progress: {inspected} of {n_cells} cells inspected, t = {t:.1f} s'
+
+
 class WorldDisplay:
     """
     The world's observer-facing publishers; non-blocking but :meth:`wait_acked`.
@@ -42,6 +50,7 @@ class WorldDisplay:
         self.summary_pub = node.create_publisher(String, rp.TOPIC_SUMMARY, rp.qos('latched'))
         self.found_cells = []
         self.n_arrivals = 0
+        self._t_progress = time.monotonic()
         self._t_clock = -math.inf
         self._last_clock = -1.0
 
@@ -70,6 +79,11 @@ class WorldDisplay:
                 total=self.n_defects)))
         if self.n_arrivals % self.coverage_every == 0:
             self.coverage(world)
+        wall = time.monotonic()
+        if wall - self._t_progress >= PROGRESS_PERIOD:
+            self._t_progress = wall
+            self.logger.info(progress_line(self.map.n_cells - world.n_uninspected,
+                                           self.map.n_cells, t))
 
     def coverage(self, world):
         """Publish the coverage grid (100 inspected, 0 not yet, -1 no pipe) and the markers."""
