@@ -63,8 +63,10 @@ class CellProgress:
             self.bar.update(int(inspected) - self.bar.n)
 
     def close(self):
-        """End the bar (its last line stays, if it was shown)."""
+        """End the bar; once the work took over DELAY_S, its last state is shown."""
         if self.bar is not None:
+            if time.monotonic() - self.t0 >= DELAY_S:
+                self.bar.refresh()
             self.bar.close()
             self.bar = None
 
