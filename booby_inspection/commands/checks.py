@@ -21,7 +21,7 @@ def writable_folder(path, option, shown=None):
     Check folder ``path`` can be created (if missing) and written, without creating it.
 
     The nearest existing folder on the way must be a folder a file can be written in
-    (a temporary file is made and removed there; blocks on I/O).
+    (a temporary file of one byte is written and removed there; blocks on I/O).
 
     :param option: how the message names the input, e.g. ``'--out'``.
     :param shown: the value the message names (default ``path``).
@@ -35,8 +35,9 @@ def writable_folder(path, option, shown=None):
     if not os.path.isdir(existing):
         raise ConfigError(f'{option} {shown}: {existing} is a file, not a folder')
     try:
-        with tempfile.TemporaryFile(dir=existing):
-            pass
+        with tempfile.TemporaryFile(dir=existing) as f:
+            f.write(b'x')       # a full disk refuses the byte (an empty file may pass)
+            f.flush()
     except OSError as exc:
         raise ConfigError(f'{option} {shown}: cannot write in {existing} '
                           f'({exc.strerror or type(exc).__name__})') from None
