@@ -226,3 +226,14 @@ def test_every_callback_survives_hostile_input(fleet_nodes, node_name):  # noqa:
         assert before <= after <= before + max(1, n + 1)
     check()
     assert not (node_name == 'world' and world.error)
+
+
+@pytest.mark.parametrize('payload', [{'type': 'ready', 'node': []},
+                                     {'type': 'ready', 'node': 'uav', 'uav': {'a': 1}}])
+def test_a_name_that_is_not_a_string_is_a_rejection_not_a_bug(fleet_nodes, payload):  # noqa: F811
+    """The fuzz test's first find: a list as a node name raised inside the start-up gate."""
+    world = fleet_nodes['world']
+    before = world.diag.counts.get('malformed', 0)
+    world.gate.on_ready(String(data=json.dumps(dict(payload, v=rp.VERSION))))
+    assert world.diag.handler_errors == 0
+    assert world.diag.counts.get('malformed', 0) == before + 1
