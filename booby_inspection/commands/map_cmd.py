@@ -69,7 +69,7 @@ def _generate(args):
     from ..core.errors import ConfigError
     from .checks import positive, writable_file
     if min(args.size) < 16:
-        raise ConfigError(f'--size must be at least 16 16 cells, got {args.size[0]} '
+        raise ConfigError(f'--size must be at least 16 x 16 cells, got {args.size[0]} x '
                           f'{args.size[1]}')
     positive(args.resolution, '--resolution', 'm')
     writable_file(args.out, '--out')
