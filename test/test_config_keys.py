@@ -1,7 +1,9 @@
 """Config files: node sections, unknown keys, and values refused where they make no sense."""
 
+from dataclasses import fields
+
 from booby_inspection.core.config import coerce, load_ros_params, MissionConfig
-from booby_inspection.core.config_keys import known_keys, NODE_KEYS
+from booby_inspection.core.config_keys import known_keys, NODE_KEYS, PLANNER_KEYS
 from booby_inspection.core.errors import ConfigError
 import pytest
 
@@ -19,6 +21,14 @@ def test_node_keys_are_what_the_nodes_declare():
     declared = set().union(*(set(p) for p in node_params().values()))
     declared -= set(MISSION_PARAMS) | {'use_sim_time'}
     assert declared == set(NODE_KEYS)
+
+
+def test_planner_keys_are_the_planners_fields():
+    from booby_inspection.core.planners.aco import AcoParams
+    from booby_inspection.core.planners.pso import PsoParams
+    names = {f'{prefix}.{f.name}' for prefix, cls in (('aco', AcoParams), ('pso', PsoParams))
+             for f in fields(cls)}
+    assert names == set(PLANNER_KEYS)
 
 
 def test_bundled_configs_pass(repo_root):

@@ -70,9 +70,14 @@ def scheduler_answers(address, timeout_s=SCHEDULER_TIMEOUT_S):
     """
     Check a TCP connection to Dask scheduler ``address`` opens within ``timeout_s`` (blocks).
 
+    Only ``tcp://`` and ``tls://`` addresses (or ``HOST:PORT``) are probed; others
+    (``inproc://``, ``ucx://``) are left to Dask.
+
     :raises ConfigError: for an address without host and port, or one that does not answer.
     """
     parts = urlsplit(address if '://' in address else f'tcp://{address}')
+    if parts.scheme not in ('tcp', 'tls'):
+        return
     try:
         host, port = parts.hostname, parts.port
     except ValueError:

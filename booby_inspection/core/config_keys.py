@@ -4,8 +4,9 @@ The parameter names a mission config file may hold, and the check that refuses o
 A key no node and no planner reads is almost always a typo (``uav: 4`` for
 ``uavs: 4``) that would otherwise be silently ignored, by the CLI and by rclpy
 alike; it is an error, with the closest known name suggested. The names of the
-nodes' own parameters are listed here (the core does not import rclpy);
-test/test_config_keys.py checks the list against what the nodes declare.
+nodes' own parameters and of the planners' are listed here (the core does not import
+rclpy, and a uav process does not import the planners' scipy);
+test/test_config_keys.py checks both lists against what nodes and planners declare.
 """
 
 from dataclasses import fields
@@ -26,6 +27,12 @@ NODE_KEYS = frozenset({
     'trace_file', 'turn_timeout',
     'fleet_file', 'uav_name', 'fault_injection', 'exit_at_decision', 'hang_at_decision',
 })
+# The baseline planners' parameters (AcoParams, PsoParams fields).
+PLANNER_KEYS = frozenset({
+    'aco.alpha', 'aco.ants', 'aco.balance_slack', 'aco.beta', 'aco.candidates',
+    'aco.max_iterations', 'aco.patience', 'aco.q', 'aco.rho', 'aco.split',
+    'pso.init', 'pso.max_iterations', 'pso.particles', 'pso.patience',
+})
 # Parameters every rclpy node has.
 ROS_KEYS = frozenset({'use_sim_time', 'start_type_description_service'})
 ROS_PREFIXES = ('qos_overrides.',)
@@ -34,12 +41,7 @@ ROS_PREFIXES = ('qos_overrides.',)
 def known_keys():
     """Return every parameter name a config file may hold (flat, ``aco.alpha`` style)."""
     from .config import MissionConfig
-    from .planners.aco import AcoParams
-    from .planners.pso import PsoParams
-    names = {f.name for f in fields(MissionConfig)} | NODE_KEYS | ROS_KEYS
-    for prefix, cls in (('aco', AcoParams), ('pso', PsoParams)):
-        names |= {f'{prefix}.{f.name}' for f in fields(cls)}
-    return names
+    return {f.name for f in fields(MissionConfig)} | NODE_KEYS | PLANNER_KEYS | ROS_KEYS
 
 
 def check_keys(path, params):

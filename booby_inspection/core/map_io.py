@@ -26,9 +26,12 @@ REQUIRED_KEYS = ('image', 'resolution', 'origin', 'negate', 'occupied_thresh', '
 IMAGE_SUFFIXES = ('.pgm', '.png', '.bmp', '.jpg', '.jpeg', '.tif', '.tiff')
 
 
-def load_map(yaml_path):
+def load_map(yaml_path, lint=True):
     """
     Load a map from a nav2 map YAML file (blocks on file I/O).
+
+    :param lint: warn when the map looks like a building's occupancy map
+        (:mod:`.map_lint`; imports scipy, which a uav process does without).
 
     :raises MapError: with a one-line reason for any unreadable or invalid input.
 
@@ -52,7 +55,8 @@ def load_map(yaml_path):
     occupied = nav2_image.pipe_cells(values, mode, occupied_thresh)
     name = os.path.splitext(os.path.basename(yaml_path))[0]
     pipe_map = PipeMap(occupied, resolution=resolution, origin=origin, name=name)
-    check_layout(yaml_path, occupied, values == nav2_image.UNKNOWN)
+    if lint:
+        check_layout(yaml_path, occupied, values == nav2_image.UNKNOWN)
     return pipe_map
 
 

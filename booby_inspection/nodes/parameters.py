@@ -128,6 +128,11 @@ def with_depot(config):
 
 
 def load_mission_map(config):
-    """Load the PipeMap of ``config.map`` (blocks on file I/O)."""
+    """
+    Load the PipeMap of ``config.map`` (blocks on file I/O).
+
+    Without the occupancy-map warning (``mission`` gives it before the nodes start, and
+    a uav process does without scipy); an origin yaw is still warned of.
+    """
     from ..core.map_io import load_map
-    return load_map(resolve_path(config.map))
+    return load_map(resolve_path(config.map), lint=False)
