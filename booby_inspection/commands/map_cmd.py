@@ -4,7 +4,6 @@ from ..core.config import MissionConfig, resolve_path
 from ..core.defects import load_presets, make_scenario
 from ..core.map_io import load_map, save_map
 from ..core.pipe_map import check_depot, check_reachable, farthest_cell
-from ..core.sprinkler import generate_sprinkler_map
 
 HELP = 'generate a sprinkler floor map, print map statistics, or render a map to PNG'
 
@@ -73,6 +72,7 @@ def _generate(args):
                           f'{args.size[1]}')
     positive(args.resolution, '--resolution', 'm')
     writable_file(args.out, '--out')
+    from ..core.sprinkler import generate_sprinkler_map     # scipy.ndimage: only here
     pipe_map, depot = generate_sprinkler_map(args.size[0], args.size[1], args.resolution,
                                              args.seed)
     check_reachable(pipe_map, depot, default_range_m())

@@ -23,8 +23,6 @@ import json
 import os
 
 import numpy as np
-from scipy.signal import fftconvolve
-from scipy.spatial import cKDTree
 
 from .errors import ScenarioError
 from .yaml_file import read_yaml
@@ -241,6 +239,7 @@ def make_scenario(pipe_map, severity='advanced', seed=0, presets=None):
                             f'{pipe_map.name!r} has only {n} network cells')
     rng = np.random.default_rng(int(seed))
     cells = pipe_map.cells.astype(float)
+    from scipy.spatial import cKDTree     # here: scipy.signal and .spatial cost ~1 s
     tree = cKDTree(cells)
     free = np.ones(n, dtype=bool)
     hotspots, defects, owner = [], [], []
@@ -276,6 +275,7 @@ def _draw_centre(rng, pipe_map, tree, free, taken, per_hot, radius, severity, k)
     disc = (yy ** 2 + xx ** 2 <= radius ** 2).astype(float)
     grid = np.zeros(pipe_map.shape)
     grid[pipe_map.cells[free, 0], pipe_map.cells[free, 1]] = 1.0
+    from scipy.signal import fftconvolve  # to import, which a CLI error need not pay
     counts = np.rint(fftconvolve(grid, disc, mode='same'))[pipe_map.cells[:, 0],
                                                            pipe_map.cells[:, 1]]
     ok = counts >= per_hot
