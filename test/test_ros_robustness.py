@@ -185,7 +185,8 @@ CALLBACKS = {
     'central_control': ('on_log', 'on_decision'),
     'metrics': ('on_zones', 'on_log', 'on_detection', 'on_summary'),
 }
-ON_OWN_TOPIC = ('intake.on_decision', 'intake.on_heartbeat', 'intake.on_arrival')  # + sender
+# Called with the sender's index too (the UAV whose own topic the message came on).
+ON_OWN_TOPIC = ('intake.on_decision', 'intake.on_heartbeat', 'intake.on_arrival', 'on_decision')
 
 
 @pytest.mark.parametrize('node_name', sorted(CALLBACKS))
@@ -202,7 +203,9 @@ def test_every_callback_survives_hostile_input(fleet_nodes, node_name):  # noqa:
         before = node.diag.rejected
         sender = (0,) if which in ON_OWN_TOPIC else ()
         callback = functools.reduce(getattr, which.split('.'), node)
+        errors = node.diag.handler_errors
         callback(String(data=text), *sender)      # must not raise
+        assert node.diag.handler_errors == errors, (which, text, node.diag.last)  # no bug
         after = node.diag.rejected
         try:
             data = rp.decode(text)
@@ -214,3 +217,14 @@ def test_every_callback_survives_hostile_input(fleet_nodes, node_name):  # noqa:
         assert before <= after <= before + max(1, n + 1)
     check()
     assert not (node_name == 'world' and world.error)
+
+
+@pytest.mark.parametrize('payload', [{'type': 'ready', 'node': []},
+                                     {'type': 'ready', 'node': 'uav', 'uav': {'a': 1}}])
+def test_a_name_that_is_not_a_string_is_a_rejection_not_a_bug(fleet_nodes, payload):  # noqa: F811
+    """The fuzz test's first find: a list as a node name raised inside the start-up gate."""
+    world = fleet_nodes['world']
+    before = world.diag.counts.get('malformed', 0)
+    world.gate.on_ready(String(data=json.dumps(dict(payload, v=rp.VERSION))))
+    assert world.diag.handler_errors == 0
+    assert world.diag.counts.get('malformed', 0) == before + 1

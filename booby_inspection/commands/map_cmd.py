@@ -4,7 +4,6 @@ from ..core.config import MissionConfig, resolve_path
 from ..core.defects import load_presets, make_scenario
 from ..core.map_io import load_map, save_map
 from ..core.pipe_map import check_depot, check_reachable, farthest_cell
-from ..core.sprinkler import generate_sprinkler_map
 
 HELP = 'generate a sprinkler floor map, print map statistics, or render a map to PNG'
 
@@ -66,6 +65,14 @@ def run(args):
 
 
 def _generate(args):
+    from ..core.errors import ConfigError
+    from .checks import positive, writable_file
+    if min(args.size) < 16:
+        raise ConfigError(f'--size must be at least 16 x 16 cells, got {args.size[0]} x '
+                          f'{args.size[1]}')
+    positive(args.resolution, '--resolution', 'm')
+    writable_file(args.out, '--out')
+    from ..core.sprinkler import generate_sprinkler_map     # scipy.ndimage: only here
     pipe_map, depot = generate_sprinkler_map(args.size[0], args.size[1], args.resolution,
                                              args.seed)
     check_reachable(pipe_map, depot, default_range_m())
@@ -106,7 +113,9 @@ def _info(args):
 
 
 def _render(args):
+    from .checks import writable_file
     pipe_map = load_map(resolve_path(args.map))
+    writable_file(args.out, '--out')
     depot = check_depot(pipe_map, args.depot) if args.depot is not None else None
     scenario = None
     if args.severity:

@@ -28,6 +28,7 @@ import time
 
 from ..core.config import default_config_path, MissionConfig, resolve_path
 from ..core.errors import ConfigError
+from ..progress import add_progress_option, CellProgress, LogProgress, wanted
 
 HELP = 'run the multi-node ROS 2 mission (central_control, world, metrics, one uav per UAV)'
 
@@ -105,6 +106,7 @@ def add_arguments(parser):
                              'and land); then they are stopped (default 5, 60 with crazyswarm)')
     parser.add_argument('--no-png', action='store_true', help='do not draw mission.png')
     parser.add_argument('--quiet', action='store_true', help='print only the summary')
+    add_progress_option(parser)
 
 
 def _pdeathsig():
@@ -239,30 +241,28 @@ def _tail(path, lines=15):
 
 def run(args):
     """Run the mission; returns the exit status (blocks until it ends)."""
+    from .checks import writable_folder
+    from .mission_checks import check_options, parse_node_params
+    check_options(args)
     config_path = resolve_path(args.config) if args.config else default_config_path()
     depot = tuple(args.depot) if args.depot else None
     cfg = MissionConfig.load(config_path, uavs=args.uavs, map=args.map, depot=depot,
                              seed=args.seed, severity=args.severity)
-    from ..core.energy import EnergyModel
-    from ..core.map_io import load_map
-    from ..core.pipe_map import check_depot, check_reachable
+    from ..core.mission_setup import load_mission
     from ..nodes.parameters import with_depot
     from ..ros_protocol import load_fleet
     cfg = with_depot(cfg)
     map_path = resolve_path(cfg.map)
-    pipe_map = load_map(map_path)
-    check_depot(pipe_map, cfg.depot)
-    check_reachable(pipe_map, cfg.depot, EnergyModel.from_config(cfg).max_radius)
+    pipe_map = load_mission(cfg).map      # map, depot, range and defect scenario checked
     fleet_path = resolve_path(args.fleet)
     names = load_fleet(fleet_path, cfg.uavs)
-    out = os.path.abspath(args.out)
+    extra = parse_node_params(args.node_param, names)
+    out = os.path.abspath(writable_folder(args.out, '--out'))
     result_path = os.path.join(out, 'result.json')
     if os.path.exists(result_path):
         os.remove(result_path)
     env = dict(os.environ)
     if args.domain_id is not None:
-        if not 0 <= args.domain_id <= 232:
-            raise ConfigError(f'--domain-id must be in 0..232, got {args.domain_id}')
         env['ROS_DOMAIN_ID'] = str(args.domain_id)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     if not args.shm:
@@ -287,11 +287,7 @@ def run(args):
         f'ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}; logs in {out}/logs')
     procs = MissionProcesses(out, env)
     procs.enclaves = args.enclaves
-    for spec in args.node_param:
-        node, sep, param = spec.partition(':')
-        if not sep or ':=' not in param:
-            raise ConfigError(f'--node-param {spec!r}: expected NODE:NAME:=VALUE')
-        procs.extra.setdefault(node, []).extend(['-p', param])
+    procs.extra = extra
     journal = os.path.join(out, 'journal.log')
     resuming = 'false'
     if args.resume:
@@ -305,6 +301,8 @@ def run(args):
             shutil.copyfile(source, journal)
         resuming = 'true'
     t0 = time.monotonic()
+    shown = wanted(args) and (args.progress or not args.quiet)
+    progress = LogProgress(procs.log_path('world'), CellProgress('mission', shown))
     server = ('crazyflie_server',) if realtime and args.server == 'standin' else ()
     try:
         if server:
@@ -381,12 +379,16 @@ def run(args):
                 print(f'[mission] error: the mission did not end within {args.timeout:g} s; '
                       'every node was stopped', file=sys.stderr)
                 return 1
+            progress.poll()
             time.sleep(0.1)
     except KeyboardInterrupt:
         print('[mission] interrupted: stopping every node', file=sys.stderr, flush=True)
         procs.stop(last=server)
         return 130
     finally:
+        if procs.codes().get('world') == 0:        # every cell inspected
+            progress.bar(pipe_map.n_cells, pipe_map.n_cells)
+        progress.bar.close()
         procs.stop(last=server)
     codes = procs.codes()
     bad = [n for n in ('world', 'central_control', 'metrics') if codes[n] not in (0, None)]
@@ -434,17 +436,8 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog='mission', description=HELP)
     add_arguments(parser)
     args = parser.parse_args(argv)
-    try:
-        return run(args)
-    except ConfigError as exc:
-        print(f'mission: error: {exc}', file=sys.stderr)
-        return 2
-    except Exception as exc:  # noqa: B902 - BoobyInputError and friends: one line
-        from ..core.errors import BoobyInputError
-        if isinstance(exc, BoobyInputError):
-            print(f'mission: error: {exc}', file=sys.stderr)
-            return 2
-        raise
+    from ..cli import run_guarded
+    return run_guarded('mission', run, args)
 
 
 if __name__ == '__main__':

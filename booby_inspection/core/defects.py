@@ -23,8 +23,6 @@ import json
 import os
 
 import numpy as np
-from scipy.signal import fftconvolve
-from scipy.spatial import cKDTree
 
 from .errors import ScenarioError
 from .yaml_file import read_yaml
@@ -103,9 +101,9 @@ class DefectScenario:
     map_name: str = ''
 
     def __post_init__(self):
-        self.hotspots = np.asarray(self.hotspots, dtype=np.int64).reshape(-1)
-        self.defects = np.asarray(self.defects, dtype=np.int64).reshape(-1)
-        self.defect_hotspot = np.asarray(self.defect_hotspot, dtype=np.int64).reshape(-1)
+        self.hotspots = _indices(self.hotspots, 'hotspots')
+        self.defects = _indices(self.defects, 'defects')
+        self.defect_hotspot = _indices(self.defect_hotspot, 'defect_hotspot')
         if self.defects.shape != self.defect_hotspot.shape:
             raise ScenarioError('scenario: defects and defect_hotspot differ in length')
         if self.defects.size and np.any(np.diff(self.defects) <= 0):
@@ -155,8 +153,9 @@ class DefectScenario:
                        defects=data['defects'], defect_hotspot=data['defect_hotspot'],
                        n_cells=int(data.get('n_cells', 0)),
                        map_name=str(data.get('map_name', '')))
-        except (TypeError, ValueError):
-            raise ScenarioError('scenario fields must be numbers or lists of cell indices') \
+        except (TypeError, ValueError, OverflowError):
+            raise ScenarioError('scenario fields must be numbers, and hotspots, defects and '
+                                'defect_hotspot lists of cell indices (64-bit integers)') \
                 from None
 
     def check_map(self, pipe_map):
@@ -166,6 +165,24 @@ class DefectScenario:
                                 f'this map has {pipe_map.n_cells}')
         self.mask(pipe_map.n_cells)
         return self
+
+
+def _indices(values, what):
+    """Return ``values`` as an int64 array (N,); ScenarioError unless all are indices >= 0."""
+    try:
+        arr = np.asarray(values)
+        if arr.size and arr.dtype.kind not in 'iu':
+            if arr.dtype.kind != 'f' or not np.all(np.isfinite(arr)):
+                raise ValueError
+            if np.any(arr != np.round(arr)) or np.any(np.abs(arr) >= 2 ** 53):
+                raise ValueError
+        arr = arr.astype(np.int64).reshape(-1)
+    except (TypeError, ValueError, OverflowError):
+        raise ScenarioError(f'scenario: {what} must be a list of cell indices (integers), '
+                            f'got {str(values)[:60]}') from None
+    if arr.size and arr.min() < 0:
+        raise ScenarioError(f'scenario: {what} must be cell indices >= 0, got {int(arr.min())}')
+    return arr
 
 
 def save_scenario(scenario, path):
@@ -184,9 +201,14 @@ def load_scenario(path):
             data = json.load(f)
     except FileNotFoundError:
         raise ScenarioError(f'scenario file not found: {path}') from None
+    except RecursionError:
+        raise ScenarioError(f'cannot read scenario {path}: nested too deeply') from None
     except (OSError, ValueError) as exc:
         raise ScenarioError(f'cannot read scenario {path}: {" ".join(str(exc).split())}') from None
-    return DefectScenario.from_dict(data)
+    try:
+        return DefectScenario.from_dict(data)
+    except ScenarioError as exc:
+        raise ScenarioError(f'{path}: {exc}') from None
 
 
 def resolve_preset(severity, presets=None):
@@ -217,6 +239,7 @@ def make_scenario(pipe_map, severity='advanced', seed=0, presets=None):
                             f'{pipe_map.name!r} has only {n} network cells')
     rng = np.random.default_rng(int(seed))
     cells = pipe_map.cells.astype(float)
+    from scipy.spatial import cKDTree     # here: scipy.signal and .spatial cost ~1 s
     tree = cKDTree(cells)
     free = np.ones(n, dtype=bool)
     hotspots, defects, owner = [], [], []
@@ -252,6 +275,7 @@ def _draw_centre(rng, pipe_map, tree, free, taken, per_hot, radius, severity, k)
     disc = (yy ** 2 + xx ** 2 <= radius ** 2).astype(float)
     grid = np.zeros(pipe_map.shape)
     grid[pipe_map.cells[free, 0], pipe_map.cells[free, 1]] = 1.0
+    from scipy.signal import fftconvolve  # to import, which a CLI error need not pay
     counts = np.rint(fftconvolve(grid, disc, mode='same'))[pipe_map.cells[:, 0],
                                                            pipe_map.cells[:, 1]]
     ok = counts >= per_hot
