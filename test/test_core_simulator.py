@@ -39,7 +39,9 @@ def test_hand_worked_ota_two_uavs_on_a_line():
     assert m['avg_energy'] == pytest.approx(5.8 * 4.5 / 2)
     assert a.return_distance == pytest.approx(2.5) and b.return_distance == pytest.approx(2.0)
     assert result.makespan == pytest.approx(2.5)
-    assert result.bounds()['total_distance'] == pytest.approx(3 * 0.5)
+    assert result.bounds()['old_total_distance'] == pytest.approx(3 * 0.5)
+    # one UAV flying the line out is optimal: 2.5 m; the Held-Karp bound finds it
+    assert result.bounds()['total_distance'] == pytest.approx(2.5)
 
 
 def test_battery_swap_trip_is_flown_and_counted():

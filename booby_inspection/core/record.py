@@ -12,6 +12,7 @@ from typing import Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .bounds import network_bounds
 from .energy import EnergyModel
 from .flights import Leg
 from .result import MissionResult, UavTour
@@ -118,4 +119,6 @@ class MissionRecord:
             depot=list(self.depot), defects=defects, tours=self.tours,
             planning_time=float(planning_time), decision_time=float(decision_time),
             decisions=self.decisions, wall_time=float(wall_time),
-            makespan=float(self.makespan), config=config.as_dict())
+            makespan=float(self.makespan), config=config.as_dict(),
+            network_bounds=network_bounds(self.map.xy, self.depot_xy, self.map.resolution,
+                                          len(self.tours), self.energy_model))

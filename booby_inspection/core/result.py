@@ -12,9 +12,21 @@ seconds (s), metres (m), joules (J). Metrics (paper section 5.2):
   ``wall_time`` the whole run;
 - ``avg_energy``: total consumed energy over the tours / U.
 
-Lower bounds, so a reader sees how far a plan is from the physical limit:
-total distance >= (N - U) * cell size; makespan >= that / U / v; mean detection
-time >= mean over defects of (depot-to-defect distance / v).
+Lower bounds, so a reader sees how far a plan is from the physical limit
+(proofs in docs/bounds.md; ``network_bounds`` holds those computed from the
+network by :func:`~.bounds.network_bounds`):
+
+- ``total_distance``: the largest of the Held-Karp bound (a degree-constrained
+  MST with Lagrangian penalties), the battery-trip bound and the old bound;
+- ``makespan``: max(total bound / U, farthest cell's distance) / v;
+- ``mean_detection_time``: the bound on the mean inspection time over all cells,
+  which bounds the expected mean detection time of a planner blind to the defects
+  (a planner that searches around found defects may beat it);
+- ``mean_inspection_time``: the same bound, against the mean over all cells of
+  their inspection time (a bound for every planner);
+- ``old_total_distance`` = (N - U) * cell size, ``old_makespan`` = that / U / v and
+  ``old_mean_detection_time`` = mean over defects of depot-to-defect distance / v,
+  the weaker bounds of earlier versions.
 """
 
 from dataclasses import asdict, dataclass, field
@@ -67,6 +79,7 @@ class MissionResult:
     makespan: float        # s, time of the last inspection
     config: dict = field(default_factory=dict)
     schema: int = SCHEMA_VERSION
+    network_bounds: dict = field(default_factory=dict)   # bounds.network_bounds(): m, s
 
     # -- metrics -------------------------------------------------------------
     @property
@@ -80,6 +93,7 @@ class MissionResult:
         found = [t for t in times if t is not None and not math.isnan(t)]
         distances = [t.distance for t in self.tours]
         total = float(sum(distances))
+        inspected = [t for tour in self.tours for t in tour.times]
         return {
             'mean_detection_time': float(np.mean(found)) if found else float('nan'),
             'total_distance': total,
@@ -93,24 +107,51 @@ class MissionResult:
             'battery_swaps': int(sum(t.swaps for t in self.tours)),
             'return_distance': float(sum(t.return_distance for t in self.tours)),
             'mean_decision_us': 1e6 * self.decision_time / max(1, self.decisions),
+            'mean_inspection_time': float(np.mean(inspected)) if inspected else float('nan'),
         }
 
     def bounds(self) -> Dict[str, float]:
-        """Lower bounds of total distance (m), makespan (s) and mean detection time (s)."""
+        """
+        Lower bounds of total distance (m), makespan (s) and detection times (s).
+
+        Records without ``network_bounds`` (older files) fall back to the old bounds.
+        """
         dist = max(0, self.n_cells - self.n_uavs) * self.cell_size
         depot_detect = [d['depot_distance'] / self.speed for d in self.defects]
-        return {
-            'total_distance': dist,
-            'makespan': dist / max(1, self.n_uavs) / self.speed,
-            'mean_detection_time': float(np.mean(depot_detect)) if depot_detect else 0.0,
+        old = {
+            'old_total_distance': dist,
+            'old_makespan': dist / max(1, self.n_uavs) / self.speed,
+            'old_mean_detection_time': float(np.mean(depot_detect)) if depot_detect else 0.0,
         }
+        net = self.network_bounds or {}
+        out = {
+            'total_distance': max(dist, net.get('total_distance', 0.0)),
+            'makespan': max(old['old_makespan'], net.get('makespan', 0.0)),
+            'mean_detection_time': net.get('mean_inspection_time',
+                                           old['old_mean_detection_time']),
+        }
+        for key in ('total_distance_held_karp', 'total_distance_trips',
+                    'mean_inspection_time'):
+            if key in net:
+                out[key] = net[key]
+        out.update(old)
+        return out
 
     def bound_ratios(self) -> Dict[str, float]:
-        """Metric / lower bound for each bounded metric (>= 1; 1 is the physical limit)."""
+        """
+        Metric / lower bound for each bound (>= 1; 1 is the physical limit).
+
+        Keys are the bounds' names; ``old_*`` and the parts of the total distance
+        bound (``total_distance_held_karp``, ``total_distance_trips``) divide the
+        metric they bound.
+        """
         m = self.metrics()
         out = {}
         for name, bound in self.bounds().items():
-            out[name] = m[name] / bound if bound > 0 else float('nan')
+            metric = name[len('old_'):] if name.startswith('old_') else name
+            if metric.startswith('total_distance'):
+                metric = 'total_distance'
+            out[name] = m[metric] / bound if bound > 0 else float('nan')
         return out
 
     def differences(self, other: 'MissionResult', rel_tol: float = 1e-9,
