@@ -50,6 +50,8 @@ setup(
         'Pillow>=9.0',
         'tqdm>=4.60',
         'orjson>=3.9',      # optional at run time: the ROS protocol falls back to json
+        'elkai>=2.0,<3',    # LKH-3 TSP heuristic for the minmax planner's giant tour
+                            # (see core/planners/giant_tour.py for why this solver)
     ],
     extras_require={
         'test': [

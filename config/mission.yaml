@@ -33,6 +33,11 @@
       balance_slack: 1.0               # m, concurrent split only
       max_iterations: 1000
       patience: 30                     # stop after this many iterations without improvement
+    minmax:                            # beyond the paper; see docs/planners.md
+      tsp_trials: 3                    # LKH trials for the giant tour (~0.4 s each / 10k cells)
+      tours: 2                         # giant tours tried (LKH seeds); the best plan is flown
+      search_radius: 0.0               # m searched first around a found defect (0: off)
+      tolerance: 0.001                 # relative precision of the min-max split
     pso:
       particles: 0                     # 0 = U
       init: nn                         # nn (nearest-neighbour seeded) | random (paper)

@@ -23,7 +23,7 @@ def _schedule(rng, uavs, losses, horizon):
 
 @settings(max_examples=40, deadline=None)
 @given(seed=st.integers(0, 10_000), uavs=st.integers(2, 8),
-       planner=st.sampled_from(['booby', 'ota', 'random', 'aco', 'pso']),
+       planner=st.sampled_from(['booby', 'ota', 'random', 'aco', 'pso', 'minmax']),
        delay=st.sampled_from([0.0, 2.0, 30.0]), data=st.data())
 def test_survivors_inspect_everything_exactly_once(seed, uavs, planner, delay, data):
     pipe_map, depot = line_map(seed, 24, 24, 6)

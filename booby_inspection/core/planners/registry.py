@@ -7,6 +7,7 @@ the ROS nodes all go through it, so a planner name means the same everywhere.
 
 from .aco import AcoPolicy
 from .booby import BoobyPolicy
+from .minmax import MinmaxPolicy
 from .opportunistic import OpportunisticPolicy
 from .pso import PsoPolicy
 from .random_walk import RandomPolicy
@@ -31,6 +32,7 @@ PLANNERS = {
     'aco': AcoPolicy,
     'pso': PsoPolicy,
     'booby': _booby,
+    'minmax': MinmaxPolicy,
 }
 
 

@@ -1,0 +1,70 @@
+"""
+A short closed tour through the depot and every network cell (ROS-free).
+
+The tour comes from LKH-3, Helsgaun's Lin-Kernighan heuristic, through the
+``elkai`` package (a self-contained build of LKH-3 in a Python extension: no
+binary to install, no files written). Among the PyPI options it was chosen
+because it reaches within a few per cent of the Held-Karp bound on the
+11,377-cell default map in about 3 s, where OR-Tools' routing search needs
+minutes at that size and matrix-based solvers (fast-tsp, python-tsp) need an
+N x N matrix (about 1 GB here). LKH is given a quadrant candidate set (the
+alpha-nearness ascent is too slow for this budget), a greedy first tour,
+3-opt basic moves and a few trials; the same seed gives the same tour (every
+``uav`` node plans alone and must find the plan the others find).
+
+Coordinates are passed in centimetres, rounded (LKH's EUC_2D metric); tours
+are scored in metres by the callers, so the rounding only steers the search.
+"""
+
+import numpy as np
+
+from .plan_tools import nearest_neighbour_order
+
+_SCALE = 100.0          # LKH works on integer distances: metres -> centimetres
+_SMALL = 8              # fewer nodes: the nearest-neighbour order is used
+
+
+def lkh_tour(pts: np.ndarray, trials: int = 3, seed: int = 1,
+             candidates: int = 5) -> np.ndarray:
+    """
+    Return a closed tour (int array, a permutation of 0..n-1 starting at node 0) through ``pts``.
+
+    :param pts: float array (n, 2), metric points (m); node 0 is the depot.
+    :param trials: LKH trials (about 0.4 s each on 10,000 nodes, after a set-up of
+        about 1 s); a trial count, not a time limit, so the tour is reproducible.
+    :param seed: LKH's random seed.
+    :param candidates: candidate edges per node (quadrant neighbours).
+    """
+    from elkai import _elkai
+    pts = np.asarray(pts, dtype=float).reshape(-1, 2)
+    n = pts.shape[0]
+    params = (f'RUNS = 1\nMAX_TRIALS = {max(1, int(trials))}\nCANDIDATE_SET_TYPE = QUADRANT\n'
+              f'MAX_CANDIDATES = {int(candidates)}\nSUBGRADIENT = NO\n'
+              'INITIAL_TOUR_ALGORITHM = GREEDY\nMOVE_TYPE = 3\n'
+              f'SEED = {int(seed) % 2147483647 or 1}\n'
+              'TRACE_LEVEL = 0\nPROBLEM_FILE = :stdin:\n')
+    scaled = np.rint((pts - pts.min(axis=0)) * _SCALE).astype(np.int64)
+    lines = '\n'.join(f'{i + 1} {x} {y}' for i, (x, y) in enumerate(scaled.tolist()))
+    problem = (f'TYPE : TSP\nDIMENSION : {n}\nEDGE_WEIGHT_TYPE : EUC_2D\n'
+               f'NODE_COORD_SECTION\n{lines}\nEOF\n')
+    order = np.asarray(_elkai.solve_problem(params, problem), dtype=np.int64) - 1
+    start = int(np.flatnonzero(order == 0)[0])
+    return np.roll(order, -start)
+
+
+def giant_order(pipe_map, depot, depot_xy, trials: int = 3,
+                seed: int = 1) -> np.ndarray:
+    """
+    Return every network cell (int array N) in the order of a short tour from the depot.
+
+    The closed tour depot -> cells -> depot is LKH's (nearest-neighbour order for
+    fewer than 8 cells); of its two directions, the one whose first cell is the
+    nearer to the depot is returned.
+    """
+    n = pipe_map.n_cells
+    if n + 1 < _SMALL:
+        return nearest_neighbour_order(pipe_map, depot)
+    pts = np.vstack([np.asarray(depot_xy, dtype=float).reshape(1, 2), pipe_map.xy])
+    tour = lkh_tour(pts, trials=trials, seed=seed)[1:] - 1
+    back = np.hypot(*(pipe_map.xy[tour[[0, -1]]] - np.asarray(depot_xy)).T)
+    return tour if back[0] <= back[1] else tour[::-1].copy()
