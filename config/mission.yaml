@@ -33,6 +33,7 @@
       balance_slack: 1.0               # m, concurrent split only
       max_iterations: 1000
       patience: 30                     # stop after this many iterations without improvement
+      balance: flown                   # giant split: flown (swap trips included) | length
     minmax:                            # beyond the paper; see docs/planners.md
       tsp_trials: 3                    # LKH trials for the giant tour (~0.4 s each / 10k cells)
       tours: 2                         # giant tours tried (LKH seeds); the best plan is flown
@@ -43,3 +44,4 @@
       init: nn                         # nn (nearest-neighbour seeded) | random (paper)
       max_iterations: 1000
       patience: 30
+      balance: flown                   # giant split: flown (swap trips included) | length

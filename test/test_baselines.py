@@ -4,7 +4,8 @@ from booby_inspection.core.config import MissionConfig
 from booby_inspection.core.energy import EnergyModel
 from booby_inspection.core.errors import ConfigError
 from booby_inspection.core.planners.aco import AcoParams, AcoPolicy, AntSystem
-from booby_inspection.core.planners.plan_tools import split_balanced, StopRule, tour_length
+from booby_inspection.core.planners.plan_tools import (plan_lengths, split_balanced, StopRule,
+                                                       tour_length)
 from booby_inspection.core.planners.pso import PsoParams, PsoPolicy, SwapVelocity
 from booby_inspection.core.planners.registry import make_planner, PLANNERS
 from booby_inspection.core.policy import PlanPolicy
@@ -46,7 +47,24 @@ def test_world_invariants(name, seed, uavs, factor):
         assert [list(t.cells) for t in result.tours] == plans
         flat = np.concatenate([np.asarray(p, dtype=np.int64) for p in plans])
         assert np.array_equal(np.sort(flat), np.arange(pipe_map.n_cells))
-        assert result.metrics()['total_distance'] == pytest.approx(policy.best_cost, rel=1e-9)
+        lengths = plan_lengths(plans, pipe_map.xy, pipe_map.cell_to_xy(*depot), em)
+        assert result.metrics()['total_distance'] == pytest.approx(lengths.sum(), rel=1e-9)
+
+
+@pytest.mark.parametrize('name', ['aco', 'pso'])
+@pytest.mark.parametrize('seed', [0, 3])
+def test_flown_balance_shortens_the_longest_tour(name, seed):
+    # balance=length flies the search's best plan; balance=flown re-cuts that giant
+    # tour by flown length: never a longer longest tour.
+    pipe_map, depot, defects, cfg = _mission(seed, 4, 1.2)
+    out = {}
+    for balance in ('length', 'flown'):
+        policy = make_planner(name, dict(FAST, **{f'{name}.balance': balance}))
+        result = run_mission(pipe_map, depot, defects, policy, cfg)
+        out[balance] = result.metrics()['max_tour_length']
+        if balance == 'length':
+            assert result.metrics()['total_distance'] == pytest.approx(policy.best_cost)
+    assert out['flown'] <= out['length'] + 1e-9
 
 
 @pytest.mark.parametrize('factor', [1.05, 1.5, 4.0])

@@ -42,6 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .flown_split import rebalance
 from .plan_tools import (nearest_neighbour_order, OfflinePlanPolicy, plan_lengths, PlanSearch,
                          read_params, SearchParams, split_balanced, StopRule)
 from ..errors import ConfigError
@@ -358,4 +359,7 @@ class AcoPolicy(OfflinePlanPolicy):
         """Run the Ant System on ``ctx`` (seeded from ``ctx.rng``)."""
         search = AntSystem(ctx.map, ctx.depot_xy, ctx.energy, ctx.n_uavs, self.params,
                            ctx.rng, ctx.depot)
-        return search.run()
+        plans, rule = search.run()
+        if self.params.split == 'giant' and self.params.balance == 'flown':
+            plans = rebalance(plans, ctx.map.xy, ctx.depot_xy, ctx.energy)
+        return plans, rule

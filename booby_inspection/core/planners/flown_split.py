@@ -104,3 +104,24 @@ def split_flown(order, xy, depot_xy, energy_model, n_parts: int,
             hi, best = mid, cuts
     pieces = np.split(order, [stop for stop, _ in best[:-1]])
     return [p[::-1].copy() if flip else p for p, (_, flip) in zip(pieces, best)]
+
+
+def rebalance(plans, xy, depot_xy, energy_model) -> List[np.ndarray]:
+    """
+    Re-cut a plan made of consecutive pieces of one giant tour by flown length.
+
+    The pieces are joined back into their giant tour and cut again by
+    :func:`split_flown` (pieces may be flown from either end); the new plan is
+    returned when its longest flown tour is shorter, else the old one.
+    """
+    plans = [np.asarray(p, dtype=np.int64) for p in plans]
+    if len(plans) <= 1:
+        return plans
+    order = np.concatenate(plans)
+    new = split_flown(order, xy, depot_xy, energy_model, len(plans), reverse=True)
+
+    def longest(pl):
+        return max(flight_profile(xy[p], depot_xy, energy_model)[0] if p.size else 0.0
+                   for p in pl)
+
+    return new if longest(new) < longest(plans) else plans

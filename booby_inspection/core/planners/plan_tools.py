@@ -206,14 +206,27 @@ def read_params(cls, prefix, params):
     return cls(**values).validate()
 
 
+BALANCES = ('flown', 'length')
+
+
 @dataclass
 class SearchParams:
-    """Stop rule shared by ACO and PSO (paper section 5.1)."""
+    """
+    Stop rule shared by ACO and PSO (paper section 5.1), and how their giant tour is cut.
+
+    ``balance``: 'flown' (default) re-cuts the best giant tour at the end so the
+    UAVs' *flown* lengths, battery-swap trips included, are balanced
+    (:func:`.flown_split.rebalance`); 'length' keeps the cut by along-tour length.
+    """
 
     max_iterations: int = 1000
     patience: int = 30
+    balance: str = 'flown'
 
     def _check(self, prefix):
+        if self.balance not in BALANCES:
+            raise ConfigError(f'{prefix}.balance must be one of {", ".join(BALANCES)}, '
+                              f'got {self.balance!r}')
         if self.max_iterations < 1:
             raise ConfigError(f'{prefix}.max_iterations must be >= 1, got {self.max_iterations}')
         if self.patience < 1:

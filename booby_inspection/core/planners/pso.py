@@ -37,6 +37,7 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
+from .flown_split import rebalance
 from .plan_tools import (nearest_neighbour_order, OfflinePlanPolicy, plan_lengths, PlanSearch,
                          read_params, SearchParams, split_balanced, StopRule)
 from ..errors import ConfigError
@@ -212,4 +213,7 @@ class PsoPolicy(OfflinePlanPolicy):
         """Run the discrete PSO on ``ctx`` (seeded from ``ctx.rng``)."""
         search = DiscretePso(ctx.map, ctx.depot_xy, ctx.energy, ctx.n_uavs, self.params,
                              ctx.rng, ctx.depot)
-        return search.run()
+        plans, rule = search.run()
+        if self.params.balance == 'flown':
+            plans = rebalance(plans, ctx.map.xy, ctx.depot_xy, ctx.energy)
+        return plans, rule
