@@ -13,7 +13,7 @@ HELP = 'fly one mission in-process with a chosen planner; print metrics, write J
 def add_arguments(parser):
     """Register the options of ``run``."""
     parser.add_argument('--planner', default='booby',
-                        help='booby, aco, pso, ota or random (default: booby)')
+                        help='booby, minmax, aco, pso, ota or random (default: booby)')
     parser.add_argument('--uavs', type=int, help='fleet size U (default: config uavs)')
     parser.add_argument('--severity', help='defect preset: simple, average, advanced or a '
                         'custom one of the scenarios file (default: config severity)')
