@@ -151,3 +151,13 @@ def test_bad_parameters_are_config_errors(key, value):
 
 def test_parameters_are_read_from_the_flat_dict():
     assert MinmaxParams.from_params({'minmax.tours': 1}).tours == 1
+
+
+def test_polish_flies_a_line_from_its_near_end():
+    # Ten cells on a line east of the depot: out along the line is 5 m; from the far
+    # end it is 10 m. Given either order, the polish flies 5 m.
+    xy = np.array([[0.5 * i, 0.0] for i in range(1, 11)])
+    em = EnergyModel()
+    for piece in (np.arange(10), np.arange(10)[::-1].copy()):
+        out = polish_piece(piece, xy, np.zeros(2), em)
+        assert flight_profile(xy[out], np.zeros(2), em)[0] == pytest.approx(5.0)
