@@ -83,6 +83,8 @@ def main(argv=None):
     ap.add_argument('--uavs', type=int, nargs='+', default=[2, 8, 16])
     ap.add_argument('--severity', default='advanced')
     ap.add_argument('--seed', type=int, default=1)
+    ap.add_argument('--only', nargs='+', metavar='LABEL',
+                    help='fly only the instances with these labels (e.g. sprinkler_300x500_s3)')
     ap.add_argument('--params', nargs='*', default=[], metavar='KEY=VALUE',
                     help='planner parameter overrides, e.g. aco.balance=length')
     args = ap.parse_args(argv)
@@ -91,6 +93,8 @@ def main(argv=None):
         key, value = kv.split('=', 1)
         params[key] = value
     for label, pipe_map, depot in instances(args.instances):
+        if args.only and label not in args.only:
+            continue
         defects = make_scenario(pipe_map, args.severity, args.seed).defects
         print(f'\n== {label}: {pipe_map.n_cells} cells, depot {tuple(depot)}, '
               f'{args.severity}, seed {args.seed}', flush=True)
