@@ -24,9 +24,6 @@ from booby_inspection.core.planners.plan_tools import plan_lengths
 from booby_inspection.core.planners.registry import make_planner
 from booby_inspection.core.simulator import run_mission
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_minmax import instances  # noqa: E402  (a sibling script)
-
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
@@ -37,6 +34,8 @@ def main(argv=None):
     ap.add_argument('--uavs', type=int, nargs='+', default=[2, 8, 16])
     ap.add_argument('--planners', nargs='+', default=['aco', 'pso'])
     args = ap.parse_args(argv)
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from bench_minmax import instances      # the sibling script's instances
     label, pipe_map, depot = next(instances([args.map]))
     params = load_ros_params(os.path.join(ROOT, 'config', 'mission.yaml'))
     print(f'{label}: {pipe_map.n_cells} cells, depot {tuple(depot)}')
