@@ -6,7 +6,9 @@ Beyond the paper (booby stays as published). Units: m, s, J.
 Plan (in ``reset``, well under a mission's time):
 
 1. short closed tours through the depot and every cell (LKH-3 with
-   ``minmax.tours`` seeds, :mod:`.giant_tour`);
+   ``minmax.tours`` seeds, :mod:`.giant_tour`), and the nearest-neighbour order
+   from the depot (it works outwards, which suits a depot in a corner: the
+   battery trips then go out and back instead of along a tour that wanders);
 2. for each tour and direction, cut it into U contiguous pieces minimising
    the longest *flown* piece, battery-swap detours included, a piece being flown
    from either end (:func:`.flown_split.split_flown`);
@@ -31,7 +33,7 @@ import numpy as np
 
 from .flown_split import split_flown
 from .giant_tour import giant_order
-from .plan_tools import plan_lengths, read_params
+from .plan_tools import nearest_neighbour_order, plan_lengths, read_params
 from .trips import polish_piece
 from ..errors import ConfigError
 from ..policy import FINISH, PlanPolicy
@@ -80,8 +82,10 @@ def plan_minmax(ctx, params: MinmaxParams) -> List[np.ndarray]:
     seeds = ctx.rng.integers(1, 2 ** 31 - 1, size=params.tours)
     orders = [giant_order(pipe_map, ctx.depot, depot_xy, params.tsp_trials, int(s))
               for s in seeds]
+    tours = [o for order in orders for o in (order, order[::-1].copy())]
+    tours.append(nearest_neighbour_order(pipe_map, ctx.depot))
     best, best_key = None, None
-    for tour in [o for order in orders for o in (order, order[::-1].copy())]:
+    for tour in tours:
         pieces = split_flown(tour, xy, depot_xy, em, u, params.tolerance, reverse=True)
         lengths = plan_lengths(pieces, xy, depot_xy, em)
         key = (round(float(lengths.max()), 6), float(lengths.sum()))
