@@ -134,3 +134,18 @@ def test_flown_missions_respect_the_bounds_and_the_new_ones_are_stronger(seed):
         assert ratios[key] >= 1.0 - 1e-9, key
     assert bounds['total_distance'] >= bounds['old_total_distance']
     assert bounds['total_distance_held_karp'] > bounds['old_total_distance']
+
+
+def test_held_karp_stays_below_a_flown_path_whatever_the_candidate_graph():
+    # With one candidate neighbour per cell the sparse MST is far above the true one;
+    # the bound is the exact (dense) MST at the penalties, so it stays below any plan,
+    # here one UAV flying the nearest-neighbour path from the depot.
+    rng = np.random.default_rng(5)
+    xy = rng.uniform(0, 20, size=(150, 2))
+    here, left, path = np.zeros(2), list(range(150)), 0.0
+    while left:
+        k = min(left, key=lambda c: np.hypot(*(xy[c] - here)))
+        path += float(np.hypot(*(xy[k] - here)))
+        here = xy[k]
+        left.remove(k)
+    assert held_karp_bound(xy, (0.0, 0.0), 1, neighbours=1) <= path
