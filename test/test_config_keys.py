@@ -25,8 +25,10 @@ def test_node_keys_are_what_the_nodes_declare():
 
 def test_planner_keys_are_the_planners_fields():
     from booby_inspection.core.planners.aco import AcoParams
+    from booby_inspection.core.planners.minmax import MinmaxParams
     from booby_inspection.core.planners.pso import PsoParams
-    names = {f'{prefix}.{f.name}' for prefix, cls in (('aco', AcoParams), ('pso', PsoParams))
+    names = {f'{prefix}.{f.name}' for prefix, cls in (('aco', AcoParams), ('pso', PsoParams),
+                                                        ('minmax', MinmaxParams))
              for f in fields(cls)}
     assert names == set(PLANNER_KEYS)
 

@@ -26,12 +26,15 @@ NODE_KEYS = frozenset({
     'stall_report', 'start_delay', 'start_timeout', 'status_rate', 'takeoff_duration',
     'trace_file', 'turn_timeout',
     'fleet_file', 'uav_name', 'fault_injection', 'exit_at_decision', 'hang_at_decision',
+    'arrival_timeout', 'drain_window', 'journal', 'journal_fsync_period', 'resume',
+    'exit_at_claim',
 })
-# The baseline planners' parameters (AcoParams, PsoParams fields).
+# The planners' parameters (AcoParams, PsoParams, MinmaxParams fields).
 PLANNER_KEYS = frozenset({
-    'aco.alpha', 'aco.ants', 'aco.balance_slack', 'aco.beta', 'aco.candidates',
+    'aco.alpha', 'aco.ants', 'aco.balance', 'aco.balance_slack', 'aco.beta', 'aco.candidates',
     'aco.max_iterations', 'aco.patience', 'aco.q', 'aco.rho', 'aco.split',
-    'pso.init', 'pso.max_iterations', 'pso.particles', 'pso.patience',
+    'pso.balance', 'pso.init', 'pso.max_iterations', 'pso.particles', 'pso.patience',
+    'minmax.search_radius', 'minmax.tolerance', 'minmax.tours', 'minmax.tsp_trials',
 })
 # Parameters every rclpy node has.
 ROS_KEYS = frozenset({'use_sim_time', 'start_type_description_service'})
