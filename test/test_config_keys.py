@@ -27,9 +27,8 @@ def test_planner_keys_are_the_planners_fields():
     from booby_inspection.core.planners.aco import AcoParams
     from booby_inspection.core.planners.minmax import MinmaxParams
     from booby_inspection.core.planners.pso import PsoParams
-    names = {f'{prefix}.{f.name}' for prefix, cls in (('aco', AcoParams), ('pso', PsoParams),
-                                                        ('minmax', MinmaxParams))
-             for f in fields(cls)}
+    planners = (('aco', AcoParams), ('pso', PsoParams), ('minmax', MinmaxParams))
+    names = {f'{prefix}.{f.name}' for prefix, cls in planners for f in fields(cls)}
     assert names == set(PLANNER_KEYS)
 
 

@@ -1,36 +1,23 @@
-"""A foreign writer on the start-up topics: floods, forged readies, forged zone tables."""
+"""A foreign writer on the start-up topics: floods, forged readies, forged zone and role tables."""
 
-import json
+import signal
+import subprocess
+import sys
+import time
 
 from booby_inspection import ros_protocol as rp
 from booby_inspection.core.planners.booby import initial_assignment
+from booby_inspection.core.result import MissionResult
 from booby_inspection.core.zoning import make_zones
+from forger import FORGED_PLANNING_S, Forger
 import pytest
 import rclpy
-from std_msgs.msg import String
+from test_ros_faults import SMALL
+from test_ros_mission import runner_cmd
 from test_ros_nodes import assert_same_mission, mission, reference
 from test_ros_robustness import fly
 
 pytestmark = pytest.mark.ros
-
-FORGED_PLANNING_S = 12345.0
-
-
-def forged_zones(pipe_map, planning_s=FORGED_PLANNING_S):
-    """Return a valid zone table (one zone) that is not central_control's."""
-    labels = [0] * pipe_map.n_cells
-    return rp.encode('zones', map=pipe_map.name, n_cells=pipe_map.n_cells, k=1, labels=labels,
-                     sizes=[pipe_map.n_cells], centroids=[[0.0, 0.0]], seed=1,
-                     checksum=rp.labels_checksum(labels), planning_s=planning_s, uavs=['cf1'])
-
-
-def malformed_zones(pipe_map, i):
-    """Return a zone table that decodes but is not valid (k = 1, labels not integers, ...)."""
-    n_cells = [-1, pipe_map.n_cells][i % 2]
-    return json.dumps({'v': rp.VERSION, 'type': 'zones', 'map': 'x', 'n_cells': n_cells,
-                       'k': 1, 'labels': ['a'] * pipe_map.n_cells, 'sizes': [], 'centroids': [],
-                       'seed': 1, 'checksum': '0' * 16, 'planning_s': FORGED_PLANNING_S,
-                       'uavs': []})
 
 
 def forged_roles(cfg, pipe_map, names):
@@ -45,38 +32,14 @@ def test_a_foreign_writer_cannot_stop_the_start_or_corrupt_the_record(ros_contex
     cfg, pipe_map, defects, names = mission('small', 4, seed=2)
     ref = reference(cfg, pipe_map, defects, names)
     intruder = rclpy.create_node('intruder', context=ros_context)
-    latched = rp.qos('latched')
-    zones_pub = intruder.create_publisher(String, rp.TOPIC_ZONES, latched)
-    ready_pub = intruder.create_publisher(String, rp.TOPIC_READY, latched)
-    roles_pub = intruder.create_publisher(String, rp.TOPIC_ROLES, latched)
-    roles = String(data=forged_roles(cfg, pipe_map, names))
-    roles_pub.publish(roles)
-    ticks, log_seen = [0], []
-    intruder.create_subscription(String, rp.TOPIC_LOG, log_seen.append, rp.qos('ordered'))
-
-    def vandalise():
-        ticks[0] += 1
-        started = bool(log_seen)        # it listens to the log: the mission has started
-        # before the start: a flood of tables that decode but are invalid, a valid role
-        # table that is not central's and a ready for cf1 with a wrong checksum; after it:
-        # also a valid zone table that is not central's
-        roles_pub.publish(roles)
-        for i in range(30):
-            zones_pub.publish(String(data=malformed_zones(pipe_map, ticks[0] + i)))
-        ready_pub.publish(String(data=rp.encode('ready', node='uav', uav='cf1',
-                                                checksum='f' * 16)))
-        if started:
-            zones_pub.publish(String(data=forged_zones(pipe_map)))
-
-    intruder.create_timer(0.005, vandalise)
-
+    forger = Forger(intruder, pipe_map.name, pipe_map.n_cells, forged_roles(cfg, pipe_map, names))
     world, metrics, nodes = fly(ros_context, cfg, pipe_map, defects, names,
                                 extra_nodes=[intruder])
     intruder.destroy_node()
     seen = f'world {world.diag.counts}, metrics {metrics.diag.counts}, error {world.error}'
     assert world.error is None, seen
     assert all(n.finished and n.exit_code == 0 for n in nodes), seen
-    assert ticks[0] > 50
+    assert forger.ticks > 50 and forger.log_seen
     assert_same_mission(metrics.result, ref)
     assert_same_mission(world.result, ref)
     assert metrics.result.planning_time != FORGED_PLANNING_S
@@ -84,3 +47,28 @@ def test_a_foreign_writer_cannot_stop_the_start_or_corrupt_the_record(ros_contex
     assert world.diag.counts.get('invalid', 0) >= 1, seen          # the forged ready
     refused = sum(n.diag.counts.get('malformed', 0) for n in nodes if hasattr(n, 'me'))
     assert refused >= 1, seen                                      # the forged roles
+
+
+@pytest.mark.multiprocess
+def test_a_foreign_process_on_the_domain_changes_nothing(ros_domain_id, tmp_path, repo_root):
+    cfg, pipe_map, defects, names = mission('small', 4, seed=2)
+    ref = reference(cfg, pipe_map, defects, names)
+    forger = subprocess.Popen(
+        [sys.executable, str(repo_root / 'test' / 'forger.py'), pipe_map.name,
+         str(pipe_map.n_cells), forged_roles(cfg, pipe_map, names)],
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        time.sleep(1.0)             # it floods from before the mission's first node
+        done = subprocess.run(runner_cmd(ros_domain_id, tmp_path, *SMALL),
+                              capture_output=True, text=True, timeout=150)
+    finally:
+        forger.send_signal(signal.SIGINT)
+        forger_out, _ = forger.communicate(timeout=10)
+    assert forger.returncode == 0, forger_out
+    assert done.returncode == 0, done.stdout + done.stderr
+    result = MissionResult.from_json(str(tmp_path / 'result.json'))
+    assert_same_mission(result, ref)
+    assert result.planning_time != FORGED_PLANNING_S
+    logs = {p.stem: p.read_text() for p in (tmp_path / 'logs').glob('*.log')}
+    assert 'rejected input (malformed): /booby/zones' in logs['metrics'], logs['metrics'][-2000:]
+    assert 'rejected input (invalid): ready for cf1' in logs['world'], logs['world'][-2000:]
