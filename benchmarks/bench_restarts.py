@@ -17,18 +17,15 @@ Run: ``.venv/bin/python benchmarks/bench_restarts.py [--trials 20] [--uavs 8]
 import argparse
 import json
 import os
-import signal
-import subprocess
 import sys
 import tempfile
 import time
 
-from bench_ros_faults import _children
+from bench_ros_faults import _children, fly_and_kill
 from booby_inspection.core.config import MissionConfig
 from booby_inspection.core.journal import JournalWriter
 from booby_inspection.core.mission_setup import load_mission
 from booby_inspection.core.planners.booby import BoobyPolicy
-from booby_inspection.core.result import MissionResult
 from booby_inspection.core.simulator import run_mission
 import numpy as np
 
@@ -60,31 +57,9 @@ def fly(args, out, kills=()):
     cmd = [sys.executable, '-m', 'booby_inspection.commands.mission_cmd', '--uavs',
            str(args.uavs), '--severity', args.severity, '--seed', str(args.seed), '--out', out,
            '--domain-id', str(args.domain_id), '--no-png', '--quiet', '--start-delay', '0']
-    t0 = time.monotonic()
-    runner = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    log = os.path.join(out, 'logs', 'world.log')
-    t_start = None
-    while runner.poll() is None and t_start is None:
-        try:
-            with open(log, encoding='utf-8') as f:
-                if 'mission starts\n' in f.read():
-                    t_start = time.monotonic()
-        except OSError:
-            pass
-        time.sleep(0.02)
-    for at, victim in sorted(kills):
-        while runner.poll() is None and time.monotonic() < t_start + at:
-            time.sleep(0.01)
-        pid = _pid(runner, victim)
-        if pid is not None:
-            os.kill(pid, signal.SIGKILL)
-    text, _ = runner.communicate(timeout=args.timeout)
-    t_end = time.monotonic()
-    path = os.path.join(out, 'result.json')
-    result = MissionResult.from_json(path) if runner.returncode == 0 and os.path.exists(
-        path) else None
-    return {'code': runner.returncode, 'result': result, 'text': text,
-            'phase': t_end - (t_start or t0), 'restarts': text.count('restarting it (')}
+    run = fly_and_kill(cmd, out, kills, _pid, args.timeout)
+    run['restarts'] = run['text'].count('restarting it (')
+    return run
 
 
 def write_cost(journal, work):

@@ -71,6 +71,18 @@ def fly(args, out, kills=()):
            str(args.uavs), '--severity', args.severity, '--seed', str(args.seed), '--out', out,
            '--domain-id', str(args.domain_id), '--no-png', '--quiet', '--start-delay', '0',
            '--heartbeat-timeout', str(args.heartbeat_timeout)]
+    return fly_and_kill(cmd, out, kills, _uav_pid, args.timeout)
+
+
+def fly_and_kill(cmd, out, kills, find_pid, timeout):
+    """
+    Run the mission runner ``cmd`` and SIGKILL its children at ``kills`` (blocks).
+
+    :param kills: [(wall s after the world's start, what)]; ``find_pid(runner, what)``
+        names the child to kill (None: not found).
+    :returns: dict of the runner's exit ``code``, ``result`` (None if it failed), its
+        ``text``, the mission ``phase`` and the whole ``wall`` time (s).
+    """
     t0 = time.monotonic()
     runner = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     log = os.path.join(out, 'logs', 'world.log')
@@ -83,13 +95,13 @@ def fly(args, out, kills=()):
         except OSError:
             pass
         time.sleep(0.02)
-    for at, name in sorted(kills):
+    for at, what in sorted(kills):
         while runner.poll() is None and time.monotonic() < t_start + at:
             time.sleep(0.01)
-        pid = _uav_pid(runner, name)
+        pid = find_pid(runner, what)
         if pid is not None:
             os.kill(pid, signal.SIGKILL)
-    text, _ = runner.communicate(timeout=args.timeout)
+    text, _ = runner.communicate(timeout=timeout)
     t_end = time.monotonic()
     path = os.path.join(out, 'result.json')
     result = MissionResult.from_json(path) if runner.returncode == 0 and os.path.exists(
