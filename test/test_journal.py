@@ -3,7 +3,7 @@
 from booby_inspection.core.config import MissionConfig
 from booby_inspection.core.engine import MissionEngine, MissionOver
 from booby_inspection.core.journal import header, JournalError, JournalWriter, read_journal
-from booby_inspection.core.log_restore import loss_record, restore
+from booby_inspection.core.log_restore import due_losses, loss_record, restore
 from booby_inspection.core.mission_log import MissionLog
 from booby_inspection.core.planners.booby import initial_assignment
 from booby_inspection.core.replica import MissionReplica
@@ -71,28 +71,31 @@ def test_another_missions_or_versions_journal_is_refused(tmp_path):
 
 
 # -- restore -------------------------------------------------------------------
-def fly(pipe_map, cfg, defects, path, crash_at=None, lose=None):
+def fly(pipe_map, cfg, defects, path, crash_at=None, lose=None, torn=False):
     """
     Fly a journaled mission through a MissionLog and UAV replicas; returns the result.
 
     ``crash_at``: after this many entries the driver dies; a new one restores the mission
     from the journal and goes on. ``lose``: (uav, entries) — the driver finds that UAV dead
-    once the log has that many entries (a heartbeat timeout).
+    once the log has that many entries (a heartbeat timeout). ``torn``: the driver dies
+    after a step but before it journals (and so publishes) that step's entries; a UAV
+    whose decision was lost answers its turn again, the same (as a uav node does).
     """
     n = cfg.uavs
     zoning = make_zones(pipe_map, cfg.zones_k, cfg.seed, cfg.zones_n_init, cfg.zones_k_max)
     assignment = initial_assignment(zoning, n, cfg.seed)
     uavs = [MissionReplica(pipe_map, cfg, n, zoning=zoning, assignment=assignment, deciders=[u])
             for u in range(n)]
-    found = set()
+    triggered, dead = set(), set()     # losses the source found once; UAVs this driver knows dead
 
     def driver():
         log = MissionLog(MissionEngine(pipe_map, cfg.depot, defects, cfg))
         journal = JournalWriter(path)
 
         def source(clock):
-            if lose and lose[0] not in found and len(log.entries) >= lose[1]:
-                found.add(lose[0])
+            if lose and lose[0] not in triggered and len(log.entries) >= lose[1]:
+                triggered.add(lose[0])
+                dead.add(lose[0])
                 journal.append(loss_record(log, lose[0]))
                 return [lose[0]]
             return []
@@ -101,15 +104,27 @@ def fly(pipe_map, cfg, defects, path, crash_at=None, lose=None):
     log, journal = driver()
     journal.append(header(MISSION))
     applied, written, crashed = 0, 0, False
+    answers = {}
     while True:
         step = None if log.open_turn else log.advance()
-        journal.append(*({'kind': 'entry', 'entry': e} for e in log.entries[written:]))
-        written = len(log.entries)
-        if crash_at is not None and not crashed and written >= crash_at:
+        due = crash_at is not None and not crashed and len(log.entries) >= crash_at
+        if not (due and torn):
+            journal.append(*({'kind': 'entry', 'entry': e} for e in log.entries[written:]))
+            written = len(log.entries)
+        if due:
             crashed = True                          # the driver dies; another takes over
             log, journal = driver()
             records, _ = read_journal(path, header(MISSION))
-            restore(log, records)
+            _, pending = restore(log, records)
+            dead.clear()                            # the new driver knows what the log says
+            dead.update(u for u in range(n) if not log.engine.alive[u])
+            live = log.engine.loss_source
+
+            def source(clock):
+                due = due_losses(log, pending)
+                dead.update(due)
+                return live(clock) + due
+            log.engine.loss_source = source
             journaled = sum(r['kind'] == 'entry' for r in records)
             journal.append(*({'kind': 'entry', 'entry': e} for e in log.entries[journaled:]))
             written = len(log.entries)
@@ -121,10 +136,12 @@ def fly(pipe_map, cfg, defects, path, crash_at=None, lose=None):
         if isinstance(step, MissionOver) or log.over:
             break
         u = log.open_turn[1]
-        if u in found:
+        if u in dead:
             log.gone(u)
             continue
-        decision = uavs[u].decide(u)
+        turn = log.open_turn[0]
+        decision = answers.get((u, turn)) or uavs[u].decide(u)
+        answers[(u, turn)] = decision
         log.decide(u, decision.target, decision.ops, decision.status, 0.0)
     return log.engine.result('booby', decision_time=0.0), log
 
@@ -132,9 +149,9 @@ def fly(pipe_map, cfg, defects, path, crash_at=None, lose=None):
 @settings(max_examples=25, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(seed=st.integers(0, 3000), uavs=st.integers(2, 5), crash=st.floats(0.0, 1.0),
-       lose=st.one_of(st.none(), st.floats(0.0, 1.0)))
+       lose=st.one_of(st.none(), st.floats(0.0, 1.0)), torn=st.booleans())
 def test_a_mission_restored_from_its_journal_ends_as_the_uninterrupted_one(
-        tmp_path, seed, uavs, crash, lose):
+        tmp_path, seed, uavs, crash, lose, torn):
     pipe_map, depot = line_map(seed)
     cfg = MissionConfig(uavs=uavs, seed=seed, zones_k=2, depot=depot,
                         battery_capacity=battery_for(pipe_map, depot, 1.6))
@@ -147,7 +164,7 @@ def test_a_mission_restored_from_its_journal_ends_as_the_uninterrupted_one(
     if loss:
         ref, ref_log = fly(pipe_map, cfg, defects, tmp_path / 'ref2.log', lose=loss)
     got, log = fly(pipe_map, cfg, defects, tmp_path / 'j.log', crash_at=int(crash * total),
-                   lose=loss)
+                   lose=loss, torn=torn)
     same_mission(got, ref)
     assert [e.get('seq') for e in log.entries] == list(range(len(ref_log.entries)))
     records, _ = read_journal(tmp_path / 'j.log', header(MISSION))
@@ -165,3 +182,41 @@ def test_a_journal_that_does_not_replay_is_refused(tmp_path):
     decision['entry']['flight']['leg_distance'] += 1.0     # not what this engine computes
     with pytest.raises(JournalError, match='differs at entry'):
         restore(MissionLog(MissionEngine(pipe_map, cfg.depot, [1, 2], cfg)), records)
+
+
+def test_a_loss_found_after_the_last_journaled_entry_is_reached_on_restore(tmp_path):
+    # the driver wrote the loss record, then died before the entries that follow it
+    pipe_map, depot = line_map(5)
+    cfg = MissionConfig(uavs=3, seed=5, zones_k=2, depot=depot,
+                        battery_capacity=battery_for(pipe_map, depot, 1.6))
+    defects = [1, 4, 7]
+    _, ref_log = fly(pipe_map, cfg, defects, tmp_path / 'j.log', lose=(1, 12))
+    records, _ = read_journal(tmp_path / 'j.log', header(MISSION))
+    cut = next(i for i, r in enumerate(records) if r['kind'] == 'loss') + 1
+    log = MissionLog(MissionEngine(pipe_map, cfg.depot, defects, cfg))
+    n, pending = restore(log, records[:cut])
+    assert log.entries == ref_log.entries[:len(log.entries)]
+    assert [u for _, _, u in pending] == [1] or log.engine.record.tours[1].lost_at is not None
+
+
+@pytest.mark.parametrize('seed', [5, 8, 13])
+def test_a_driver_dying_between_a_loss_and_its_entries_restores_the_same_mission(
+        tmp_path, seed):
+    pipe_map, depot = line_map(seed)
+    cfg = MissionConfig(uavs=3, seed=seed, zones_k=2, depot=depot,
+                        battery_capacity=battery_for(pipe_map, depot, 1.6))
+    defects = np.random.default_rng(seed).choice(pipe_map.n_cells, size=5, replace=False)
+    loss = (1, 14)
+    ref, ref_log = fly(pipe_map, cfg, defects, tmp_path / 'ref.log', lose=loss)
+    pending_seen = 0
+    for crash_at in range(loss[1], loss[1] + 4):    # around the step that finds the loss
+        path = tmp_path / f'j{crash_at}.log'
+        got, log = fly(pipe_map, cfg, defects, path, crash_at=crash_at, lose=loss, torn=True)
+        same_mission(got, ref)
+        assert log.entries == ref_log.entries
+        records, _ = read_journal(path, header(MISSION))
+        first_loss = next(i for i, r in enumerate(records) if r['kind'] == 'loss')
+        at = records[first_loss]['entries']
+        pending_seen += all(r['kind'] != 'entry' or r['entry']['seq'] < at
+                            for r in records[:first_loss])
+    assert pending_seen >= 1

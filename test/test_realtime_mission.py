@@ -21,6 +21,7 @@ from booby_inspection.core.config import MissionConfig
 from booby_inspection.core.energy import EnergyModel
 from booby_inspection.core.result import MissionResult
 from mission_checks import assert_mission_invariants
+import numpy as np
 import pytest
 from test_ros_mission import runner_cmd
 from test_ros_nodes import mission
@@ -199,14 +200,20 @@ def test_a_killed_uav_process_gets_its_robot_landed(ros_domain_id, tmp_path, rep
         assert _wait_for_start(proc, tmp_path), _finish(proc)
         time.sleep(4.0)
         os.kill(_child(proc, 'uav_name:=cf2 '), signal.SIGKILL)
+        t_kill = time.time()
         out = _finish(proc, timeout=200)
     finally:
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 0, out
     logs = {p.stem: p.read_text() for p in (tmp_path / 'logs').glob('*.log')}
-    assert 'cf2: landed (its uav node is gone)' in logs['lander_cf2'], logs['lander_cf2']
     result = MissionResult.from_json(str(tmp_path / 'result.json'))
     assert {t.name for t in result.tours if t.lost_at is not None} == {'cf2'}
     times, states = read_trace(trace_file)['cf2']
-    assert max(z for _, _, z, _ in states) >= 0.9 and states[-1][2] == 0.0
+    # a robot in the air when its uav died is landed by the lander; one on its pad (a UAV
+    # that had not flown yet, or was swapping its battery) is left there ('nothing')
+    at_kill = states[max(0, np.searchsorted(times, t_kill) - 1)]
+    done = 'landed' if at_kill[2] > 0.1 else 'nothing'
+    assert f'cf2: {done} (its uav node is gone)' in logs['lander_cf2'], (at_kill,
+                                                                         logs['lander_cf2'])
+    assert states[-1][2] == 0.0, f'cf2 is still in the air: {states[-1]}'

@@ -83,7 +83,7 @@ def test_a_claim_pending_when_central_control_dies_is_judged_after_its_restart(
                           capture_output=True, text=True, timeout=150)
     assert done.returncode == 0, done.stdout + done.stderr
     assert flag.exists()
-    assert 'central_control exited with status 17; restarting it (1/3)' in done.stderr
+    assert 'central_control exited with status -9; restarting it (1/3)' in done.stderr
     central_log = (tmp_path / 'logs' / 'central_control.log').read_text()
     assert 'exiting with a zone claim pending' in central_log
     assert_same_mission(MissionResult.from_json(str(tmp_path / 'result.json')), ref)

@@ -325,8 +325,10 @@ def run(args):
         while not procs.all_done():
             codes = procs.codes()
             fatal = [n for n in ('world', 'central_control') + server if codes[n] not in (None, 0)]
+            # a node killed by a signal is restarted; one that exited with an error of its
+            # own (bad input, an abort) would fail again the same way
             if fatal and fatal[0] in ('world', 'central_control') and not realtime and \
-                    codes[fatal[0]] != 2 and node_restarts < args.restarts:   # 2: bad input
+                    codes[fatal[0]] < 0 and node_restarts < args.restarts:
                 name = fatal[0]
                 node_restarts += 1
                 how = ('it goes on from its journal' if name == 'world' else

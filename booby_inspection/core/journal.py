@@ -174,15 +174,15 @@ def read_journal(path, expect: Record) -> Tuple[List[Record], List[str]]:
         good += len(line)
     if not records or records[0].get('kind') != 'header':
         raise JournalError(f'journal {path}: no valid header (not a mission journal)')
-    if good < len(data):
-        warnings.append(f'journal {path}: cut {len(data) - good} bytes of a torn or corrupt '
-                        f'tail after record {len(records) - 1}')
-        with open(path, 'r+b') as f:
-            f.truncate(good)
     head, want = _flat(records[0]), _flat(expect)
     differ = sorted(k for k in set(head) | set(want) if head.get(k) != want.get(k))
     if differ:
         what = ', '.join(f'{k} {head.get(k)!r:.40} (this mission: {want.get(k)!r:.40})'
                          for k in differ[:4]) + (', ...' if len(differ) > 4 else '')
         raise JournalError(f'journal {path} is of another mission or code version: {what}')
+    if good < len(data):        # only this mission's journal is cut
+        warnings.append(f'journal {path}: cut {len(data) - good} bytes of a torn or corrupt '
+                        f'tail after record {len(records) - 1}')
+        with open(path, 'r+b') as f:
+            f.truncate(good)
     return records, warnings

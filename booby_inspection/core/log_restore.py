@@ -10,7 +10,7 @@ there as if it had never stopped.
 """
 
 import math
-from typing import Any, Dict, List, Sequence
+from typing import Any, Dict, List, Sequence, Tuple
 
 from .journal import JournalError
 from .mission_log import MissionLog
@@ -30,12 +30,17 @@ def _same(mine: Dict[str, Any], theirs: Dict[str, Any]) -> bool:
     return strip[0] == strip[1]
 
 
-def restore(mission: MissionLog, records: Sequence[Dict[str, Any]]) -> int:
+def restore(mission: MissionLog, records: Sequence[Dict[str, Any]]) -> Tuple[int, List[tuple]]:
     """
-    Replay the journal ``records`` into the fresh ``mission``; returns the entries restored.
+    Replay the journal ``records`` into the fresh ``mission``; non-blocking.
 
     The log may run a few entries past the journal's last one (the driver would have
-    written them next): they are the mission's, not an error. Non-blocking.
+    written them next): they are the mission's, not an error.
+
+    :returns: (the entries restored, the losses not reached yet). A loss the driver
+        found after its last journaled entry (the next decision was not written yet)
+        lies ahead: ``(events, entries, uav)``, for the driver to report once the
+        engine is at that position again (:func:`due_losses`).
 
     :raises JournalError: if the mission writes another log than the journal's.
 
@@ -55,24 +60,48 @@ def restore(mission: MissionLog, records: Sequence[Dict[str, Any]]) -> int:
 
     live_source, engine.loss_source = engine.loss_source, replayed_losses
     try:
-        while len(mission.entries) < len(entries):
-            k = len(mission.entries)
-            want = entries[k]
-            if want['kind'] == 'decision':
-                mission.decide(int(want['uav']), int(want['target']), want['ops'],
-                               want['status'], float(want['decide_s']))
-            elif want['kind'] == 'gone':
-                mission.gone(int(want['uav']))
-            else:
-                mission.advance(math.inf)
-            for mine, theirs in zip(mission.entries[k:], entries[k:]):
-                if not _same(mine, theirs):
-                    raise JournalError(f'the mission replayed from the journal differs at '
-                                       f'entry {mine["seq"]}: {mine} against {theirs}')
-            if len(mission.entries) == k:
-                raise JournalError(f'the journal cannot be replayed past entry {k}')
+        _replay(mission, entries, losses)
+    except JournalError:
+        raise
+    except Exception as exc:  # noqa: B902 - the engine refused an input: not this journal's
+        raise JournalError(f'the journal cannot be replayed: {type(exc).__name__}: '
+                           f'{exc}') from None
     finally:
         engine.loss_source = live_source
-    if losses:
-        raise JournalError(f'{len(losses)} loss records of the journal were never reached')
-    return len(entries)
+    return len(entries), losses
+
+
+def due_losses(mission: MissionLog, pending: List[tuple]) -> List[int]:
+    """Return (and drop from ``pending``) the UAVs of losses due at the engine's position."""
+    here = (mission.engine.n_events, len(mission.entries))
+    due = [p for p in pending if p[0] <= here[0] and p[1] <= here[1]]
+    for p in due:
+        pending.remove(p)
+    return [u for _, _, u in due]
+
+
+def _replay(mission: MissionLog, entries: List[Dict[str, Any]], losses: List[tuple]) -> None:
+    """Feed ``mission`` the inputs of ``entries``, then go on to the ``losses`` not reached."""
+    while len(mission.entries) < len(entries):
+        k = len(mission.entries)
+        want = entries[k]
+        if want['kind'] == 'decision':
+            mission.decide(int(want['uav']), int(want['target']), want['ops'],
+                           want['status'], float(want['decide_s']))
+        elif want['kind'] == 'gone':
+            mission.gone(int(want['uav']))
+        else:
+            mission.advance(math.inf)
+        for mine, theirs in zip(mission.entries[k:], entries[k:]):
+            if not _same(mine, theirs):
+                raise JournalError(f'the mission replayed from the journal differs at '
+                                   f'entry {mine["seq"]}: {mine} against {theirs}')
+        if len(mission.entries) == k:
+            raise JournalError(f'the journal cannot be replayed past entry {k}')
+    # a loss found after the last entry written (the driver died before the next one):
+    # the mission goes on to where it was found
+    while losses and mission.open_turn is None and not mission.over:
+        k = len(mission.entries)
+        mission.advance(math.inf)
+        if len(mission.entries) == k:
+            break

@@ -99,14 +99,15 @@ def crash_at_first_claim(node):
     TEST ONLY: declare ``exit_at_claim`` on central_control; return a check for its claims.
 
     The parameter names a flag file. At the first zone claim, if the file does not exist,
-    the check creates it and ends the process at once (status 17), before the claim is
+    the check creates it and kills the process at once (SIGKILL), before the claim is
     judged: central_control crashes with a claim pending, once (its restart finds the
     file). Returns None when the parameter is empty.
     """
     import os
+    import signal
     flag = declare(node, 'exit_at_claim', '',
                    'TEST ONLY: a flag file; at the first zone claim, if it does not exist, '
-                   'create it and exit (status 17) with the claim pending (empty = never)')
+                   'create it and die (SIGKILL) with the claim pending (empty = never)')
     if not flag:
         return None
 
@@ -114,7 +115,7 @@ def crash_at_first_claim(node):
         if not os.path.exists(flag):
             open(flag, 'w').close()
             node.get_logger().warning('exit_at_claim: exiting with a zone claim pending')
-            os._exit(17)
+            os.kill(os.getpid(), signal.SIGKILL)
     return check
 
 

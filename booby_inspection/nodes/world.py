@@ -141,6 +141,7 @@ class WorldNode(Node):
         self._t_repeat = 0.0
         self.timer = self.create_timer(0.05, self.tick, clock=steady_clock())
         self.rejoin_since = None     # a restarted world: wall time it began to wait for the fleet
+        self._t_first_back = None    # ... and when the first UAV was back
         if self.journal.restored:
             self.rejoin_since = time.monotonic()
             self.get_logger().warning(
@@ -205,15 +206,33 @@ class WorldNode(Node):
             self.mission.epoch = self.t0_wall
 
     def _rejoin(self, now):
-        """Go on (a restarted world) once every UAV still flying is heard and reads its turns."""
-        live = [u for u in range(self.n) if self.engine.alive[u] and not self.engine.done[u]]
-        heard = all(self.liveness.last_beat[u] is not None
-                    and self.fanout.turn_pubs[u].get_subscription_count() >= 1 for u in live)
+        """
+        Go on (a restarted world) once every UAV still flying is back.
+
+        Back: heard, reading its turn topic, and ready with central_control's zones (a
+        fresh uav node has built its replica). A UAV not back 3 heartbeat timeouts (at
+        least 10 s) after the first one is taken for dead; the heartbeat rule finds it.
+        """
+        gone = {u for _, _, u in self.journal.pending}    # found dead before the restart
+        live = [u for u in range(self.n) if self.engine.alive[u] and not self.engine.done[u]
+                and u not in gone]
+        zones = self.gate.zones
+
+        def back(u):
+            ready = self.gate.ready.get(self.names[u]) or {}
+            return (zones is not None and ready.get('checksum') == zones['checksum']
+                    and self.liveness.last_beat[u] is not None
+                    and self.fanout.turn_pubs[u].get_subscription_count() >= 1)
+        n_back = sum(back(u) for u in live)
+        if n_back and self._t_first_back is None:
+            self._t_first_back = now
+        grace = max(10.0, 3 * self.p.heartbeat_timeout)
+        waited = self._t_first_back is not None and now - self._t_first_back > grace
         late = now - self.rejoin_since > self.p.start_timeout
-        if heard or late:
-            if late:
-                self.get_logger().warning(f'not every UAV was heard within '
-                                          f'{self.p.start_timeout:g} s; going on')
+        if n_back == len(live) or waited or late:
+            if n_back < len(live):
+                self.get_logger().warning(f'{len(live) - n_back} UAVs are not back; going on '
+                                          '(the heartbeat rule finds them)')
             self.resume()
 
     def resume(self):
@@ -372,6 +391,10 @@ class WorldNode(Node):
         for u in lost:
             self._log_loss(u, 'no heartbeat')
             self.journal.loss(u)
+        for u in self.journal.due():       # found by the world before its restart
+            self._log_loss(u, 'no heartbeat, before the restart')
+            self.liveness.dead.add(u)
+            lost.append(u)
         return lost
 
     def _declare_dead(self, uav, reason):

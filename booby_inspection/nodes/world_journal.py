@@ -10,10 +10,11 @@ written before the start holds nothing to resume: the mission starts afresh.
 """
 
 from pathlib import Path
+import time
 
 from ..core.errors import ConfigError
 from ..core.journal import header, JournalWriter, mission_identity, read_journal
-from ..core.log_restore import loss_record, restore
+from ..core.log_restore import due_losses, loss_record, restore
 
 
 class WorldJournal:
@@ -34,6 +35,7 @@ class WorldJournal:
         self.restored = False
         self.t0_wall = None
         self.written = 0                     # log entries in the journal
+        self.pending = []                    # restored losses still ahead (log_restore)
         self.writer = None
         if self.path is None:
             if resume:
@@ -45,12 +47,17 @@ class WorldJournal:
             if node.realtime:
                 raise ConfigError('resume: a real-time mission cannot be replayed (its '
                                   'flights were flown by robots)')
-            records, warnings = read_journal(self.path, head)
+            if not self.path.exists() or self.path.stat().st_size == 0:
+                records, warnings = [], [f'journal {self.path} is empty: the mission '
+                                         'starts afresh']
+            else:
+                records, warnings = read_journal(self.path, head)
             for warning in warnings:
                 node.get_logger().warning(warning)
             start = next((r for r in records if r['kind'] == 'start'), None)
             if start is not None:
-                self.written = restore(node.mission, records)
+                node.mission.elapsed = lambda: time.time() - float(start['t0_wall'])
+                self.written, self.pending = restore(node.mission, records)
                 self.t0_wall = float(start['t0_wall'])
                 self.restored = True
         if not self.restored:
@@ -71,6 +78,10 @@ class WorldJournal:
             self.writer.append_json(*(b'{"kind":"entry","entry":%s}' % t.encode()
                                       for t in texts[max(0, skip):]))
             self.written = first + len(texts)
+
+    def due(self):
+        """Return the UAVs of restored losses due now (the journal has them already)."""
+        return due_losses(self.node.mission, self.pending) if self.pending else []
 
     def loss(self, uav):
         """Write that the world found ``uav`` dead now (before the engine acts on it)."""
