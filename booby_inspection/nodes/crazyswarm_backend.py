@@ -113,9 +113,10 @@ class CrazyswarmBackend(FlightBackend):
     # -- FlightBackend -------------------------------------------------------
     def ready(self):
         """Whether every service is advertised and its pose heard (it takes off with a leg)."""
-        return self._linked()
+        return self.linked()
 
-    def _linked(self):
+    def linked(self):
+        """Whether every service is advertised and the pose heard (non-blocking)."""
         return self.pose_seen and all(c.service_is_ready() for c in self.clients.values())
 
     def take_off(self, z):
@@ -129,7 +130,7 @@ class CrazyswarmBackend(FlightBackend):
 
     def _take_off_now(self, z):
         self.want_z = float(z)
-        if self._linked() and self.took_off is None:
+        if self.linked() and self.took_off is None:
             if self.arm_client.service_is_ready():
                 from crazyflie_interfaces.srv import Arm
                 self.arm_client.call_async(Arm.Request(arm=True))

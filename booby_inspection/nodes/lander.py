@@ -24,7 +24,8 @@ PARAMS = (
     Param('robots', [''], 'the robots to land (names in crazyflies.yaml)'),
     Param('takeoff_duration', 2.0, 'landing time (s)', lo=0.1),
     Param('altitude', 1.0, 'the altitude they fly at (m)', lo=0.0),
-    Param('link_timeout', 3.0, 's to wait for the services and pose of each robot', lo=0.0),
+    Param('link_timeout', 10.0, 's to wait for the services, pose and status of each robot '
+          '(a new process discovers them in a few s on a busy host)', lo=0.0),
 )
 
 
@@ -43,8 +44,8 @@ def main(args=None):
         executor = make_executor()
         executor.add_node(node)
         end = time.monotonic() + p.link_timeout
-        while time.monotonic() < end and not all(
-                b.pose_seen and b.flying is not None for b in backends.values()):
+        while time.monotonic() < end and not all(       # discovered: services, pose, status
+                b.linked() and b.flying is not None for b in backends.values()):
             executor.spin_once(timeout_sec=0.05)
         executor.remove_node(node)
         ok = True
