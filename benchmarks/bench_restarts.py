@@ -14,14 +14,13 @@ Run: ``.venv/bin/python benchmarks/bench_restarts.py [--trials 20] [--uavs 8]
 [--severity advanced] [--domain-id 95]``.
 """
 
-import argparse
 import json
 import os
 import sys
 import tempfile
 import time
 
-from bench_ros_faults import _children, fly_and_kill
+from bench_ros_faults import child_pid, fly_and_kill, trial_parser
 from booby_inspection.core.config import MissionConfig
 from booby_inspection.core.journal import JournalWriter
 from booby_inspection.core.mission_setup import load_mission
@@ -42,14 +41,7 @@ def same(result, ref):
 
 
 def _pid(runner, victim):
-    for pid in _children(runner.pid):
-        try:
-            with open(f'/proc/{pid}/cmdline', 'rb') as f:
-                if MODULES[victim] in f.read():
-                    return pid
-        except OSError:
-            pass
-    return None
+    return child_pid(runner, MODULES[victim])
 
 
 def fly(args, out, kills=()):
@@ -84,15 +76,7 @@ def write_cost(journal, work):
 
 def main(argv=None):
     """Run the restart trials and print the table."""
-    parser = argparse.ArgumentParser(description=__doc__.strip().split('\n\n')[0])
-    parser.add_argument('--trials', type=int, default=20)
-    parser.add_argument('--uavs', type=int, default=8)
-    parser.add_argument('--severity', default='advanced')
-    parser.add_argument('--seed', type=int, default=1)
-    parser.add_argument('--domain-id', type=int, default=95)
-    parser.add_argument('--timeout', type=float, default=600.0,
-                        help='wall s one mission may take')
-    args = parser.parse_args(argv)
+    args = trial_parser(__doc__, 95).parse_args(argv)
     cfg = MissionConfig.load(uavs=args.uavs, severity=args.severity, seed=args.seed)
     setup = load_mission(cfg)
     ref = run_mission(setup.map, setup.depot, setup.scenario.defects, BoobyPolicy(), cfg)

@@ -54,15 +54,20 @@ def _children(pid):
     return kids
 
 
-def _uav_pid(runner, name):
+def child_pid(runner, needle):
+    """Return the pid of the runner's child whose command line holds ``needle`` (bytes)."""
     for pid in _children(runner.pid):
         try:
             with open(f'/proc/{pid}/cmdline', 'rb') as f:
-                if f'uav_name:={name}\0'.encode() in f.read():
+                if needle in f.read():
                     return pid
         except OSError:
             pass
     return None
+
+
+def _uav_pid(runner, name):
+    return child_pid(runner, f'uav_name:={name}\0'.encode())
 
 
 def fly(args, out, kills=()):
@@ -110,17 +115,23 @@ def fly_and_kill(cmd, out, kills, find_pid, timeout):
             'phase': t_end - (t_start or t0), 'wall': t_end - t0}
 
 
-def main(argv=None):
-    """Run the ROS fault trials and print the table."""
-    parser = argparse.ArgumentParser(description=__doc__.strip().split('\n\n')[0])
+def trial_parser(doc, domain_id):
+    """Return the options of a seeded ROS trial benchmark (``doc``: its module docstring)."""
+    parser = argparse.ArgumentParser(description=doc.strip().split('\n\n')[0])
     parser.add_argument('--trials', type=int, default=20)
     parser.add_argument('--uavs', type=int, default=8)
     parser.add_argument('--severity', default='advanced')
     parser.add_argument('--seed', type=int, default=1)
-    parser.add_argument('--domain-id', type=int, default=90)
-    parser.add_argument('--heartbeat-timeout', type=float, default=2.0)
+    parser.add_argument('--domain-id', type=int, default=domain_id)
     parser.add_argument('--timeout', type=float, default=600.0,
                         help='wall s one mission may take')
+    return parser
+
+
+def main(argv=None):
+    """Run the ROS fault trials and print the table."""
+    parser = trial_parser(__doc__, 90)
+    parser.add_argument('--heartbeat-timeout', type=float, default=2.0)
     args = parser.parse_args(argv)
     cfg = MissionConfig.load(uavs=args.uavs, severity=args.severity, seed=args.seed)
     setup = load_mission(cfg)
