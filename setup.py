@@ -29,6 +29,7 @@ CONSOLE_SCRIPTS = [
     'mission = booby_inspection.commands.mission_cmd:main',
     'crazyflie_server = booby_inspection.crazyflie_standin.server:main',
     'lander = booby_inspection.nodes.lander:main',
+    'recorder = booby_inspection.nodes.recorder:main',
 ]
 
 setup(
@@ -53,6 +54,8 @@ setup(
         'orjson>=3.9',      # optional at run time: the ROS protocol falls back to json
         'elkai>=2.0,<3',    # LKH-3 TSP heuristic for the minmax planner's giant tour
                             # (see core/planners/giant_tour.py for why this solver)
+        'rosbags>=0.10',    # pure-Python rosbag2 (MCAP) writer: no rosbag2 in the ROS wheels
+        'foxglove-sdk>=0.10',   # the live view: Foxglove WebSocket server (mission --foxglove)
     ],
     extras_require={
         'test': [
@@ -69,7 +72,12 @@ setup(
             'colcon-ros',
             'colcon-python-setup-py',
             'dask[distributed]',
+            'mcap>=1.1',                # an independent reader of the recorded bags
+            'mcap-ros2-support>=0.5',
+            'websockets>=12',           # a Foxglove WebSocket client for the live-view test
         ],
+        # `booby-inspection replay --out mission.mp4`: an ffmpeg binary from PyPI.
+        'mp4': ['imageio-ffmpeg'],
         # `booby-inspection sweep --scheduler ADDRESS` on a Dask cluster.
         'dask': ['dask[distributed]'],
     },

@@ -15,7 +15,7 @@ import yaml
 from .checks import non_negative, positive
 from ..core.errors import ConfigError
 
-NODES = ('world', 'central_control', 'metrics', 'crazyflie_server')
+NODES = ('world', 'central_control', 'metrics', 'crazyflie_server', 'recorder')
 
 
 def check_options(args):
@@ -37,7 +37,7 @@ def check_options(args):
 def node_params():
     """Return ``{node: {name: Param}}`` of what each mission node declares (imports rclpy)."""
     from ..crazyflie_standin import server
-    from ..nodes import central_control, metrics, parameters, uav, world
+    from ..nodes import central_control, metrics, parameters, recorder, uav, world
     from ..nodes.parameters import Param
     mission = {name: Param(name, default, text)
                for name, (default, text) in parameters.MISSION_PARAMS.items()}
@@ -53,6 +53,7 @@ def node_params():
     out['uav'].update(faults, uav_name=Param('uav_name', '', 'uav name'))
     out['central_control']['exit_at_claim'] = Param('exit_at_claim', '', 'test faults')
     out['crazyflie_server'] = dict(common, **{p.name: p for p in server.PARAMS})
+    out['recorder'] = dict(common, **{p.name: p for p in recorder.PARAMS})
     return out
 
 

@@ -26,6 +26,7 @@ import subprocess
 import sys
 import time
 
+from .observers import add_observer_options, check_observer_options, start_observers
 from ..core.config import default_config_path, MissionConfig, resolve_path
 from ..core.errors import ConfigError
 from ..progress import add_progress_option, CellProgress, LogProgress, wanted
@@ -104,6 +105,7 @@ def add_arguments(parser):
     parser.add_argument('--end-grace', type=float, default=None,
                         help='s the uav nodes get after the mission ends to finish (fly home '
                              'and land); then they are stopped (default 5, 60 with crazyswarm)')
+    add_observer_options(parser)
     parser.add_argument('--no-png', action='store_true', help='do not draw mission.png')
     parser.add_argument('--quiet', action='store_true', help='print only the summary')
     add_progress_option(parser)
@@ -244,6 +246,7 @@ def run(args):
     from .checks import writable_folder
     from .mission_checks import check_options, parse_node_params
     check_options(args)
+    check_observer_options(args)
     config_path = resolve_path(args.config) if args.config else default_config_path()
     depot = tuple(args.depot) if args.depot else None
     cfg = MissionConfig.load(config_path, uavs=args.uavs, map=args.map, depot=depot,
@@ -304,6 +307,7 @@ def run(args):
     shown = wanted(args) and (args.progress or not args.quiet)
     progress = LogProgress(procs.log_path('world'), CellProgress('mission', shown))
     server = ('crazyflie_server',) if realtime and args.server == 'standin' else ()
+    observers = start_observers(args, MissionProcesses(out, env), common, say)
     try:
         if server:
             procs.start('crazyflie_server', 'crazyflie_standin.server', common)
@@ -392,6 +396,7 @@ def run(args):
             progress.bar(pipe_map.n_cells, pipe_map.n_cells)
         progress.bar.close()
         procs.stop(last=server)
+        observers.stop()        # after every node: the last messages are in the bag
     codes = procs.codes()
     bad = [n for n in ('world', 'central_control', 'metrics') if codes[n] not in (0, None)]
     if bad and not (codes['world'] == 0 and codes['metrics'] == 0):

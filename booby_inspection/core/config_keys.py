@@ -14,8 +14,8 @@ import difflib
 
 from .errors import ConfigError
 
-# Declared by the nodes (world, uav, metrics, central_control, crazyflie_server) besides
-# the mission parameters: their PARAMS, the fleet file, the uav name and test faults.
+# Declared by the nodes (world, uav, metrics, central_control, crazyflie_server, recorder)
+# besides the mission parameters: their PARAMS, the fleet file, the uav name and test faults.
 NODE_KEYS = frozenset({
     'altitude', 'arrival_tolerance', 'battery_margin', 'climb_speed', 'clock_period',
     'coverage_every', 'drain', 'end_ack_timeout', 'end_linger', 'exit_on_end',
@@ -28,6 +28,7 @@ NODE_KEYS = frozenset({
     'fleet_file', 'uav_name', 'fault_injection', 'exit_at_decision', 'hang_at_decision',
     'arrival_timeout', 'drain_window', 'journal', 'journal_fsync_period', 'resume',
     'exit_at_claim',
+    'bag', 'foxglove_port', 'discovery_period', 'drain_time',
 })
 # The planners' parameters (AcoParams, PsoParams, MinmaxParams fields).
 PLANNER_KEYS = frozenset({

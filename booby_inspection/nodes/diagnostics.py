@@ -38,6 +38,7 @@ class Diagnostics:
         self.publish_period = float(publish_period)
         self.pub = node.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self._t_last = -float('inf')
+        self.n_published = 0    # DiagnosticArray messages sent (value 'message': 1, 2, ...)
         self._logged = {}       # reason -> (wall time of its last log line, held back since)
 
     def maybe_publish(self, period=1.0):
@@ -98,6 +99,8 @@ class Diagnostics:
         values += [KeyValue(key=f'rejected.{k}', value=str(v))
                    for k, v in sorted(self.counts.items())]
         values += [KeyValue(key=k, value=str(v)) for k, v in sorted(self.notes.items())]
+        self.n_published += 1       # a recording can tell a lost message by it
+        values.append(KeyValue(key='message', value=str(self.n_published)))
         status.values = values
         msg = DiagnosticArray()
         msg.header.stamp = self.node.get_clock().now().to_msg()

@@ -40,6 +40,40 @@ def wait_acked(publishers, timeout_s):
     return late
 
 
+EXIT_ACK_TIMEOUT = 1.0   # wall s a node waits at its end for its last samples to be acked
+PUBLISHED = {}      # topic -> messages published by this process (count_publications)
+PUBLISHED_PREFIX = 'published per topic: '
+
+
+def count_publications():
+    """
+    Count every message this process publishes, per topic, in :data:`PUBLISHED` (idempotent).
+
+    Wraps rclpy's ``Publisher.publish`` once (a dict increment per message, well under
+    a microsecond); :func:`run_node` logs the counts when the node ends, so a
+    recording can be checked against what was really published (docs/recording.md).
+    """
+    from rclpy.publisher import Publisher
+    if getattr(Publisher.publish, 'counted', False):
+        return
+    publish = Publisher.publish
+
+    def counted_publish(self, msg):
+        topic = self.__dict__.get('_counted_topic')
+        if topic is None:
+            topic = self._counted_topic = self.topic_name
+        PUBLISHED[topic] = PUBLISHED.get(topic, 0) + 1
+        return publish(self, msg)
+    counted_publish.counted = True
+    Publisher.publish = counted_publish
+
+
+def published_line():
+    """Return the log line of :data:`PUBLISHED` (``published per topic: {JSON}``)."""
+    import json
+    return PUBLISHED_PREFIX + json.dumps(dict(sorted(PUBLISHED.items())))
+
+
 def make_executor(context=None):
     """
     Return a single-threaded executor (non-blocking).
@@ -122,7 +156,10 @@ def run_node(factory, args=None, exe=None, doc=None, params=()):
 
     ``factory()`` builds the node; a node with a ``finished`` attribute ends the spin
     when it becomes True and its ``exit_code`` is returned. Blocks until then. A node's
-    ``on_exit()``, if it has one, runs before it is destroyed, also after Ctrl-C.
+    ``drain(executor)``, if it has one, runs next (it may spin on to take what is
+    queued). A node's ``on_exit()``, if it has one, runs before it is destroyed, also
+    after Ctrl-C. Then it waits up to EXIT_ACK_TIMEOUT s for every reliable reader to
+    acknowledge its last samples, and logs the messages the process published per topic.
     """
     if exe is not None and wants_help(args, exe, doc, params):
         return 0
@@ -136,6 +173,7 @@ def run_node(factory, args=None, exe=None, doc=None, params=()):
         return user_error(exe, exc)
     except RuntimeError as exc:     # rclpy's RCLError: bad --ros-args, an unparsable file
         return user_error(exe, _rcl_reason(exc))
+    count_publications()
     stop = []
 
     def on_signal(number, frame):
@@ -153,6 +191,9 @@ def run_node(factory, args=None, exe=None, doc=None, params=()):
         while rclpy.ok() and not stop and not getattr(node, 'finished', False):
             executor.spin_once(timeout_sec=0.2)
         code = 130 if stop else int(getattr(node, 'exit_code', 0))
+        drain = getattr(node, 'drain', None)
+        if drain is not None and rclpy.ok():
+            drain(executor)         # a recorder takes what is still queued
     except (KeyboardInterrupt, ExternalShutdownException):
         code = 130
     except (BoobyInputError, ParameterException) as exc:
@@ -165,6 +206,9 @@ def run_node(factory, args=None, exe=None, doc=None, params=()):
                     on_exit()
                 except Exception as exc:  # noqa: B902 - best effort on the way out
                     print(f'warning: {type(exc).__name__} on exit: {exc}', flush=True)
+            if rclpy.ok():      # the last samples (final diagnostics, metrics) reach
+                wait_acked(node.publishers, EXIT_ACK_TIMEOUT)   # every reliable reader
+            print(published_line(), flush=True)
             node.destroy_node()
         rclpy.try_shutdown()
     return code

@@ -1,0 +1,148 @@
+"""
+The ``recorder`` node: records the mission's topics into a rosbag2 bag and/or serves them live.
+
+Subscribes to every documented mission topic (``recording.topics``: ``/booby/*``,
+``/<uav>/pose|path|battery``, ``/diagnostics``, ``/clock``) of the fleet, and to any
+other mission topic it discovers in the graph (``get_topic_names_and_types`` every
+``discovery_period`` s), with ``raw=True`` so the serialized messages go to the sinks
+untouched: a bag (``bag``: rosbag2 in MCAP storage, ``ros2 bag info`` and Foxglove
+open it) and/or a Foxglove WebSocket server on 127.0.0.1 (``foxglove_port``). Each
+subscription matches its publishers' QoS class: transient-local for the latched topics
+(a reader joining late still gets their last sample), best effort for telemetry,
+reliable for the rest, all with deep queues. Messages are stamped with the node's clock
+when they arrive (sim time under ``use_sim_time``, like ``ros2 bag record
+--use-sim-time``). On SIGINT it takes what is still queued, then closes the bag and
+logs the count of messages recorded per topic::
+
+    ros2 run booby_inspection recorder --ros-args --params-file config/mission.yaml
+        -p use_sim_time:=true -p bag:=mission_bag -p foxglove_port:=8765
+"""
+
+import json
+import time
+
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from .parameters import declare_fleet, declare_mission_config, declare_params, Param
+from .runtime import run_node, steady_clock
+from ..recording import topics as mt
+
+READY_LINE = 'recorder ready: '          # the runner waits for this line in the log
+COUNTS_LINE = 'recorded per topic: '
+DEPTH = 1000                              # reader queue: never the bottleneck
+PARAMS = (
+    Param('bag', '', "bag folder to write (rosbag2, MCAP storage; must not exist; '' = none)",
+          read_only=True),
+    Param('foxglove_port', -1, 'serve the topics live over the Foxglove WebSocket protocol on '
+          '127.0.0.1 at this port (0 = any free port, -1 = no server)', lo=-1, hi=65535,
+          read_only=True),
+    Param('discovery_period', 1.0, 'wall s between looks for mission topics not yet recorded',
+          lo=0.05, read_only=True),
+    Param('drain_time', 0.5, 'wall s without a message that ends the drain after SIGINT',
+          lo=0.0, read_only=True),
+)
+
+
+def reader_qos(kind):
+    """Return the recorder's QoS for a topic whose publishers use QoS class ``kind``."""
+    best_effort = kind == 'telemetry'
+    return QoSProfile(
+        depth=DEPTH, history=HistoryPolicy.KEEP_LAST,
+        reliability=ReliabilityPolicy.BEST_EFFORT if best_effort else ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if kind == 'latched'
+        else DurabilityPolicy.VOLATILE)
+
+
+def message_class(msgtype):
+    """Return the rclpy message class of rosbag2 type ``pkg/msg/Type`` (imports it)."""
+    import importlib
+    package, _, name = msgtype.split('/')
+    return getattr(importlib.import_module(f'{package}.msg'), name)
+
+
+class RecorderNode(Node):
+    """
+    Record the mission's topics; sinks may be injected (else built from the parameters).
+
+    :param sinks: objects with ``add_topic(topic, type, kind)``, ``write(topic, data,
+        stamp_ns)`` and ``close()`` (:class:`~..recording.bag.BagWriter`,
+        :class:`~..recording.live.FoxgloveLive`).
+    :param uav_names: the fleet (default: the first U robots of ``fleet_file``).
+
+    """
+
+    def __init__(self, sinks=None, uav_names=None, **kwargs):
+        super().__init__('recorder', **kwargs)
+        config = declare_mission_config(self)
+        p = declare_params(self, PARAMS)
+        self.drain_time = p.drain_time
+        names = list(uav_names) if uav_names else declare_fleet(self, int(config.uavs))
+        self.sinks = list(sinks) if sinks is not None else self._make_sinks(p)
+        self.received = {}
+        self.t_last = time.monotonic()
+        self._subs = {}
+        for topic, (msgtype, kind) in mt.mission_topics(names).items():
+            self.subscribe(topic, msgtype, kind)
+        self.create_timer(p.discovery_period, self.discover, clock=steady_clock())
+        where = [f'bag {s.path}' for s in self.sinks if hasattr(s, 'path')] + \
+            [f'Foxglove ws://127.0.0.1:{s.port}' for s in self.sinks if hasattr(s, 'port')]
+        self.get_logger().info(f'{READY_LINE}{len(self._subs)} topics; {", ".join(where)}')
+
+    def _make_sinks(self, p):
+        sinks = []
+        if p.bag:
+            from ..recording.bag import BagWriter
+            sinks.append(BagWriter(p.bag))
+        if p.foxglove_port >= 0:
+            from ..recording.live import FoxgloveLive
+            sinks.append(FoxgloveLive(p.foxglove_port))
+        return sinks
+
+    def subscribe(self, topic, msgtype, kind):
+        """Subscribe to ``topic`` (rosbag2 type ``msgtype``) raw, with the QoS for ``kind``."""
+        if topic in self._subs:
+            return
+        msg_class = message_class(msgtype)
+        for sink in self.sinks:
+            sink.add_topic(topic, msgtype, kind)
+        self.received[topic] = 0
+
+        def callback(data, topic=topic):
+            stamp = self.get_clock().now().nanoseconds
+            self.received[topic] += 1
+            self.t_last = time.monotonic()
+            for sink in self.sinks:
+                sink.write(topic, data, stamp)
+        self._subs[topic] = self.create_subscription(msg_class, topic, callback,
+                                                     reader_qos(kind), raw=True)
+
+    def discover(self):
+        """Subscribe to mission topics in the graph that are not recorded yet (steady timer)."""
+        known = dict.fromkeys(self._subs)
+        for topic, (msgtype, kind) in mt.discovered(self.get_topic_names_and_types(),
+                                                    known).items():
+            self.get_logger().info(f'recording {topic} ({msgtype}), found in the graph')
+            self.subscribe(topic, msgtype, kind)
+
+    def drain(self, executor):
+        """Take what is still queued until ``drain_time`` s pass without a message (blocks)."""
+        self.t_last = time.monotonic()
+        while time.monotonic() - self.t_last < self.drain_time:
+            executor.spin_once(timeout_sec=0.05)
+
+    def on_exit(self):
+        """Close the sinks (the bag's metadata.yaml is written now) and log the counts."""
+        for sink in self.sinks:
+            sink.close()
+        counts = {t: n for t, n in sorted(self.received.items()) if n}
+        self.get_logger().info(COUNTS_LINE + json.dumps(counts))
+
+
+def main(args=None):
+    """Console script ``recorder``: record until SIGINT (blocks)."""
+    return run_node(RecorderNode, args, exe='recorder', doc=__doc__, params=PARAMS)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

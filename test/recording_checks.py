@@ -1,0 +1,76 @@
+"""What the recording tests check: a bag's counts against what the mission's nodes published."""
+
+import glob
+import json
+import os
+
+from booby_inspection.nodes.runtime import PUBLISHED_PREFIX
+from booby_inspection.recording.bag import bag_counts, read_messages
+from booby_inspection.recording.topics import mission_topics
+
+# Published from a node's own start (a uav's heartbeats, every node's diagnostics): the
+# bag lacks those sent before the recorder had matched the new node (no DDS reader gets a
+# volatile sample published before it matched; `ros2 bag record` is no different), so
+# these are checked by their own message numbers: none missing from the first recorded on.
+NUMBERED = ('/heartbeat', '/diagnostics')
+
+
+def published_counts(out):
+    """Return topic -> messages published, summed over the node logs of mission folder ``out``."""
+    counts = {}
+    for path in glob.glob(os.path.join(out, 'logs', '*.log')):
+        if os.path.basename(path) == 'recorder.log':
+            continue
+        with open(path, encoding='utf-8') as f:
+            lines = [line for line in f if line.startswith(PUBLISHED_PREFIX)]
+        assert lines, f'{path} has no published-counts line'
+        for topic, n in json.loads(lines[-1][len(PUBLISHED_PREFIX):]).items():
+            counts[topic] = counts.get(topic, 0) + n
+    counts.pop('/parameter_events', None)       # rclpy's own, not a mission topic
+    return counts
+
+
+def numbers(bag):
+    """Return (topic, sender) -> the message numbers recorded (heartbeat ``n``, diagnostics)."""
+    found = {}
+    for topic, _, msg in read_messages(bag, None):
+        if topic.endswith('/heartbeat'):
+            found.setdefault((topic, topic), []).append(json.loads(msg.data)['n'])
+        elif topic == '/diagnostics':
+            values = {v.key: v.value for v in msg.status[0].values}
+            found.setdefault((topic, msg.status[0].hardware_id), []).append(
+                int(values['message']))
+    return found
+
+
+def compare(out, bag):
+    """
+    Return a list of differences between the bag and what the nodes of ``out`` published.
+
+    Every topic must have exactly as many messages as were published; a NUMBERED topic
+    may lack only its first messages (before the recorder matched that node); a latched
+    topic (its writers keep only their last sample, ``ros_protocol.qos('latched')``) may
+    lack a sample that the next one replaced before it was delivered (DDS keep-last
+    semantics, the same for every reader), never the last.
+    """
+    published, recorded = published_counts(out), bag_counts(bag)
+    names = [t.split('/')[2] for t in published if t.endswith('/heartbeat')]
+    kinds = {t: kind for t, (_, kind) in mission_topics(names).items()}
+    problems = []
+    for topic in sorted(set(published) | {t for t, n in recorded.items() if n}):
+        p, r = published.get(topic, 0), recorded.get(topic, 0)
+        if kinds.get(topic) == 'latched':
+            if not 1 <= r <= p:
+                problems.append(f'{topic} (latched): published {p}, recorded {r}')
+        elif p != r and not topic.endswith(NUMBERED):
+            problems.append(f'{topic}: published {p}, recorded {r}')
+    last = {}
+    for (topic, sender), seen in numbers(bag).items():
+        if seen != list(range(seen[0], seen[0] + len(seen))):
+            problems.append(f'{topic} of {sender}: numbers {seen} have gaps')
+        last[topic] = last.get(topic, 0) + seen[-1]
+    for topic in published:
+        if topic.endswith(NUMBERED) and last.get(topic, 0) != published[topic]:
+            problems.append(f'{topic}: the last recorded numbers add up to {last.get(topic)}, '
+                            f'{published[topic]} were published')
+    return problems
