@@ -25,6 +25,7 @@ COMMANDS = {
     'mission': 'mission_cmd',
     'sweep': 'sweep_cmd',
     'report': 'report_cmd',
+    'replay': 'replay_cmd',
 }
 
 

@@ -5,6 +5,7 @@ Prints the five paper metrics with their lower-bound ratios, writes the
 MissionResult JSON and a PNG (zones, UAV paths, defects with detection times).
 """
 
+import argparse
 import os
 
 from ..progress import add_progress_option, CellProgress, wanted
@@ -29,6 +30,11 @@ def add_arguments(parser):
     parser.add_argument('--out', default='results',
                         help='folder for the result JSON and PNG (default: results)')
     parser.add_argument('--no-plot', action='store_true', help='skip the PNG')
+    parser.add_argument('--record', metavar='DIR', default=None,
+                        help='also write the mission as a rosbag2 bag in MCAP storage (a new '
+                             'folder DIR): the ROS mission topics rebuilt from the result, '
+                             'stamped with sim time, for Foxglove (docs/recording.md; needs '
+                             'the ROS message packages)')
     add_progress_option(parser)
 
 
@@ -39,6 +45,9 @@ def run(args):
     from .checks import writable_folder
 
     writable_folder(args.out, '--out')
+    if args.record is not None:
+        from .observers import check_observer_options
+        check_observer_options(argparse.Namespace(record=args.record, foxglove=None))
     bar = CellProgress(f'run {args.planner}', wanted(args))
     try:
         mission = run_one(args.planner, uavs=args.uavs, severity=args.severity,
@@ -60,4 +69,9 @@ def run(args):
         render_mission_png(stem + '.png', setup.map, result, setup.scenario,
                            zoning=getattr(mission.policy, 'zoning', None))
         print(f'picture: {stem}.png')
+    if args.record is not None:
+        from ..recording.synth import write_result_bag
+        counts = write_result_bag(args.record, setup.map, result,
+                                  zoning=getattr(mission.policy, 'zoning', None))
+        print(f'bag: {args.record} ({sum(counts.values())} messages on {len(counts)} topics)')
     return 0

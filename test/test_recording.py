@@ -1,0 +1,85 @@
+"""Recording without a ROS mission: the topic list, the bag writer, run --record, replay."""
+
+import json
+import re
+
+from booby_inspection.cli import main
+from booby_inspection.core.result import MissionResult
+from booby_inspection.recording import topics as mt
+from booby_inspection.recording.bag import bag_counts, BagWriter, read_messages, typestore
+import numpy as np
+from PIL import Image
+import pytest
+
+
+def test_every_documented_topic_is_recorded(repo_root):
+    text = (repo_root / 'docs' / 'ros_interfaces.md').read_text()
+    documented = set(re.findall(r'^\| `(/[^`]+)` \|', text, flags=re.M))
+    assert len(documented) > 20
+    recorded = mt.mission_topics(['cf1'])
+    missing = {t for t in documented if t.replace('<uav>', 'cf1').replace('<cf>', 'cf1')
+               not in recorded}
+    assert missing == set()
+
+
+def test_bag_writer_round_trip_and_an_existing_folder_is_refused(tmp_path):
+    from rosbags.typesys.stores.ros2_jazzy import std_msgs__msg__String as String
+    store = typestore()
+    writer = BagWriter(str(tmp_path / 'b'), {'/booby/log': (mt.STRING, 'ordered')})
+    for i in range(25):
+        writer.write('/booby/log', store.serialize_cdr(String(data=str(i)), mt.STRING), i)
+    writer.close()
+    assert bag_counts(str(tmp_path / 'b')) == {'/booby/log': 25}
+    assert [m.data for _, _, m in read_messages(str(tmp_path / 'b'))] == [str(i)
+                                                                           for i in range(25)]
+    with pytest.raises(Exception, match='exists already'):
+        BagWriter(str(tmp_path / 'b'))
+
+
+@pytest.mark.ros
+def test_run_record_writes_the_mission_topics_and_replay_draws_it(tmp_path, capsys):
+    bag = tmp_path / 'bag'
+    assert main(['run', '--map', 'maps/small_floor.yaml', '--uavs', '3', '--severity',
+                 'simple', '--out', str(tmp_path), '--no-plot', '--record', str(bag)]) == 0
+    result = MissionResult.from_json(str(tmp_path / 'booby_U3_simple_s1.json'))
+    counts = bag_counts(str(bag))
+    arrivals = sum(len(t.cells) for t in result.tours)
+    for tour in result.tours:                   # one pose per arrival, the status changes
+        assert counts[f'/{tour.name}/pose'] == len(tour.cells)
+        assert counts[f'/booby/{tour.name}/status'] == len(tour.roles)
+    assert counts['/clock'] == arrivals
+    assert counts['/booby/detections'] == len(result.defects) == 30
+    assert counts['/booby/zone_map'] == 1 and counts['/booby/world_summary'] == 1
+    last = {}
+    stamps = []
+    for topic, stamp, msg in read_messages(str(bag)):
+        last[topic] = msg
+        stamps.append(stamp)
+    assert stamps == sorted(stamps) and stamps[-1] == round(result.makespan * 1e9)
+    assert sum(1 for v in last['/booby/coverage'].data if v == 100) == result.n_cells
+    assert len(last['/booby/detection_markers'].markers[0].points) == 30
+    assert json.loads(last['/booby/metrics'].data)['final'] is True
+    for tour in result.tours:                   # the last path has every arrival
+        xy = [(p.pose.position.x, p.pose.position.y) for p in last[f'/{tour.name}/path'].poses]
+        assert len(xy) == len(tour.cells)
+    # the Foxglove reader (mcap + ROS 2 decoder) opens it too
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    with open(bag / 'bag.mcap', 'rb') as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        poses = [m for _, _, _, m in reader.iter_decoded_messages(topics=['/cf1/pose'])]
+    assert len(poses) == len(result.tours[0].cells)
+    # replay from the bag: a GIF, and a frame showing coverage part-way
+    gif, still = tmp_path / 'm.gif', tmp_path / 'f.png'
+    assert main(['replay', str(bag), '--out', str(gif), '--frames', '6', '--still',
+                 str(still)]) == 0
+    with Image.open(gif) as im:
+        assert im.n_frames == 6
+        first = np.asarray(im.convert('RGB'), dtype=int)
+        im.seek(5)
+        final = np.asarray(im.convert('RGB'), dtype=int)
+    teal = np.array([0x2a, 0x9d, 0x8f])
+    covered = [int((np.abs(f - teal).sum(axis=2) < 40).sum()) for f in (first, final)]
+    assert covered[0] < covered[1]          # the coverage grows from frame to frame
+    assert still.stat().st_size > 5000
+    assert main(['replay', str(bag), '--out', str(tmp_path / 'm.avi')]) == 2
