@@ -30,8 +30,8 @@ def test_bag_writer_round_trip_and_an_existing_folder_is_refused(tmp_path):
         writer.write('/booby/log', store.serialize_cdr(String(data=str(i)), mt.STRING), i)
     writer.close()
     assert bag_counts(str(tmp_path / 'b')) == {'/booby/log': 25}
-    assert [m.data for _, _, m in read_messages(str(tmp_path / 'b'))] == [str(i)
-                                                                           for i in range(25)]
+    texts = [m.data for _, _, m in read_messages(str(tmp_path / 'b'))]
+    assert texts == [str(i) for i in range(25)]
     with pytest.raises(Exception, match='exists already'):
         BagWriter(str(tmp_path / 'b'))
 
@@ -83,3 +83,20 @@ def test_run_record_writes_the_mission_topics_and_replay_draws_it(tmp_path, caps
     assert covered[0] < covered[1]          # the coverage grows from frame to frame
     assert still.stat().st_size > 5000
     assert main(['replay', str(bag), '--out', str(tmp_path / 'm.avi')]) == 2
+
+
+def test_the_foxglove_layout_shows_mission_topics(repo_root):
+    layout = json.loads((repo_root / 'config' / 'foxglove_layout.json').read_text())
+    panels = layout['configById']
+    shown = set(panels['3D!booby']['topics'])
+    assert {'/booby/zone_map', '/booby/coverage', '/booby/detection_markers', '/cf1/path',
+            '/cf1/pose'} <= shown
+    plotted = {p['value'].split('.')[0] for k, v in panels.items() if k.startswith('Plot!')
+               for p in v['paths']}
+    known = mt.mission_topics([f'cf{i}' for i in range(1, 9)])
+    assert '/cf1/battery' in plotted and (shown | plotted) <= set(known)
+
+    def leaves(node):
+        return [node] if isinstance(node, str) else leaves(node['first']) + \
+            leaves(node['second'])
+    assert sorted(leaves(layout['layout'])) == sorted(panels)

@@ -8,9 +8,9 @@ import sys
 import threading
 import time
 
+from booby_inspection.recording.audit import compare, published_counts
 from booby_inspection.recording.bag import bag_counts, read_messages, typestore
 import pytest
-from recording_checks import compare, published_counts
 
 pytestmark = [pytest.mark.ros, pytest.mark.multiprocess]
 

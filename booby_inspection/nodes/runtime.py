@@ -11,6 +11,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from .parameters import MISSION_PARAMS
 from ..core.errors import BoobyInputError
+from ..recording.audit import PUBLISHED_PREFIX
 
 
 def steady_clock():
@@ -42,7 +43,6 @@ def wait_acked(publishers, timeout_s):
 
 EXIT_ACK_TIMEOUT = 1.0   # wall s a node waits at its end for its last samples to be acked
 PUBLISHED = {}      # topic -> messages published by this process (count_publications)
-PUBLISHED_PREFIX = 'published per topic: '
 
 
 def count_publications():

@@ -35,7 +35,7 @@ def load_result(path):
 
 
 def positions(pipe_map, result, t):
-    """Return the (U, 2) positions (m) of the UAVs at sim time ``t`` s (depot before the start)."""
+    """Return the UAVs' positions, (U, 2) m, at sim time ``t`` s (the depot before the start)."""
     depot = np.asarray(pipe_map.cell_to_xy(*result.depot), dtype=float)
     out = np.tile(depot, (len(result.tours), 1))
     for u, tour in enumerate(result.tours):

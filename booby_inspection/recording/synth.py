@@ -15,8 +15,8 @@ keeps each tour's energy, not its charge over time.
 
 import numpy as np
 
-from .bag import BagWriter
 from . import topics as mt
+from .bag import BagWriter
 from .. import ros_protocol as rp
 
 PATH_PERIOD = 60.0      # sim s between /<uav>/path messages (each has every pose so far)
@@ -113,4 +113,3 @@ def write_result_bag(path, pipe_map, result, zoning=None):
     finally:
         writer.close()
     return {t: n for t, n in writer.counts.items() if n}
-

@@ -1,12 +1,19 @@
-"""What the recording tests check: a bag's counts against what the mission's nodes published."""
+"""
+A recorded mission audited: the bag's messages per topic against what the nodes published.
+
+Every node logs ``published per topic: {JSON}`` when it ends (``nodes/runtime.py``);
+:func:`compare` sums those lines over ``OUT/logs`` and checks the bag against them.
+No ROS import (the bag is read with ``rosbags``).
+"""
 
 import glob
 import json
 import os
 
-from booby_inspection.nodes.runtime import PUBLISHED_PREFIX
-from booby_inspection.recording.bag import bag_counts, read_messages
-from booby_inspection.recording.topics import mission_topics
+from .bag import bag_counts, read_messages
+from .topics import mission_topics
+
+PUBLISHED_PREFIX = 'published per topic: '      # the nodes' line (nodes/runtime.py)
 
 # Published from a node's own start (a uav's heartbeats, every node's diagnostics): the
 # bag lacks those sent before the recorder had matched the new node (no DDS reader gets a
@@ -43,7 +50,7 @@ def numbers(bag):
     return found
 
 
-def compare(out, bag):
+def compare(out: str, bag: str) -> list:
     """
     Return a list of differences between the bag and what the nodes of ``out`` published.
 
