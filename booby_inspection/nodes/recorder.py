@@ -135,7 +135,11 @@ class RecorderNode(Node):
         """Close the sinks (the bag's metadata.yaml is written now) and log the counts."""
         for sink in self.sinks:
             sink.close()
+        import resource
         counts = {t: n for t, n in sorted(self.received.items()) if n}
+        use = resource.getrusage(resource.RUSAGE_SELF)
+        self.get_logger().info(f'{sum(counts.values())} messages recorded; the recorder took '
+                               f'{use.ru_utime + use.ru_stime:.2f} s of CPU')
         self.get_logger().info(COUNTS_LINE + json.dumps(counts))
 
 

@@ -48,12 +48,16 @@ class BagWriter:
 
     :param path: the bag folder to create (it must not exist yet).
     :param topics: topic -> (type, QoS class) known in advance (more may be added).
+    :param compress: zstd-compress the MCAP chunks (MCAP's own compression, which
+        Foxglove and rosbag2's MCAP storage read; the JSON payloads shrink ~10x).
 
     """
 
-    def __init__(self, path: str, topics: Optional[Dict[str, Tuple[str, str]]] = None):
+    def __init__(self, path: str, topics: Optional[Dict[str, Tuple[str, str]]] = None,
+                 compress: bool = True):
         try:
             from rosbags.rosbag2 import StoragePlugin, Writer
+            from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
         except ImportError:     # pragma: no cover - setup.py installs it
             raise ConfigError('recording needs the rosbags package (pip install rosbags)') \
                 from None
@@ -65,6 +69,8 @@ class BagWriter:
         self.path = path
         self.store = typestore()
         self._writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
+        if compress:
+            self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
         self._writer.open()
         self._connections = {}
         self.counts: Dict[str, int] = {}
