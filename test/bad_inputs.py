@@ -93,6 +93,13 @@ CASES = [
     _cli('mission: more defects than cells', 'advanced', 'mission', '--map',
          '{d}/tiny_floor.yaml', '--severity', 'advanced'),
     _cli('mission: unwritable --out', 'file.txt', 'mission', '--out', '{d}/file.txt/sub'),
+    _cli('mission: --record into something that exists', 'file.txt', 'mission', '--record',
+         '{d}/file.txt'),
+    _cli('mission: --foxglove port out of range', 'foxglove', 'mission', '--foxglove',
+         '70000'),
+    _cli('run: --record into something that exists', 'file.txt', 'run', '--record',
+         '{d}/file.txt'),
+    _cli('replay: no such result or bag', 'nosuch', 'replay', '{d}/nosuch.json'),
     _cli('sweep: scheduler not answering', '127.0.0.1:9', 'sweep', '--scheduler',
          'tcp://127.0.0.1:9', '--out', '{d}/sweep'),
     _cli('sweep: unknown profile', 'nosuch', 'sweep', '--profile', 'nosuch'),
@@ -117,6 +124,8 @@ CASES = [
     _node('central_control: speed .inf', CENTRAL, 'speed', '-p', 'speed:=.inf'),
     _node('crazyflie_server: bad fleet file', SERVER, 'nosuch.yaml',
           '-p', 'fleet_file:={d}/nosuch.yaml'),
+    _node('recorder: bag folder exists', 'nodes.recorder', 'file.txt', '-p',
+          'bag:={d}/file.txt'),
 ]
 
 

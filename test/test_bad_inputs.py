@@ -17,7 +17,7 @@ def test_every_command_and_node_is_in_the_corpus():
     progs = {c.prog if c.prog != 'cli' else c.args[0] for c in CASES}
     assert {'run', 'mission', 'map', 'scenario', 'sweep', 'report', 'nodes.world',
             'nodes.uav', 'nodes.metrics', 'nodes.central_control',
-            'crazyflie_standin.server'} <= progs
+            'crazyflie_standin.server', 'replay', 'nodes.recorder'} <= progs
 
 
 @pytest.mark.ros

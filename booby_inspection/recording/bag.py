@@ -62,8 +62,8 @@ class BagWriter:
             raise ConfigError('recording needs the rosbags package (pip install rosbags)') \
                 from None
         if os.path.exists(path):
-            raise ConfigError(f'--record {path}: the bag folder exists already (rosbag2 '
-                              'writes a new folder; choose another name or remove it)')
+            raise ConfigError(f'bag folder {path}: exists already (rosbag2 writes a new '
+                              'folder; choose another name or remove it)')
         parent = os.path.dirname(os.path.abspath(path))
         os.makedirs(parent, exist_ok=True)
         self.path = path
