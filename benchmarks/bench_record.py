@@ -6,7 +6,8 @@ Runs the default mission (``booby-inspection mission``, U = 8 unless ``--uavs``,
 bundled map and config) ``--pairs`` times each way, alternating (without, with, ...)
 so both see the same machine load, and prints per run the wall time of the whole
 run and the CPU time of the runner and every process it started (user + system, from
-``RUSAGE_CHILDREN``), then the medians and their ratios, the bag's size and, for the
+``RUSAGE_CHILDREN``; the recorder's own share from its log), then the medians and their
+ratios, the bag's size (zstd-compressed MCAP chunks) and, for the
 last recorded run, the messages published per topic (the nodes' own counts) against
 those in the bag (``recording.audit``).
 
@@ -41,6 +42,13 @@ def run_mission(uavs, domain_id, out, record):
     return wall, cpu
 
 
+def recorder_cpu(out):
+    """Return the recorder's own CPU line from its log ('... took X s of CPU'), shortened."""
+    with open(os.path.join(out, 'logs', 'recorder.log'), encoding='utf-8') as f:
+        lines = [line for line in f if 's of CPU' in line]
+    return lines[-1].split(']: ')[-1].strip() if lines else '(no CPU line)'
+
+
 def main(argv=None):
     """Run the benchmark and print its figures (blocks)."""
     parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
@@ -63,7 +71,7 @@ def main(argv=None):
                     bag = os.path.join(out, 'bag')
                     mb = sum(os.path.getsize(os.path.join(bag, f))
                              for f in os.listdir(bag)) / 1e6
-                    size = f', bag {mb:.2f} MB'
+                    size = f', bag {mb:.2f} MB, the recorder itself {recorder_cpu(out)}'
                     last = (out, bag, mb)
                 print(f'pair {i + 1} {"--record" if record else "plain   "}: wall {wall:6.2f} s, '
                       f'CPU {cpu:6.2f} s{size}', flush=True)

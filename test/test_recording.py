@@ -100,3 +100,29 @@ def test_the_foxglove_layout_shows_mission_topics(repo_root):
         return [node] if isinstance(node, str) else leaves(node['first']) + \
             leaves(node['second'])
     assert sorted(leaves(layout['layout'])) == sorted(panels)
+
+
+def _result_file(tmp_path):
+    assert main(['run', '--map', 'maps/small_floor.yaml', '--uavs', '2', '--severity',
+                 'simple', '--out', str(tmp_path), '--no-plot']) == 0
+    return str(tmp_path / 'booby_U2_simple_s1.json')
+
+
+def test_replay_mp4_without_ffmpeg_is_a_clear_error(tmp_path, monkeypatch, capsys):
+    from booby_inspection.recording import replay
+    source = _result_file(tmp_path)
+    monkeypatch.setattr(replay, 'ffmpeg_path', lambda: None)
+    capsys.readouterr()
+    assert main(['replay', source, '--out', str(tmp_path / 'm.mp4')]) == 2
+    err = capsys.readouterr().err
+    assert 'ffmpeg' in err and 'imageio-ffmpeg' in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / 'm.mp4').exists()
+
+
+def test_replay_mp4_with_ffmpeg(tmp_path):
+    from booby_inspection.recording.replay import ffmpeg_path
+    if ffmpeg_path() is None:
+        pytest.skip('no ffmpeg (pip install imageio-ffmpeg, the [mp4] extra)')
+    out = tmp_path / 'm.mp4'
+    assert main(['replay', _result_file(tmp_path), '--out', str(out), '--frames', '4']) == 0
+    assert out.read_bytes()[4:8] == b'ftyp'      # an ISO media (MP4) file
