@@ -97,6 +97,7 @@ def start_observers(args, procs, ros_args, say=print):
     from ..nodes.recorder import READY_LINE
     bag = os.path.abspath(args.record) if args.record is not None else ''
     port = -1 if args.foxglove is None else args.foxglove
+    procs.enclaves = getattr(args, 'enclaves', False)      # SROS2: --enclave /booby/recorder
     proc = procs.start('recorder', 'nodes.recorder',
                        ros_args + ['-p', f'bag:={bag}', '-p', f'foxglove_port:={port}'])
     observers = Observers(procs, bag or None, say)
