@@ -126,3 +126,40 @@ def test_replay_mp4_with_ffmpeg(tmp_path):
     out = tmp_path / 'm.mp4'
     assert main(['replay', _result_file(tmp_path), '--out', str(out), '--frames', '4']) == 0
     assert out.read_bytes()[4:8] == b'ftyp'      # an ISO media (MP4) file
+
+
+@pytest.mark.ros
+def test_recorder_gets_latched_samples_sent_before_it_and_best_effort_telemetry(
+        ros_context, tmp_path):
+    import time
+
+    import rclpy
+    from booby_inspection import ros_protocol as rp
+    from booby_inspection.nodes.conversions import pose_message
+    from booby_inspection.nodes.recorder import RecorderNode
+    from rclpy.executors import SingleThreadedExecutor
+    from std_msgs.msg import String
+    talker = rclpy.create_node('talker', context=ros_context)
+    status = talker.create_publisher(String, '/booby/cf1/status', rp.qos('latched'))
+    status.publish(String(data='before the recorder'))
+    pose = talker.create_publisher(type(pose_message(0, 0, 0, 0)), '/cf1/pose',
+                                   rp.qos('telemetry'))
+    writer = BagWriter(str(tmp_path / 'b'))
+    recorder = RecorderNode(sinks=[writer], uav_names=['cf1'], context=ros_context)
+    executor = SingleThreadedExecutor(context=ros_context)
+    executor.add_node(talker)
+    executor.add_node(recorder)
+    deadline = time.monotonic() + 20
+    while time.monotonic() < deadline and not (
+            pose.get_subscription_count() and recorder.received['/booby/cf1/status']):
+        executor.spin_once(timeout_sec=0.05)
+    for i in range(5):
+        pose.publish(pose_message(i, 0, 1, i))
+    end = time.monotonic() + 2
+    while time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.05)
+    recorder.on_exit()
+    recorder.destroy_node()
+    talker.destroy_node()
+    counts = bag_counts(str(tmp_path / 'b'))
+    assert counts['/booby/cf1/status'] == 1 and counts['/cf1/pose'] == 5

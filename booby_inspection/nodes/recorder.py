@@ -82,6 +82,7 @@ class RecorderNode(Node):
         self.received = {}
         self.t_last = time.monotonic()
         self._subs = {}
+        self._skipped = set()       # discovered topics of a type that cannot be recorded
         for topic, (msgtype, kind) in mt.mission_topics(names).items():
             self.subscribe(topic, msgtype, kind)
         self.create_timer(p.discovery_period, self.discover, clock=steady_clock())
@@ -119,11 +120,17 @@ class RecorderNode(Node):
 
     def discover(self):
         """Subscribe to mission topics in the graph that are not recorded yet (steady timer)."""
-        known = dict.fromkeys(self._subs)
+        known = dict.fromkeys(list(self._subs) + list(self._skipped))
         for topic, (msgtype, kind) in mt.discovered(self.get_topic_names_and_types(),
                                                     known).items():
+            try:
+                self.subscribe(topic, msgtype, kind)
+            except Exception as exc:  # noqa: B902 - a type this host or rosbags lacks
+                self._skipped.add(topic)
+                self.get_logger().warning(f'not recording {topic} ({msgtype}): '
+                                          f'{type(exc).__name__}: {exc}')
+                continue
             self.get_logger().info(f'recording {topic} ({msgtype}), found in the graph')
-            self.subscribe(topic, msgtype, kind)
 
     def drain(self, executor):
         """Take what is still queued until ``drain_time`` s pass without a message (blocks)."""
