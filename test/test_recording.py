@@ -86,20 +86,27 @@ def test_run_record_writes_the_mission_topics_and_replay_draws_it(tmp_path, caps
 
 
 def test_the_foxglove_layout_shows_mission_topics(repo_root):
-    layout = json.loads((repo_root / 'config' / 'foxglove_layout.json').read_text())
-    panels = layout['configById']
-    shown = set(panels['3D!booby']['topics'])
-    assert {'/booby/zone_map', '/booby/coverage', '/booby/detection_markers', '/cf1/path',
-            '/cf1/pose'} <= shown
-    plotted = {p['value'].split('.')[0] for k, v in panels.items() if k.startswith('Plot!')
-               for p in v['paths']}
-    known = mt.mission_topics([f'cf{i}' for i in range(1, 9)])
-    assert '/cf1/battery' in plotted and (shown | plotted) <= set(known)
+    from booby_inspection.recording.layout import DETECTIONS_SCRIPT, layout_json
+    text = (repo_root / 'config' / 'foxglove_layout.json').read_text()
+    assert text == layout_json([f'cf{i}' for i in range(1, 9)])    # the generated one
+    layout = json.loads(text)
 
-    def leaves(node):
-        return [node] if isinstance(node, str) else leaves(node['first']) + \
-            leaves(node['second'])
-    assert sorted(leaves(layout['layout'])) == sorted(panels)
+    def panels(node):
+        if node['type'] == 'panel':
+            return [node]
+        return [p for item in node['items'] for p in panels(item['content'])]
+    found = {p['panelType']: p for p in panels(layout['content'])}
+    shown = set(found['ThreeDee']['config']['topics'])
+    assert {'/booby/zone_map', '/booby/coverage', '/booby/detection_markers', '/cf1/path',
+            '/cf8/pose'} <= shown
+    plotted = {s['value'].rsplit('.', 1)[0] for p in panels(layout['content'])
+               if p['panelType'] == 'Plot' for s in p['config']['paths']}
+    known = mt.mission_topics([f'cf{i}' for i in range(1, 9)])
+    assert '/cf1/battery' in plotted and DETECTIONS_SCRIPT in plotted
+    assert (shown | plotted) - {DETECTIONS_SCRIPT} <= set(known)
+    script = layout['userScripts']['detections']['sourceCode']
+    assert '"/booby/detections"' in script and f'"{DETECTIONS_SCRIPT}"' in script
+    assert 'found: d.found' in script     # a field the detection payload has
 
 
 def _result_file(tmp_path):
