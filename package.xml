@@ -31,6 +31,8 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-pil</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
+  <!-- Recording (the record and foxglove options, replay) needs rosbags and foxglove-sdk,
+       which have no rosdep keys: pip install rosbags foxglove-sdk (setup.py lists them). -->
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>

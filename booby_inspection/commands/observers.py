@@ -57,7 +57,7 @@ class Observers:
         self.say = say
         self.url = None
 
-    def stop(self):
+    def stop(self) -> None:
         """Stop the recorder (SIGINT; it drains and closes the bag; blocks) and report it."""
         if self.procs is None:
             return
@@ -83,7 +83,7 @@ class Observers:
                      f'(its log: {log})')
 
 
-def start_observers(args, procs, ros_args, say=print):
+def start_observers(args, procs, ros_args: list, say=print) -> 'Observers':
     """
     Start the recorder for ``--record`` / ``--foxglove`` and wait until it subscribed (blocks).
 

@@ -44,7 +44,7 @@ PARAMS = (
 )
 
 
-def reader_qos(kind):
+def reader_qos(kind: str) -> QoSProfile:
     """Return the recorder's QoS for a topic whose publishers use QoS class ``kind``."""
     best_effort = kind == 'telemetry'
     return QoSProfile(
@@ -100,7 +100,7 @@ class RecorderNode(Node):
             sinks.append(FoxgloveLive(p.foxglove_port))
         return sinks
 
-    def subscribe(self, topic, msgtype, kind):
+    def subscribe(self, topic: str, msgtype: str, kind: str) -> None:
         """Subscribe to ``topic`` (rosbag2 type ``msgtype``) raw, with the QoS for ``kind``."""
         if topic in self._subs:
             return

@@ -10,6 +10,7 @@ writes it for a fleet of U (default 8). No ROS import.
 """
 
 import sys
+from typing import Sequence
 
 from .. import ros_protocol as rp
 
@@ -32,7 +33,7 @@ export default function script(event: Input<"{rp.TOPIC_DETECTIONS}">): Output {{
 """
 
 
-def make_layout(names):
+def make_layout(names: Sequence[str]):
     """Return the ``foxglove.layouts.Layout`` for UAVs ``names``."""
     import foxglove.layouts as fl
     topics = {
@@ -85,7 +86,7 @@ def make_layout(names):
         user_scripts={'detections': fl.UserScript(name='detections', source_code=SCRIPT)})
 
 
-def layout_json(names) -> str:
+def layout_json(names: Sequence[str]) -> str:
     """Return the layout of UAVs ``names`` as the JSON text Foxglove imports."""
     return make_layout(names).to_json() + '\n'
 

@@ -10,13 +10,14 @@ flown leg follows the pipes; the animation does not). No ROS import.
 """
 
 import os
+from typing import Optional
 
 import numpy as np
 
 from ..core.errors import ConfigError
 
 
-def load_result(path):
+def load_result(path: str):
     """Return the MissionResult of a result JSON file or of a bag folder (blocks on I/O)."""
     from ..core.result import MissionResult
     if os.path.isdir(path):
@@ -34,7 +35,7 @@ def load_result(path):
     return MissionResult.from_json(path)
 
 
-def positions(pipe_map, result, t):
+def positions(pipe_map, result, t: float) -> np.ndarray:
     """Return the UAVs' positions, (U, 2) m, at sim time ``t`` s (the depot before the start)."""
     depot = np.asarray(pipe_map.cell_to_xy(*result.depot), dtype=float)
     out = np.tile(depot, (len(result.tours), 1))
@@ -83,7 +84,7 @@ class ReplayFigure:
         self.clock = self.ax.set_title('mission\nt', fontsize=10)
         self.fig.tight_layout()
 
-    def draw(self, t):
+    def draw(self, t: float) -> list:
         """Show the mission at sim time ``t`` s."""
         seen = self.cell_time <= t
         self.covered.set_offsets(self.map.xy[seen] if seen.any() else np.empty((0, 2)))
@@ -106,7 +107,7 @@ class ReplayFigure:
         _pyplot().close(self.fig)
 
 
-def ffmpeg_path():
+def ffmpeg_path() -> Optional[str]:
     """Return an ffmpeg binary (PATH, else imageio-ffmpeg's), or None."""
     import shutil
     found = shutil.which('ffmpeg')
@@ -119,7 +120,8 @@ def ffmpeg_path():
         return None
 
 
-def write_animation(out, pipe_map, result, frames=120, fps=12, dpi=100, still=None):
+def write_animation(out: str, pipe_map, result, frames: int = 120, fps: int = 12,
+                    dpi: int = 100, still: Optional[str] = None) -> str:
     """
     Write the replay of ``result`` to ``out`` (.gif or .mp4; blocks, seconds per 100 frames).
 

@@ -13,6 +13,8 @@ ROS message packages (not the core). ``/<uav>/battery`` is not synthesised: a re
 keeps each tour's energy, not its charge over time.
 """
 
+from typing import Dict, List, Tuple
+
 import numpy as np
 
 from . import topics as mt
@@ -23,7 +25,7 @@ PATH_PERIOD = 60.0      # sim s between /<uav>/path messages (each has every pos
 ALTITUDE = 1.0          # m, the z of the poses (the uav node's default altitude)
 
 
-def mission_events(pipe_map, result, zoning=None):
+def mission_events(pipe_map, result, zoning=None) -> List[Tuple[float, str, object]]:
     """
     Return the synthesised messages of ``result``: ``(t s, topic, rclpy message)``, by time.
 
@@ -95,7 +97,7 @@ def _path_copy(path, last):
     return msg
 
 
-def write_result_bag(path, pipe_map, result, zoning=None):
+def write_result_bag(path: str, pipe_map, result, zoning=None) -> Dict[str, int]:
     """
     Write the bag of an in-process mission to folder ``path`` (blocks on file I/O).
 
