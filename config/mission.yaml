@@ -39,6 +39,7 @@
       tours: 2                         # giant tours tried (LKH seeds); the best plan is flown
       search_radius: 0.0               # m searched first around a found defect (0: off)
       tolerance: 0.001                 # relative precision of the min-max split
+      rounds: 2                        # trips re-ordered by their own LKH tours, tour split again
     pso:
       particles: 0                     # 0 = U
       init: nn                         # nn (nearest-neighbour seeded) | random (paper)

@@ -322,3 +322,19 @@ def test_the_simulator_is_the_engine_with_a_policy():
     while not isinstance(step := engine.step(), MissionOver):
         engine.decide(step.uav, policy.decide(step.uav, step.time))
     assert [t.cells for t in engine.result('ota').tours] == [t.cells for t in result.tours]
+
+
+def test_a_planned_swap_flies_via_the_depot_and_refills_the_battery():
+    engine = engine_on_line(uavs=1)     # line of five cells, 0.5 m apart, depot 0.5 m west
+    engine.step()
+    first = engine.decide(0, 0, swap=True)          # at the depot: nothing to swap
+    assert not first.via_depot and first.distance == pytest.approx(0.5)
+    engine.step()
+    leg = engine.decide(0, 4, swap=True)            # the battery would last: swap anyway
+    em = engine.energy_model
+    assert leg.via_depot and leg.distance == pytest.approx(0.5 + 2.5)
+    assert engine.energy[0] == pytest.approx(em.capacity - em.energy(2.5))
+    engine.step()
+    plain = engine.decide(0, 3)                     # no swap asked: direct
+    assert not plain.via_depot and plain.distance == pytest.approx(0.5)
+    assert engine.record.tours[0].swaps == 1

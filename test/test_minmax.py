@@ -1,4 +1,4 @@
-"""The minmax planner: giant tour, flown-length split, trips, polish, online repairs."""
+"""The minmax planner: giant tour, trip split, planned swaps, determinism, online repairs."""
 
 import itertools
 
@@ -11,7 +11,8 @@ from booby_inspection.core.planners.minmax import MinmaxParams, MinmaxPolicy
 from booby_inspection.core.planners.plan_tools import (flight_profile, plan_lengths,
                                                        split_balanced)
 from booby_inspection.core.planners.registry import make_planner
-from booby_inspection.core.planners.trips import polish_piece, split_trips
+from booby_inspection.core.planners.trip_split import (piece_plan, piece_time,
+                                                       split_trip_pieces, TourCosts)
 from booby_inspection.core.simulator import run_mission
 from hypothesis import given, settings, strategies as st
 from maps_for_tests import battery_for, line_map
@@ -59,48 +60,59 @@ def test_giant_order_is_a_reproducible_permutation():
     assert np.array_equal(a, giant_order(pipe_map, depot, dxy, trials=1, seed=9))
 
 
-def _brute_split(order, xy, depot_xy, limit):
-    p, best = xy[order], np.inf
-    back = np.hypot(*(p - depot_xy).T)
-    legs = np.hypot(*np.diff(p, axis=0).T)
-    n = order.size
-    for k in range(n):
-        for cuts in itertools.combinations(range(1, n), k):
-            bounds = (0,) + cuts + (n,)
+def _brute_piece(back, legs, limit, a, b):
+    """Least time (m) of positions a..b-1 as battery trips, the last one open."""
+    best = np.inf
+    for k in range(b - a):
+        for cuts in itertools.combinations(range(a + 1, b), k):
+            bounds = (a,) + cuts + (b,)
             total = 0.0
-            for a, b in zip(bounds, bounds[1:]):
-                trip = back[a] + legs[a:b - 1].sum() + back[b - 1]
-                if trip > limit + 1e-9:
+            for x, y in zip(bounds, bounds[1:]):
+                if back[x] + legs[x:y - 1].sum() + back[y - 1] > limit:
                     break
-                total += trip
+                total += back[x] + legs[x:y - 1].sum() + (back[y - 1] if y < b else 0.0)
             else:
                 best = min(best, total)
     return best
 
 
-@settings(max_examples=25, deadline=None)
-@given(seed=st.integers(0, 10_000), n=st.integers(1, 8), slack=st.floats(1.0, 3.0))
-def test_split_trips_is_the_least_total_within_the_limit(seed, n, slack):
+def _brute_minmax(back, legs, limit, n_parts):
+    n, best = back.size, np.inf
+    for cuts in itertools.combinations_with_replacement(range(n + 1), n_parts - 1):
+        bounds = (0,) + cuts + (n,)
+        worst = max(_brute_piece(back, legs, limit, x, y) if y > x else 0.0
+                    for x, y in zip(bounds, bounds[1:]))
+        best = min(best, worst)
+    return best
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 10_000), n=st.integers(1, 8), parts=st.integers(1, 3),
+       slack=st.floats(1.0, 4.0))
+def test_split_trip_pieces_is_the_least_longest_piece(seed, n, parts, slack):
     rng = np.random.default_rng(seed)
     xy = rng.uniform(-5, 5, size=(n, 2))
-    order = np.arange(n)
-    limit = 2 * float(np.hypot(*xy.T).max()) * slack
-    trips = split_trips(order, xy, np.zeros(2), limit)
-    assert [t.start for t in trips] == [0] + [t.stop for t in trips[:-1]]
-    assert trips[-1].stop == n and all(t.length <= limit + 1e-9 for t in trips)
-    assert sum(t.length for t in trips) == pytest.approx(_brute_split(order, xy, np.zeros(2),
-                                                                      limit))
+    far = float(np.hypot(*xy.T).max())
+    em = EnergyModel(capacity=2 * far * slack * 5.8 + 1e-3)
+    costs = TourCosts.of(np.arange(n), xy, np.zeros(2), em)
+    pieces = split_trip_pieces(costs, parts, tolerance=1e-6)
+    assert len(pieces) == parts
+    flat = [t for p in pieces for t in p]
+    assert [t[0] for t in flat] == [0] + [t[1] for t in flat[:-1]] and flat[-1][1] == n
+    legs = np.hypot(*np.diff(xy, axis=0).T)
+    for i, j in flat:       # every trip, the open ones too, fits a battery
+        assert costs.back[i] + legs[i:j - 1].sum() + costs.back[j - 1] <= costs.limit + 1e-9
+    longest = max(piece_time(costs, p) for p in pieces)
+    assert longest == pytest.approx(_brute_minmax(costs.back, legs, costs.limit, parts),
+                                    rel=1e-5, abs=1e-9)
 
 
-@settings(max_examples=15, deadline=None)
-@given(seed=st.integers(0, 10_000), factor=st.sampled_from([1.05, 1.5]))
-def test_polish_keeps_the_cells_and_never_flies_longer(seed, factor):
-    pipe_map, depot, dxy, em = _setup(seed, factor)
-    piece = np.random.default_rng(seed).permutation(pipe_map.n_cells)[:60]
-    out = polish_piece(piece, pipe_map.xy, dxy, em)
-    assert np.array_equal(np.sort(out), np.sort(piece))
-    assert (flight_profile(pipe_map.xy[out], dxy, em)[0]
-            <= flight_profile(pipe_map.xy[piece], dxy, em)[0] + 1e-9)
+def test_piece_plan_flies_closed_trips_densest_first_and_the_open_one_last():
+    # depot at 0; a far trip of 2 cells, a near dense trip of 3 cells, an open trip
+    xy = np.array([[9.0, 0], [9.5, 0], [1.0, 0], [1.5, 0], [2.0, 0], [5.0, 0], [6.0, 0]])
+    costs = TourCosts.of(np.arange(7), xy, np.zeros(2), EnergyModel(capacity=5.8 * 40))
+    seq, swaps = piece_plan(np.arange(7), costs, [(0, 2), (2, 5), (5, 7)])
+    assert seq.tolist() == [2, 3, 4, 0, 1, 5, 6] and swaps == {3, 5}
 
 
 @pytest.mark.parametrize('uavs', [1, 3, 7])
@@ -112,9 +124,15 @@ def test_minmax_mission_flies_its_plan_exactly_once(uavs):
     result = run_mission(pipe_map, depot, defects, policy, cfg)
     assert_mission_invariants(result, pipe_map, defects, EnergyModel.from_config(cfg))
     assert [t.cells for t in result.tours] == policy.plans   # no cell skipped, no wait
-    lengths = plan_lengths(policy.plans, pipe_map.xy, pipe_map.cell_to_xy(*depot),
-                           EnergyModel.from_config(cfg))
-    assert [t.distance for t in result.tours] == pytest.approx(list(lengths))
+    # every swap is a planned one (the battery rule never had to swap), and the
+    # distance is the planned trips': legs, via the depot before each planned swap
+    assert [t.swaps for t in result.tours] == [len(s) for s in policy.swaps]
+    dxy = pipe_map.cell_to_xy(*depot)
+    for plan, swaps, tour in zip(policy.plans, policy.swaps, result.tours):
+        pts = [dxy]
+        for k, c in enumerate(plan):
+            pts += [dxy, pipe_map.xy[c]] if k in swaps else [pipe_map.xy[c]]
+        assert tour.distance == pytest.approx(np.hypot(*np.diff(pts, axis=0).T).sum())
 
 
 def test_search_around_a_defect_takes_its_own_neighbours_first():
@@ -142,7 +160,17 @@ def test_a_lost_uavs_cells_are_shared_out():
     assert result.tours[1].cells and result.tours[2].cells
 
 
-@pytest.mark.parametrize('key, value', [('tsp_trials', 0), ('tours', 0),
+def test_the_same_seed_gives_the_same_plan():
+    pipe_map, depot = line_map(8)
+    cfg = MissionConfig(uavs=3, seed=4, battery_capacity=battery_for(pipe_map, depot, 1.3))
+    runs = [make_planner('minmax') for _ in range(2)]
+    for policy in runs:
+        run_mission(pipe_map, depot, [], policy, cfg)
+    assert runs[0].plans == runs[1].plans and runs[0].swaps == runs[1].swaps
+    assert any(runs[0].swaps)
+
+
+@pytest.mark.parametrize('key, value', [('tsp_trials', 0), ('tours', 0), ('rounds', -1),
                                         ('search_radius', -1.0), ('tolerance', 1.0)])
 def test_bad_parameters_are_config_errors(key, value):
     with pytest.raises(ConfigError, match=f'minmax.{key}'):
@@ -151,13 +179,3 @@ def test_bad_parameters_are_config_errors(key, value):
 
 def test_parameters_are_read_from_the_flat_dict():
     assert MinmaxParams.from_params({'minmax.tours': 1}).tours == 1
-
-
-def test_polish_flies_a_line_from_its_near_end():
-    # Ten cells on a line east of the depot: out along the line is 5 m; from the far
-    # end it is 10 m. Given either order, the polish flies 5 m.
-    xy = np.array([[0.5 * i, 0.0] for i in range(1, 11)])
-    em = EnergyModel()
-    for piece in (np.arange(10), np.arange(10)[::-1].copy()):
-        out = polish_piece(piece, xy, np.zeros(2), em)
-        assert flight_profile(xy[out], np.zeros(2), em)[0] == pytest.approx(5.0)

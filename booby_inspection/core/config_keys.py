@@ -34,7 +34,8 @@ PLANNER_KEYS = frozenset({
     'aco.alpha', 'aco.ants', 'aco.balance', 'aco.balance_slack', 'aco.beta', 'aco.candidates',
     'aco.max_iterations', 'aco.patience', 'aco.q', 'aco.rho', 'aco.split',
     'pso.balance', 'pso.init', 'pso.max_iterations', 'pso.particles', 'pso.patience',
-    'minmax.search_radius', 'minmax.tolerance', 'minmax.tours', 'minmax.tsp_trials',
+    'minmax.rounds', 'minmax.search_radius', 'minmax.tolerance', 'minmax.tours',
+    'minmax.tsp_trials',
 })
 # Parameters every rclpy node has.
 ROS_KEYS = frozenset({'use_sim_time', 'start_type_description_service'})

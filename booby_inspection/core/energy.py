@@ -6,7 +6,8 @@ of flight or dwell, so a leg of d metres costs ``mu * d / v`` joules. A UAV neve
 runs empty: before a move it checks that, after the move (and the dwell at the
 target), it could still fly back to the depot with ``reserve`` joules to spare;
 if not, it flies to the depot first, swaps its battery (time 0) and then flies
-to the target. Those trips count in its distance.
+to the target. A planner may also ask for such a swap before a move the battery
+would still make (a planned swap). Those trips count in its distance.
 """
 
 from dataclasses import dataclass
@@ -70,10 +71,12 @@ class EnergyModel:
         """Return the J beyond the flight home the guard asks at the model's drain."""
         return self.rate * float(extra_s) + float(margin)
 
-    def plan_move(self, here, target, depot, energy_left):
+    def plan_move(self, here, target, depot, energy_left, swap=False):
         """
         Decide how to fly from ``here`` to ``target`` (metric (x, y) pairs, m).
 
+        :param swap: go via the depot and swap the battery even if it would last (a
+            planned swap); by default the UAV swaps only when it must.
         :returns: ``(via_depot, distance)``: whether the move goes through the depot
             for a battery swap, and the total flown distance (m).
 
@@ -83,7 +86,7 @@ class EnergyModel:
         direct = math.dist(here, target)
         back = math.dist(target, depot)
         need = self.energy(direct) + self.rate * self.dwell + self.energy(back) + self.reserve
-        if need <= energy_left + 1e-9:
+        if not swap and need <= energy_left + 1e-9:
             return False, direct
         out = math.dist(here, depot)
         full_need = self.energy(back) * 2 + self.rate * self.dwell + self.reserve

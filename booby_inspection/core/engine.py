@@ -292,13 +292,16 @@ class MissionEngine:
         return sorted(u for u in self._in_flight if now > self.legs[u].t_depart + factor * (
             self.legs[u].t_arrive - self.legs[u].t_depart) + margin)
 
-    def decide(self, uav: int, choice: int, status: Optional[Sequence] = None) -> Optional[Leg]:
+    def decide(self, uav: int, choice: int, status: Optional[Sequence] = None,
+               swap: bool = False) -> Optional[Leg]:
         """
         Take the decision of the UAV whose turn is open (non-blocking).
 
         :param uav: the UAV (must be the one :meth:`step` asked).
         :param choice: a free network cell, ``WAIT``, ``FINISH`` or ``LOST``.
         :param status: the UAV's (role, zone) after deciding, for the record (None: none).
+        :param swap: with a cell, fly via the depot and swap the battery first even if it
+            would last (a planned swap; ignored at the depot and for a landed UAV).
         :returns: the committed Leg (a cell, or home for FINISH), or None.
         :raises WorldRuleError: if the cell is not free (or the battery would run empty).
         :raises ConfigError: if the cell is beyond the battery's range from the depot.
@@ -310,7 +313,7 @@ class MissionEngine:
         choice = int(choice)
         plan = None
         if choice >= 0:     # checked before anything changes: a refused decision leaves no trace
-            plan = self._plan(uav, choice)
+            plan = self._plan(uav, choice, swap)
             self.world.reserve(choice, uav)
         elif choice not in (WAIT, FINISH, LOST):
             raise WorldRuleError(f'UAV {uav} answered {choice}, not a cell, WAIT, FINISH or LOST')
@@ -329,7 +332,7 @@ class MissionEngine:
             return None if self.done[uav] else self._finish(uav, now)
         return self._fly(uav, choice, now, plan)
 
-    def _plan(self, uav, cell):
+    def _plan(self, uav, cell, swap=False):
         """Return (via depot, distance m, J left) of a flight to ``cell``; changes nothing."""
         if cell >= self._n_cells:
             raise WorldRuleError(f'UAV {uav} chose cell {cell}, which is off the map')
@@ -338,8 +341,10 @@ class MissionEngine:
         em = self.energy_model
         goal = self.map.xy[cell]
         # a landed UAV re-tasked (after a loss) leaves from the depot with a fresh battery
+        swap = bool(swap) and not self.done[uav] and self.fleet.cell[uav] >= 0
         via_depot, dist = em.plan_move(self.fleet.xy(uav), goal, self.depot_xy,
-                                       em.capacity if self.done[uav] else self.energy[uav])
+                                       em.capacity if self.done[uav] else self.energy[uav],
+                                       swap)
         if via_depot:
             energy = em.capacity - em.energy(float(np.hypot(*(goal - self.depot_xy))))
         else:

@@ -8,6 +8,9 @@ The simulator (and, over ROS, each ``uav`` node) calls, for UAV ``u``:
   cell (which must be free: uninspected and unreserved), ``WAIT`` (ask again at
   the next event), ``FINISH`` (fly back to the depot and land) or ``LOST`` (the UAV
   is gone: it does not answer any more; the simulator treats it as lost at ``now``);
+- ``swap_first(u)`` right after ``decide`` chose a cell: True asks for a planned
+  battery swap at the depot on the way there (default False: the UAV swaps only
+  when it must);
 - ``on_inspected(u, cell, defect, now)`` right after ``u`` inspected ``cell``;
 - ``status(u)`` for reports: ``(role, zone)`` or None.
 
@@ -91,6 +94,10 @@ class Policy:
         """Return the next target cell for idle ``uav`` at time ``now`` (s), or WAIT / FINISH."""
         raise NotImplementedError
 
+    def swap_first(self, uav: int) -> bool:
+        """Whether ``uav`` swaps its battery at the depot before the cell it just chose."""
+        return False
+
     def on_inspected(self, uav: int, cell: int, defect: bool, now: float) -> None:
         """Feedback after ``uav`` inspected ``cell`` at ``now`` (s); ``defect`` is what it saw."""
 
@@ -113,7 +120,8 @@ class PlanPolicy(Policy):
 
     Cells already inspected are skipped; a cell reserved by another UAV makes the
     UAV wait. With a partition of the network (each cell in one sequence) neither
-    happens, and the flight is exactly the plan.
+    happens, and the flight is exactly the plan. ``swaps[u]`` (default empty): the
+    positions of ``plans[u]`` before which UAV ``u`` makes a planned battery swap.
     """
 
     name = 'plan'
@@ -121,6 +129,7 @@ class PlanPolicy(Policy):
     def __init__(self, plans: Sequence[Sequence[int]]):
         self.plans: List[List[int]] = [list(map(int, p)) for p in plans]
         self._next = [0] * len(self.plans)
+        self.swaps: List[set] = [set() for _ in self.plans]
 
     def reset(self, ctx):
         """Check the plan has one sequence per UAV."""
@@ -129,6 +138,12 @@ class PlanPolicy(Policy):
             raise ValueError(f'plan has {len(self.plans)} sequences for {ctx.n_uavs} UAVs')
         self._next = [0] * len(self.plans)
         self._lost = set()
+        if len(self.swaps) != len(self.plans):
+            self.swaps = [set() for _ in self.plans]
+
+    def swap_first(self, uav):
+        """Return True when the next position of ``uav``'s plan has a planned swap."""
+        return self._next[uav] in self.swaps[uav]
 
     def on_uav_lost(self, uav, now):
         """
@@ -140,6 +155,7 @@ class PlanPolicy(Policy):
         left = [c for c in self.plans[uav][self._next[uav]:] if not self.ctx.world.inspected[c]]
         self.plans[uav] = []
         self._next[uav] = 0
+        self.swaps[uav] = set()
         self._lost.add(uav)
         alive = [u for u in range(len(self.plans)) if u not in self._lost]
         if left and alive:

@@ -86,8 +86,9 @@ class Simulator:
                         world = engine.world
                         progress(world.map.n_cells - world.n_uninspected, world.map.n_cells)
                 choice = policy.decide(step.uav, step.time)
+                swap = choice >= 0 and policy.swap_first(step.uav)
                 decision_time += clock() - t
-                engine.decide(step.uav, choice, policy.status(step.uav))
+                engine.decide(step.uav, choice, policy.status(step.uav), swap)
             elif isinstance(step, LossDetected):
                 policy.on_uav_lost(step.uav, step.time)
                 decision_time += clock() - t

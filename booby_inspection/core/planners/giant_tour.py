@@ -68,3 +68,33 @@ def giant_order(pipe_map, depot, depot_xy, trials: int = 3,
     tour = lkh_tour(pts, trials=trials, seed=seed)[1:] - 1
     back = np.hypot(*(pipe_map.xy[tour[[0, -1]]] - np.asarray(depot_xy)).T)
     return tour if back[0] <= back[1] else tour[::-1].copy()
+
+
+def resolve_trips(order, xy, depot_xy, trips, trials: int = 3, seed: int = 1) -> np.ndarray:
+    """
+    Return ``order`` with each trip's cells re-ordered by its own LKH tour through the depot.
+
+    :param trips: ``(start, stop, open)`` tour positions; a closed trip (depot -> cells
+        -> depot) takes LKH's order when it is shorter; an open trip (its flight home
+        not counted) takes it in the direction that ends farther from the depot, when
+        that shortens its depot -> cells path. Trips of fewer than 3 cells stay.
+    :returns: a new int array with the same cells (each trip keeps its positions).
+    """
+    order = np.asarray(order, dtype=np.int64).copy()
+    depot = np.asarray(depot_xy, dtype=float).reshape(1, 2)
+
+    def cost(cells, is_open):
+        p = np.vstack([depot, xy[cells]] if is_open else [depot, xy[cells], depot])
+        return float(np.hypot(*np.diff(p, axis=0).T).sum())
+
+    for k, (i, j, is_open) in enumerate(trips):
+        cells = order[i:j]
+        if cells.size < 3:
+            continue
+        pts = np.vstack([depot, xy[cells]])          # node 0: the depot
+        new = cells[lkh_tour(pts, trials=trials, seed=seed + k)[1:] - 1]
+        if is_open:
+            new = min((new, new[::-1]), key=lambda c: cost(c, True))
+        if cost(new, is_open) < cost(cells, is_open) - 1e-9:
+            order[i:j] = new
+    return order

@@ -9,32 +9,38 @@ Plan (in ``reset``, well under a mission's time):
    ``minmax.tours`` seeds, :mod:`.giant_tour`), and the nearest-neighbour order
    from the depot (it works outwards, which suits a depot in a corner: the
    battery trips then go out and back instead of along a tour that wanders);
-2. for each tour and direction, cut it into U contiguous pieces minimising
-   the longest *flown* piece, battery-swap detours included, a piece being flown
-   from either end (:func:`.flown_split.split_flown`);
-3. the tour and direction with the shorter longest piece (then the shorter
-   total) is kept, and each of its pieces re-flown with its trips turned where
-   that makes the swaps cheaper (:func:`.trips.polish_piece`).
+2. for each tour and direction, U contiguous pieces of battery trips minimising
+   the longest piece time, every trip's swap planned where it costs least, the
+   last trip of a piece left open (:func:`.trip_split.split_trip_pieces`);
+3. the tour and direction with the shortest longest piece (then the least
+   total) is refined ``minmax.rounds`` times: each trip's cells take the order of
+   their own LKH tour through the depot (:func:`.giant_tour.resolve_trips`; a
+   trip is a small TSP of its own, which the giant tour's segment does not
+   solve), and the tour so changed is split again; the best plan is kept;
+4. each UAV flies its closed trips least time per cell first and its open trip
+   last, swapping its battery at the depot before each trip (planned swaps,
+   :meth:`swap_first`).
 
 Online, like the paper's area-restricted search: when a UAV finds a defect it
 first inspects the free cells of its own plan within ``minmax.search_radius``
-of it (nearest first). Off by default (radius 0): the giant tour already sweeps
-a defect's neighbours in turn, and on the maps measured (docs/planners.md) the
+of it (nearest first; its planned swaps are dropped, the battery rule swaps
+when it must). Off by default (radius 0): the giant tour already sweeps a
+defect's neighbours in turn, and on the maps measured (docs/planners.md) the
 re-ordering cost more makespan and distance than it saved in detection time.
-When a UAV is lost, every cell no survivor still plans is split
-again into balanced pieces (by flown length), the longest piece to the survivor
-with the least work left.
+When a UAV is lost, every cell no survivor still plans is split again into
+balanced pieces (by flown length, from a fresh battery), the longest piece to
+the survivor with the least work left, which swaps its battery before it.
 """
 
 from dataclasses import dataclass
-from typing import List
+from typing import List, Tuple
 
 import numpy as np
 
 from .flown_split import split_flown
-from .giant_tour import giant_order
+from .giant_tour import giant_order, resolve_trips
 from .plan_tools import nearest_neighbour_order, plan_lengths, read_params
-from .trips import polish_piece
+from .trip_split import piece_plan, piece_time, split_trip_pieces, TourCosts
 from ..errors import ConfigError
 from ..policy import FINISH, PlanPolicy
 
@@ -49,6 +55,8 @@ class MinmaxParams:
     :ivar tours: giant tours tried (LKH seeds); the best plan of all is flown.
     :ivar search_radius: m around a found defect searched first (0: no search).
     :ivar tolerance: relative precision of the min-max split.
+    :ivar rounds: times the chosen plan's trips are re-ordered by their own LKH tours
+        and the tour split again (about 0.7 s each per 10,000 cells).
 
     """
 
@@ -56,6 +64,7 @@ class MinmaxParams:
     tours: int = 2
     search_radius: float = 0.0
     tolerance: float = 1e-3
+    rounds: int = 2
 
     @classmethod
     def from_params(cls, params):
@@ -72,11 +81,26 @@ class MinmaxParams:
             raise ConfigError(f'minmax.search_radius must be >= 0 m, got {self.search_radius}')
         if not 0 < self.tolerance < 1:
             raise ConfigError(f'minmax.tolerance must be in (0, 1), got {self.tolerance}')
+        if self.rounds < 0:
+            raise ConfigError(f'minmax.rounds must be >= 0, got {self.rounds}')
         return self
 
 
-def plan_minmax(ctx, params: MinmaxParams) -> List[np.ndarray]:
-    """Return one cell sequence per UAV for mission context ``ctx`` (blocks for seconds)."""
+def _split(tour, xy, depot_xy, em, n_uavs, tolerance, start=None):
+    """Return ``((longest, total) piece time m, tour, costs, pieces)`` of one tour's split."""
+    costs = TourCosts.of(tour, xy, depot_xy, em)
+    pieces = split_trip_pieces(costs, n_uavs, tolerance, start)
+    times = [piece_time(costs, p) for p in pieces]
+    return (round(max(times), 6), sum(times)), tour, costs, pieces
+
+
+def plan_minmax(ctx, params: MinmaxParams) -> Tuple[List[np.ndarray], List[set]]:
+    """
+    Return one cell sequence per UAV for mission context ``ctx``, and its planned swaps.
+
+    ``swaps[u]``: the positions of sequence ``u`` before which UAV ``u`` swaps its
+    battery at the depot. Blocks for seconds (LKH's tours; each split takes ~0.1 s).
+    """
     pipe_map, em, u = ctx.map, ctx.energy, ctx.n_uavs
     xy, depot_xy = pipe_map.xy, ctx.depot_xy
     seeds = ctx.rng.integers(1, 2 ** 31 - 1, size=params.tours)
@@ -84,15 +108,20 @@ def plan_minmax(ctx, params: MinmaxParams) -> List[np.ndarray]:
               for s in seeds]
     tours = [o for order in orders for o in (order, order[::-1].copy())]
     tours.append(nearest_neighbour_order(pipe_map, ctx.depot))
-    best, best_key = None, None
-    for tour in tours:
-        pieces = split_flown(tour, xy, depot_xy, em, u, params.tolerance, reverse=True)
-        lengths = plan_lengths(pieces, xy, depot_xy, em)
-        key = (round(float(lengths.max()), 6), float(lengths.sum()))
-        if best_key is None or key < best_key:
-            best, best_key = pieces, key
-    best = [polish_piece(p, xy, depot_xy, em, em.dwell * em.speed) for p in best]
-    return best
+    best = None
+    for tour in tours:      # each split starts from the best bound so far (fewer attempts)
+        found = _split(tour, xy, depot_xy, em, u, params.tolerance, best and best[0][0])
+        best = found if best is None else min(best, found, key=lambda f: f[0])
+    for r in range(params.rounds):
+        _, tour, costs, pieces = best
+        spans = [(i, j, k == len(p) - 1) for p in pieces for k, (i, j) in enumerate(p)]
+        tour = resolve_trips(tour, xy, depot_xy, spans, params.tsp_trials,
+                             int(seeds[0]) + 7919 * (r + 1))
+        best = min(best, _split(tour, xy, depot_xy, em, u, params.tolerance, best[0][0]),
+                   key=lambda f: f[0])
+    _, tour, costs, pieces = best
+    flown = [piece_plan(tour, costs, p) for p in pieces]
+    return [seq for seq, _ in flown], [at for _, at in flown]
 
 
 class MinmaxPolicy(PlanPolicy):
@@ -106,8 +135,10 @@ class MinmaxPolicy(PlanPolicy):
 
     def reset(self, ctx):
         """Plan the tours (seeded from ``ctx.rng``), then fly them."""
-        self.plans = [list(map(int, p)) for p in plan_minmax(ctx, self.params)]
+        plans, swaps = plan_minmax(ctx, self.params)
+        self.plans = [list(map(int, p)) for p in plans]
         super().reset(ctx)
+        self.swaps = swaps
         self.searches = 0
 
     def decide(self, uav, now):
@@ -137,6 +168,7 @@ class MinmaxPolicy(PlanPolicy):
         taken = set(first)
         self.plans[uav] = first + [c for c in pending if c not in taken]
         self._next[uav] = 0
+        self.swaps[uav] = set()
         self.searches += 1
 
     def on_uav_lost(self, uav, now):
@@ -151,7 +183,7 @@ class MinmaxPolicy(PlanPolicy):
         seen = set(order)
         order += [int(c) for c in np.flatnonzero(~world.inspected & ~planned) if c not in seen]
         left = [c for c in order if world.is_free(c)]
-        self.plans[uav], self._next[uav] = [], 0
+        self.plans[uav], self._next[uav], self.swaps[uav] = [], 0, set()
         if not left or not alive:
             return
         em, xy, depot_xy = self.ctx.energy, self.ctx.map.xy, self.ctx.depot_xy
@@ -161,5 +193,9 @@ class MinmaxPolicy(PlanPolicy):
         load = plan_lengths(pending, xy, depot_xy, em)
         size = plan_lengths(pieces, xy, depot_xy, em)
         for piece, v in zip(np.argsort(-size), np.asarray(alive)[np.argsort(load)]):
-            self.plans[v] = self.plans[v][self._next[v]:] + list(map(int, pieces[piece]))
+            now_at, rest = self._next[v], self.plans[v][self._next[v]:]
+            self.swaps[v] = {p - now_at for p in self.swaps[v] if p >= now_at}
+            if rest and len(pieces[piece]):
+                self.swaps[v].add(len(rest))      # the piece was cut from a fresh battery
+            self.plans[v] = rest + list(map(int, pieces[piece]))
             self._next[v] = 0
