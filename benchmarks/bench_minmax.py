@@ -11,20 +11,27 @@ average energy (J), makespan (s), then metric / bound for total distance, makesp
 and mean detection time, new bounds and old (``o.`` columns; docs/bounds.md), and
 the mean inspection time over all cells against its bound (``insp``).
 
+With ``--plan-time`` only the planners' ``reset`` (their planning) is run and timed,
+apart from the mission: wall s and this process's CPU s, the best of ``--repeat``
+runs (the CPU time does not count the other jobs of a shared machine).
+
 Usage: ``python benchmarks/bench_minmax.py [--instances default generated corner]
-[--planners minmax ota ...] [--uavs 2 8 16] [--params aco.balance=length ...]``
+[--planners minmax ota ...] [--uavs 2 8 16] [--params aco.balance=length ...]
+[--plan-time [--repeat R]]``
 """
 
 import argparse
 import os
 import sys
+import time
 
 from booby_inspection.core.config import load_ros_params, MissionConfig
 from booby_inspection.core.defects import make_scenario
+from booby_inspection.core.engine import MissionEngine
 from booby_inspection.core.map_io import load_map, read_map_depot
 from booby_inspection.core.pipe_map import PipeMap
 from booby_inspection.core.planners.registry import make_planner
-from booby_inspection.core.simulator import run_mission
+from booby_inspection.core.simulator import planner_rng, run_mission
 from booby_inspection.core.sprinkler import generate_sprinkler_map
 import numpy as np
 
@@ -73,6 +80,18 @@ def row(name, uavs, result):
             f'{r["old_mean_detection_time"]:5.2f}')
 
 
+def plan_time(pipe_map, depot, name, params, cfg, repeat):
+    """Return (wall s, CPU s) of the planner's ``reset`` alone, the least of ``repeat`` runs."""
+    best = (float('inf'), float('inf'))
+    for _ in range(repeat):
+        engine = MissionEngine(pipe_map, depot, [], cfg)
+        policy = make_planner(name, params)
+        wall, cpu = time.perf_counter(), time.process_time()
+        policy.reset(engine.context(planner_rng(cfg.seed)))
+        best = min(best, (time.perf_counter() - wall, time.process_time() - cpu))
+    return best
+
+
 def main(argv=None):
     """Run the instances and print one table each (blocks for minutes)."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[1])
@@ -87,6 +106,9 @@ def main(argv=None):
                     help='fly only the instances with these labels (e.g. sprinkler_300x500_s3)')
     ap.add_argument('--params', nargs='*', default=[], metavar='KEY=VALUE',
                     help='planner parameter overrides, e.g. aco.balance=length')
+    ap.add_argument('--plan-time', action='store_true',
+                    help='time only the planning (reset), apart from the mission')
+    ap.add_argument('--repeat', type=int, default=1, help='with --plan-time: runs per row')
     args = ap.parse_args(argv)
     params = load_ros_params(os.path.join(ROOT, 'config', 'mission.yaml'))
     for kv in args.params:
@@ -94,6 +116,14 @@ def main(argv=None):
         params[key] = value
     for label, pipe_map, depot in instances(args.instances):
         if args.only and label not in args.only:
+            continue
+        if args.plan_time:
+            print(f'\n== {label}: {pipe_map.n_cells} cells, planning only')
+            for uavs in args.uavs:
+                for name in args.planners:
+                    cfg = MissionConfig(uavs=uavs, seed=args.seed, depot=depot)
+                    wall, cpu = plan_time(pipe_map, depot, name, params, cfg, args.repeat)
+                    print(f'{name:8} {uavs:3d} wall {wall:7.2f} s  cpu {cpu:7.2f} s', flush=True)
             continue
         defects = make_scenario(pipe_map, args.severity, args.seed).defects
         print(f'\n== {label}: {pipe_map.n_cells} cells, depot {tuple(depot)}, '
