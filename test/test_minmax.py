@@ -6,7 +6,7 @@ from booby_inspection.core.config import MissionConfig
 from booby_inspection.core.energy import EnergyModel
 from booby_inspection.core.errors import ConfigError
 from booby_inspection.core.planners.flown_split import prefix_flown, split_flown
-from booby_inspection.core.planners.giant_tour import giant_order
+from booby_inspection.core.planners.giant_tour import giant_order, resolve_trips
 from booby_inspection.core.planners.minmax import MinmaxParams, MinmaxPolicy
 from booby_inspection.core.planners.plan_tools import (flight_profile, plan_lengths,
                                                        split_balanced)
@@ -105,6 +105,27 @@ def test_split_trip_pieces_is_the_least_longest_piece(seed, n, parts, slack):
     longest = max(piece_time(costs, p) for p in pieces)
     assert longest == pytest.approx(_brute_minmax(costs.back, legs, costs.limit, parts),
                                     rel=1e-5, abs=1e-9)
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 10_000))
+def test_resolve_trips_keeps_each_trips_cells_and_never_lengthens_it(seed):
+    rng = np.random.default_rng(seed)
+    xy = rng.uniform(-5, 5, size=(40, 2))
+    order = rng.permutation(40)
+    trips = [(0, 12, False), (12, 13, False), (13, 30, False), (30, 40, True)]
+    new = resolve_trips(order, xy, np.zeros(2), trips, trials=1, seed=seed + 1)
+
+    def length(cells, is_open):
+        p = np.vstack([[0.0, 0.0], xy[cells]] + ([] if is_open else [[[0.0, 0.0]]]))
+        return np.hypot(*np.diff(p, axis=0).T).sum()
+
+    for i, j, is_open in trips:
+        assert sorted(new[i:j]) == sorted(order[i:j])
+        assert length(new[i:j], is_open) <= length(order[i:j], is_open) + 1e-9
+    # the open trip (its flight home not counted) ends at its far end
+    assert length(new[30:], True) <= length(new[30:][::-1], True) + 1e-9
+    assert any(length(new[i:j], o) < length(order[i:j], o) - 1e-6 for i, j, o in trips)
 
 
 def test_piece_plan_flies_closed_trips_densest_first_and_the_open_one_last():
