@@ -82,7 +82,7 @@ def main(argv=None):
               f'{med[True][1]:.2f} s; ratio wall {med[True][0] / med[False][0]:.3f}, CPU '
               f'{med[True][1] / med[False][1]:.3f}; bag {last[2]:.2f} MB')
         out, bag, _ = last
-        published, recorded = published_counts(out), bag_counts(bag)
+        (published, _), recorded = published_counts(out), bag_counts(bag)
         print(f'\n{"topic":<28}{"published":>10}{"recorded":>10}')
         for topic in sorted(set(published) | {t for t, n in recorded.items() if n}):
             print(f'{topic:<28}{published.get(topic, 0):>10}{recorded.get(topic, 0):>10}')

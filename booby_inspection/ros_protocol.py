@@ -42,6 +42,8 @@ TOPIC_LOG_REQUEST = NS + '/log_request'    # log readers -> world: replay from a
 TOPIC_CLOCK = '/clock'
 TOPIC_DIAGNOSTICS = '/diagnostics'
 FRAME = 'world'
+# Each node's last log line: the messages it published per topic (recording/audit.py).
+PUBLISHED_PREFIX = 'published per topic: '
 
 
 def turn_topic(uav_name):

@@ -126,6 +126,7 @@ CASES = [
           '-p', 'fleet_file:={d}/nosuch.yaml'),
     _node('recorder: bag folder exists', 'nodes.recorder', 'file.txt', '-p',
           'bag:={d}/file.txt'),
+    _node('recorder: neither bag nor foxglove_port', 'nodes.recorder', 'nothing to do'),
 ]
 
 

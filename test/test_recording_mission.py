@@ -86,7 +86,7 @@ def test_recorded_bag_holds_every_published_message_and_foxglove_serves_it(
     # the bag: rosbag2 metadata and MCAP storage, every message the nodes published
     assert (bag / 'metadata.yaml').is_file() and (bag / 'bag.mcap').is_file()
     assert compare(str(tmp_path), str(bag)) == []
-    published, recorded = published_counts(str(tmp_path)), bag_counts(str(bag))
+    (published, _), recorded = published_counts(str(tmp_path)), bag_counts(str(bag))
     assert recorded['/booby/log'] == published['/booby/log'] > 0
     assert recorded['/booby/detections'] == 30 and recorded['/cf4/path'] >= 1
     last = {}        # the last sample of every latched topic is the mission's final state
@@ -113,3 +113,23 @@ def test_recorded_bag_holds_every_published_message_and_foxglove_serves_it(
     grids = [_decode(s, d) for s, d in client.received['/booby/coverage']]
     assert grids and sum(1 for v in grids[-1].data if v == 100) == 195
     assert os.path.getsize(bag / 'bag.mcap') > 10000
+
+
+def test_foxglove_alone_starts_the_recorder_with_no_bag(ros_domain_id, tmp_path, repo_root):
+    # `mission --foxglove PORT` without --record: the recorder serves live and writes nothing
+    import argparse
+    import os
+    from booby_inspection.commands.mission_cmd import MissionProcesses
+    from booby_inspection.commands.observers import start_observers
+    env = dict(os.environ, PYTHONUNBUFFERED='1')
+    procs = MissionProcesses(str(tmp_path), env)
+    args = argparse.Namespace(record=None, foxglove=0, enclaves=False)
+    said = []
+    observers = start_observers(args, procs, [
+        '--params-file', str(repo_root / 'config' / 'mission.yaml'), '-p', 'uavs:=2'],
+        said.append)
+    try:
+        assert any('ws://127.0.0.1:' in line for line in said), said
+    finally:
+        observers.stop()
+    assert not any(p.name != 'logs' for p in tmp_path.iterdir())     # no bag anywhere

@@ -98,8 +98,8 @@ def start_observers(args, procs, ros_args: list, say=print) -> 'Observers':
     bag = os.path.abspath(args.record) if args.record is not None else ''
     port = -1 if args.foxglove is None else args.foxglove
     procs.enclaves = getattr(args, 'enclaves', False)      # SROS2: --enclave /booby/recorder
-    proc = procs.start('recorder', 'nodes.recorder',
-                       ros_args + ['-p', f'bag:={bag}', '-p', f'foxglove_port:={port}'])
+    params = ['-p', f'foxglove_port:={port}'] + (['-p', f'bag:={bag}'] if bag else [])
+    proc = procs.start('recorder', 'nodes.recorder', ros_args + params)
     observers = Observers(procs, bag or None, say)
     log = procs.log_path('recorder')
     deadline = time.monotonic() + READY_TIMEOUT

@@ -43,11 +43,18 @@ def run(args):
     from ..evaluation.runner import run_one
     from ..report import metrics_table
     from .checks import writable_folder
+    from ..core.errors import ConfigError
 
     writable_folder(args.out, '--out')
     if args.record is not None:
         from .observers import check_observer_options
         check_observer_options(argparse.Namespace(record=args.record, foxglove=None))
+        try:        # before the mission, not after it: the bag needs the ROS message types
+            import nav_msgs.msg  # noqa: F401
+            import rclpy.serialization  # noqa: F401
+        except ImportError as exc:
+            raise ConfigError(f'--record needs rclpy and the ROS message packages ({exc}); '
+                              'run scripts/quickstart setup or source a ROS 2 Jazzy install')
     bar = CellProgress(f'run {args.planner}', wanted(args))
     try:
         mission = run_one(args.planner, uavs=args.uavs, severity=args.severity,

@@ -28,7 +28,7 @@ NODE_KEYS = frozenset({
     'fleet_file', 'uav_name', 'fault_injection', 'exit_at_decision', 'hang_at_decision',
     'arrival_timeout', 'drain_window', 'journal', 'journal_fsync_period', 'resume',
     'exit_at_claim',
-    'bag', 'foxglove_port', 'discovery_period', 'drain_time',
+    'bag', 'foxglove_port', 'discovery_period', 'drain_time', 'drain_limit',
 })
 # The planners' parameters (AcoParams, PsoParams, MinmaxParams fields).
 PLANNER_KEYS = frozenset({

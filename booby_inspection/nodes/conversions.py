@@ -100,3 +100,40 @@ def battery_message(fraction, t, frame='world'):
     msg.present = True
     msg.power_supply_status = BatteryState.POWER_SUPPLY_STATUS_DISCHARGING
     return msg
+
+
+def detection_data(pipe_map, uav: str, uav_index: int, cell: int, t: float, found: int,
+                   total: int) -> str:
+    """
+    Return the ``/booby/detections`` JSON of a defect found at ``cell`` at ``t`` sim s.
+
+    :param found: defects found so far, this one included; ``total``: defects hidden.
+    """
+    from .. import ros_protocol as rp
+    row, col = (int(v) for v in pipe_map.cells[cell])
+    x, y = (float(v) for v in pipe_map.xy[cell])
+    return rp.encode('detection', uav=uav, uav_index=int(uav_index), cell=int(cell), row=row,
+                     col=col, x=x, y=y, t=float(t), found=int(found), total=int(total))
+
+
+def summary_data(result) -> str:
+    """Return the ``/booby/world_summary`` JSON of a finished MissionResult."""
+    from .. import ros_protocol as rp
+    return rp.encode('summary', result=rp.json_ready(result.to_dict()),
+                     decision_s=result.decision_time, planning_s=result.planning_time)
+
+
+def metrics_data(result, final: bool, result_file: str = '', rejected: int = 0) -> str:
+    """
+    Return the ``/booby/metrics`` JSON of ``result`` (NaN and inf become null).
+
+    :param final: the mission is over; ``result_file``: where the result was written
+        ('' = nowhere); ``rejected``: inputs the metrics node rejected.
+    """
+    from .. import ros_protocol as rp
+    from ..core.result import strict_json
+    return rp.encode('metrics', final=bool(final), metrics=strict_json(result.metrics()),
+                     bounds=strict_json(result.bounds()),
+                     bound_ratios=strict_json(result.bound_ratios()),
+                     defects_found=len(result.defects), result_file=result_file,
+                     rejected=int(rejected))

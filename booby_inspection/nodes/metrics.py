@@ -24,6 +24,7 @@ import time
 from rclpy.node import Node
 from std_msgs.msg import String
 
+from .conversions import metrics_data
 from .diagnostics import check_zones_message, Diagnostics, guarded
 from .latched import LatchedSamples
 from .log_reader import LogReader
@@ -32,7 +33,7 @@ from .parameters import (declare_fleet, declare_mission_config, declare_params, 
 from .runtime import run_node, steady_clock
 from .. import ros_protocol as rp
 from ..core.replica import MissionReplica, ReplicaError
-from ..core.result import MissionResult, strict_json
+from ..core.result import MissionResult
 
 PARAMS = (Param('result_file', 'booby_result.json', "result JSON written at the end ('' = none)",
                 read_only=True), EXIT_ON_END, RETRY_PERIOD)
@@ -196,11 +197,8 @@ class MetricsNode(Node):
     def publish(self, final=False):
         """Publish the metrics (latched JSON): progress, or the final ones (non-blocking)."""
         result = self.result if final else self.build_result()
-        self.metrics_pub.publish(String(data=rp.encode(
-            'metrics', final=final, metrics=strict_json(result.metrics()),
-            bounds=strict_json(result.bounds()), bound_ratios=strict_json(result.bound_ratios()),
-            defects_found=len(result.defects), result_file=self.result_file or '',
-            rejected=self.diag.rejected)))
+        self.metrics_pub.publish(String(data=metrics_data(
+            result, final, self.result_file or '', self.diag.rejected)))
 
     def tick(self):
         """Steady 0.5 s timer: a progress report while the mission runs."""

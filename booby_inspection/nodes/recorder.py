@@ -21,6 +21,7 @@ logs the count of messages recorded per topic::
 import json
 import time
 
+from rclpy.event_handler import SubscriptionEventCallbacks, UnsupportedEventTypeError
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -30,7 +31,7 @@ from ..recording import topics as mt
 
 READY_LINE = 'recorder ready: '          # the runner waits for this line in the log
 COUNTS_LINE = 'recorded per topic: '
-DEPTH = 1000                              # reader queue: never the bottleneck
+DEPTH = 5000        # reader queue: as deep as the mission's deepest writers (rp.qos 'ordered')
 PARAMS = (
     Param('bag', '', "bag folder to write (rosbag2, MCAP storage; must not exist; '' = none)",
           read_only=True),
@@ -41,6 +42,8 @@ PARAMS = (
           lo=0.05, read_only=True),
     Param('drain_time', 0.5, 'wall s without a message that ends the drain after SIGINT',
           lo=0.0, read_only=True),
+    Param('drain_limit', 2.0, 'wall s after SIGINT when the drain ends even if messages still '
+          'come (a server streaming poses never falls silent)', lo=0.0, read_only=True),
 )
 
 
@@ -76,10 +79,14 @@ class RecorderNode(Node):
         super().__init__('recorder', **kwargs)
         config = declare_mission_config(self)
         p = declare_params(self, PARAMS)
-        self.drain_time = p.drain_time
+        self.drain_time, self.drain_limit = p.drain_time, p.drain_limit
+        if sinks is None and not p.bag and p.foxglove_port < 0:
+            from ..core.errors import ConfigError
+            raise ConfigError('recorder: nothing to do; give bag:=DIR and/or foxglove_port:=PORT')
         names = list(uav_names) if uav_names else declare_fleet(self, int(config.uavs))
         self.sinks = list(sinks) if sinks is not None else self._make_sinks(p)
         self.received = {}
+        self.lost = {}              # topic -> messages DDS reports lost before they were read
         self.t_last = time.monotonic()
         self._subs = {}
         self._skipped = set()       # discovered topics of a type that cannot be recorded
@@ -115,8 +122,16 @@ class RecorderNode(Node):
             self.t_last = time.monotonic()
             for sink in self.sinks:
                 sink.write(topic, data, stamp)
-        self._subs[topic] = self.create_subscription(msg_class, topic, callback,
-                                                     reader_qos(kind), raw=True)
+
+        def lost(info, topic=topic):
+            self.lost[topic] = int(info.total_count)
+        try:
+            events = SubscriptionEventCallbacks(message_lost=lost)
+            self._subs[topic] = self.create_subscription(
+                msg_class, topic, callback, reader_qos(kind), raw=True, event_callbacks=events)
+        except UnsupportedEventTypeError:        # an RMW without the message-lost event
+            self._subs[topic] = self.create_subscription(msg_class, topic, callback,
+                                                         reader_qos(kind), raw=True)
 
     def discover(self):
         """Subscribe to mission topics in the graph that are not recorded yet (steady timer)."""
@@ -133,9 +148,15 @@ class RecorderNode(Node):
             self.get_logger().info(f'recording {topic} ({msgtype}), found in the graph')
 
     def drain(self, executor):
-        """Take what is still queued until ``drain_time`` s pass without a message (blocks)."""
-        self.t_last = time.monotonic()
-        while time.monotonic() - self.t_last < self.drain_time:
+        """
+        Take what is still queued (blocks at most ``drain_limit`` s).
+
+        Ends when ``drain_time`` s pass without a message, or ``drain_limit`` s after it
+        began, whichever comes first.
+        """
+        self.t_last = start = time.monotonic()
+        while time.monotonic() - self.t_last < self.drain_time and \
+                time.monotonic() - start < self.drain_limit:
             executor.spin_once(timeout_sec=0.05)
 
     def on_exit(self):
@@ -147,6 +168,9 @@ class RecorderNode(Node):
         use = resource.getrusage(resource.RUSAGE_SELF)
         self.get_logger().info(f'{sum(counts.values())} messages recorded; the recorder took '
                                f'{use.ru_utime + use.ru_stime:.2f} s of CPU')
+        if self.lost:
+            self.get_logger().warning(f'DDS reported messages lost before the recorder read '
+                                      f'them: {json.dumps(dict(sorted(self.lost.items())))}')
         self.get_logger().info(COUNTS_LINE + json.dumps(counts))
 
 

@@ -11,7 +11,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from .parameters import MISSION_PARAMS
 from ..core.errors import BoobyInputError
-from ..recording.audit import PUBLISHED_PREFIX
+from ..ros_protocol import PUBLISHED_PREFIX
 
 
 def steady_clock():
@@ -62,8 +62,9 @@ def count_publications():
         topic = self.__dict__.get('_counted_topic')
         if topic is None:
             topic = self._counted_topic = self.topic_name
-        PUBLISHED[topic] = PUBLISHED.get(topic, 0) + 1
-        return publish(self, msg)
+        result = publish(self, msg)
+        PUBLISHED[topic] = PUBLISHED.get(topic, 0) + 1      # only once it was published
+        return result
     counted_publish.counted = True
     Publisher.publish = counted_publish
 

@@ -7,7 +7,8 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
-from .conversions import clock_message, coverage_values, grid_message, markers_message
+from .conversions import (clock_message, coverage_values, detection_data, grid_message,
+                          markers_message, summary_data)
 from .runtime import wait_acked
 from .. import ros_protocol as rp
 
@@ -71,12 +72,9 @@ class WorldDisplay:
         if arrival['defect']:
             cell = int(arrival['cell'])
             self.found_cells.append(cell)
-            row, col = (int(v) for v in self.map.cells[cell])
-            x, y = (float(v) for v in self.map.xy[cell])
-            self.det_pub.publish(String(data=rp.encode(
-                'detection', uav=self.names[arrival['uav']], uav_index=int(arrival['uav']),
-                cell=cell, row=row, col=col, x=x, y=y, t=float(t), found=len(self.found_cells),
-                total=self.n_defects)))
+            self.det_pub.publish(String(data=detection_data(
+                self.map, self.names[arrival['uav']], arrival['uav'], cell, t,
+                len(self.found_cells), self.n_defects)))
         if self.n_arrivals % self.coverage_every == 0:
             self.coverage(world)
         wall = time.monotonic()
@@ -98,9 +96,7 @@ class WorldDisplay:
         :param rejected: inputs the world rejected.
 
         """
-        self.summary_pub.publish(String(data=rp.encode(
-            'summary', result=rp.json_ready(result.to_dict()), decision_s=result.decision_time,
-            planning_s=result.planning_time)))
+        self.summary_pub.publish(String(data=summary_data(result)))
         lost = [f'{t.name} at {t.lost_at:.1f} s' for t in result.tours if t.lost_at is not None]
         per_turn = 1e3 / max(1, n_turns)
         self.logger.info(

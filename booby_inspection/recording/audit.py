@@ -9,11 +9,12 @@ No ROS import (the bag is read with ``rosbags``).
 import glob
 import json
 import os
+from typing import Dict, List, Tuple
 
 from .bag import bag_counts, read_messages
 from .topics import mission_topics
+from ..ros_protocol import PUBLISHED_PREFIX      # the nodes' line (nodes/runtime.py)
 
-PUBLISHED_PREFIX = 'published per topic: '      # the nodes' line (nodes/runtime.py)
 
 # Published from a node's own start (a uav's heartbeats, every node's diagnostics): the
 # bag lacks those sent before the recorder had matched the new node (no DDS reader gets a
@@ -22,19 +23,29 @@ PUBLISHED_PREFIX = 'published per topic: '      # the nodes' line (nodes/runtime
 NUMBERED = ('/heartbeat', '/diagnostics')
 
 
-def published_counts(out):
-    """Return topic -> messages published, summed over the node logs of mission folder ``out``."""
-    counts = {}
-    for path in glob.glob(os.path.join(out, 'logs', '*.log')):
+def published_counts(out: str) -> Tuple[Dict[str, int], List[str]]:
+    """
+    Return what the nodes of mission folder ``out`` published, from their logs.
+
+    Every line ``published per topic: {JSON}`` of every node log counts (a restarted
+    node appends its own run's line to the same log).
+
+    :returns: (topic -> messages published, the logs with no such line: a node killed
+        by a signal, or a process that does not count, such as the lander).
+    """
+    counts, unaudited = {}, []
+    for path in sorted(glob.glob(os.path.join(out, 'logs', '*.log'))):
         if os.path.basename(path) == 'recorder.log':
             continue
-        with open(path, encoding='utf-8') as f:
+        with open(path, encoding='utf-8', errors='replace') as f:
             lines = [line for line in f if line.startswith(PUBLISHED_PREFIX)]
-        assert lines, f'{path} has no published-counts line'
-        for topic, n in json.loads(lines[-1][len(PUBLISHED_PREFIX):]).items():
-            counts[topic] = counts.get(topic, 0) + n
+        if not lines:
+            unaudited.append(os.path.basename(path))
+        for line in lines:
+            for topic, n in json.loads(line[len(PUBLISHED_PREFIX):]).items():
+                counts[topic] = counts.get(topic, 0) + n
     counts.pop('/parameter_events', None)       # rclpy's own, not a mission topic
-    return counts
+    return counts, unaudited
 
 
 def numbers(bag):
@@ -50,7 +61,7 @@ def numbers(bag):
     return found
 
 
-def compare(out: str, bag: str) -> list:
+def compare(out: str, bag: str) -> List[str]:
     """
     Return a list of differences between the bag and what the nodes of ``out`` published.
 
@@ -60,10 +71,11 @@ def compare(out: str, bag: str) -> list:
     lack a sample that the next one replaced before it was delivered (DDS keep-last
     semantics, the same for every reader), never the last.
     """
-    published, recorded = published_counts(out), bag_counts(bag)
+    (published, unaudited), recorded = published_counts(out), bag_counts(bag)
     names = [t.split('/')[2] for t in published if t.endswith('/heartbeat')]
     kinds = {t: kind for t, (_, kind) in mission_topics(names).items()}
-    problems = []
+    problems = [f'{log}: no published-counts line (killed?), its topics are not audited'
+                for log in unaudited]
     for topic in sorted(set(published) | {t for t, n in recorded.items() if n}):
         p, r = published.get(topic, 0), recorded.get(topic, 0)
         if kinds.get(topic) == 'latched':

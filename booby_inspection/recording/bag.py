@@ -2,7 +2,7 @@
 rosbag2 bags in MCAP storage, written and read with the pure-Python ``rosbags`` library.
 
 :class:`BagWriter` takes serialized (CDR) messages as ``(topic, type, bytes, stamp)``
-and writes a bag folder (``<name>_0.mcap`` and ``metadata.yaml``) that ``ros2 bag
+and writes a bag folder (``<name>.mcap`` and ``metadata.yaml``) that ``ros2 bag
 info``/``play`` and Foxglove open; it counts what it wrote per topic. :func:`bag_counts`
 and :func:`read_messages` read a bag back. No ROS import.
 """

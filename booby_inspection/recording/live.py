@@ -45,7 +45,7 @@ class FoxgloveLive:
         """Advertise ``topic`` of rosbag2 type ``msgtype`` (``kind``: unused, as the bag's)."""
         if topic in self._channels:
             return
-        schema = self._foxglove.Schema(name=msgtype.replace('/msg/', '/'), encoding='ros2msg',
+        schema = self._foxglove.Schema(name=msgtype, encoding='ros2msg',   # as in the bag
                                        data=message_definition(self.store, msgtype).encode())
         self._channels[topic] = self._foxglove.Channel(
             topic, schema=schema, message_encoding='cdr', context=self.context)

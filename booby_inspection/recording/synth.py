@@ -34,7 +34,8 @@ def mission_events(pipe_map, result, zoning=None) -> List[Tuple[float, str, obje
     """
     from nav_msgs.msg import Path
     from std_msgs.msg import String
-    from ..nodes.conversions import clock_message, grid_message, markers_message, pose_message
+    from ..nodes.conversions import (clock_message, detection_data, grid_message,
+                                     markers_message, metrics_data, pose_message, summary_data)
     names = [tour.name for tour in result.tours]
     events = []
     if zoning is not None:
@@ -63,11 +64,8 @@ def mission_events(pipe_map, result, zoning=None) -> List[Tuple[float, str, obje
             td, dcell, duav = defects[k]
             k += 1
             found.append(dcell)
-            row, col = (int(v) for v in pipe_map.cells[dcell])
-            dx, dy = (float(v) for v in pipe_map.xy[dcell])
-            events.append((td, rp.TOPIC_DETECTIONS, String(data=rp.encode(
-                'detection', uav=names[duav], uav_index=int(duav), cell=int(dcell), row=row,
-                col=col, x=dx, y=dy, t=float(td), found=len(found), total=len(defects)))))
+            events.append((td, rp.TOPIC_DETECTIONS, String(data=detection_data(
+                pipe_map, names[duav], duav, dcell, td, len(found), len(defects)))))
         if (i + 1) % every == 0 or i == len(arrivals) - 1:
             events.append((t, rp.TOPIC_COVERAGE, grid_message(pipe_map, inspected)))
             events.append((t, rp.TOPIC_MARKERS, markers_message(pipe_map, found)))
@@ -79,12 +77,8 @@ def mission_events(pipe_map, result, zoning=None) -> List[Tuple[float, str, obje
         for t, role, zone in tour.roles:
             events.append((float(t), f'{rp.NS}/{tour.name}/status', String(data=rp.encode(
                 'uav_status', uav=tour.name, role=role, zone=int(zone), mode='default'))))
-    events.append((end, rp.TOPIC_METRICS, String(data=rp.encode(
-        'metrics', final=True, metrics=result.metrics(), bounds=result.bounds(),
-        bound_ratios=result.bound_ratios(), defects_found=len(found)))))
-    events.append((end, rp.TOPIC_SUMMARY, String(data=rp.encode(
-        'summary', result=rp.json_ready(result.to_dict()), decision_s=result.decision_time,
-        planning_s=result.planning_time))))
+    events.append((end, rp.TOPIC_METRICS, String(data=metrics_data(result, final=True))))
+    events.append((end, rp.TOPIC_SUMMARY, String(data=summary_data(result))))
     order = sorted(range(len(events)), key=lambda j: (events[j][0], j))
     return [events[j] for j in order]
 
