@@ -22,9 +22,9 @@ def print_report(folder, figures=True):
     outcome = build_report(folder, figures=figures)
     print(f'report: {outcome.paths["report.md"]} ({len(outcome.table)} runs); '
           f'csv: {outcome.paths["runs.csv"]}')
-    width = max(len(c.verdict) for c in outcome.claims)
+    width = max(len(c.label) for c in outcome.claims)
     for c in outcome.claims:
-        print(f'  {c.cid:>3} {c.verdict:<{width}}  {c.text}')
+        print(f"  {c.cid:>3} {c.label:<{width}}  {c.text}")
     return outcome
 
 

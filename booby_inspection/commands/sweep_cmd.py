@@ -15,7 +15,7 @@ def add_arguments(parser):
     """Register the options of ``sweep``."""
     parser.add_argument('--profile', default='quick',
                         help='bundled profile name (paper: the full grid, 30 runs; quick: '
-                        'U = 2, 8, 16, 2 runs, a few minutes) or a profile YAML path '
+                        'U = 2, 8, 16, 10 runs, about 10 minutes on 2 cores) or a profile YAML path '
                         '(default: quick)')
     parser.add_argument('--jobs', type=int,
                         help='local worker processes (default: the CPU count); '
@@ -31,6 +31,9 @@ def add_arguments(parser):
                         help='also store each full MissionResult JSON under results/ (large)')
     parser.add_argument('--limit', type=int,
                         help='fly at most this many missing runs, then stop (a partial sweep)')
+    parser.add_argument('--allow-mixed-versions', action='store_true',
+                        help='add runs to a folder that holds runs of another code version '
+                        '(refused by default: the report would mix two planners)')
     parser.add_argument('--no-report', action='store_true',
                         help='skip CSV, figures, Table 7 and report.md at the end')
     parser.add_argument('--no-progress', action='store_true', help='no progress bar')
@@ -60,7 +63,8 @@ def run(args):
     print(f'{profile.describe()}; {where}; folder {out}')
     outcome = run_sweep(profile, out, jobs=args.jobs, map_path=args.map,
                         scheduler=args.scheduler, keep_results=args.keep_results,
-                        progress=not args.no_progress, limit=args.limit)
+                        progress=not args.no_progress, limit=args.limit,
+                        allow_mixed=args.allow_mixed_versions)
     print(f'sweep: {outcome.done} run(s) flown, {outcome.skipped} already stored, '
           f'{len(outcome.failed)} failed, of {outcome.total}; {outcome.wall_time:.1f} s')
     for key, message in sorted(outcome.failed.items()):

@@ -8,8 +8,9 @@ seconds (s), metres (m), joules (J). Metrics (paper section 5.2):
 - ``total_distance``: sum of the UAVs' tour lengths (battery-swap trips included,
   the final flight back to the depot excluded; it is in ``return_distance``);
 - ``max_tour_length``: the longest single tour;
-- ``running_time``: planner time (initialisation + every decision), with
-  ``wall_time`` the whole run;
+- ``running_time``: planner time (initialisation + every decision, wall clock),
+  with ``running_cpu_time`` the planner's own CPU time over the same calls
+  (thread CPU clock; NaN where not measured) and ``wall_time`` the whole run;
 - ``avg_energy``: total consumed energy over the tours / U.
 
 Lower bounds, so a reader sees how far a plan is from the physical limit
@@ -80,6 +81,7 @@ class MissionResult:
     config: dict = field(default_factory=dict)
     schema: int = SCHEMA_VERSION
     network_bounds: dict = field(default_factory=dict)   # bounds.network_bounds(): m, s
+    planner_cpu_time: float = float('nan')   # s, planner's own CPU time (thread clock)
 
     # -- metrics -------------------------------------------------------------
     @property
@@ -99,6 +101,7 @@ class MissionResult:
             'total_distance': total,
             'max_tour_length': float(max(distances)) if distances else 0.0,
             'running_time': self.running_time,
+            'running_cpu_time': _nan_if_none(self.planner_cpu_time),
             'avg_energy': float(sum(t.energy for t in self.tours)) / max(1, self.n_uavs),
             'makespan': self.makespan,
             'wall_time': self.wall_time,
@@ -224,3 +227,8 @@ def strict_json(obj):
     if isinstance(obj, (float, np.floating)):
         return None if math.isnan(obj) else float(obj)
     return obj
+
+
+def _nan_if_none(value):
+    """Return ``value`` as a float, NaN for None (a JSON null read back)."""
+    return float('nan') if value is None else float(value)

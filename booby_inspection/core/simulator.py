@@ -8,7 +8,9 @@ learns of, ``on_uav_lost``. The ROS ``world`` node drives the same engine with
 the decisions of the ``uav`` nodes, so both give the same MissionResult.
 
 ``run`` blocks until the mission ends; it takes about 10-15 us of engine time per
-decision plus the planner's own time.
+decision plus the planner's own time. The planner's calls are timed twice: wall
+clock (``planning_time``, ``decision_time``) and the thread's CPU clock
+(``planner_cpu_time``, which other processes on the machine do not inflate).
 """
 
 import time as _time
@@ -65,19 +67,20 @@ class Simulator:
         :param progress: optional callable ``(inspected, n_cells)`` called after each
             inspection (cells; it must be cheap).
         """
-        clock = _time.perf_counter
+        clock, cpu = _time.perf_counter, _time.thread_time
         wall0 = clock()
         engine, policy = self.engine, self.policy
-        t0 = clock()
+        t0, c0 = clock(), cpu()
         policy.reset(engine.context(planner_rng(engine.config.seed)))
         planning_time = clock() - t0
+        cpu_time = cpu() - c0
         decision_time = 0.0
         while True:
             try:
                 step = engine.step()
             except SimulationStuck as exc:
                 raise SimulationStuck(f'{policy.name}: {exc}') from None
-            t = clock()
+            t, c = clock(), cpu()
             if isinstance(step, Turn):
                 if step.arrival is not None:
                     policy.on_inspected(step.uav, step.arrival.cell, step.arrival.defect,
@@ -87,16 +90,19 @@ class Simulator:
                         progress(world.map.n_cells - world.n_uninspected, world.map.n_cells)
                 choice = policy.decide(step.uav, step.time)
                 decision_time += clock() - t
+                cpu_time += cpu() - c
                 engine.decide(step.uav, choice, policy.status(step.uav))
             elif isinstance(step, LossDetected):
                 policy.on_uav_lost(step.uav, step.time)
                 decision_time += clock() - t
+                cpu_time += cpu() - c
                 engine.record_status(step.uav, policy.status(step.uav))
             elif isinstance(step, MissionOver):
                 if step.arrival is not None:
                     policy.on_inspected(step.arrival.uav, step.arrival.cell,
                                         step.arrival.defect, step.time)
                     decision_time += clock() - t
+                    cpu_time += cpu() - c
                 if progress is not None:
                     progress(engine.world.map.n_cells, engine.world.map.n_cells)
                 for leg in step.returns:        # the roles of the UAVs still out, at the end
@@ -104,8 +110,11 @@ class Simulator:
                 break
             else:   # Idle: only reported flights wait for anything
                 raise RuntimeError(f'the simulated mission went idle ({step})')
-        return engine.result(policy.name, severity=self.severity, planning_time=planning_time,
-                             decision_time=decision_time, wall_time=clock() - wall0)
+        result = engine.result(policy.name, severity=self.severity,
+                               planning_time=planning_time, decision_time=decision_time,
+                               wall_time=clock() - wall0)
+        result.planner_cpu_time = cpu_time
+        return result
 
 
 def run_mission(pipe_map, depot, defect_cells, policy, config, **kwargs) -> MissionResult:

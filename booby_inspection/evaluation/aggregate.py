@@ -5,6 +5,8 @@ Tidy = one row per run (:data:`COLUMNS`). A *cell* is (planner, severity, U);
 its statistics over runs are the mean, the standard deviation and the 95 %
 confidence half-width of the mean (Student t, n - 1 degrees of freedom).
 Units: s, m, m, s, J for the five metrics; ratios are metric / lower bound.
+``running_time`` is the planner's CPU time (record version 2, see :mod:`.runner`),
+``running_wall_time`` the same calls on the wall clock.
 """
 
 import csv
@@ -19,8 +21,8 @@ SEVERITY_ORDER = ('simple', 'average', 'advanced')
 PLANNER_ORDER = ('booby', 'aco', 'pso', 'ota', 'random')
 RATIO_COLUMNS = ('ratio_total_distance', 'ratio_makespan', 'ratio_mean_detection_time')
 COLUMNS = (('planner', 'uavs', 'severity', 'run', 'seed') + METRIC_NAMES + RATIO_COLUMNS
-           + ('makespan', 'wall_time', 'defects_found', 'defects_total', 'battery_swaps',
-              'map', 'n_cells', 'key'))
+           + ('running_wall_time', 'makespan', 'wall_time', 'defects_found', 'defects_total',
+              'battery_swaps', 'warmup_time', 'code', 'map', 'n_cells', 'key'))
 
 
 def record_row(record):
@@ -28,9 +30,11 @@ def record_row(record):
     metrics = record['metrics']
     ratios = record.get('bound_ratios') or {}
     row = {k: record[k] for k in ('planner', 'uavs', 'severity', 'run', 'seed', 'key')}
-    for name in METRIC_NAMES + ('makespan', 'wall_time', 'defects_found', 'defects_total',
-                                'battery_swaps'):
+    for name in METRIC_NAMES + ('running_wall_time', 'makespan', 'wall_time',
+                                'defects_found', 'defects_total', 'battery_swaps'):
         row[name] = metrics.get(name)
+    row['warmup_time'] = record.get('warmup_time')
+    row['code'] = record.get('code')
     for name in RATIO_COLUMNS:
         row[name] = ratios.get(name[len('ratio_'):])
     row['map'] = record.get('map')
@@ -80,6 +84,39 @@ class RunTable:
         vals = np.array([np.nan if r[metric] is None else float(r[metric]) for r in rows])
         return vals[np.isfinite(vals)]
 
+    def by_seed(self, planner, severity, uavs, metric):
+        """Return ``{seed: value}`` of ``metric`` over one cell's runs (finite values only)."""
+        out = {}
+        for r in self._cells.get((planner, severity, int(uavs)), []):
+            v = r[metric]
+            if v is not None and math.isfinite(float(v)):
+                out[int(r['seed'])] = float(v)
+        return out
+
+    def paired(self, planners, severity, uavs, metric):
+        """
+        Return ``(seeds, {planner: values})``: ``metric`` of the seeds every planner has.
+
+        Runs of one cell share their seeds across planners, so the arrays line up
+        run by run (paired comparison); seeds missing for one planner are left out.
+        """
+        cols = {p: self.by_seed(p, severity, uavs, metric) for p in planners}
+        seeds = sorted(set.intersection(*(set(c) for c in cols.values()))) if cols else []
+        return seeds, {p: np.array([cols[p][s] for s in seeds]) for p in planners}
+
+    def seed_series(self, planner, severity, metric, uavs=None):
+        """
+        Return ``(us, {seed: values at us})`` of one planner: the seeds present at every U.
+
+        :param uavs: the fleet sizes to use (default: all of the table's).
+        """
+        us = [u for u in (uavs or self.uavs) if self.runs(planner, severity, u)]
+        cols = [self.by_seed(planner, severity, u, metric) for u in us]
+        if not cols:
+            return us, {}
+        seeds = sorted(set.intersection(*(set(c) for c in cols)))
+        return us, {s: [c[s] for c in cols] for s in seeds}
+
     def runs(self, planner, severity, uavs):
         """Return the number of runs stored for one cell."""
         return len(self._cells.get((planner, severity, int(uavs)), []))
@@ -123,7 +160,7 @@ class RunTable:
         for p in self.planners:
             for s in self.severities:
                 for u in self.uavs:
-                    for m in METRIC_NAMES + ('makespan', 'wall_time'):
+                    for m in METRIC_NAMES + ('running_wall_time', 'makespan', 'wall_time'):
                         n, mean, std, ci = self.stats(p, s, u, m)
                         if n:
                             out.append({'planner': p, 'severity': s, 'uavs': u, 'metric': m,

@@ -134,7 +134,11 @@ def load_profile(name_or_path):
     :raises ConfigError: for an unknown name, an unreadable file or a bad value.
     """
     text = os.fspath(name_or_path)
-    if os.path.exists(text) or text.endswith(('.yaml', '.yml')) or os.sep in text:
+    # A bundled name stays a name even when the working folder holds a file or
+    # folder of that name (``--out quick``); paths are spelt with a suffix or a
+    # separator, or name an existing file.
+    path_like = text.endswith(('.yaml', '.yml')) or os.sep in text
+    if path_like or (os.path.isfile(text) and text not in bundled_profiles()):
         path = text
     else:
         path = os.path.join(profiles_dir(), text + '.yaml')

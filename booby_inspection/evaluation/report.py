@@ -14,8 +14,10 @@ import os
 
 from .aggregate import (COLUMNS, PLANNER_ORDER, RunTable, table7, TABLE7_COLUMNS, table7_markdown,
                         write_csv)
-from .claims import evaluate_claims, VERDICTS
+from .claim_checks import THRESHOLDS
+from .claims import energy_note, evaluate_claims, FAILS, HOLDS, PARTLY, UNTESTED, VERDICTS
 from .figures import FIGURES, write_figures
+from .stats import ALPHA
 from .store import RunStore
 from ..core.errors import ConfigError
 from ..core.result import METRIC_NAMES
@@ -85,6 +87,9 @@ def report_markdown(table, claims, table7_md, manifest, figures=True):
     runs.pop(0, None)
     counts = Counter(c.verdict for c in claims)
     wall = sum(float(r['wall_time'] or 0) for r in table.rows)
+    codes = Counter(r.get('code') for r in table.rows)
+    decided = sum(c.verdict in (HOLDS, FAILS, PARTLY) for c in claims)
+    tested = sum(c.verdict != UNTESTED for c in claims)
     lines = [
         '# Evaluation report: booby versus ACO, PSO, OTA and random',
         '',
@@ -103,25 +108,47 @@ def report_markdown(table, claims, table7_md, manifest, figures=True):
         f'- runs stored: {len(table)}; runs per (planner, severity, U) cell: '
         + ', '.join(f'{n} ({k} cells)' for n, k in sorted(runs.items())),
         f'- summed mission wall time: {wall:,.0f} s (CPU time of the sweep, about)',
-        f'- parameter fingerprint: `{manifest.get("fingerprint", "?")}`',
+        f'- code version(s): ' + ', '.join(
+            f'`{_code_label(manifest, d)}` ({k} runs)' for d, k in codes.most_common()),
+        f'- parameter fingerprint: `{manifest.get("settings_fingerprint", "?")}`',
+        '- running time = the planner\'s own CPU time (thread CPU clock) after an untimed '
+        'warm-up mission per worker; its wall-clock time is `running_wall_time` in runs.csv',
         '',
         '## Claims of the paper (sections 5.2 and 6)',
         '',
         'Verdicts: ' + ', '.join(f'{counts.get(v, 0)} {v}' for v in VERDICTS) + '.',
         '',
-        'Conventions: a *setting* is a (severity, U) pair; comparisons use the means over '
-        'runs; "decreases with U" means strictly from each U to the next (Spearman rho <= '
-        '-0.7 counts as *mostly*); "exponential" growth means faster than U and a log-linear '
-        "fit beating a power-law fit. Unlike the paper, PSO's mean detection time is "
-        'measured (its plan is flown); claims about detection times compare with ACO, OTA '
-        'and random as the paper does, and mention PSO apart.',
+    ]
+    if tested and decided < tested:
+        lines += [f'**{tested - decided} of {tested} tested claims are not decided with the '
+                  'runs stored: those verdicts are provisional; more runs per cell (the '
+                  '`paper` profile) would decide them.**', '']
+    note = energy_note(table)
+    lines += [
+        'Rules: runs of one cell share their seeds across planners, so every comparison is '
+        'paired by seed: a one-sided Wilcoxon signed-rank test per direction, Holm-corrected '
+        f'over the settings of the claim, each direction at {ALPHA / 2:g} (two-sided '
+        f'{ALPHA:g}). A setting is decided *yes* or *no* when its corrected p-value is below '
+        'that level; a claim holds when every setting is decided yes (C13: more than half), '
+        'does not hold when some are decided no and none yes, is *partly* true with both, and '
+        'is *not decided* otherwise. "Lowest" against several rivals is an '
+        'intersection-union test; "decreases with U" tests the per-seed slope of log(metric) '
+        'on log(U); "similar" is a paired TOST. With n runs the smallest one-sided p-value is '
+        '2^-n, so a family of 9 settings needs n >= 9. Thresholds: ' + ', '.join(
+            f'{k} {v}' for k, v in THRESHOLDS.items()) + ". Unlike the paper, PSO's mean "
+        'detection time is measured (its plan is flown); detection-time claims compare with '
+        'ACO, OTA and random as the paper does.',
         '',
-        '| # | where | claim | verdict | our numbers |',
-        '|---|---|---|---|---|',
+    ]
+    if note:
+        lines += ['Energy: ' + note, '']
+    lines += [
+        '| id | where | claim | verdict | test | p (Holm) | our numbers |',
+        '|---|---|---|---|---|---|---|',
     ]
     for c in claims:
-        lines.append(f'| {c.cid} | {c.where} | {_cell(c.text)} | **{c.verdict}** | '
-                     f'{_cell(c.evidence)} |')
+        lines.append(f'| {c.cid} | {c.where} | {_cell(c.text)} | **{c.label}** | '
+                     f'{_cell(c.test)} | {_cell(c.p)} | {_cell(c.evidence)} |')
     lines += ['', '## Table 7: maximum tour length, booby versus OTA', '', table7_md.rstrip(),
               '', '## Means over runs', '']
     lines += _means_table(table)
@@ -133,6 +160,14 @@ def report_markdown(table, claims, table7_md, manifest, figures=True):
             lines.append(f'![{label}]({filename})')
             lines.append('')
     return '\n'.join(lines).rstrip() + '\n'
+
+
+def _code_label(manifest, digest):
+    for code in manifest.get('codes') or []:
+        if code.get('digest') == digest:
+            describe = code.get('describe')
+            return f'{digest} {describe}' if describe else str(digest)
+    return str(digest)
 
 
 def _first(rows, key):

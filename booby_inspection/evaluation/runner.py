@@ -5,9 +5,18 @@ Fly one mission from (planner, U, severity, seed, map, params): shared by ``run`
 picklable unit of work a sweep sends to a process pool or a Dask worker: it
 flies one :class:`~.profiles.Task` and returns its small summary record (and
 the full MissionResult dict when asked).
+
+Timing (record version 2): the record's ``running_time`` is the planner's own
+CPU time (thread CPU clock, s), ``running_wall_time`` the same calls on the wall
+clock. Before its first timed mission of a planner, each worker process flies
+one untimed warm-up mission of that planner (same map and fleet, the searches
+capped at :data:`WARMUP_PARAMS`), so one-time costs (imports, compiled kernels,
+map caches) stay out of the timed region; its wall time is kept in the record
+(``warmup_time``).
 """
 
 from dataclasses import dataclass
+import functools
 import hashlib
 import json
 import os
@@ -19,7 +28,10 @@ from ..core.planners.registry import make_planner
 from ..core.result import strict_json
 from ..core.simulator import Simulator
 
-RECORD_VERSION = 1
+RECORD_VERSION = 2
+# The warm-up mission's overrides: the offline searches stop after one iteration.
+WARMUP_PARAMS = {'aco.max_iterations': 1, 'pso.max_iterations': 1}
+_WARMED = set()   # (planner, fingerprint) already warmed up in this process
 
 
 @dataclass
@@ -98,8 +110,39 @@ def sweep_settings(profile, map_override=None):
     blob = json.dumps({'params': content, 'map_sha': _file_sha(flat['map']),
                        'scenarios_sha': _file_sha(resolve_path(flat['scenarios_file']))},
                       sort_keys=True, default=str)
-    return {'map': flat['map'], 'params': flat,
-            'fingerprint': hashlib.sha256(blob.encode()).hexdigest()[:16]}
+    setting_fp = hashlib.sha256(blob.encode()).hexdigest()[:16]
+    code = code_version()
+    both = hashlib.sha256(f'{setting_fp} {code["digest"]}'.encode()).hexdigest()[:16]
+    return {'map': flat['map'], 'params': flat, 'fingerprint': both,
+            'settings_fingerprint': setting_fp, 'code': code}
+
+
+@functools.lru_cache(maxsize=1)
+def code_version():
+    """
+    Return ``{'digest', 'version', 'describe'}`` of the code that flies the missions.
+
+    ``digest`` hashes the package version, the record version and the source of
+    booby_inspection/core (planners included): two sweeps with the same digest
+    ran the same planners. ``describe`` is ``git describe`` of the checkout, for
+    the reader only ('' outside a git work tree).
+    """
+    from .. import __version__
+    from ..core.journal import code_digest
+    digest = hashlib.sha256(f'{__version__} {RECORD_VERSION} {code_digest()}'.encode())
+    return {'digest': digest.hexdigest()[:16], 'version': __version__,
+            'describe': _git_describe()}
+
+
+def _git_describe():
+    import subprocess
+    here = os.path.dirname(os.path.abspath(__file__))
+    try:
+        out = subprocess.run(['git', 'describe', '--always', '--dirty', '--tags'], cwd=here,
+                             capture_output=True, text=True, timeout=5, check=False)
+    except (OSError, subprocess.SubprocessError):
+        return ''
+    return out.stdout.strip() if out.returncode == 0 else ''
 
 
 def _file_sha(path):
@@ -128,13 +171,17 @@ def run_task(task, settings, keep_result=False):
     :param settings: the dict of :func:`sweep_settings` (map, params, fingerprint).
     :param keep_result: also return the full MissionResult dict under ``'result'``.
     :returns: ``{'record': {...}, 'result': dict or None}``; the record holds the
-        key, seed, the five metrics (s, m, m, s, J), bound ratios, makespan (s),
-        wall time (s) and defects found.
+        key, seed, the five metrics (s, m, m, s, J; running_time = planner CPU time),
+        running_wall_time (s), bound ratios, makespan (s), wall time (s), defects
+        found, the code digest and the warm-up's wall time (s, 0 when none).
     """
+    warmup = warm_up(task, settings)
     run = run_one(task.planner, uavs=task.uavs, severity=task.severity, seed=task.seed,
                   params=settings['params'])
     result = run.result
     metrics = result.metrics()
+    metrics['running_wall_time'] = metrics['running_time']
+    metrics['running_time'] = metrics.pop('running_cpu_time')
     record = {
         'version': RECORD_VERSION,
         'key': task.key,
@@ -150,8 +197,27 @@ def run_task(task, settings, keep_result=False):
         'bounds': result.bounds(),
         'bound_ratios': result.bound_ratios(),
         'decisions': result.decisions,
+        'code': code_version()['digest'],
+        'warmup_time': warmup,
         'host': socket.gethostname(),
         'pid': os.getpid(),
     }
     return {'record': strict_json(record),
             'result': strict_json(result.to_dict()) if keep_result else None}
+
+
+def warm_up(task, settings):
+    """
+    Fly one untimed mission of ``task.planner`` once per process and settings (blocks).
+
+    :returns: its wall time (s), or 0.0 when this process had already warmed up.
+    """
+    import time
+    key = (task.planner, settings['fingerprint'])
+    if key in _WARMED:
+        return 0.0
+    start = time.perf_counter()
+    run_one(task.planner, uavs=task.uavs, severity=task.severity, seed=task.seed,
+            params=dict(settings['params'], **WARMUP_PARAMS))
+    _WARMED.add(key)
+    return time.perf_counter() - start

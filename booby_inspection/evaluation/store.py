@@ -3,7 +3,7 @@ The on-disk store of a sweep: one JSON file per finished run, written atomically
 
 Layout of a sweep folder ``DIR``::
 
-    DIR/sweep.json            the sweep: profile, map, parameters, fingerprint
+    DIR/sweep.json            the sweep: profile, map, parameters, code versions, fingerprint
     DIR/runs/<key>.json       one record per finished run (key = planner_U08_simple_r003)
     DIR/results/<key>.json    full MissionResult (only with --keep-results)
 
@@ -57,6 +57,12 @@ def _fsync_dir(folder):
         os.close(fd)
 
 
+def _code_text(code):
+    """Return ``digest (describe)`` of a code-version dict."""
+    describe = code.get('describe')
+    return f'code {code.get("digest")}' + (f' ({describe})' if describe else '')
+
+
 class RunStore:
     """
     A sweep folder: the manifest and the finished runs, keyed by run key.
@@ -86,30 +92,52 @@ class RunStore:
         except (OSError, ValueError) as exc:
             raise ConfigError(f'cannot read {self.manifest_path}: {exc}') from None
 
-    def open_sweep(self, profile, settings):
+    def open_sweep(self, profile, settings, allow_mixed=False):
         """
         Create the folder or check it belongs to the same sweep settings (blocks on I/O).
 
         The grid may differ (a larger profile extends a folder); the map and
-        parameters may not. Stale ``*.tmp`` files of a killed sweep are removed.
+        parameters may not, nor the code version (the digest of
+        :func:`.runner.code_version`) unless ``allow_mixed``. Stale ``*.tmp``
+        files of a killed sweep are removed.
 
         :param profile: the Profile being run.
         :param settings: the dict of :func:`.runner.sweep_settings`.
-        :raises ConfigError: when the folder holds runs of other settings.
+        :param allow_mixed: accept runs of another code version in this folder (the
+            manifest then lists every version; the report counts runs per version).
+        :raises ConfigError: when the folder holds runs of other settings or code.
         """
         os.makedirs(self.runs_dir, exist_ok=True)
         old = self.read_manifest()
-        if old is not None and old.get('fingerprint') != settings['fingerprint']:
-            raise ConfigError(
-                f'{self.root} holds a sweep with other settings (map or parameters; '
-                f'fingerprint {old.get("fingerprint")} != {settings["fingerprint"]}): '
-                'use another --out folder')
+        codes = [settings['code']]
+        if old is not None:
+            old_settings = old.get('settings_fingerprint')
+            if old_settings is None and self.done_keys():
+                raise ConfigError(
+                    f'{self.root} holds runs of an older sweep format (record version 1, '
+                    'wall-clock running times): use another --out folder')
+            if old_settings is not None and old_settings != settings['settings_fingerprint']:
+                raise ConfigError(
+                    f'{self.root} holds a sweep with other settings (map or parameters; '
+                    f'fingerprint {old_settings} != {settings["settings_fingerprint"]}): '
+                    'use another --out folder')
+            codes = list(old.get('codes') or [])
+            known = {c.get('digest') for c in codes}
+            if settings['code']['digest'] not in known:
+                if codes and not allow_mixed:
+                    raise ConfigError(
+                        f'{self.root} holds runs of another code version '
+                        f'({_code_text(codes[-1])}; this is {_code_text(settings["code"])}): '
+                        'use another --out folder, or --allow-mixed-versions to add to it')
+                codes.append(settings['code'])
         self.remove_stale_tmp()
         profiles = list((old or {}).get('profiles', []))
         if profile.name not in profiles:
             profiles.append(profile.name)
         atomic_write_json(self.manifest_path, {
             'fingerprint': settings['fingerprint'],
+            'settings_fingerprint': settings['settings_fingerprint'],
+            'codes': codes,
             'map': settings['map'],
             'params': settings['params'],
             'profile': profile.as_dict(),

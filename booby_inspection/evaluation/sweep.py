@@ -18,7 +18,7 @@ from .runner import run_task, sweep_settings
 from .store import RunStore
 
 # Rough relative cost of one run, for scheduling order only (s on the default map).
-_COST = {'aco': 15.0, 'pso': 0.4}
+_COST = {'aco': 3.0, 'pso': 0.4}
 
 
 def expected_cost(task):
@@ -57,7 +57,7 @@ def default_jobs():
 
 
 def run_sweep(profile, out_dir, jobs=None, map_path=None, scheduler=None, keep_results=False,
-              progress=True, executor=None, limit=None):
+              progress=True, executor=None, limit=None, allow_mixed=False):
     """
     Run every missing run of ``profile`` and store it under ``out_dir`` (blocks).
 
@@ -71,14 +71,16 @@ def run_sweep(profile, out_dir, jobs=None, map_path=None, scheduler=None, keep_r
     :param progress: show a tqdm progress bar (stderr).
     :param executor: a ready ``concurrent.futures`` executor to use instead (tests).
     :param limit: run at most this many missing runs, then stop (None: all).
+    :param allow_mixed: add to a folder holding runs of another code version.
     :returns: a :class:`SweepOutcome`.
-    :raises ConfigError: when ``out_dir`` holds a sweep of other settings.
+    :raises ConfigError: when ``out_dir`` holds a sweep of other settings (or, unless
+        ``allow_mixed``, other code).
     """
     start = time.perf_counter()
     settings = sweep_settings(profile, map_path)
     preflight(profile, settings)
     store = RunStore(out_dir)
-    store.open_sweep(profile, settings)
+    store.open_sweep(profile, settings, allow_mixed=allow_mixed)
     tasks = profile.tasks()
     done = store.done_keys()
     missing = [t for t in tasks if t.key not in done]
@@ -126,7 +128,10 @@ def _progress_bar(total, initial, enabled, name):
                 mininterval=interval)
 
 
-def _store_one(store, outcome, bar, key, future_result, error):
+def _store_one(store, outcome, bar, key, future_result, error, code):
+    if error is None and future_result['record'].get('code') != code:
+        error = RuntimeError(f'the worker runs other code (digest '
+                             f'{future_result["record"].get("code")}, expected {code})')
     if error is not None:
         outcome.failed[key] = f'{type(error).__name__}: {error}'
         bar.write(f'run {key} failed: {outcome.failed[key]}')
@@ -147,7 +152,7 @@ def _run_local(executor, jobs, todo, settings, keep_results, store, outcome, bar
         for future in as_completed(futures):
             error = future.exception()
             _store_one(store, outcome, bar, futures[future],
-                       None if error else future.result(), error)
+                       None if error else future.result(), error, settings['code']['digest'])
     except BaseException:
         for future in futures:
             future.cancel()
@@ -178,7 +183,7 @@ def _run_dask(scheduler, todo, settings, keep_results, store, outcome, bar):
         for future in dask_as_completed(list(futures)):
             error = future.exception()
             _store_one(store, outcome, bar, futures[future],
-                       None if error else future.result(), error)
+                       None if error else future.result(), error, settings['code']['digest'])
     except BaseException:
         client.cancel(list(futures))
         raise

@@ -6,5 +6,5 @@
 planners: [booby, aco, pso, ota, random]
 uavs: [2, 8, 16]
 severities: [simple, average, advanced]
-runs: 2
+runs: 10
 base_seed: 1

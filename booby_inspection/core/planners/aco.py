@@ -30,9 +30,11 @@ Design choices (see docs/planners.md):
   evaporation tau <- (1 - rho) tau and an Ant System deposit Q / L_a by every ant
   a on each candidate edge it used; tau_0 = ants / L_nn (L_nn: the
   nearest-neighbour plan's cost), the usual Ant System start.
-- Speed: all ants and all their UAVs step in lockstep as numpy arrays, so an
-  iteration takes about (max tour length / cell size) rounds of O(ants * U * k)
-  vectorised work, not a Python step per cell per ant.
+- Speed: the giant-tour construction (the default ``split``) runs its N steps
+  of every ant in a compiled loop (:mod:`.aco_kernel`, numba), the same choices
+  as the earlier numpy lockstep loop, draw for draw; the 'concurrent' split steps
+  all ants and their UAVs in lockstep as numpy arrays, about (max tour length /
+  cell size) rounds of O(ants * U * k) vectorised work.
 
 The best plan is flown by :class:`~..policy.PlanPolicy`, so detection times and
 energy are measured by the simulator like every other planner's.
@@ -42,6 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .aco_kernel import construct_giant_tours
 from .flown_split import rebalance
 from .plan_tools import (nearest_neighbour_order, OfflinePlanPolicy, plan_lengths, PlanSearch,
                          read_params, SearchParams, split_balanced, StopRule)
@@ -111,6 +114,7 @@ class AntSystem(PlanSearch):
         xy = pipe_map.xy
         n = pipe_map.n_cells
         self.n = n
+        self.xy = np.ascontiguousarray(xy, dtype=float)
         self.xy_ext = np.vstack([xy, self.depot_xy[None, :]])
         self.back_ext = np.append(self.back, 0.0)
         k = max(1, min(int(params.candidates), n - 1)) if n > 1 else 1
@@ -227,51 +231,23 @@ class AntSystem(PlanSearch):
         Let every ant build one giant tour over all cells with edge ``weights`` (N + 1, k).
 
         The lean path of :meth:`construct` for one tour per ant: all ants take
-        exactly N steps in lockstep, no conflicts, no battery bookkeeping (the
-        cost is computed on the split tours).
+        exactly N steps, no conflicts, no battery bookkeeping (the cost is
+        computed on the split tours). The step loop is compiled
+        (:func:`.aco_kernel.construct_giant_tours`); the draws come from ``rng``
+        here, one (N, ants) block per iteration.
 
         :returns: (agents, cells, prev, slots): the move log, as :meth:`construct`'s.
 
         """
-        n, k, n_ant = self.n, self.k, self.n_ants
-        stride = n + 1
-        visited = np.zeros(n_ant * stride, dtype=bool)
-        visited[n::stride] = True
-        base = np.arange(n_ant) * stride
-        ants = np.arange(n_ant)
-        cur = np.full(n_ant, n, dtype=np.int64)
-        log_cell = np.empty((n, n_ant), dtype=np.int64)
-        log_prev = np.empty((n, n_ant), dtype=np.int64)
-        log_slot = np.empty((n, n_ant), dtype=np.int64)
-        cand_tab = self.cand
-        last = k - 1
+        n, n_ant = self.n, self.n_ants
         draws = self.rng.random((n, n_ant))
-        for step in range(n):
-            cand = cand_tab[cur]
-            avail = ~visited[base[:, None] + cand]
-            cw = np.cumsum(weights[cur] * avail, axis=1)
-            tot = cw[:, last]
-            slot = np.minimum((cw <= (draws[step] * tot)[:, None]).sum(axis=1), last)
-            ok = avail[ants, slot] & (tot > 0)
-            target = cand[ants, slot]
-            if not ok.all():
-                bad = np.flatnonzero(~ok)
-                has = avail[bad].any(axis=1)
-                hb = bad[has]
-                slot[hb] = np.argmax(avail[hb], axis=1)
-                target[hb] = cand[hb, slot[hb]]
-                nb = bad[~has]
-                if nb.size:
-                    slot[nb] = -1
-                    target[nb] = self._fallback(cur[nb], nb, visited.reshape(n_ant, stride))
-            visited[base + target] = True
-            log_cell[step] = target
-            log_prev[step] = cur
-            log_slot[step] = slot
-            cur = target
-        agents = np.broadcast_to(ants, (n, n_ant))
-        return (agents.T.reshape(-1), log_cell.T.reshape(-1), log_prev.T.reshape(-1),
-                log_slot.T.reshape(-1))
+        cells, prev, slots, brute = construct_giant_tours(
+            np.ascontiguousarray(weights, dtype=float), self.cand, self.fallback,
+            self.xy, self.xy_ext, draws)
+        self.n_brute += int(brute)
+        agents = np.broadcast_to(np.arange(n_ant), (n, n_ant))
+        return (agents.T.reshape(-1), cells.T.reshape(-1), prev.T.reshape(-1),
+                slots.T.reshape(-1))
 
     def _fallback(self, nodes, ants, visited):
         """Nearest unvisited cell for agents whose candidates are all visited."""
