@@ -45,6 +45,7 @@ setup(
         'setuptools',
         'numpy>=1.24',
         'scipy>=1.10',
+        'numba>=0.59',      # compiled inner loop of the ACO baseline (core/planners/aco_kernel.py)
         'scikit-learn>=1.3',
         'matplotlib>=3.7',
         'PyYAML>=6.0',

@@ -12,7 +12,7 @@ import time
 from booby_inspection.cli import main
 from booby_inspection.core.errors import ConfigError
 from booby_inspection.evaluation.aggregate import RunTable
-from booby_inspection.evaluation.claims import evaluate_claims, trend, VERDICTS
+from booby_inspection.evaluation.claims import evaluate_claims, VERDICTS
 from booby_inspection.evaluation.figures import FIGURES, metric_figure
 from booby_inspection.evaluation.profiles import load_profile, profile_from_dict
 from booby_inspection.evaluation.report import build_report
@@ -35,7 +35,7 @@ TINY = {
 }
 N_TINY = 5 * 2 * 2 * 2
 # Columns that are measured clocks, not outcomes of the seeded mission.
-CLOCKS = {'running_time', 'wall_time'}
+CLOCKS = {'running_time', 'running_wall_time', 'wall_time', 'warmup_time'}
 
 
 def tiny_profile(**changes):
@@ -167,10 +167,16 @@ def test_report_has_a_computed_verdict_per_claim_and_table7(reference):
     assert len(claims) >= 20
     for claim in claims:
         assert claim.verdict in VERDICTS
-        assert f'| {claim.cid} |' in text
+        assert f'| {claim.cid} | {claim.where} |' in text
+        assert f'**{claim.label}**' in text
+        if claim.verdict != 'not tested':     # the test and its p-values are printed
+            assert claim.test and claim.p and f'| {claim.p} |' in text
     rows = [line for line in text.splitlines() if line.startswith('| C')]
     assert len(rows) == len(claims)
-    assert all(any(f'**{v}**' in row for v in VERDICTS) for row in rows)
+    assert len({c.cid for c in claims}) == len(claims)
+    # Two runs per cell can never decide a claim: the report says so.
+    assert all(c.verdict in ('not decided', 'not tested') for c in claims)
+    assert 'not decided with n = 2' in text and 'provisional' in text
     assert '59 %' in text and 'Table 7' in text and 'fig12_mean_detection_time.png' in text
     t7 = read_csv(os.path.join(reference, 'table7.csv'))
     assert [(r['severity'], r['uavs']) for r in t7] == [
@@ -186,32 +192,68 @@ def test_report_has_a_computed_verdict_per_claim_and_table7(reference):
     assert advanced and advanced[0].verdict == 'not tested'
 
 
-def test_verdicts_follow_the_data():
-    assert trend([2, 4, 8], [9.0, 5.0, 1.0]) == 'decreasing'
-    assert trend([2, 4, 8, 16], [9.0, 5.0, 6.0, 1.0]) == 'mostly decreasing'
-    assert trend([2, 4, 8], [1.0, 5.0, 9.0]) == 'increasing'
+def _record(planner, uavs, seed, mdt, dist, run_time):
+    metrics = {'mean_detection_time': mdt, 'total_distance': dist,
+               'max_tour_length': dist / uavs, 'running_time': run_time,
+               'avg_energy': dist * 5.8 / uavs, 'makespan': dist / uavs, 'wall_time': 1.0,
+               'defects_found': 30, 'defects_total': 30, 'battery_swaps': 0}
+    return {'key': f'{planner}{uavs}_{seed}', 'planner': planner, 'uavs': uavs,
+            'severity': 'simple', 'run': seed, 'seed': seed, 'metrics': metrics}
 
-    def record(planner, uavs, mdt, dist, run_time):
-        metrics = {'mean_detection_time': mdt, 'total_distance': dist,
-                   'max_tour_length': dist / uavs, 'running_time': run_time,
-                   'avg_energy': dist * 5.8 / uavs, 'makespan': dist / uavs, 'wall_time': 1.0,
-                   'defects_found': 30, 'defects_total': 30, 'battery_swaps': 0}
-        return {'key': f'{planner}{uavs}', 'planner': planner, 'uavs': uavs,
-                'severity': 'simple', 'run': 0, 'seed': 1, 'metrics': metrics}
 
-    fast = RunTable.from_records([record('booby', u, 10 / u, 100, 0.01) for u in (2, 4)]
-                                 + [record('random', u, 100 / u, 900, 0.1) for u in (2, 4)])
-    slow = RunTable.from_records([record('booby', u, 100 / u, 100, 1.0) for u in (2, 4)]
-                                 + [record('random', u, 10 / u, 900, 0.1) for u in (2, 4)])
-    by_text = {}
-    for name, table in (('fast', fast), ('slow', slow)):
-        for c in evaluate_claims(table, []):
-            by_text.setdefault(c.text, {})[name] = c.verdict
-    lowest_mdt = by_text['Booby has the lowest mean detection time in all settings (vs ACO, '
-                         'OTA and random; the paper did not time PSO).']
-    assert lowest_mdt == {'fast': 'holds', 'slow': 'does not hold'}
-    assert by_text['Booby solves every scenario faster than all the other algorithms.'] == {
-        'fast': 'holds', 'slow': 'does not hold'}
+def _by_cid(records):
+    return {c.cid: c for c in evaluate_claims(RunTable.from_records(records), [])}
+
+
+def test_verdicts_follow_paired_tests_not_means():
+    seeds = range(1, 11)
+    noise = {s: 1 + 0.01 * s for s in seeds}    # per-seed scenario difficulty, shared
+
+    def sweep(booby_mdt, n_seeds=10, booby_time=0.01):
+        out = []
+        for s in list(seeds)[:n_seeds]:
+            for u in (2, 4):
+                out.append(_record('booby', u, s, booby_mdt * noise[s] / u, 100, booby_time))
+                out.append(_record('random', u, s, 100 * noise[s] / u, 900, 0.1))
+        return out
+
+    fast, slow = _by_cid(sweep(10)), _by_cid(sweep(1000, booby_time=1.0))
+    assert fast['C1'].verdict == 'holds' and slow['C1'].verdict == 'does not hold'
+    assert fast['C9'].verdict == 'holds' and slow['C9'].verdict == 'does not hold'
+    assert fast['C22'].verdict == 'holds'        # booby's detection time falls with U
+    assert 'p' in fast['C1'].p or fast['C1'].p   # a p-value is reported
+    # The same effect on 2 seeds decides nothing (2^-2 > 0.025).
+    two = _by_cid(sweep(10, n_seeds=2))
+    assert two['C1'].verdict == 'not decided' and two['C1'].label == 'not decided with n = 2'
+    # Means apart but seeds disagreeing: booby wins on 5 seeds by far, loses on 5: undecided.
+    mixed = []
+    for s in seeds:
+        for u in (2, 4):
+            mixed.append(_record('booby', u, s, (1 if s % 2 else 300) / u, 100, 0.01))
+            mixed.append(_record('random', u, s, 100 / u, 900, 0.1))
+    assert _by_cid(mixed)['C1'].verdict == 'not decided'
+
+
+def test_c21_needs_every_benchmark_not_the_mean_over_them():
+    recs = []
+    for s in range(1, 13):
+        for u in (2, 4):
+            for planner, mdt in (('booby', 50), ('random', 2000), ('aco', 45), ('ota', 60)):
+                rec = _record(planner, u, s, mdt * (1 + 0.02 * s) / u, 100, 0.1)
+                rec['severity'] = 'advanced'
+                recs.append(rec)
+    c21 = _by_cid(recs)['C21']
+    # 97 % better than random carries the mean over benchmarks past 13 %, but booby is
+    # worse than ACO and only 17 % better than OTA: the claim does not hold.
+    assert c21.verdict in ('does not hold', 'partly')
+    assert 'vs aco no' in c21.evidence
+
+
+def test_energy_is_stated_as_a_function_of_distance():
+    recs = [_record(p, u, s, 10.0, 100.0 * u, 0.1) for p in ('booby', 'ota')
+            for u in (2, 4) for s in (1, 2)]
+    c15 = _by_cid(recs)['C19']
+    assert '5.8 J/m x total_distance / U' in c15.evidence
 
 
 # -- resume -------------------------------------------------------------------
@@ -261,6 +303,46 @@ def test_a_folder_of_other_settings_is_refused_and_a_larger_grid_extends(tmp_pat
     other = tiny_profile(planners=['ota'], params={'battery_reserve': 10.0})
     with pytest.raises(ConfigError, match='other settings'):
         run_sweep(other, tmp_path, jobs=1, progress=False)
+
+
+def test_a_folder_of_another_code_version_is_refused_unless_asked(tmp_path, repo_root,
+                                                                  monkeypatch):
+    from booby_inspection.evaluation import runner
+    monkeypatch.chdir(repo_root)
+    small = tiny_profile(planners=['ota'], runs=1)
+    assert run_sweep(small, tmp_path, jobs=1, progress=False).done == 4
+    codes = {r['code'] for r in RunStore(tmp_path).records()}
+    assert codes == {runner.code_version()['digest']}
+    other = dict(runner.code_version(), digest='0123456789abcdef', describe='v0-test')
+    monkeypatch.setattr(runner, 'code_version', lambda: other)
+    grown = tiny_profile(planners=['ota'], runs=2)
+    with pytest.raises(ConfigError, match='another code version'):
+        run_sweep(grown, tmp_path, jobs=1, progress=False)
+    from concurrent.futures import ThreadPoolExecutor
+    with ThreadPoolExecutor(1) as pool:   # in-process workers see the patched version
+        outcome = run_sweep(grown, tmp_path, progress=False, executor=pool, allow_mixed=True)
+    assert outcome.done == 4 and not outcome.failed
+    manifest = RunStore(tmp_path).read_manifest()
+    assert [c['digest'] for c in manifest['codes']] == [codes.pop(), '0123456789abcdef']
+
+
+def test_a_bundled_profile_name_wins_over_a_folder_of_that_name(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    os.mkdir('quick')                       # the natural --out of --profile quick
+    assert load_profile('quick').name == 'quick'
+    assert load_profile('quick').runs == load_profile(
+        os.path.join(os.path.dirname(load_profile('paper').path), 'quick.yaml')).runs
+
+
+def test_records_time_the_planner_on_the_cpu_after_a_warm_up(reference):
+    rows = read_csv(os.path.join(reference, 'runs.csv'))
+    for r in rows:
+        cpu, wall = float(r['running_time']), float(r['running_wall_time'])
+        assert 0 < cpu and 0 < wall
+    # One warm-up per planner and worker process (2 workers): the other runs had none.
+    for planner in PLANNERS:
+        warm = [r for r in rows if r['planner'] == planner and float(r['warmup_time']) > 0]
+        assert 1 <= len(warm) <= 2
 
 
 def test_a_failed_run_is_reported_not_stored_and_retried(tmp_path, monkeypatch):
