@@ -65,7 +65,8 @@ def main(argv=None):
     for u in args.uavs:
         for seed in args.seeds:
             cpu, wall, plans, rule = timed_optimise(aco, u, seed, {})
-            row = f'{u:2d} {seed:4d} | {cpu:9.2f} {wall:7.2f} {rule.iterations:6d} {rule.best:7.1f}'
+            row = (f'{u:2d} {seed:4d} | {cpu:9.2f} {wall:7.2f} {rule.iterations:6d} '
+                   f'{rule.best:7.1f}')
             if ref is not None:
                 r_cpu, r_wall, r_plans, r_rule = timed_optimise(ref, u, seed, {})
                 same = (len(plans) == len(r_plans)

@@ -9,7 +9,7 @@ import pytest
 
 
 def lockstep_reference(search, weights, draws):
-    """The numpy construction aco.py used before the kernel (kept here as the oracle)."""
+    """Build the giant tours as aco.py did before the kernel (numpy; kept as the oracle)."""
     n, k, n_ant = search.n, search.k, search.n_ants
     stride = n + 1
     visited = np.zeros(n_ant * stride, dtype=bool)

@@ -35,7 +35,8 @@ TINY = {
 }
 N_TINY = 5 * 2 * 2 * 2
 # Columns that are measured clocks, not outcomes of the seeded mission.
-CLOCKS = {'running_time', 'running_wall_time', 'wall_time', 'warmup_time'}
+CLOCKS = {'running_time', 'running_wall_time', 'wall_time', 'warmup_time', 'warmup_cpu_time',
+          'mission_cpu_time'}
 
 
 def tiny_profile(**changes):
@@ -143,21 +144,40 @@ def test_cli_sweep_end_to_end(tmp_path, capsys, repo_root, monkeypatch, referenc
     assert f'0 run(s) flown, {N_TINY} already stored' in capsys.readouterr().out
 
 
-def test_figures_have_a_log2_panel_per_severity_and_a_line_per_planner(reference):
+def test_figures_show_every_planner_random_apart_no_band_with_two_runs(reference):
     import matplotlib.pyplot as plt
     table = RunTable.from_records(RunStore(reference).records())
     for _, metric, label in FIGURES:
         fig = metric_figure(table, metric, label)
         axes = fig.axes
-        assert len(axes) == 2
-        for ax, severity in zip(axes, ['simple', 'average']):
+        assert len(axes) == 4                      # 2 severities x (main, random's own)
+        main, own = axes[:2], axes[2:]
+        for ax, severity in zip(main, ['simple', 'average']):
             assert ax.get_yscale() == 'log' and ax.yaxis.get_transform().base == 2
             assert severity in ax.get_title()
-            assert [line.get_label() for line in ax.get_lines()] == PLANNERS
-            assert len(ax.collections) == len(PLANNERS)  # one confidence band each
+            assert [line.get_label() for line in ax.get_lines()] == PLANNERS[:-1]
+        for ax in own:
+            assert getattr(ax, 'own_panel', False)
+            assert [line.get_label() for line in ax.get_lines()] == ['random']
+        for ax in axes:
+            assert len(ax.collections) == 0        # n = 2: no confidence band
             for line in ax.get_lines():
                 assert list(line.get_xdata()) == [2, 4]
+        styles = {(line.get_marker(), line.get_linestyle())
+                  for ax in main for line in ax.get_lines()}
+        assert len(styles) == len(PLANNERS) - 1    # no two planners drawn alike
+        assert 'n = 2' in fig._suptitle.get_text()
         plt.close(fig)
+
+
+def test_figures_shade_bands_once_n_allows():
+    import matplotlib.pyplot as plt
+    recs = [_record(p, u, s, 10.0 * s, 100.0 * s, 0.1) for p in ('booby', 'ota')
+            for u in (2, 4) for s in range(1, 7)]
+    fig = metric_figure(RunTable.from_records(recs), 'total_distance', 'm')
+    assert [len(ax.collections) for ax in fig.axes] == [2]
+    assert 'n = 6' in fig._suptitle.get_text()
+    plt.close(fig)
 
 
 def test_report_has_a_computed_verdict_per_claim_and_table7(reference):

@@ -24,7 +24,7 @@ def print_report(folder, figures=True):
           f'csv: {outcome.paths["runs.csv"]}')
     width = max(len(c.label) for c in outcome.claims)
     for c in outcome.claims:
-        print(f"  {c.cid:>3} {c.label:<{width}}  {c.text}")
+        print(f'  {c.cid:>3} {c.label:<{width}}  {c.text}')
     return outcome
 
 

@@ -22,7 +22,8 @@ PLANNER_ORDER = ('booby', 'aco', 'pso', 'ota', 'random')
 RATIO_COLUMNS = ('ratio_total_distance', 'ratio_makespan', 'ratio_mean_detection_time')
 COLUMNS = (('planner', 'uavs', 'severity', 'run', 'seed') + METRIC_NAMES + RATIO_COLUMNS
            + ('running_wall_time', 'makespan', 'wall_time', 'defects_found', 'defects_total',
-              'battery_swaps', 'warmup_time', 'code', 'map', 'n_cells', 'key'))
+              'battery_swaps', 'warmup_time', 'warmup_cpu_time', 'mission_cpu_time', 'code',
+              'map', 'n_cells', 'key'))
 
 
 def record_row(record):
@@ -33,7 +34,8 @@ def record_row(record):
     for name in METRIC_NAMES + ('running_wall_time', 'makespan', 'wall_time',
                                 'defects_found', 'defects_total', 'battery_swaps'):
         row[name] = metrics.get(name)
-    row['warmup_time'] = record.get('warmup_time')
+    for name in ('warmup_time', 'warmup_cpu_time', 'mission_cpu_time'):
+        row[name] = record.get(name)
     row['code'] = record.get('code')
     for name in RATIO_COLUMNS:
         row[name] = ratios.get(name[len('ratio_'):])

@@ -125,7 +125,7 @@ def trend(table, planners, metric, sign=-1, relative_to=None):
     (sign -1) or above 0. With ``relative_to`` (rival names) the metric is the
     planner's over each rival's, seed by seed (one comparison per rival).
     """
-    out, notes = [], []
+    out = []
     if len(table.uavs) < 2:
         return Check(untested='needs 2 or more fleet sizes')
     for p in present(table, planners):
@@ -156,7 +156,7 @@ def trend(table, planners, metric, sign=-1, relative_to=None):
 
 
 def exponential(table):
-    """C11: booby's CPU time grows at most linearly in U (elasticity < 1); ACO's and PSO's faster."""
+    """C11: booby's CPU time grows at most linearly in U (elasticity < 1), ACO/PSO faster."""
     if not table.has('booby') or len(table.uavs) < 2:
         return Check(untested='needs booby at 2 or more fleet sizes')
     k = THRESHOLDS['superlinear']
@@ -189,7 +189,7 @@ def per_seed_over_u(table, a, r, s, metric, fn):
 
 
 def enhancement(table, severity, target):
-    """C20/C21: booby's detection time, mean over U, at least ``target`` lower vs each benchmark."""
+    """C20/C21: booby's detection time at least ``target`` lower vs each benchmark (U mean)."""
     rivals = [p for p in present(table, MDT_BENCHMARKS) if table.has(p, severity)]
     if not table.has('booby', severity) or not rivals:
         return Check(untested=f'needs booby and benchmark runs in {severity}')
@@ -224,7 +224,7 @@ def speedup(table, targets):
 
 
 def worse(table, metric, a, rivals, uavs=None):
-    """Check "``a`` is worse (higher ``metric``) than every rival" in each setting."""
+    """Check that ``a`` is worse (higher ``metric``) than every rival in each setting."""
     rivals = present(table, rivals)
     pairs = settings(table, [a] + rivals, uavs) if rivals and table.has(a) else []
     if not pairs:

@@ -108,10 +108,10 @@ def report_markdown(table, claims, table7_md, manifest, figures=True):
         f'- runs stored: {len(table)}; runs per (planner, severity, U) cell: '
         + ', '.join(f'{n} ({k} cells)' for n, k in sorted(runs.items())),
         f'- summed mission wall time: {wall:,.0f} s (CPU time of the sweep, about)',
-        f'- code version(s): ' + ', '.join(
+        '- code version(s): ' + ', '.join(
             f'`{_code_label(manifest, d)}` ({k} runs)' for d, k in codes.most_common()),
         f'- parameter fingerprint: `{manifest.get("settings_fingerprint", "?")}`',
-        '- running time = the planner\'s own CPU time (thread CPU clock) after an untimed '
+        "- running time = the planner's own CPU time (thread CPU clock) after an untimed "
         'warm-up mission per worker; its wall-clock time is `running_wall_time` in runs.csv',
         '',
         '## Claims of the paper (sections 5.2 and 6)',

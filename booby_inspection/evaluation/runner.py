@@ -173,11 +173,16 @@ def run_task(task, settings, keep_result=False):
     :returns: ``{'record': {...}, 'result': dict or None}``; the record holds the
         key, seed, the five metrics (s, m, m, s, J; running_time = planner CPU time),
         running_wall_time (s), bound ratios, makespan (s), wall time (s), defects
-        found, the code digest and the warm-up's wall time (s, 0 when none).
+        found, the code digest, the warm-up's wall and CPU time (s, 0 when none)
+        and the whole mission's CPU time (s; setup, simulation and planner).
     """
+    import time
+    cpu0 = time.thread_time()
     warmup = warm_up(task, settings)
+    cpu1 = time.thread_time()
     run = run_one(task.planner, uavs=task.uavs, severity=task.severity, seed=task.seed,
                   params=settings['params'])
+    cpu2 = time.thread_time()
     result = run.result
     metrics = result.metrics()
     metrics['running_wall_time'] = metrics['running_time']
@@ -199,6 +204,8 @@ def run_task(task, settings, keep_result=False):
         'decisions': result.decisions,
         'code': code_version()['digest'],
         'warmup_time': warmup,
+        'warmup_cpu_time': cpu1 - cpu0,
+        'mission_cpu_time': cpu2 - cpu1,
         'host': socket.gethostname(),
         'pid': os.getpid(),
     }
