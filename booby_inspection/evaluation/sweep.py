@@ -17,15 +17,15 @@ import time
 from .runner import run_task, sweep_settings
 from .store import RunStore
 
-# Rough relative cost of one run, for scheduling order only (s on the default map).
-_COST = {'aco': 3.0, 'pso': 0.4}
+# Rough CPU cost of one run, (s at U = 0, s per UAV), for scheduling order only
+# (measured on the default map: ACO 1.2 s at U = 2 to 9 s at U = 16, PSO 0.8 to 6.7 s).
+_COST = {'aco': (0.5, 0.5), 'pso': (0.2, 0.4)}
 
 
 def expected_cost(task):
     """Return a rough expected run time of ``task`` (s), used only to order the queue."""
-    if task.planner == 'pso':
-        return _COST['pso'] * task.uavs
-    return _COST.get(task.planner, 0.4)
+    base, per_uav = _COST.get(task.planner, (0.4, 0.0))
+    return base + per_uav * task.uavs
 
 
 @dataclass
