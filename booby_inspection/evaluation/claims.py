@@ -135,7 +135,7 @@ def energy_note(table):
     ks = np.array(ks)
     k = float(np.median(ks))
     dev = float(np.max(np.abs(ks / k - 1)))
-    return (f'avg_energy = {k + 1:.3g} J/m x total_distance / U in every run (largest deviation '
+    return (f'avg_energy = {k:.3g} J/m x total_distance / U in every run (largest deviation '
             f'{dev * 100:.2g} %): the energy claims C15-C19 restate distance claims per UAV '
             'and add no evidence beyond them.')
 
