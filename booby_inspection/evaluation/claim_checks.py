@@ -224,7 +224,7 @@ def speedup(table, targets):
 
 
 def worse(table, metric, a, rivals, uavs=None):
-    """Check that ``a`` is worse (higher ``metric``) than every rival in each setting."""
+    """Check that ``a`` has a higher ``metric`` than every rival, in each setting."""
     rivals = present(table, rivals)
     pairs = settings(table, [a] + rivals, uavs) if rivals and table.has(a) else []
     if not pairs:
