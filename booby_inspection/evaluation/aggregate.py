@@ -256,5 +256,5 @@ def table7_markdown(rows):
     lines.append('')
     lines.append('Bold: booby at least 10 % shorter (the paper highlights those). % diff = '
                  '(booby - OTA) / OTA x 100 of the mean maximum tour length; time ratio = mean '
-                 'OTA running time / mean booby running time.')
+                 'OTA running time / mean booby running time (planner CPU times).')
     return '\n'.join(lines) + '\n'

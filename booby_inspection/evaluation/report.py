@@ -87,6 +87,7 @@ def report_markdown(table, claims, table7_md, manifest, figures=True):
     runs.pop(0, None)
     counts = Counter(c.verdict for c in claims)
     wall = sum(float(r['wall_time'] or 0) for r in table.rows)
+    cpu = sum(float(r.get('mission_cpu_time') or 0) for r in table.rows)
     codes = Counter(r.get('code') for r in table.rows)
     decided = sum(c.verdict in (HOLDS, FAILS, PARTLY) for c in claims)
     tested = sum(c.verdict != UNTESTED for c in claims)
@@ -107,7 +108,8 @@ def report_markdown(table, claims, table7_md, manifest, figures=True):
         f'severities: {", ".join(table.severities)}',
         f'- runs stored: {len(table)}; runs per (planner, severity, U) cell: '
         + ', '.join(f'{n} ({k} cells)' for n, k in sorted(runs.items())),
-        f'- summed mission wall time: {wall:,.0f} s (CPU time of the sweep, about)',
+        f'- summed mission CPU time: {cpu:,.0f} s (wall time {wall:,.0f} s; CPU / cores = '
+        "the sweep's wall time on free cores)",
         '- code version(s): ' + ', '.join(
             f'`{_code_label(manifest, d)}` ({k} runs)' for d, k in codes.most_common()),
         f'- parameter fingerprint: `{manifest.get("settings_fingerprint", "?")}`',
