@@ -105,7 +105,7 @@ def judge(check):
     text = (f'{check.note} yes in {len(yes)}, no in {len(no)}, undecided in {len(und)} of {k} '
             f'(n = {n}).')
     shown = no + und if yes else comps
-    if len(shown) < k or k <= MAX_LISTED:
+    if shown:
         text += ' ' + ('Not yes: ' if yes else '') + _listing(
             f'{c.label} {c.decision} ({c.effect}; p={fmt_p(c.p_adj)})' for c in shown)
     parts = []
