@@ -15,9 +15,8 @@ def add_arguments(parser):
     """Register the options of ``sweep``."""
     parser.add_argument('--profile', default='quick',
                         help='bundled profile name (paper: the full grid, 30 runs; quick: '
-                        'U = 2, 8, 16, 10 runs, about 8 minutes on 2 free cores) or a profile YAML '
-                        'path '
-                        '(default: quick)')
+                        'U = 2, 8, 16, 10 runs, about 8 minutes on 2 free cores) or a profile '
+                        'YAML path (default: quick)')
     parser.add_argument('--jobs', type=int,
                         help='local worker processes (default: the CPU count); '
                         'ignored with --scheduler')
