@@ -8,7 +8,7 @@ from booby_inspection.core.config import MissionConfig, resolve_path
 from booby_inspection.core.defects import load_presets, make_scenario
 from booby_inspection.core.map_io import load_map
 from booby_inspection.core.planners.booby import BoobyPolicy
-from booby_inspection.core.result import MissionResult
+from booby_inspection.core.result import MissionResult, TIMING_METRICS
 from booby_inspection.core.simulator import Simulator
 from booby_inspection.nodes.central_control import CentralControlNode
 from booby_inspection.nodes.diagnostics import Diagnostics
@@ -59,10 +59,9 @@ def assert_same_mission(result, ref):
         assert mine.swaps == theirs.swaps
         assert mine.distance == pytest.approx(theirs.distance, rel=1e-12)
     assert result.decisions == ref.decisions
-    timing = {'running_time', 'wall_time', 'mean_decision_us'}
     mine, theirs = result.metrics(), ref.metrics()
     for key in theirs:
-        if key not in timing:
+        if key not in TIMING_METRICS:
             assert mine[key] == pytest.approx(theirs[key], rel=1e-12), key
 
 

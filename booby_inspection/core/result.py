@@ -40,6 +40,10 @@ import numpy as np
 SCHEMA_VERSION = 1
 METRIC_NAMES = ('mean_detection_time', 'total_distance', 'max_tour_length',
                 'running_time', 'avg_energy')
+# Metrics measured by a clock, not computed from the flights: they differ between two
+# flights of the same mission (and the ROS mission has no planner CPU time: NaN).
+TIMING_METRICS = frozenset({'running_time', 'running_cpu_time', 'wall_time',
+                            'mean_decision_us'})
 
 
 @dataclass
