@@ -55,14 +55,17 @@ def _finish(proc, timeout=120):
     return out
 
 
+@pytest.mark.parametrize('processes', [4, 1])
 @pytest.mark.parametrize('how', ['exit', 'hang'])
-def test_deterministic_loss_equals_the_in_process_mission(ros_domain_id, tmp_path, how):
+def test_deterministic_loss_equals_the_in_process_mission(ros_domain_id, tmp_path, how,
+                                                          processes):
     """
     cf2 fails on its 20th turn: exactly the in-process run where it answers LOST then.
 
     ``exit``: it goes silent and exits (found by its missing heartbeat). ``hang``: it
     hangs inside that callback while its watchdog thread keeps heartbeating (found by
-    the world's turn_timeout; its log tells where it hangs).
+    the world's turn_timeout; its log tells where it hangs). With ``processes`` 1 the
+    four UAVs share one process: cf2 ending or hanging stops none of the other three.
     """
     cfg, pipe_map, defects, names = mission('small', 4, seed=2)
     policy = LoseAtDecision(BoobyPolicy(), {1: 20})
@@ -73,18 +76,24 @@ def test_deterministic_loss_equals_the_in_process_mission(ros_domain_id, tmp_pat
              ['--turn-timeout', '2', '--node-param', 'uav_cf2:hang_at_decision:=20',
               '--node-param', 'uav_cf2:stall_report:=1.0'])
     proc = subprocess.run(runner_cmd(ros_domain_id, tmp_path, *SMALL, '--heartbeat-timeout',
-                                     '1', *fault),
+                                     '1', '--uav-processes', str(processes), *fault),
                           capture_output=True, text=True, timeout=150)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert 'UAVs lost: cf2' in proc.stdout
     world_log = (tmp_path / 'logs' / 'world.log').read_text()
+    uav_log = (tmp_path / 'logs' / ('uav_cf2.log' if processes == 4 else 'uavs_1.log')
+               ).read_text()
     if how == 'exit':
-        assert 'uav_cf2 exited with status 17' in proc.stderr
+        if processes == 4:
+            assert 'uav_cf2 exited with status 17' in proc.stderr
+        assert 'cf2: exit_at_decision reached' in uav_log
         assert 'UAV cf2 lost (no heartbeat' in world_log
     else:
         assert 'UAV cf2 lost (turn ' in world_log and 'not answered within 2 s' in world_log
-        uav_log = (tmp_path / 'logs' / 'uav_cf2.log').read_text()
         assert 'a callback has been running for' in uav_log and 'in apply' in uav_log
+    if processes == 1:      # the others of its process flew on to the end
+        for name in ('cf1', 'cf3', 'cf4'):
+            assert f'{name}: mission over after' in uav_log
     result = MissionResult.from_json(str(tmp_path / 'result.json'))
     assert_same_mission(result, ref)
     assert [t.lost_at for t in result.tours] == [t.lost_at for t in ref.tours]
@@ -99,7 +108,8 @@ def test_sigkilled_uavs_are_detected_and_the_rest_finish(ros_domain_id, tmp_path
     # The default 2 s heartbeat timeout: 0.5 s let a starved but healthy node be declared
     # lost on a loaded 2-core machine (seen once in CI-like runs).
     proc = subprocess.Popen(runner_cmd(ros_domain_id, tmp_path, *SMALL, '--heartbeat-timeout',
-                                       '2.0', '--real-time-factor', '25'),
+                                       '2.0', '--real-time-factor', '25', '--uav-processes',
+                                       '4'),
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         assert _wait_for_start(proc, tmp_path), _finish(proc)
@@ -122,6 +132,39 @@ def test_sigkilled_uavs_are_detected_and_the_rest_finish(ros_domain_id, tmp_path
         assert f'UAV {name} lost (no heartbeat' in world_log
         assert f'uav_{name} exited with status -9' in out
     assert 'rejected' not in (tmp_path / 'logs' / 'metrics.log').read_text()
+
+
+def test_a_killed_group_process_loses_exactly_its_uavs(ros_domain_id, tmp_path):
+    """4 UAVs in 2 processes; SIGKILL one: exactly its 2 UAVs are lost, the others finish."""
+    cfg, pipe_map, defects, names = mission('small', 4, seed=2)
+    victim = random.Random(ros_domain_id).choice([1, 2])
+    members = names[:2] if victim == 1 else names[2:]
+    proc = subprocess.Popen(runner_cmd(ros_domain_id, tmp_path, *SMALL, '--heartbeat-timeout',
+                                       '2.0', '--real-time-factor', '10', '--uav-processes',
+                                       '2'),
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        assert _wait_for_start(proc, tmp_path), _finish(proc)
+        assert len(_children(proc.pid)) == 2 + 3
+        pid = _child(proc, f'uav_names:=[{",".join(members)}] ')
+        time.sleep(0.5)             # the mission lasts ~6.7 s at 10x
+        os.kill(pid, signal.SIGKILL)
+    except BaseException:
+        proc.kill()
+        raise
+    out = _finish(proc)
+    assert proc.returncode == 0, out
+    assert (f'uavs_{victim} exited with status -9 mid-mission; the fleet goes on without '
+            f'its UAVs {", ".join(members)}') in out
+    result = MissionResult.from_json(str(tmp_path / 'result.json'))
+    assert_mission_invariants(result, pipe_map, defects, EnergyModel.from_config(cfg))
+    assert {t.name for t in result.tours if t.lost_at is not None} == set(members)
+    world_log = (tmp_path / 'logs' / 'world.log').read_text()
+    for name in members:
+        assert f'UAV {name} lost (no heartbeat' in world_log
+    survivors = (tmp_path / 'logs' / f'uavs_{3 - victim}.log').read_text()
+    for name in set(names) - set(members):
+        assert f'{name}: mission over after' in survivors
 
 
 def test_a_restarted_metrics_node_loses_nothing(ros_domain_id, tmp_path):
@@ -152,7 +195,8 @@ def test_a_restarted_metrics_node_loses_nothing(ros_domain_id, tmp_path):
 @pytest.mark.parametrize('victim', ['world', 'central_control'])
 def test_runner_exits_non_zero_when_world_or_central_dies(ros_domain_id, tmp_path, victim):
     # without restarts (test_ros_restart.py has them)
-    proc = subprocess.Popen(runner_cmd(ros_domain_id, tmp_path, '--uavs', '4', '--restarts', '0'),
+    proc = subprocess.Popen(runner_cmd(ros_domain_id, tmp_path, '--uavs', '4', '--restarts', '0',
+                                       '--uav-processes', '4'),
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         assert _wait_for_start(proc, tmp_path), _finish(proc)

@@ -170,9 +170,11 @@ def _alive(pid):
         return False
 
 
-def test_runner_stops_every_child_on_sigint(ros_domain_id, tmp_path):
+@pytest.mark.parametrize('processes', [1, 4])
+def test_runner_stops_every_child_on_sigint(ros_domain_id, tmp_path, processes):
     """Ctrl-C stops every child (a dying world/uav: test_ros_faults.py)."""
-    proc = subprocess.Popen(runner_cmd(ros_domain_id, tmp_path, '--uavs', '4'),
+    proc = subprocess.Popen(runner_cmd(ros_domain_id, tmp_path, '--uavs', '4',
+                                       '--uav-processes', str(processes)),
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         world_log = tmp_path / 'logs' / 'world.log'
@@ -183,7 +185,7 @@ def test_runner_stops_every_child_on_sigint(ros_domain_id, tmp_path):
             time.sleep(0.2)
         assert proc.poll() is None, proc.communicate()[0]
         kids = _children(proc.pid)
-        assert len(kids) == 4 + 3
+        assert len(kids) == processes + 3
         proc.send_signal(signal.SIGINT)
         out, _ = proc.communicate(timeout=30)
     finally:

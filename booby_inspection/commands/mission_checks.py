@@ -28,6 +28,8 @@ def check_options(args):
     non_negative(args.end_grace, '--end-grace')
     if args.metrics_restarts < 0:
         raise ConfigError(f'--metrics-restarts must be >= 0, got {args.metrics_restarts}')
+    if getattr(args, 'uav_processes', 0) < 0:
+        raise ConfigError(f'--uav-processes must be >= 0, got {args.uav_processes}')
     if args.restarts < 0:
         raise ConfigError(f'--restarts must be >= 0, got {args.restarts}')
     if args.domain_id is not None and not 0 <= args.domain_id <= 232:
@@ -50,7 +52,8 @@ def node_params():
                          ('metrics', metrics), ('uav', uav)):
         out[node] = dict(common, **{p.name: p for p in module.PARAMS})
         out[node]['fault_injection'] = faults['fault_injection']
-    out['uav'].update(faults, uav_name=Param('uav_name', '', 'uav name'))
+    out['uav'].update(faults, uav_name=Param('uav_name', '', 'uav name'),
+                      uav_names=Param('uav_names', [''], 'the UAVs of a uav process'))
     out['central_control']['exit_at_claim'] = Param('exit_at_claim', '', 'test faults')
     out['crazyflie_server'] = dict(common, **{p.name: p for p in server.PARAMS})
     return out

@@ -1,15 +1,17 @@
 """
 ``booby-inspection mission``: fly the multi-node ROS 2 mission as separate processes.
 
-Starts ``central_control``, ``world``, ``metrics`` and U ``uav`` processes (each with
-``--ros-args --params-file CONFIG -p use_sim_time:=true ...``) in their own process
-groups; with ``--backend crazyswarm`` a real-time mission instead (``use_sim_time``
+Starts ``central_control``, ``world``, ``metrics`` and the ``uav`` nodes, one per UAV, in
+``--uav-processes`` processes (default one per 8 UAVs; :mod:`.uav_groups`), each with
+``--ros-args --params-file CONFIG -p use_sim_time:=true ...`` and in its own process
+group; with ``--backend crazyswarm`` a real-time mission instead (``use_sim_time``
 false, ``config/crazyswarm.yaml`` as a second parameter file, each uav flying its robot
 through a crazyflie_server: the stand-in one, started first and stopped last, or an
 external Crazyswarm2 one). It waits for the mission to end, prints the metrics table
 with the bound ratios and writes ``result.json`` and ``mission.png`` into ``--out``.
-A ``uav`` child that dies does not stop the mission (the world detects the loss by its
-heartbeat and the survivors finish); a ``metrics`` child that dies is restarted
+A ``uav`` child that dies does not stop the mission (the world detects the loss of each of
+its UAVs by their heartbeats and the survivors finish; in a real-time mission a lander
+lands each of its robots); a ``metrics`` child that dies is restarted
 (``--metrics-restarts``) and rebuilds its record from the world's log; so are a ``world``
 (it goes on from its journal, ``OUT/journal.log``) and ``central_control`` (``--restarts``,
 simulated missions). ``--resume JOURNAL`` goes on with a crashed run's mission. On
@@ -26,11 +28,12 @@ import subprocess
 import sys
 import time
 
+from .uav_groups import discovery_env, group_fleet
 from ..core.config import default_config_path, MissionConfig, resolve_path
 from ..core.errors import ConfigError
 from ..progress import add_progress_option, CellProgress, LogProgress, wanted
 
-HELP = 'run the multi-node ROS 2 mission (central_control, world, metrics, one uav per UAV)'
+HELP = 'run the multi-node ROS 2 mission (central_control, world, metrics, a uav node per UAV)'
 
 PACKAGE = 'booby_inspection.'
 STOP_STEPS = ((signal.SIGINT, 5.0), (signal.SIGTERM, 3.0), (signal.SIGKILL, 2.0))
@@ -85,10 +88,16 @@ def add_arguments(parser):
                         help='extra ROS parameter for one node (world, central_control, metrics, '
                              'uav_<name>) or "all", e.g. uav_cf2:exit_at_decision:=40 '
                              '(repeatable; for tests and fault injection)')
+    parser.add_argument('--uav-processes', type=int, default=0, metavar='N',
+                        help='host the uav nodes (one per UAV) in N processes of consecutive '
+                             'UAVs (default 0: one process per 8 UAVs; N >= U: one process '
+                             'per UAV); a process that dies loses exactly its UAVs')
     parser.add_argument('--shm', action='store_true',
                         help='let Fast DDS use shared memory between the nodes (default: UDP '
-                             'loopback only, FASTDDS_BUILTIN_TRANSPORTS=UDPv4: a SIGKILLed '
-                             'process can leave shared-memory ports that starve other readers)')
+                             'loopback only, the bundled config/fastdds_localhost.xml profile '
+                             'unless FASTRTPS_DEFAULT_PROFILES_FILE is set: a SIGKILLed '
+                             'process can leave shared-memory ports that starve other readers; '
+                             'with --shm at most 32 processes discover each other)')
     parser.add_argument('--enclaves', action='store_true',
                         help='SROS2: start each node with --enclave /booby/<node> (set '
                              'ROS_SECURITY_* yourself; see docs/robustness.md)')
@@ -257,6 +266,7 @@ def run(args):
     fleet_path = resolve_path(args.fleet)
     names = load_fleet(fleet_path, cfg.uavs)
     extra = parse_node_params(args.node_param, names)
+    groups = group_fleet(names, args.uav_processes)
     out = os.path.abspath(writable_folder(args.out, '--out'))
     result_path = os.path.join(out, 'result.json')
     if os.path.exists(result_path):
@@ -267,6 +277,7 @@ def run(args):
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     if not args.shm:
         env.setdefault('FASTDDS_BUILTIN_TRANSPORTS', 'UDPv4')
+    env = discovery_env(env, args.shm)
     env['PYTHONUNBUFFERED'] = '1'
     for name in ('OMP_NUM_THREADS', 'OPENBLAS_NUM_THREADS', 'MKL_NUM_THREADS'):
         env.setdefault(name, '1')     # U + 3 processes: no thread pools each
@@ -283,8 +294,8 @@ def run(args):
         '-p', f'fleet_file:={fleet_path}']
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))
     say(f'[mission] {pipe_map.name}: {pipe_map.n_cells} cells, {cfg.uavs} UAVs '
-        f'({", ".join(names)}), severity {cfg.severity}, seed {cfg.seed}, '
-        f'ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}; logs in {out}/logs')
+        f'({", ".join(names)}) in {len(groups)} uav process(es), severity {cfg.severity}, '
+        f'seed {cfg.seed}, ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}; logs in {out}/logs')
     procs = MissionProcesses(out, env)
     procs.enclaves = args.enclaves
     procs.extra = extra
@@ -309,9 +320,8 @@ def run(args):
             procs.start('crazyflie_server', 'crazyflie_standin.server', common)
         procs.start('central_control', 'nodes.central_control', common)
         procs.start('metrics', 'nodes.metrics', common + ['-p', f'result_file:={result_path}'])
-        for name in names:
-            procs.start(f'uav_{name}', 'nodes.uav', common + ['-p', f'uav_name:={name}',
-                                                              '-r', f'__node:=uav_{name}'])
+        for group in groups:
+            procs.start(group.name, 'nodes.uav', common + group.ros_args(extra))
         world_args = common + [
             '-p', f'turn_timeout:={args.turn_timeout}', '-p', f'start_delay:={args.start_delay}',
             '-p', f'heartbeat_timeout:={args.heartbeat_timeout}',
@@ -356,19 +366,22 @@ def run(args):
                       f'mission cannot go on without it. Its log ({procs.log_path(name)}) '
                       f'ends with:\n{_tail(procs.log_path(name))}', file=sys.stderr)
                 return 1
-            for name in names:
-                code = codes[f'uav_{name}']
-                if code not in (None, 0) and name not in gone:
-                    gone.add(name)
-                    print(f'[mission] uav_{name} exited with status {code} mid-mission; the '
-                          'fleet goes on without it (the world detects the loss by its '
+            for group in groups:
+                code = codes[group.name]
+                if code not in (None, 0) and group.name not in gone:
+                    gone.add(group.name)
+                    them = ('it' if len(group.members) == 1 else
+                            f'its UAVs {", ".join(group.members)}')
+                    print(f'[mission] {group.name} exited with status {code} mid-mission; the '
+                          f'fleet goes on without {them} (the world detects each loss by its '
                           'heartbeat)', file=sys.stderr, flush=True)
-                    if realtime and code not in LANDED_ITSELF:     # its robot may hover
-                        procs.start(f'lander_{name}', 'nodes.lander',
-                                    common + ['-p', f'robots:=[{name}]'])
+                    if realtime and code not in LANDED_ITSELF:     # its robots may hover
+                        for name in group.members:
+                            procs.start(f'lander_{name}', 'nodes.lander',
+                                        common + ['-p', f'robots:=[{name}]'])
             if codes['world'] == 0:
                 t_done = t_done or time.monotonic()
-                uavs_done = all(codes[f'uav_{n}'] is not None for n in names)
+                uavs_done = all(codes[g.name] is not None for g in groups)
                 if codes['metrics'] == 0 and (uavs_done or time.monotonic() - t_done > end_grace):
                     break        # the rest (a UAV that missed the end, the server) is stopped
                 if codes['metrics'] is None and time.monotonic() - t_done > 20.0:

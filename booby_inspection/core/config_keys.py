@@ -25,7 +25,8 @@ NODE_KEYS = frozenset({
     'real_time_factor', 'report_period', 'result_file', 'retry_period', 'speed_tolerance',
     'stall_report', 'start_delay', 'start_timeout', 'status_rate', 'takeoff_duration',
     'trace_file', 'turn_timeout',
-    'fleet_file', 'uav_name', 'fault_injection', 'exit_at_decision', 'hang_at_decision',
+    'fleet_file', 'uav_name', 'uav_names', 'fault_injection', 'exit_at_decision',
+    'hang_at_decision',
     'arrival_timeout', 'drain_window', 'journal', 'journal_fsync_period', 'resume',
     'exit_at_claim',
 })

@@ -7,6 +7,7 @@ An exception raised inside a handler is not a rejection but a bug the input foun
 it is counted apart, as ``handler_error``, and logged with its stack.
 """
 
+import threading
 import time
 
 from .. import ros_protocol as rp
@@ -124,6 +125,7 @@ def guarded(topic):
         def callback(self, msg, *args):
             watchdog = getattr(self, 'watchdog', None)
             if watchdog is not None:
+                watchdog.busy_id = threading.get_ident()     # the thread running it
                 watchdog.t_busy = time.monotonic()
             try:
                 return handler(self, msg, *args)
@@ -163,6 +165,7 @@ class Watchdog:
         self.t_busy = None          # wall time the running guarded callback started
         self.reported = None
         self.main_id = threading.get_ident()
+        self.busy_id = None         # the thread of the running guarded callback
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name=f'{node.get_name()}-watchdog',
                                         daemon=True)
@@ -189,7 +192,7 @@ class Watchdog:
         if busy < self.stall_s:
             return
         self.reported = started
-        frame = sys._current_frames().get(self.main_id)
+        frame = sys._current_frames().get(self.busy_id or self.main_id)
         stack = ''.join(traceback.format_stack(frame)) if frame is not None else '?'
         self.node.get_logger().error(f'a callback has been running for {busy:.1f} s; its '
                                      f'stack:\n{stack}')

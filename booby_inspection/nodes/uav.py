@@ -1,7 +1,9 @@
 """
 The ``uav`` node: one UAV's own booby agent, a replica of the mission, its telemetry.
 
-One process per UAV (``uav_name`` from the fleet file; its index = its order there).
+One node per UAV (``uav_name`` from the fleet file; its index = its order there), in a
+process of its own or with other UAVs' nodes in one process (``-p uav_names:=[cf1, cf2]``,
+:mod:`.uav_group`).
 From central_control's zone table and initial assignment it builds a
 :class:`~booby_inspection.core.replica.MissionReplica` whose only decider is this
 UAV, and applies every entry of the ordered mission log to it in sequence order;
@@ -375,8 +377,24 @@ def _name_from_args():
 
 
 def main(args=None):
-    """Run one uav node (``ros2 run booby_inspection uav --ros-args -p uav_name:=cf1``)."""
-    return run_node(UavNode, args, 'uav', __doc__, PARAMS)
+    """
+    Run one uav node (``-p uav_name:=cf1``), or one per UAV of ``-p uav_names:=[cf1, cf2]``.
+
+    ``ros2 run booby_inspection uav --ros-args --params-file config/mission.yaml -p
+    uav_name:=cf1``; blocks until the node(s) end, returns the exit status.
+    """
+    from .runtime import user_error, wants_help
+    from .uav_group import names_from_args, run_group
+    from ..core.errors import ConfigError
+    if wants_help(args, 'uav', __doc__, PARAMS):
+        return 0
+    try:
+        names = names_from_args(args)
+    except ConfigError as exc:
+        return user_error('uav', exc)
+    if names is None:
+        return run_node(UavNode, args, 'uav', __doc__, PARAMS)
+    return run_group(names, args)
 
 
 if __name__ == '__main__':

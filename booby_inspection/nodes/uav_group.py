@@ -1,0 +1,159 @@
+"""
+Several ``uav`` nodes in one process (``-p uav_names:=[cf1, cf2, ...]``): still one node per UAV.
+
+Each UAV keeps its own node (``uav_<name>``), replica, agent, flight backend and
+heartbeat thread, exactly as in a process of its own; the process shares only its DDS
+participant (one per process: fewer participants to discover on a host) and the
+interpreter. Each node spins its own executor in a thread of its own, so a UAV whose
+callback hangs stalls no other UAV of the process (the world loses the hung one by its
+turn_timeout, as it would alone). A UAV that ends (the mission is over, it was declared
+lost, it failed) lands its aircraft (``on_exit``) and leaves the process; the process
+ends once every UAV did, or on SIGINT / SIGTERM (every UAV lands on the way out). Its
+exit status is the first non-zero status of its UAVs (in fleet order), else 0.
+
+Per-UAV parameters take the node-name form of ``--ros-args``:
+``-p uav_cf2:exit_at_decision:=20``.
+"""
+
+import os
+import signal
+import sys
+import threading
+import time
+from typing import List, Optional, Sequence
+
+import yaml
+
+JOIN_GRACE = 10.0       # wall s the process waits for a stopping UAV before it exits anyway
+
+
+def names_from_args(argv: Optional[Sequence[str]] = None) -> Optional[List[str]]:
+    """
+    Return the list of ``-p uav_names:=[...]`` on the command line, or None if not given.
+
+    :raises ConfigError: for a value that is not a non-empty list of distinct names.
+    """
+    from ..core.errors import ConfigError
+    argv = list(sys.argv[1:] if argv is None else argv)
+    for arg in argv:
+        if arg.startswith('uav_names:='):
+            text = arg.split(':=', 1)[1]
+            try:
+                names = yaml.safe_load(text)
+            except yaml.YAMLError:
+                names = None
+            if (not isinstance(names, list) or not names
+                    or not all(isinstance(n, str) and n for n in names)):
+                raise ConfigError(f'uav_names:={text}: expected a list of UAV names, e.g. '
+                                  '[cf1, cf2]')
+            if len(set(names)) != len(names):
+                raise ConfigError(f'uav_names:={text}: a UAV is named twice')
+            return names
+    return None
+
+
+class GroupMember:
+    """
+    One UAV node of the process, spun by its own executor in its own thread.
+
+    :param node: the UavNode.
+    :param stop: the process's stop event (a signal); the spin ends when it is set.
+
+    """
+
+    def __init__(self, node, stop: threading.Event):
+        from .runtime import make_executor
+        self.node = node
+        self.stop = stop
+        self.code = None        # the node's exit status once it ended
+        self.executor = make_executor()
+        self.executor.add_node(node)
+        self.thread = threading.Thread(target=self.run, name=node.get_name(), daemon=True)
+
+    def run(self):
+        """Spin until the node finishes or the process stops; then land and leave (blocks)."""
+        import rclpy
+        node = self.node
+        try:
+            while rclpy.ok() and not self.stop.is_set() and not node.finished:
+                self.executor.spin_once(timeout_sec=0.2)
+            self.code = 130 if self.stop.is_set() and not node.finished else int(node.exit_code)
+        except Exception as exc:  # noqa: B902 - this UAV fails, the others fly on
+            node.get_logger().error(f'{node.name}: {type(exc).__name__}: {exc}')
+            self.code = 1
+        finally:
+            self.leave()
+
+    def leave(self):
+        """Land (``on_exit``) and destroy the node (blocks while it lands)."""
+        import rclpy
+        try:
+            self.executor.remove_node(self.node)
+            if rclpy.ok():
+                self.node.on_exit()
+        except Exception as exc:  # noqa: B902 - best effort on the way out
+            print(f'warning: {self.node.name}: {type(exc).__name__} on exit: {exc}', flush=True)
+        try:
+            self.node.destroy_node()
+        except Exception:  # noqa: B902 - the context may be shutting down
+            pass
+
+
+def run_group(names: Sequence[str], args=None, exe='uav') -> int:
+    """
+    Host one UavNode per name of ``names`` in this process; return the exit status (blocks).
+
+    Like :func:`~.runtime.run_node`: no rclpy signal handlers (a first SIGINT / SIGTERM
+    stops every UAV between callbacks, each lands; a second one ends the process at once).
+    """
+    import rclpy
+    from rclpy.exceptions import ParameterException
+    from rclpy.signals import SignalHandlerOptions
+
+    from .runtime import check_params_files, user_error, _rcl_reason
+    from .uav import UavNode
+    from ..core.errors import BoobyInputError
+    try:
+        check_params_files(args)
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except BoobyInputError as exc:
+        return user_error(exe, exc)
+    except RuntimeError as exc:
+        return user_error(exe, _rcl_reason(exc))
+    stop = threading.Event()
+
+    def on_signal(number, frame):
+        if stop.is_set():       # a second signal: a callback may hang, do not wait for it
+            os._exit(130)
+        stop.set()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, on_signal)
+    members = []
+    code = 0
+    try:
+        for name in names:
+            members.append(GroupMember(UavNode(uav_name=name), stop))
+    except (BoobyInputError, ParameterException) as exc:
+        code = user_error(exe, exc)
+    if code:
+        for m in members:
+            m.node.destroy_node()
+        rclpy.try_shutdown()
+        return code
+    for m in members:
+        m.thread.start()
+    while any(m.thread.is_alive() for m in members) and not stop.is_set():
+        time.sleep(0.1)
+    deadline = time.monotonic() + JOIN_GRACE
+    for m in members:       # after a signal: each lands; a hung one is left behind
+        m.thread.join(timeout=max(0.0, deadline - time.monotonic()))
+    hung = [m.node.name for m in members if m.thread.is_alive()]
+    codes = [m.code if m.code is not None else 130 for m in members]
+    code = next((c for c in codes if c), 0)
+    if hung:    # its thread is stuck in a callback: do not wait for it in rclpy's shutdown
+        print(f'[uav group] {", ".join(hung)} still in a callback; exiting without it',
+              flush=True)
+        sys.stdout.flush()
+        os._exit(code)
+    rclpy.try_shutdown()
+    return code
