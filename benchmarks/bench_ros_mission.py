@@ -2,12 +2,15 @@
 """
 Benchmark the multi-process ROS 2 mission against the in-process simulator.
 
-For each fleet size (default U = 4 and 16) on the default map with advanced severity:
+For each fleet size (default U = 4 and 16; beyond the 16 robots of config/crazyflies.yaml
+a generated fleet file cf1..cfU) on the default map with advanced severity:
 the in-process ``Simulator(...).run()`` wall time (median of 3 runs before and 2 after
 the ROS run), then the same mission as a ROS
-multi-process run (``booby-inspection mission``): the whole wall time (process start,
-DDS discovery, zoning, the flight, result and exit) and the mission phase alone (first
-log entry to the end, as the metrics node measures it), and the peak memory of the
+multi-process run (``booby-inspection mission``, its uav nodes in ``--uav-processes``
+processes, default the runner's): the whole wall time (process start, DDS discovery,
+zoning, the flight, result and exit), the start-up (runner start to the world's "mission
+starts"), the mission phase alone (first log entry to the end, as the metrics node
+measures it), the number of processes, and the peak memory of the
 whole process tree (sum over the runner's descendants of their VmHWM, read from /proc
 while they run). It also checks that both runs give the same mission, and reads every
 process's CPU time from /proc: by role over the whole run, and over the mission phase
@@ -19,7 +22,8 @@ answer), so ``decisions x round trip`` is the least a mission of strictly sequen
 world -> uav -> world turns can take here, whatever the nodes do; and so is the CPU a bare
 rclpy reader process spends per message it receives (U readers of one writer).
 
-Usage: ``python benchmarks/bench_ros_mission.py [--uavs 4 16] [--domain-id 90]``.
+Usage: ``python benchmarks/bench_ros_mission.py [--uavs 4 16] [--uav-processes N]
+[--domain-id 90]``.
 Blocks for a few minutes.
 """
 
@@ -156,7 +160,28 @@ class TreeStats:
         self.thread.join(timeout=2)
 
 
-def in_process(uavs, severity, seed):
+def fleet_file(uavs, folder):
+    """Return the bundled fleet file, or one written into ``folder`` with robots cf1..cfU."""
+    import yaml
+
+    from booby_inspection.core.config import resolve_path
+    from booby_inspection.ros_protocol import load_fleet
+    bundled = resolve_path('config/crazyflies.yaml')
+    try:
+        load_fleet(bundled, uavs)
+        return bundled
+    except Exception:  # noqa: B902 - too few robots there
+        pass
+    robots = {f'cf{i}': {'enabled': True, 'uri': f'radio://0/80/2M/E7E7E7E7{i:02X}',
+                         'initial_position': [0.0, 0.0, 0.0], 'type': 'cf21'}
+              for i in range(1, uavs + 1)}
+    path = os.path.join(folder, f'crazyflies_{uavs}.yaml')
+    with open(path, 'w', encoding='utf-8') as f:
+        yaml.safe_dump({'robots': robots}, f, sort_keys=False)
+    return path
+
+
+def in_process(uavs, severity, seed, fleet):
     """Run the in-process simulator; returns (MissionResult, wall s)."""
     from booby_inspection.core.config import MissionConfig, resolve_path
     from booby_inspection.core.mission_setup import load_mission
@@ -165,30 +190,55 @@ def in_process(uavs, severity, seed):
     from booby_inspection.ros_protocol import load_fleet
     cfg = MissionConfig.load(None, uavs=uavs, severity=severity, seed=seed)
     setup = load_mission(cfg)
-    names = load_fleet(resolve_path('config/crazyflies.yaml'), uavs)
+    names = load_fleet(resolve_path(fleet), uavs)
     t0 = time.perf_counter()
     result = Simulator(setup.map, setup.depot, setup.scenario.defects, BoobyPolicy(), cfg,
                        n_uavs=uavs, uav_names=names, severity=severity).run()
     return result, time.perf_counter() - t0
 
 
-def ros_mission(uavs, severity, seed, domain_id, out, node_params=()):
-    """Run the ROS multi-process mission; returns (MissionResult, wall s, TreeStats)."""
+def watch_start(log_path, t0, done, found):
+    """Thread: put the wall s from ``t0`` to the world's "mission starts" into ``found``."""
+    while not done.is_set():
+        try:
+            with open(log_path, encoding='utf-8', errors='replace') as f:
+                if 'mission starts\n' in f.read():
+                    found.append(time.perf_counter() - t0)
+                    return
+        except OSError:
+            pass
+        time.sleep(0.05)
+
+
+def ros_mission(uavs, severity, seed, domain_id, out, node_params=(), fleet=None,
+                processes=None, timeout=900.0):
+    """Run the ROS multi-process mission; returns (MissionResult, wall s, TreeStats, start s)."""
     from booby_inspection.core.result import MissionResult
     cmd = [sys.executable, '-m', 'booby_inspection.commands.mission_cmd', '--uavs', str(uavs),
            '--severity', severity, '--seed', str(seed), '--domain-id', str(domain_id),
-           '--out', out, '--no-png', '--quiet', '--start-delay', '0']
+           '--out', out, '--no-png', '--quiet', '--start-delay', '0',
+           '--timeout', str(timeout)]
+    if fleet:
+        cmd += ['--fleet', fleet]
+    if processes is not None:
+        cmd += ['--uav-processes', str(processes)]
     for item in node_params:
         cmd += ['--node-param', item]
     t0 = time.perf_counter()
+    done, found = threading.Event(), []
+    watcher = threading.Thread(target=watch_start, daemon=True,
+                               args=(os.path.join(out, 'logs', 'world.log'), t0, done, found))
+    watcher.start()
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     stats = TreeStats(proc.pid)
     text, _ = proc.communicate()
     wall = time.perf_counter() - t0
+    done.set()
     stats.close()
     if proc.returncode != 0:
         raise RuntimeError(f'ROS mission failed ({proc.returncode}):\n{text}')
-    return MissionResult.from_json(os.path.join(out, 'result.json')), wall, stats
+    start = found[0] if found else float('nan')
+    return MissionResult.from_json(os.path.join(out, 'result.json')), wall, stats, start
 
 
 def pong():
@@ -243,8 +293,10 @@ def ping(n=3000, warmup=200):
 
 def helper_env(domain_id):
     """Environment of the floor measurements' helper processes: their own domain, UDP loopback."""
-    return dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
-                FASTDDS_BUILTIN_TRANSPORTS=os.environ.get('FASTDDS_BUILTIN_TRANSPORTS', 'UDPv4'))
+    from booby_inspection.commands.uav_groups import discovery_env
+    return discovery_env(dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
+                              FASTDDS_BUILTIN_TRANSPORTS=os.environ.get(
+                                  'FASTDDS_BUILTIN_TRANSPORTS', 'UDPv4')), shm=False)
 
 
 def round_trip_s(domain_id):
@@ -341,6 +393,8 @@ def main(argv=None):
     parser.add_argument('--json', default=None, help='also write the figures to this file')
     parser.add_argument('--node-param', action='append', default=[], metavar='NODE:NAME:=VALUE',
                         help='passed to the mission runner (A/B runs: world:log_period:=0.2)')
+    parser.add_argument('--uav-processes', type=int, default=None, metavar='N',
+                        help="the runner's --uav-processes (default: the runner's default)")
     parser.add_argument('--no-floor', action='store_true',
                         help='one in-process run each side, no rclpy floors (quicker A/B runs)')
     parser.add_argument('--pong', action='store_true', help=argparse.SUPPRESS)
@@ -356,26 +410,30 @@ def main(argv=None):
         return ping()
     rows = []
     cores = os.cpu_count() or 1
+    fleets = tempfile.TemporaryDirectory()
     for uavs in args.uavs:
+        fleet = fleet_file(uavs, fleets.name)
         # in-process runs on both sides of the ROS run (this machine's speed drifts by
         # up to 3x within an hour); the ratio uses their median
-        runs = [in_process(uavs, args.severity, args.seed)
+        runs = [in_process(uavs, args.severity, args.seed, fleet)
                 for _ in range(1 if args.no_floor else 3)]
         rtt = float('nan') if args.no_floor else round_trip_s(args.domain_id + 1)
         per_msg = float('nan') if args.no_floor else delivery_cpu_s(args.domain_id + 2, uavs)
         with tempfile.TemporaryDirectory() as out:
-            res, wall_ros, stats = ros_mission(uavs, args.severity, args.seed, args.domain_id,
-                                               out, args.node_param)
-        runs += [in_process(uavs, args.severity, args.seed)
+            res, wall_ros, stats, start = ros_mission(
+                uavs, args.severity, args.seed, args.domain_id, out, args.node_param, fleet,
+                args.uav_processes)
+        runs += [in_process(uavs, args.severity, args.seed, fleet)
                  for _ in range(1 if args.no_floor else 2)]
         ref, wall_in = runs[0][0], sorted(w for _, w in runs)[len(runs) // 2]   # the median
         peak, cpu = stats.peak_mib, stats.cpu_by_role
         phase = stats.cpu_in_last(res.wall_time)
+        n_procs = len(stats.role)       # the runner and every child it started
         rows.append({'uavs': uavs, 'cells': ref.n_cells, 'decisions': ref.decisions,
-                     'in_process_s': wall_in, 'ros_total_s': wall_ros,
+                     'in_process_s': wall_in, 'ros_total_s': wall_ros, 'start_up_s': start,
                      'ros_mission_s': res.wall_time, 'ratio_total': wall_ros / wall_in,
                      'ratio_mission': res.wall_time / wall_in, 'peak_tree_mib': peak,
-                     'processes': uavs + 4, 'same_result': same(res, ref),
+                     'processes': n_procs, 'same_result': same(res, ref),
                      'round_trip_s': rtt, 'floor_s': rtt * ref.decisions,
                      'ratio_floor': rtt * ref.decisions / wall_in,
                      'cpu_s_by_role': cpu, 'cpu_s': sum(cpu.values()),
@@ -383,11 +441,11 @@ def main(argv=None):
                      'cpu_utilisation': sum(cpu.values()) / (wall_ros * cores)})
         r = rows[-1]
         print(f'U={uavs:3d}: in-process {wall_in:6.2f} s | ROS total {wall_ros:6.1f} s '
-              f'({r["ratio_total"]:5.1f}x), mission phase {res.wall_time:6.1f} s '
-              f'({r["ratio_mission"]:5.1f}x) | transport floor {ref.decisions} decisions x '
-              f'{1e6 * rtt:.0f} us = {r["floor_s"]:.1f} s ({r["ratio_floor"]:.1f}x) | peak '
-              f'memory of the tree {peak:7.0f} MiB ({uavs + 4} processes) | same result: '
-              f'{r["same_result"]}', flush=True)
+              f'({r["ratio_total"]:5.1f}x), start-up {start:5.1f} s, mission phase '
+              f'{res.wall_time:6.1f} s ({r["ratio_mission"]:5.1f}x, {ref.decisions} decisions)'
+              f' | transport floor {1e6 * rtt:.0f} us per round trip = {r["floor_s"]:.1f} s '
+              f'({r["ratio_floor"]:.1f}x) | peak memory of the tree {peak:7.0f} MiB '
+              f'({n_procs} processes) | same result: {r["same_result"]}', flush=True)
         print('       CPU s by role (whole run, start-up included): '
               + ', '.join(f'{k} {v:.1f}' for k, v in sorted(cpu.items()))
               + f' | total {r["cpu_s"]:.1f} s = {100 * r["cpu_utilisation"]:.0f} % of '
