@@ -44,6 +44,22 @@ def read_trace(path):
     return out
 
 
+def read_logs(folder):
+    """
+    Return {log name: text} of the mission's logs; each UAV of a group process also by itself.
+
+    A process hosting several UAVs logs to ``uavs_<k>.log``; ``uav_<name>`` is then the lines
+    of that UAV's node (its logger name), as its own process would have logged them.
+    """
+    logs = {p.stem: p.read_text() for p in (folder / 'logs').glob('*.log')}
+    for stem, text in list(logs.items()):
+        if stem.startswith('uavs_'):
+            for node in set(re.findall(r'\] \[(uav_[^\]]+)\]:', text)):
+                logs.setdefault(node, ''.join(line for line in text.splitlines(True)
+                                              if f'] [{node}]:' in line))
+    return logs
+
+
 def fly_real_time(ros_domain_id, tmp_path, repo_root, *server_params, fleet=()):
     """
     Run the real-time mission; return (result, logs, trace, start wall s, wall s, mission).
@@ -67,7 +83,7 @@ def fly_real_time(ros_domain_id, tmp_path, repo_root, *server_params, fleet=()):
     t0 = time.monotonic()
     proc = subprocess.run(cmd, cwd=repo_root, capture_output=True, text=True, timeout=240)
     wall = time.monotonic() - t0
-    logs = {p.stem: p.read_text() for p in (tmp_path / 'logs').glob('*.log')}
+    logs = read_logs(tmp_path)
     assert proc.returncode == 0, proc.stdout + proc.stderr + logs.get('world', '')
     print(f'real-time mission: {wall:.1f} s wall')
     start = float(re.search(r'real time: t = 0 is wall clock ([0-9.]+) s',
@@ -154,7 +170,7 @@ def test_an_aborted_mission_lands_every_robot(ros_domain_id, tmp_path, repo_root
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 1 and 'node world exited' in out, out
-    logs = {p.stem: p.read_text() for p in (tmp_path / 'logs').glob('*.log')}
+    logs = read_logs(tmp_path)
     for name in ('cf1', 'cf2', 'cf3'):
         assert 'landed on the way out' in logs[f'uav_{name}'], logs[f'uav_{name}'][-800:]
         times, states = read_trace(trace_file)[name]
@@ -186,34 +202,41 @@ def test_battery_swaps_in_real_time_and_the_guard_lets_them_happen(
             assert states[i][2] == 0.0 and math.dist(states[i][:2], home) <= 0.3
 
 
-def test_a_killed_uav_process_gets_its_robot_landed(ros_domain_id, tmp_path, repo_root):
-    # SIGKILL cannot be handled by the uav node: the runner lands its robot for it
+@pytest.mark.parametrize('processes', [3, 2])
+def test_a_killed_uav_process_gets_its_robot_landed(ros_domain_id, tmp_path, repo_root,
+                                                    processes):
+    # SIGKILL cannot be handled by the uav node: the runner lands its robot for it; with
+    # 2 processes cf1 and cf2 share one, and its death gets a lander for each robot
     from test_ros_faults import _child, _finish, _wait_for_start
     trace_file = tmp_path / 'trace.csv'
     cmd = runner_cmd(ros_domain_id, tmp_path, '--backend', 'crazyswarm', '--map',
                      'maps/small_floor.yaml', '--uavs', '3', '--severity', 'simple', '--no-png',
-                     '--node-param', 'all:speed:=2.0',
+                     '--uav-processes', str(processes), '--node-param', 'all:speed:=2.0',
                      '--node-param', f'crazyflie_server:trace_file:={trace_file}')
+    victims, needle = ((['cf2'], 'uav_name:=cf2 ') if processes == 3 else
+                       (['cf1', 'cf2'], 'uav_names:=[cf1,cf2] '))
     proc = subprocess.Popen(cmd, cwd=repo_root, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
     try:
         assert _wait_for_start(proc, tmp_path), _finish(proc)
         time.sleep(4.0)
-        os.kill(_child(proc, 'uav_name:=cf2 '), signal.SIGKILL)
+        os.kill(_child(proc, needle), signal.SIGKILL)
         t_kill = time.time()
         out = _finish(proc, timeout=200)
     finally:
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 0, out
-    logs = {p.stem: p.read_text() for p in (tmp_path / 'logs').glob('*.log')}
+    logs = read_logs(tmp_path)
     result = MissionResult.from_json(str(tmp_path / 'result.json'))
-    assert {t.name for t in result.tours if t.lost_at is not None} == {'cf2'}
-    times, states = read_trace(trace_file)['cf2']
-    # a robot in the air when its uav died is landed by the lander; one on its pad (a UAV
-    # that had not flown yet, or was swapping its battery) is left there ('nothing')
-    at_kill = states[max(0, np.searchsorted(times, t_kill) - 1)]
-    done = 'landed' if at_kill[2] > 0.1 else 'nothing'
-    assert f'cf2: {done} (its uav node is gone)' in logs['lander_cf2'], (at_kill,
-                                                                         logs['lander_cf2'])
-    assert states[-1][2] == 0.0, f'cf2 is still in the air: {states[-1]}'
+    assert {t.name for t in result.tours if t.lost_at is not None} == set(victims)
+    trace = read_trace(trace_file)
+    for name in victims:
+        times, states = trace[name]
+        # a robot in the air when its uav died is landed by the lander; one on its pad (a
+        # UAV that had not flown yet, or was swapping its battery) is left there ('nothing')
+        at_kill = states[max(0, np.searchsorted(times, t_kill) - 1)]
+        done = 'landed' if at_kill[2] > 0.1 else 'nothing'
+        lander = logs[f'lander_{name}']
+        assert f'{name}: {done} (its uav node is gone)' in lander, (at_kill, lander)
+        assert states[-1][2] == 0.0, f'{name} is still in the air: {states[-1]}'

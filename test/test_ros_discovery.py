@@ -19,7 +19,7 @@ import pytest
 pytestmark = [pytest.mark.ros, pytest.mark.multiprocess, pytest.mark.slow]
 
 PARTICIPANTS = 36
-CHILD = '''
+CHILD = """
 import os, sys, time
 import rclpy
 rclpy.init()
@@ -32,7 +32,7 @@ while time.monotonic() < t_end and rclpy.ok():
     with open(path + '.tmp', 'w') as f:
         f.write(str(seen))
     os.replace(path + '.tmp', path)
-'''
+"""
 
 
 def test_36_participants_on_one_host_discover_each_other(ros_domain_id, tmp_path):

@@ -100,17 +100,22 @@ def test_deterministic_loss_equals_the_in_process_mission(ros_domain_id, tmp_pat
     assert 'rejected' not in (tmp_path / 'logs' / 'metrics.log').read_text()
 
 
+def _paced_runner(ros_domain_id, tmp_path, real_time_factor, processes):
+    """Start the small mission paced for kills, its UAVs in ``processes`` processes."""
+    # The default 2 s heartbeat timeout: 0.5 s let a starved but healthy node be declared
+    # lost on a loaded 2-core machine (seen once in CI-like runs).
+    return subprocess.Popen(runner_cmd(ros_domain_id, tmp_path, *SMALL, '--heartbeat-timeout',
+                                       '2.0', '--real-time-factor', str(real_time_factor),
+                                       '--uav-processes', str(processes)),
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
 @pytest.mark.parametrize('kills', [1, 2])
 def test_sigkilled_uavs_are_detected_and_the_rest_finish(ros_domain_id, tmp_path, kills):
     cfg, pipe_map, defects, names = mission('small', 4, seed=2)
     rng = random.Random(ros_domain_id * 10 + kills)
     victims = rng.sample(names, kills)
-    # The default 2 s heartbeat timeout: 0.5 s let a starved but healthy node be declared
-    # lost on a loaded 2-core machine (seen once in CI-like runs).
-    proc = subprocess.Popen(runner_cmd(ros_domain_id, tmp_path, *SMALL, '--heartbeat-timeout',
-                                       '2.0', '--real-time-factor', '25', '--uav-processes',
-                                       '4'),
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    proc = _paced_runner(ros_domain_id, tmp_path, 25, 4)
     try:
         assert _wait_for_start(proc, tmp_path), _finish(proc)
         pids = {name: _child(proc, f'uav_name:={name} ') for name in victims}
@@ -139,10 +144,7 @@ def test_a_killed_group_process_loses_exactly_its_uavs(ros_domain_id, tmp_path):
     cfg, pipe_map, defects, names = mission('small', 4, seed=2)
     victim = random.Random(ros_domain_id).choice([1, 2])
     members = names[:2] if victim == 1 else names[2:]
-    proc = subprocess.Popen(runner_cmd(ros_domain_id, tmp_path, *SMALL, '--heartbeat-timeout',
-                                       '2.0', '--real-time-factor', '10', '--uav-processes',
-                                       '2'),
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    proc = _paced_runner(ros_domain_id, tmp_path, 10, 2)
     try:
         assert _wait_for_start(proc, tmp_path), _finish(proc)
         assert len(_children(proc.pid)) == 2 + 3
