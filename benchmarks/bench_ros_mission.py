@@ -393,6 +393,8 @@ def main(argv=None):
     parser.add_argument('--json', default=None, help='also write the figures to this file')
     parser.add_argument('--node-param', action='append', default=[], metavar='NODE:NAME:=VALUE',
                         help='passed to the mission runner (A/B runs: world:log_period:=0.2)')
+    parser.add_argument('--timeout', type=float, default=3600.0,
+                        help="the runner's --timeout, wall s (default 3600)")
     parser.add_argument('--uav-processes', type=int, default=None, metavar='N',
                         help="the runner's --uav-processes (default: the runner's default)")
     parser.add_argument('--no-floor', action='store_true',
@@ -422,7 +424,7 @@ def main(argv=None):
         with tempfile.TemporaryDirectory() as out:
             res, wall_ros, stats, start = ros_mission(
                 uavs, args.severity, args.seed, args.domain_id, out, args.node_param, fleet,
-                args.uav_processes)
+                args.uav_processes, args.timeout)
         runs += [in_process(uavs, args.severity, args.seed, fleet)
                  for _ in range(1 if args.no_floor else 2)]
         ref, wall_in = runs[0][0], sorted(w for _, w in runs)[len(runs) // 2]   # the median
