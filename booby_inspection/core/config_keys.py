@@ -14,8 +14,8 @@ import difflib
 
 from .errors import ConfigError
 
-# Declared by the nodes (world, uav, metrics, central_control, crazyflie_server) besides
-# the mission parameters: their PARAMS, the fleet file, the uav name and test faults.
+# Declared by the nodes (world, uav, metrics, central_control, crazyflie_server, recorder)
+# besides the mission parameters: their PARAMS, the fleet file, the uav name and test faults.
 NODE_KEYS = frozenset({
     'altitude', 'arrival_tolerance', 'battery_margin', 'climb_speed', 'clock_period',
     'coverage_every', 'drain', 'end_ack_timeout', 'end_linger', 'exit_on_end',
@@ -29,13 +29,15 @@ NODE_KEYS = frozenset({
     'hang_at_decision',
     'arrival_timeout', 'drain_window', 'journal', 'journal_fsync_period', 'resume',
     'exit_at_claim',
+    'bag', 'foxglove_port', 'discovery_period', 'drain_time', 'drain_limit',
 })
 # The planners' parameters (AcoParams, PsoParams, MinmaxParams fields).
 PLANNER_KEYS = frozenset({
     'aco.alpha', 'aco.ants', 'aco.balance', 'aco.balance_slack', 'aco.beta', 'aco.candidates',
     'aco.max_iterations', 'aco.patience', 'aco.q', 'aco.rho', 'aco.split',
     'pso.balance', 'pso.init', 'pso.max_iterations', 'pso.particles', 'pso.patience',
-    'minmax.search_radius', 'minmax.tolerance', 'minmax.tours', 'minmax.tsp_trials',
+    'minmax.rounds', 'minmax.search_radius', 'minmax.tolerance', 'minmax.tours',
+    'minmax.tsp_trials',
 })
 # Parameters every rclpy node has.
 ROS_KEYS = frozenset({'use_sim_time', 'start_type_description_service'})

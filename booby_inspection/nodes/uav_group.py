@@ -85,12 +85,16 @@ class GroupMember:
             self.leave()
 
     def leave(self):
-        """Land (``on_exit``) and destroy the node (blocks while it lands)."""
+        """Land (``on_exit``), let its last samples be acked, destroy the node (blocks)."""
         import rclpy
+
+        from .runtime import EXIT_ACK_TIMEOUT, wait_acked
         try:
             self.executor.remove_node(self.node)
             if rclpy.ok():
                 self.node.on_exit()
+            if rclpy.ok():      # its final status, path and diagnostics reach every reader
+                wait_acked(self.node.publishers, EXIT_ACK_TIMEOUT)
         except Exception as exc:  # noqa: B902 - best effort on the way out
             print(f'warning: {self.node.name}: {type(exc).__name__} on exit: {exc}', flush=True)
         try:
@@ -110,7 +114,8 @@ def run_group(names: Sequence[str], args=None, exe='uav') -> int:
     from rclpy.exceptions import ParameterException
     from rclpy.signals import SignalHandlerOptions
 
-    from .runtime import check_params_files, user_error, _rcl_reason
+    from .runtime import (check_params_files, count_publications, published_line,
+                          user_error, _rcl_reason)
     from .uav import UavNode
     from ..core.errors import BoobyInputError
     try:
@@ -120,6 +125,7 @@ def run_group(names: Sequence[str], args=None, exe='uav') -> int:
         return user_error(exe, exc)
     except RuntimeError as exc:
         return user_error(exe, _rcl_reason(exc))
+    count_publications()        # the process's messages per topic, logged at its end
     stop = threading.Event()
 
     def on_signal(number, frame):
@@ -150,6 +156,7 @@ def run_group(names: Sequence[str], args=None, exe='uav') -> int:
     hung = [m.node.name for m in members if m.thread.is_alive()]
     codes = [m.code if m.code is not None else 130 for m in members]
     code = next((c for c in codes if c), 0)
+    print(published_line(), flush=True)     # one line for the process: all its UAVs
     if hung:    # its thread is stuck in a callback: do not wait for it in rclpy's shutdown
         print(f'[uav group] {", ".join(hung)} still in a callback; exiting without it',
               flush=True)
