@@ -9,6 +9,7 @@ from booby_inspection.core.config import MissionConfig
 from booby_inspection.core.energy import EnergyModel
 from booby_inspection.core.mst import dense_prim, sparse_mst
 from booby_inspection.core.planners.opportunistic import OpportunisticPolicy
+from booby_inspection.core.planners.registry import make_planner
 from booby_inspection.core.simulator import run_mission
 from hypothesis import given, settings, strategies as st
 from maps_for_tests import line_map
@@ -16,11 +17,15 @@ import numpy as np
 import pytest
 
 
-def fly(seq, xy, depot_xy, em):
-    """Distance (m) and inspection times (s) of one UAV flying ``seq`` by the battery rule."""
+def fly(seq, xy, depot_xy, em, swaps=frozenset()):
+    """
+    Distance (m) and inspection times (s) of one UAV flying ``seq`` by the battery rule.
+
+    ``swaps``: positions of ``seq`` before which the UAV makes a planned swap.
+    """
     here, left, dist, times, now = tuple(depot_xy), em.capacity, 0.0, [], 0.0
-    for c in seq:
-        via, d = em.plan_move(here, tuple(xy[c]), tuple(depot_xy), left)
+    for k, c in enumerate(seq):
+        via, d = em.plan_move(here, tuple(xy[c]), tuple(depot_xy), left, swap=k in swaps)
         if via:
             left = em.capacity - em.energy(math.dist(depot_xy, xy[c])) - em.rate * em.dwell
         else:
@@ -32,19 +37,43 @@ def fly(seq, xy, depot_xy, em):
     return dist, times
 
 
-def optima(xy, depot_xy, n_uavs, em):
-    """Brute force over every ordered split into U sequences: min total, makespan, mean time."""
+def best_flight(seq, xy, depot_xy, em):
+    """Least distance (m), last and summed inspection times (s) of ``seq`` over all swap sets."""
+    best = [math.inf, math.inf, math.inf]
+    for k in range(len(seq)):       # a swap before the first cell changes nothing
+        for at in itertools.combinations(range(1, len(seq)), k):
+            d, times = fly(seq, xy, depot_xy, em, frozenset(at))
+            best = [min(best[0], d), min(best[1], times[-1]), min(best[2], sum(times))]
+    return best
+
+
+def optima(xy, depot_xy, n_uavs, em, planned=True):
+    """
+    Brute force over every ordered split into U sequences: min total, makespan, mean time.
+
+    With ``planned`` every set of planned swaps of every sequence is tried too (each
+    metric takes its own best set), else the UAVs swap only when they must.
+    """
     n = len(xy)
     best = [math.inf, math.inf, math.inf]
+    seen = {}
+
+    def flight(part):
+        if part not in seen:
+            if planned:
+                seen[part] = best_flight(part, xy, depot_xy, em)
+            else:
+                d, times = fly(part, xy, depot_xy, em)
+                seen[part] = [d, times[-1], sum(times)]
+        return seen[part]
+
     for perm in itertools.permutations(range(n)):
         for cuts in itertools.combinations_with_replacement(range(n + 1), n_uavs - 1):
             bounds = (0,) + cuts + (n,)
-            parts = [perm[a:b] for a, b in zip(bounds, bounds[1:])]
-            flown = [fly(p, xy, depot_xy, em) for p in parts]
-            total = sum(d for d, _ in flown)
-            times = [t for _, ts in flown for t in ts]
-            best = [min(best[0], total), min(best[1], max(times)),
-                    min(best[2], sum(times) / n)]
+            flown = [flight(perm[a:b]) for a, b in zip(bounds, bounds[1:]) if b > a]
+            best = [min(best[0], sum(f[0] for f in flown)),
+                    min(best[1], max(f[1] for f in flown)),
+                    min(best[2], sum(f[2] for f in flown) / n)]
     return best
 
 
@@ -58,7 +87,9 @@ def tiny_instances(draw):
     far = float(np.hypot(*(xy - depot).T).max())
     trips = draw(st.sampled_from([1.0, 1.3, 2.0, 50.0]))   # battery: round trips to the farthest
     dwell = draw(st.sampled_from([0.0, 0.25]))
-    em = EnergyModel(capacity=5.8 * (2 * far * trips + 0.5) + 5.8 * dwell, dwell=dwell)
+    reserve = draw(st.sampled_from([0.0, 2.0]))
+    em = EnergyModel(capacity=5.8 * (2 * far * trips + 0.5) + 5.8 * dwell + reserve,
+                     dwell=dwell, reserve=reserve)
     return xy, depot, n_uavs, em
 
 
@@ -73,6 +104,38 @@ def test_every_bound_is_below_the_brute_force_optimum(instance):
     assert b['total_distance'] <= total + 1e-9
     assert b['makespan'] <= makespan + 1e-9
     assert b['mean_inspection_time'] <= mean_time + 1e-9
+
+
+def test_a_planned_swap_beats_the_battery_rule_and_the_bounds_stay_below():
+    # One UAV, four cells, 25.5 J: flying by the battery rule alone it must swap far
+    # from the depot; a planned swap nearer the depot flies 4.62 m instead of 5.12 m.
+    xy = np.array([[1.0, 1.0], [1.0, 0.0], [0.0, 1.5], [0.5, 1.0]])
+    em = EnergyModel(capacity=5.8 * (2 * 1.5 * 1.3 + 0.5))
+    planned = optima(xy, np.zeros(2), 1, em)
+    forced = optima(xy, np.zeros(2), 1, em, planned=False)
+    assert planned[0] == pytest.approx(4.6213203) and forced[0] == pytest.approx(5.1180340)
+    assert planned[1] < forced[1] - 0.4
+    b = network_bounds(xy, np.zeros(2), 0.5, 1, em)
+    assert b['total_distance'] <= planned[0] and b['makespan'] <= planned[1]
+
+
+@settings(max_examples=12, deadline=None)
+@given(seed=st.integers(0, 10_000), uavs=st.integers(1, 4),
+       factor=st.sampled_from([1.05, 1.3, 3.0]), dwell=st.sampled_from([0.0, 0.5]),
+       reserve=st.sampled_from([0.0, 20.0]))
+def test_minmax_missions_with_planned_swaps_respect_every_bound(
+        seed, uavs, factor, dwell, reserve):
+    pipe_map, depot = line_map(seed, height=12, width=12, lines=3)
+    far = np.hypot(*(pipe_map.xy - pipe_map.cell_to_xy(*depot)).T).max()
+    capacity = factor * 5.8 * (2 * far + dwell) + reserve
+    cfg = MissionConfig(uavs=uavs, seed=seed, battery_capacity=capacity,
+                        battery_reserve=reserve, dwell_time=dwell)
+    policy = make_planner('minmax')
+    result = run_mission(pipe_map, depot, [0], policy, cfg)
+    ratios = result.bound_ratios()
+    for key in ('total_distance', 'makespan', 'mean_inspection_time', 'old_total_distance',
+                'old_makespan', 'total_distance_held_karp', 'total_distance_trips'):
+        assert ratios[key] >= 1.0 - 1e-9, key
 
 
 def test_held_karp_is_exact_for_one_uav_on_a_line():
