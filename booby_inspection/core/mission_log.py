@@ -12,6 +12,10 @@ same state. Entries are plain JSON-ready dicts:
 - ``decision``: the accepted answer of UAV ``uav`` to its ``turn`` (seq): ``target``
   (a cell, -1 WAIT, -2 FINISH), its board ``ops``, its ``status`` [role, zone], its
   own decision time ``decide_s`` (s) and the ``flight`` it committed to (a leg, or null).
+  It has no swap field, nor has the ROS decision protocol: a planned battery swap
+  (:meth:`~.policy.Policy.swap_first`, in-process planners only) cannot travel over
+  ROS, and a replay (:mod:`.log_restore`) flies every decision without one, so a
+  journal whose flight had one would differ and be refused (JournalError).
 - ``gone``: UAV ``uav`` never answered its turn (lost at ``t``).
 - ``lost``: at ``t`` the fleet learns that ``uav`` was lost at ``lost_at`` with
   ``unflown`` m of its leg not flown; ``released`` is the cell it held, or -1.
@@ -172,6 +176,8 @@ class MissionLog:
                decide_s: float) -> Entry:
         """
         Take UAV ``uav``'s answer to its open turn; returns the ``decision`` entry.
+
+        The engine flies it with no planned swap (the protocol has no swap field).
 
         :raises WorldRuleError: if the target is not free (nothing is written then).
 

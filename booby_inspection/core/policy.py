@@ -1,7 +1,8 @@
 """
 The one planner interface every planner plugs into (online policies and offline plans).
 
-The simulator (and, over ROS, each ``uav`` node) calls, for UAV ``u``:
+The simulator calls, for UAV ``u`` (over ROS, each ``uav`` node calls the same
+but ``swap_first``: the nodes fly booby, which never asks for a planned swap):
 
 - ``reset(ctx)`` once before t = 0 (initialisation: zoning, plan optimisation...);
 - ``decide(u, now)`` whenever ``u`` is idle: it returns the next target network
