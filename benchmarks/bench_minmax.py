@@ -13,7 +13,7 @@ the mean inspection time over all cells against its bound (``insp``).
 
 With ``--plan-time`` only the planners' ``reset`` (their planning) is run and timed,
 apart from the mission: wall s and this process's CPU s, the best of ``--repeat``
-runs (the CPU time does not count the other jobs of a shared machine).
+runs, each taken alone (the CPU time does not count the other jobs of a shared machine).
 
 Usage: ``python benchmarks/bench_minmax.py [--instances default generated corner]
 [--planners minmax ota ...] [--uavs 2 8 16] [--params aco.balance=length ...]
@@ -81,15 +81,16 @@ def row(name, uavs, result):
 
 
 def plan_time(pipe_map, depot, name, params, cfg, repeat):
-    """Return (wall s, CPU s) of the planner's ``reset`` alone, the least of ``repeat`` runs."""
-    best = (float('inf'), float('inf'))
+    """Return (wall s, CPU s) of the planner's ``reset`` alone, each least of ``repeat`` runs."""
+    walls, cpus = [], []
     for _ in range(repeat):
         engine = MissionEngine(pipe_map, depot, [], cfg)
         policy = make_planner(name, params)
         wall, cpu = time.perf_counter(), time.process_time()
         policy.reset(engine.context(planner_rng(cfg.seed)))
-        best = min(best, (time.perf_counter() - wall, time.process_time() - cpu))
-    return best
+        walls.append(time.perf_counter() - wall)
+        cpus.append(time.process_time() - cpu)
+    return min(walls), min(cpus)
 
 
 def main(argv=None):

@@ -12,6 +12,7 @@ would still make (a planned swap). Those trips count in its distance.
 
 from dataclasses import dataclass
 import math
+from typing import Tuple
 
 from .errors import ConfigError
 
@@ -71,7 +72,8 @@ class EnergyModel:
         """Return the J beyond the flight home the guard asks at the model's drain."""
         return self.rate * float(extra_s) + float(margin)
 
-    def plan_move(self, here, target, depot, energy_left, swap=False):
+    def plan_move(self, here, target, depot, energy_left: float,
+                  swap: bool = False) -> Tuple[bool, float]:
         """
         Decide how to fly from ``here`` to ``target`` (metric (x, y) pairs, m).
 

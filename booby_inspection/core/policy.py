@@ -21,7 +21,7 @@ are scored by the same metrics as the online ones.
 """
 
 from dataclasses import dataclass
-from typing import List, Optional, Sequence, Tuple
+from typing import List, Optional, Sequence, Set, Tuple
 
 import numpy as np
 
@@ -130,7 +130,7 @@ class PlanPolicy(Policy):
     def __init__(self, plans: Sequence[Sequence[int]]):
         self.plans: List[List[int]] = [list(map(int, p)) for p in plans]
         self._next = [0] * len(self.plans)
-        self.swaps: List[set] = [set() for _ in self.plans]
+        self.swaps: List[Set[int]] = [set() for _ in self.plans]
 
     def reset(self, ctx):
         """Check the plan has one sequence per UAV."""
@@ -142,7 +142,7 @@ class PlanPolicy(Policy):
         if len(self.swaps) != len(self.plans):
             self.swaps = [set() for _ in self.plans]
 
-    def swap_first(self, uav):
+    def swap_first(self, uav: int) -> bool:
         """Return True when the next position of ``uav``'s plan has a planned swap."""
         return self._next[uav] in self.swaps[uav]
 

@@ -16,6 +16,8 @@ Coordinates are passed in centimetres, rounded (LKH's EUC_2D metric); tours
 are scored in metres by the callers, so the rounding only steers the search.
 """
 
+from typing import List, Tuple
+
 import numpy as np
 
 from .plan_tools import nearest_neighbour_order
@@ -70,10 +72,13 @@ def giant_order(pipe_map, depot, depot_xy, trials: int = 3,
     return tour if back[0] <= back[1] else tour[::-1].copy()
 
 
-def resolve_trips(order, xy, depot_xy, trips, trials: int = 3, seed: int = 1) -> np.ndarray:
+def resolve_trips(order, xy: np.ndarray, depot_xy, trips: List[Tuple[int, int, bool]],
+                  trials: int = 3, seed: int = 1) -> np.ndarray:
     """
     Return ``order`` with each trip's cells re-ordered by its own LKH tour through the depot.
 
+    :param order: int array, the tour's cells in order.
+    :param xy: float array (N, 2), the cell centres (m); ``depot_xy`` the depot's (m).
     :param trips: ``(start, stop, open)`` tour positions; a closed trip (depot -> cells
         -> depot) takes LKH's order when it is shorter; an open trip (its flight home
         not counted) takes it in the direction that ends farther from the depot, when

@@ -33,7 +33,7 @@ the survivor with the least work left, which swaps its battery before it.
 """
 
 from dataclasses import dataclass
-from typing import List, Tuple
+from typing import List, Set, Tuple
 
 import numpy as np
 
@@ -94,7 +94,7 @@ def _split(tour, xy, depot_xy, em, n_uavs, tolerance, start=None):
     return (round(max(times), 6), sum(times)), tour, costs, pieces
 
 
-def plan_minmax(ctx, params: MinmaxParams) -> Tuple[List[np.ndarray], List[set]]:
+def plan_minmax(ctx, params: MinmaxParams) -> Tuple[List[np.ndarray], List[Set[int]]]:
     """
     Return one cell sequence per UAV for mission context ``ctx``, and its planned swaps.
 
@@ -113,7 +113,7 @@ def plan_minmax(ctx, params: MinmaxParams) -> Tuple[List[np.ndarray], List[set]]
         found = _split(tour, xy, depot_xy, em, u, params.tolerance, best and best[0][0])
         best = found if best is None else min(best, found, key=lambda f: f[0])
     for r in range(params.rounds):
-        _, tour, costs, pieces = best
+        _, tour, _, pieces = best
         spans = [(i, j, k == len(p) - 1) for p in pieces for k, (i, j) in enumerate(p)]
         tour = resolve_trips(tour, xy, depot_xy, spans, params.tsp_trials,
                              int(seeds[0]) + 7919 * (r + 1))

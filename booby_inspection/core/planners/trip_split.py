@@ -22,7 +22,7 @@ minimum (a monotone deque): each attempt is one scalar pass over the tour.
 
 from collections import deque
 from dataclasses import dataclass, field
-from typing import List, Optional, Tuple
+from typing import List, Optional, Set, Tuple
 
 import numpy as np
 
@@ -47,7 +47,7 @@ class TourCosts:
     prefix: np.ndarray
     limit: float
     dwell_m: float
-    lists: tuple = field(default=(), repr=False)
+    lists: tuple = field(init=False, repr=False)
 
     def __post_init__(self):
         """Keep plain-list copies (back, prefix, trip base) for the scalar split loop."""
@@ -77,7 +77,7 @@ def _extend(c: TourCosts, a: int, bound: float, keep: bool):
     back, prefix, base = c.lists
     key = {a: base[a]}          # key[i]: best (closed trips covering [a, i)) + base[i]
     window = deque([a])         # candidate trip starts, keys increasing
-    cut, open_cut = {}, {}
+    cut = {}
     lo, b = a, a
     for j in range(a, n):
         tail = prefix[j] + dw * (j + 1)
@@ -90,7 +90,7 @@ def _extend(c: TourCosts, a: int, bound: float, keep: bool):
             break
         b = j + 1
         if keep:
-            cut[b] = open_cut[b] = i
+            cut[b] = i
         if b < n:
             k = key[i] + tail + back[j] + base[b]
             while window and key[window[-1]] >= k:
@@ -99,7 +99,7 @@ def _extend(c: TourCosts, a: int, bound: float, keep: bool):
             key[b] = k
     if not keep or b == a:
         return b, None
-    trips, j = [(open_cut[b], b)], open_cut[b]
+    trips, j = [(cut[b], b)], cut[b]
     while j > a:
         trips.append((cut[j], j))
         j = cut[j]
@@ -168,7 +168,8 @@ def split_trip_pieces(c: TourCosts, n_parts: int, tolerance: float = 1e-3,
     return _attempt(c, n_parts, hi, True)
 
 
-def piece_plan(order, c: TourCosts, trips: List[Tuple[int, int]]) -> Tuple[np.ndarray, set]:
+def piece_plan(order, c: TourCosts,
+               trips: List[Tuple[int, int]]) -> Tuple[np.ndarray, Set[int]]:
     """
     Return one UAV's cell sequence for a piece and the positions of its planned swaps.
 
