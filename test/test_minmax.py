@@ -4,6 +4,7 @@ import itertools
 
 from booby_inspection.core.config import MissionConfig
 from booby_inspection.core.energy import EnergyModel
+from booby_inspection.core.engine import MissionEngine
 from booby_inspection.core.errors import ConfigError
 from booby_inspection.core.planners.flown_split import prefix_flown, split_flown
 from booby_inspection.core.planners.giant_tour import giant_order, resolve_trips
@@ -13,7 +14,7 @@ from booby_inspection.core.planners.plan_tools import (flight_profile, plan_leng
 from booby_inspection.core.planners.registry import make_planner
 from booby_inspection.core.planners.trip_split import (piece_plan, piece_time,
                                                        split_trip_pieces, TourCosts)
-from booby_inspection.core.simulator import run_mission
+from booby_inspection.core.simulator import planner_rng, run_mission
 from hypothesis import given, settings, strategies as st
 from maps_for_tests import battery_for, line_map
 from mission_checks import assert_mission_invariants
@@ -60,27 +61,28 @@ def test_giant_order_is_a_reproducible_permutation():
     assert np.array_equal(a, giant_order(pipe_map, depot, dxy, trials=1, seed=9))
 
 
-def _brute_piece(back, legs, limit, a, b):
-    """Least time (m) of positions a..b-1 as battery trips, the last one open."""
+def _brute_piece(back, legs, limit, a, b, dw=0.0):
+    """Least time (m) of positions a..b-1 as battery trips, the last one open; dw m per cell."""
     best = np.inf
     for k in range(b - a):
         for cuts in itertools.combinations(range(a + 1, b), k):
             bounds = (a,) + cuts + (b,)
             total = 0.0
             for x, y in zip(bounds, bounds[1:]):
-                if back[x] + legs[x:y - 1].sum() + back[y - 1] > limit:
+                if back[x] + legs[x:y - 1].sum() + back[y - 1] + dw * (y - x) > limit:
                     break
-                total += back[x] + legs[x:y - 1].sum() + (back[y - 1] if y < b else 0.0)
+                total += (back[x] + legs[x:y - 1].sum() + dw * (y - x)
+                          + (back[y - 1] if y < b else 0.0))
             else:
                 best = min(best, total)
     return best
 
 
-def _brute_minmax(back, legs, limit, n_parts):
+def _brute_minmax(back, legs, limit, n_parts, dw=0.0):
     n, best = back.size, np.inf
     for cuts in itertools.combinations_with_replacement(range(n + 1), n_parts - 1):
         bounds = (0,) + cuts + (n,)
-        worst = max(_brute_piece(back, legs, limit, x, y) if y > x else 0.0
+        worst = max(_brute_piece(back, legs, limit, x, y, dw) if y > x else 0.0
                     for x, y in zip(bounds, bounds[1:]))
         best = min(best, worst)
     return best
@@ -88,22 +90,27 @@ def _brute_minmax(back, legs, limit, n_parts):
 
 @settings(max_examples=30, deadline=None)
 @given(seed=st.integers(0, 10_000), n=st.integers(1, 8), parts=st.integers(1, 3),
-       slack=st.floats(1.0, 4.0))
-def test_split_trip_pieces_is_the_least_longest_piece(seed, n, parts, slack):
+       slack=st.floats(1.0, 4.0), dwell=st.sampled_from([0.0, 0.5]),
+       reserve=st.sampled_from([0.0, 30.0]))
+def test_split_trip_pieces_is_the_least_longest_piece(seed, n, parts, slack, dwell, reserve):
     rng = np.random.default_rng(seed)
     xy = rng.uniform(-5, 5, size=(n, 2))
     far = float(np.hypot(*xy.T).max())
-    em = EnergyModel(capacity=2 * far * slack * 5.8 + 1e-3)
+    em = EnergyModel(capacity=(2 * far + dwell) * slack * 5.8 + reserve + 1e-3, dwell=dwell,
+                     reserve=reserve)
     costs = TourCosts.of(np.arange(n), xy, np.zeros(2), em)
+    dw = dwell * em.speed
     pieces = split_trip_pieces(costs, parts, tolerance=1e-6)
     assert len(pieces) == parts
     flat = [t for p in pieces for t in p]
     assert [t[0] for t in flat] == [0] + [t[1] for t in flat[:-1]] and flat[-1][1] == n
     legs = np.hypot(*np.diff(xy, axis=0).T)
-    for i, j in flat:       # every trip, the open ones too, fits a battery
-        assert costs.back[i] + legs[i:j - 1].sum() + costs.back[j - 1] <= costs.limit + 1e-9
+    reach = (em.capacity - em.reserve) * em.speed / em.rate
+    for i, j in flat:       # every trip, the open ones too, fits a battery with its dwells
+        assert (costs.back[i] + legs[i:j - 1].sum() + costs.back[j - 1] + dw * (j - i)
+                <= reach + 1e-9)
     longest = max(piece_time(costs, p) for p in pieces)
-    assert longest == pytest.approx(_brute_minmax(costs.back, legs, costs.limit, parts),
+    assert longest == pytest.approx(_brute_minmax(costs.back, legs, costs.limit, parts, dw),
                                     rel=1e-5, abs=1e-9)
 
 
@@ -136,11 +143,14 @@ def test_piece_plan_flies_closed_trips_densest_first_and_the_open_one_last():
     assert seq.tolist() == [2, 3, 4, 0, 1, 5, 6] and swaps == {3, 5}
 
 
-@pytest.mark.parametrize('uavs', [1, 3, 7])
-def test_minmax_mission_flies_its_plan_exactly_once(uavs):
+@pytest.mark.parametrize('uavs, dwell, reserve', [(1, 0.0, 0.0), (3, 0.0, 0.0), (7, 0.0, 0.0),
+                                                  (3, 0.5, 40.0)])
+def test_minmax_mission_flies_its_plan_exactly_once(uavs, dwell, reserve):
     pipe_map, depot = line_map(11)
     defects = [0, 7, 20]
-    cfg = MissionConfig(uavs=uavs, seed=2, battery_capacity=battery_for(pipe_map, depot, 1.3))
+    cfg = MissionConfig(uavs=uavs, seed=2, dwell_time=dwell, battery_reserve=reserve,
+                        battery_capacity=battery_for(pipe_map, depot, 1.3) + reserve
+                        + 5.8 * dwell * 40)
     policy = make_planner('minmax')
     result = run_mission(pipe_map, depot, defects, policy, cfg)
     assert_mission_invariants(result, pipe_map, defects, EnergyModel.from_config(cfg))
@@ -169,6 +179,43 @@ def test_search_around_a_defect_takes_its_own_neighbours_first():
     near = {c for c in plan[k + 1:] if pipe_map.distance(c, defect) <= 0.75 + 1e-9}
     assert near and set(cells[k + 1:k + 1 + len(near)]) == near
     assert policy.searches >= 1
+
+
+def _planned(seed=3, uavs=2, factor=1.2, params=None):
+    pipe_map, depot = line_map(seed)
+    cfg = MissionConfig(uavs=uavs, seed=1, battery_capacity=battery_for(pipe_map, depot, factor))
+    engine = MissionEngine(pipe_map, depot, [], cfg)
+    policy = make_planner('minmax', params)
+    policy.reset(engine.context(planner_rng(cfg.seed)))
+    return pipe_map, engine, policy
+
+
+def test_a_planned_swap_on_a_cell_walked_past_moves_to_the_next_cell():
+    _, engine, policy = _planned()
+    plan, p = policy.plans[0], min(policy.swaps[0])
+    assert policy.decide(0, 0.0) == plan[0]
+    for c in plan[:p + 1]:              # cells 0..p inspected meanwhile (by whoever)
+        engine.world.inspected[c] = True
+    assert policy.decide(0, 0.0) == plan[p + 1]
+    assert policy.swap_first(0) and p not in policy.swaps[0]
+
+
+def test_a_search_keeps_the_planned_swaps_of_the_cells_left():
+    pipe_map, engine, policy = _planned(params={'minmax.search_radius': 0.75})
+    plan = list(policy.plans[0])
+    k = max(policy.swaps[0]) - 1        # a defect next to the last trip's first cell
+    swaps = {p for p in policy.swaps[0] if p > k}
+    policy._next[0] = k
+    for c in plan[:k + 1]:
+        engine.world.inspected[c] = True
+    policy.on_inspected(0, plan[k], True, 0.0)
+    assert policy.searches == 1
+    new, moved = policy.plans[0], policy.swaps[0]
+    near = {c for c in plan[k + 1:] if pipe_map.distance(c, plan[k]) <= 0.75 + 1e-9}
+    assert plan[k + 1] in near          # that trip's start is searched first ...
+    # ... and passes its swap on to the next cell of the plan not searched
+    want = {next(c for c in plan[p:] if c not in near) for p in swaps}
+    assert {new[p] for p in moved} == want and len(moved) == len(swaps)
 
 
 def test_a_lost_uavs_cells_are_shared_out():

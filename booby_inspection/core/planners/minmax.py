@@ -23,8 +23,8 @@ Plan (in ``reset``, well under a mission's time):
 
 Online, like the paper's area-restricted search: when a UAV finds a defect it
 first inspects the free cells of its own plan within ``minmax.search_radius``
-of it (nearest first; its planned swaps are dropped, the battery rule swaps
-when it must). Off by default (radius 0): the giant tour already sweeps a
+of it (nearest first, the battery rule swapping when it must; its planned swaps
+stay before the same cells, or the next ones left). Off by default (radius 0): the giant tour already sweeps a
 defect's neighbours in turn, and on the maps measured (docs/planners.md) the
 re-ordering cost more makespan and distance than it saved in detection time.
 When a UAV is lost, every cell no survivor still plans is split again into
@@ -142,11 +142,20 @@ class MinmaxPolicy(PlanPolicy):
         self.searches = 0
 
     def decide(self, uav, now):
-        """Return the next planned cell that is still free (others' searches took some)."""
-        plan, world = self.plans[uav], self.ctx.world
-        i = self._next[uav]
+        """
+        Return the next planned cell that is still free.
+
+        The cell at the current position is the one last chosen (or a fresh plan's
+        first); a planned swap on a cell walked past (no longer free) moves to the
+        cell chosen instead.
+        """
+        plan, world, swaps = self.plans[uav], self.ctx.world, self.swaps[uav]
+        start = i = self._next[uav]
         while i < len(plan) and not world.is_free(plan[i]):
             i += 1
+        if i < len(plan) and any(start < p < i for p in swaps):
+            swaps.difference_update(range(start + 1, i))
+            swaps.add(i)
         self._next[uav] = i
         return plan[i] if i < len(plan) else FINISH
 
@@ -166,9 +175,16 @@ class MinmaxPolicy(PlanPolicy):
         d = np.hypot(*(pipe_map.xy[near] - pipe_map.xy[cell]).T)
         first = [near[k] for k in np.argsort(d, kind='stable')]
         taken = set(first)
-        self.plans[uav] = first + [c for c in pending if c not in taken]
+        rest = [c for c in pending if c not in taken]
+        # a planned swap stays before the same cell, or the next one left when it was taken
+        at, swapped = self._next[uav], set()
+        for p in sorted(s - at for s in self.swaps[uav] if s > at):
+            later = next((c for c in pending[p:] if c not in taken), None)
+            if later is not None:
+                swapped.add(later)
+        self.plans[uav] = first + rest
         self._next[uav] = 0
-        self.swaps[uav] = set()
+        self.swaps[uav] = {len(first) + k for k, c in enumerate(rest) if c in swapped}
         self.searches += 1
 
     def on_uav_lost(self, uav, now):
