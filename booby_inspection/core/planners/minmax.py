@@ -24,9 +24,10 @@ Plan (in ``reset``, well under a mission's time):
 Online, like the paper's area-restricted search: when a UAV finds a defect it
 first inspects the free cells of its own plan within ``minmax.search_radius``
 of it (nearest first, the battery rule swapping when it must; its planned swaps
-stay before the same cells, or the next ones left). Off by default (radius 0): the giant tour already sweeps a
-defect's neighbours in turn, and on the maps measured (docs/planners.md) the
-re-ordering cost more makespan and distance than it saved in detection time.
+stay before the same cells, or the next ones left). Off by default (radius 0):
+the giant tour already sweeps a defect's neighbours in turn, and on the maps
+measured (docs/planners.md) the re-ordering cost more makespan and distance than
+it saved in detection time.
 When a UAV is lost, every cell no survivor still plans is split again into
 balanced pieces (by flown length, from a fresh battery), the longest piece to
 the survivor with the least work left, which swaps its battery before it.
