@@ -221,11 +221,17 @@ def test_a_search_keeps_the_planned_swaps_of_the_cells_left():
 def test_a_lost_uavs_cells_are_shared_out():
     pipe_map, depot = line_map(5)
     cfg = MissionConfig(uavs=3, seed=1, battery_capacity=battery_for(pipe_map, depot, 1.5))
+    planned = make_planner('minmax')
+    run_mission(pipe_map, depot, [3], planned, cfg)          # the same plan, no loss
     result = run_mission(pipe_map, depot, [3], make_planner('minmax'), cfg,
                          failures={0: 2.0})
     assert_mission_invariants(result, pipe_map, [3], EnergyModel.from_config(cfg))
     assert len(result.tours[0].cells) < 10
-    assert result.tours[1].cells and result.tours[2].cells
+    for v in (1, 2):        # each survivor swaps its battery before its share of the rest
+        tour, mine = result.tours[v], set(planned.plans[v])
+        first = next(c for c in tour.cells if c not in mine)
+        k = tour.waypoints.index(first)
+        assert 0 < k and tour.waypoints[k - 1] == -1, (v, tour.waypoints[max(0, k - 3):k + 1])
 
 
 def test_the_same_seed_gives_the_same_plan():
