@@ -17,19 +17,21 @@ from booby_inspection.core.simulator import run_mission
 from maps_for_tests import battery_for, line_map
 import pytest
 
-_WALL = {'running_time', 'wall_time', 'mean_decision_us'}     # wall-clock metrics
+_METRICS = ('mean_detection_time', 'total_distance', 'max_tour_length', 'avg_energy',
+            'makespan', 'defects_found', 'defects_total', 'battery_swaps', 'return_distance',
+            'mean_inspection_time')     # every metric but the timings
 
-PINNED = {     # (planner, failures): sha256[:16] at ad15f6a
-    ('ota', None): '51e69fbba853f47f',
-    ('ota', 20.0): 'fdd6653a6cc0cdec',
-    ('random', None): '6509d290c128cd87',
-    ('random', 20.0): 'ec6a919610d5e7a3',
-    ('aco', None): 'e72787416e350903',
-    ('aco', 20.0): 'fe49d8216ff78d7c',
-    ('pso', None): '5bec4f9519c566e7',
-    ('pso', 20.0): 'ce748bff6072796a',
-    ('booby', None): '5a1d647770bdf030',
-    ('booby', 20.0): 'bf74bf5c441fb0e0',
+PINNED = {     # (planner, loss at s or None): sha256[:16] at ad15f6a
+    ('ota', None): '3dcb18afd125cdb7',
+    ('ota', 20.0): 'aa7886fc84b8218b',
+    ('random', None): 'fadcc4b1b7e0a516',
+    ('random', 20.0): 'ec6e1591a2300049',
+    ('aco', None): 'ba913ed6c62f5d30',
+    ('aco', 20.0): 'e1dd09b53d90f05e',
+    ('pso', None): 'ef437aa7804f61d8',
+    ('pso', 20.0): '1df52b87703e1202',
+    ('booby', None): 'e5a2f6252bfe3a73',
+    ('booby', 20.0): 'bacb24b1789e3735',
 }
 
 
@@ -41,7 +43,7 @@ def _digest(name, lost_at):
     r = run_mission(pipe_map, depot, [4, 30, 61], make_planner(name), cfg, failures=failures)
     tours = [(t.cells, [round(x, 6) for x in t.times], t.waypoints, round(t.distance, 6),
               round(t.energy, 6), t.swaps, t.lost_at) for t in r.tours]
-    m = {k: round(v, 6) for k, v in sorted(r.metrics().items()) if k not in _WALL}
+    m = {k: round(v, 6) for k, v in r.metrics().items() if k in _METRICS}
     return hashlib.sha256(repr((tours, m)).encode()).hexdigest()[:16], r
 
 
