@@ -1,7 +1,8 @@
 """
 The one planner interface every planner plugs into (online policies and offline plans).
 
-The simulator (and, over ROS, each ``uav`` node) calls, for UAV ``u``:
+The simulator calls, for UAV ``u`` (over ROS, each ``uav`` node calls the same
+but ``swap_first``: the nodes fly booby, which never asks for a planned swap):
 
 - ``reset(ctx)`` once before t = 0 (initialisation: zoning, plan optimisation...);
 - ``decide(u, now)`` whenever ``u`` is idle: it returns the next target network
@@ -20,7 +21,7 @@ are scored by the same metrics as the online ones.
 """
 
 from dataclasses import dataclass
-from typing import List, Optional, Sequence, Tuple
+from typing import List, Optional, Sequence, Set, Tuple
 
 import numpy as np
 
@@ -129,7 +130,7 @@ class PlanPolicy(Policy):
     def __init__(self, plans: Sequence[Sequence[int]]):
         self.plans: List[List[int]] = [list(map(int, p)) for p in plans]
         self._next = [0] * len(self.plans)
-        self.swaps: List[set] = [set() for _ in self.plans]
+        self.swaps: List[Set[int]] = [set() for _ in self.plans]
 
     def reset(self, ctx):
         """Check the plan has one sequence per UAV."""
@@ -141,7 +142,7 @@ class PlanPolicy(Policy):
         if len(self.swaps) != len(self.plans):
             self.swaps = [set() for _ in self.plans]
 
-    def swap_first(self, uav):
+    def swap_first(self, uav: int) -> bool:
         """Return True when the next position of ``uav``'s plan has a planned swap."""
         return self._next[uav] in self.swaps[uav]
 
