@@ -219,6 +219,12 @@ class CrazyswarmBackend(FlightBackend):
                 previous.add_node(self.node)
         return self._emergency()
 
+    def emergency(self) -> str:
+        """Stop the motors now unless the robot never took off or is down (non-blocking)."""
+        if self.took_off is None or (self._down() and self.flying is not True):
+            return 'nothing'
+        return self._emergency()
+
     def _emergency(self):
         self.steps = []
         if self._call('emergency') is None:

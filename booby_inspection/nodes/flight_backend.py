@@ -77,6 +77,10 @@ class FlightBackend(ABC):
         """Bring the aircraft down safely before the node ends (may block ``timeout_s``)."""
         return 'nothing'
 
+    def emergency(self) -> str:
+        """Stop the motors now if the aircraft may be in the air (non-blocking); what was done."""
+        return 'nothing'
+
 
 class SimFlightBackend(FlightBackend):
     """

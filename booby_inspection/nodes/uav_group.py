@@ -108,7 +108,8 @@ def run_group(names: Sequence[str], args=None, exe='uav') -> int:
     Host one UavNode per name of ``names`` in this process; return the exit status (blocks).
 
     Like :func:`~.runtime.run_node`: no rclpy signal handlers (a first SIGINT / SIGTERM
-    stops every UAV between callbacks, each lands; a second one ends the process at once).
+    stops every UAV between callbacks, each lands; a second one sends the emergency stop
+    to every robot still in the air and ends the process at once).
     """
     import rclpy
     from rclpy.exceptions import ParameterException
@@ -129,7 +130,13 @@ def run_group(names: Sequence[str], args=None, exe='uav') -> int:
     stop = threading.Event()
 
     def on_signal(number, frame):
-        if stop.is_set():       # a second signal: a callback may hang, do not wait for it
+        if stop.is_set():       # a second signal: a callback may hang, do not wait for it,
+            for m in members:   # but stop the motors of every robot still in the air first
+                try:
+                    m.node.backend.emergency()
+                except Exception:  # noqa: B902 - best effort: the process ends now
+                    pass
+            time.sleep(0.2)     # the requests leave the process
             os._exit(130)
         stop.set()
     for signum in (signal.SIGINT, signal.SIGTERM):
