@@ -181,6 +181,14 @@ class MissionProcesses:
         """Return the log file of child ``name``."""
         return os.path.join(self.out, 'logs', f'{name}.log')
 
+    def log_tail(self, name, lines=15):
+        """Return the last ``lines`` lines of child ``name``'s log ('' if it has none)."""
+        try:
+            with open(self.log_path(name), encoding='utf-8', errors='replace') as f:
+                return ''.join(f.readlines()[-lines:])
+        except OSError:
+            return ''
+
     def failed(self):
         """(name, returncode, log path) of the first child that exited non-zero, or None."""
         for name, proc, log_path in self.children:
@@ -240,14 +248,6 @@ def check_interfaces():
     except ImportError:
         raise ConfigError('--backend crazyswarm needs the crazyflie_interfaces types: build them '
                           'with scripts/build_interfaces (or install Crazyswarm2)') from None
-
-
-def _tail(path, lines=15):
-    try:
-        with open(path, encoding='utf-8', errors='replace') as f:
-            return ''.join(f.readlines()[-lines:])
-    except OSError:
-        return ''
 
 
 def run(args):
@@ -368,7 +368,7 @@ def run(args):
                 procs.stop(last=server)
                 print(f'[mission] error: node {name} exited with status {codes[name]}; the '
                       f'mission cannot go on without it. Its log ({procs.log_path(name)}) '
-                      f'ends with:\n{_tail(procs.log_path(name))}', file=sys.stderr)
+                      f'ends with:\n{procs.log_tail(name)}', file=sys.stderr)
                 return 1
             for group in groups:
                 code = codes[group.name]
@@ -415,7 +415,7 @@ def run(args):
     if bad and not (codes['world'] == 0 and codes['metrics'] == 0):
         name = bad[0]
         print(f'[mission] error: node {name} exited with status {codes[name]}; its log ends '
-              f'with:\n{_tail(procs.log_path(name))}', file=sys.stderr)
+              f'with:\n{procs.log_tail(name)}', file=sys.stderr)
         return 1
     wall = time.monotonic() - t0
     if not os.path.exists(result_path):

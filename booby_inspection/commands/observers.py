@@ -110,8 +110,7 @@ def start_observers(args, procs, ros_args: list, say=print) -> 'Observers':
             break
         if proc.poll() is not None or time.monotonic() > deadline:
             observers.stop()
-            with open(log, encoding='utf-8', errors='replace') as f:
-                tail = ''.join(f.readlines()[-5:]).strip()
+            tail = procs.log_tail('recorder', 5).strip()
             raise ConfigError(f'the recorder did not start (status {proc.poll()}); its log '
                               f'{log} ends with: {tail}')
         time.sleep(0.05)

@@ -201,15 +201,30 @@ def run_node(factory, args=None, exe=None, doc=None, params=()):
         code = user_error(exe, exc)
     finally:
         if node is not None:
-            on_exit = getattr(node, 'on_exit', None)
-            if on_exit is not None and rclpy.ok():
-                try:
-                    on_exit()
-                except Exception as exc:  # noqa: B902 - best effort on the way out
-                    print(f'warning: {type(exc).__name__} on exit: {exc}', flush=True)
-            if rclpy.ok():      # the last samples (final diagnostics, metrics) reach
-                wait_acked(node.publishers, EXIT_ACK_TIMEOUT)   # every reliable reader
+            end_node(node)
             print(published_line(), flush=True)
-            node.destroy_node()
         rclpy.try_shutdown()
     return code
+
+
+def end_node(node) -> None:
+    """
+    See a node out: its ``on_exit`` (if any), its last samples acked, then destroy it.
+
+    Best effort (a failing ``on_exit`` is printed, not raised); blocks for ``on_exit``
+    and at most :data:`EXIT_ACK_TIMEOUT` s more, so the final diagnostics, metrics or
+    status reach every reliable reader.
+    """
+    on_exit = getattr(node, 'on_exit', None)
+    if on_exit is not None and rclpy.ok():
+        try:
+            on_exit()
+        except Exception as exc:  # noqa: B902 - best effort on the way out
+            print(f'warning: {node.get_name()}: {type(exc).__name__} on exit: {exc}',
+                  flush=True)
+    if rclpy.ok():
+        wait_acked(node.publishers, EXIT_ACK_TIMEOUT)
+    try:
+        node.destroy_node()
+    except Exception:  # noqa: B902 - the context may be shutting down
+        pass

@@ -86,21 +86,12 @@ class GroupMember:
 
     def leave(self):
         """Land (``on_exit``), let its last samples be acked, destroy the node (blocks)."""
-        import rclpy
-
-        from .runtime import EXIT_ACK_TIMEOUT, wait_acked
+        from .runtime import end_node
         try:
             self.executor.remove_node(self.node)
-            if rclpy.ok():
-                self.node.on_exit()
-            if rclpy.ok():      # its final status, path and diagnostics reach every reader
-                wait_acked(self.node.publishers, EXIT_ACK_TIMEOUT)
-        except Exception as exc:  # noqa: B902 - best effort on the way out
-            print(f'warning: {self.node.name}: {type(exc).__name__} on exit: {exc}', flush=True)
-        try:
-            self.node.destroy_node()
         except Exception:  # noqa: B902 - the context may be shutting down
             pass
+        end_node(self.node)
 
 
 def run_group(names: Sequence[str], args=None, exe='uav') -> int:
