@@ -27,6 +27,9 @@ def loss_record(mission: MissionLog, uav: int) -> Dict[str, Any]:
 
 def _same(mine: Dict[str, Any], theirs: Dict[str, Any]) -> bool:
     strip = [{k: v for k, v in e.items() if k not in WALL_FIELDS} for e in (mine, theirs)]
+    for e in strip:             # a decision journaled before the swap field had none
+        if e.get('kind') == 'decision':
+            e.setdefault('swap', False)
     return strip[0] == strip[1]
 
 
@@ -87,7 +90,8 @@ def _replay(mission: MissionLog, entries: List[Dict[str, Any]], losses: List[tup
         want = entries[k]
         if want['kind'] == 'decision':
             mission.decide(int(want['uav']), int(want['target']), want['ops'],
-                           want['status'], float(want['decide_s']))
+                           want['status'], float(want['decide_s']),
+                           bool(want.get('swap', False)))
         elif want['kind'] == 'gone':
             mission.gone(int(want['uav']))
         else:

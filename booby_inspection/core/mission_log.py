@@ -10,12 +10,11 @@ same state. Entries are plain JSON-ready dicts:
   just before (``{uav, cell, defect}``) or null; in real time ``epoch`` is the wall clock
   of ``t`` (s).
 - ``decision``: the accepted answer of UAV ``uav`` to its ``turn`` (seq): ``target``
-  (a cell, -1 WAIT, -2 FINISH), its board ``ops``, its ``status`` [role, zone], its
-  own decision time ``decide_s`` (s) and the ``flight`` it committed to (a leg, or null).
-  It has no swap field, nor has the ROS decision protocol: a planned battery swap
-  (:meth:`~.policy.Policy.swap_first`, in-process planners only) cannot travel over
-  ROS, and a replay (:mod:`.log_restore`) flies every decision without one, so a
-  journal whose flight had one would differ and be refused (JournalError).
+  (a cell, -1 WAIT, -2 FINISH), its board ``ops``, its ``status`` [role, zone] (null
+  for a planner without roles, minmax), its own decision time ``decide_s`` (s),
+  ``swap`` (a planned battery swap at the depot before the target,
+  :meth:`~.policy.Policy.swap_first`; absent in logs older than it: false) and the
+  ``flight`` it committed to (a leg, or null).
 - ``gone``: UAV ``uav`` never answered its turn (lost at ``t``).
 - ``lost``: at ``t`` the fleet learns that ``uav`` was lost at ``lost_at`` with
   ``unflown`` m of its leg not flown; ``released`` is the cell it held, or -1.
@@ -79,12 +78,17 @@ def turn_entry(uav: int, name: str, t: float, arrival: Optional[Arrival]) -> Ent
             'arrival': arrival_dict(arrival)}
 
 
-def decision_entry(uav: int, turn: int, target: int, ops: List[list], status: Sequence,
-                   decide_s: float, flight: Optional[dict]) -> Entry:
+def decision_entry(uav: int, turn: int, target: int, ops: List[list],
+                   status: Optional[Sequence], decide_s: float, flight: Optional[dict],
+                   swap: bool = False) -> Entry:
     """Return a ``decision`` entry (see the module docstring)."""
     return {'kind': 'decision', 'uav': int(uav), 'turn': int(turn), 'target': int(target),
-            'ops': [list(op) for op in ops], 'status': [str(status[0]), int(status[1])],
-            'decide_s': float(decide_s), 'flight': flight}
+            'ops': [list(op) for op in ops], 'status': _status(status),
+            'decide_s': float(decide_s), 'swap': bool(swap), 'flight': flight}
+
+
+def _status(status):
+    return None if status is None else [str(status[0]), int(status[1])]
 
 
 def gone_entry(uav: int, turn: int, t: float) -> Entry:
@@ -116,13 +120,17 @@ class MissionLog:
     :meth:`gone` closes it unanswered (the UAV is lost). Non-blocking.
 
     :param engine: the MissionEngine.
+    :param roles: the planner reports (role, zone) statuses (booby): a UAV the fleet
+        learns is lost is then recorded as LOST_STATUS; without (minmax) as None, as
+        the in-process run records it.
     :ivar entries: every entry so far, ``entries[seq]``.
     :ivar status: each UAV's last reported (role, zone), or None.
 
     """
 
-    def __init__(self, engine: MissionEngine):
+    def __init__(self, engine: MissionEngine, roles: bool = True):
         self.engine = engine
+        self.roles = bool(roles)
         self.epoch = None       # real time: the wall clock of t = 0 (s); turns then carry it
         self.elapsed = None     # callable: wall s since the start (the end entry carries it)
         self.entries: List[Entry] = []
@@ -143,7 +151,7 @@ class MissionLog:
         while True:
             step = engine.step(horizon)
             if isinstance(step, LossDetected):
-                self.status[step.uav] = LOST_STATUS
+                self.status[step.uav] = LOST_STATUS if self.roles else None
                 engine.record_status(step.uav, self.status[step.uav])
                 u = step.uav
                 self._append(lost_entry(u, step.time, engine.record.tours[u].lost_at,
@@ -172,24 +180,24 @@ class MissionLog:
         return leg_dict(leg, engine.names, engine.map, engine.depot_xy,
                         engine.energy_model.capacity)
 
-    def decide(self, uav: int, target: int, ops: List[list], status: Sequence,
-               decide_s: float) -> Entry:
+    def decide(self, uav: int, target: int, ops: List[list], status: Optional[Sequence],
+               decide_s: float, swap: bool = False) -> Entry:
         """
         Take UAV ``uav``'s answer to its open turn; returns the ``decision`` entry.
 
-        The engine flies it with no planned swap (the protocol has no swap field).
-
+        :param status: its (role, zone), or None (a planner without roles).
+        :param swap: a planned battery swap at the depot on the way to the target cell.
         :raises WorldRuleError: if the target is not free (nothing is written then).
 
         """
         seq, _ = self._open(uav)
-        status = (str(status[0]), int(status[1]))
-        leg = self.engine.decide(uav, target, status)
+        status = None if status is None else (str(status[0]), int(status[1]))
+        leg = self.engine.decide(uav, target, status, bool(swap))
         self.open_turn = None
         self.status[uav] = status
         self.decide_s += float(decide_s)
         return self._append(decision_entry(uav, seq, target, ops, status, decide_s,
-                                           self.flight(leg)))
+                                           self.flight(leg), swap))
 
     def gone(self, uav: int) -> Entry:
         """Close UAV ``uav``'s open turn unanswered: it is lost now; returns the ``gone`` entry."""

@@ -1,8 +1,8 @@
 """
 The one planner interface every planner plugs into (online policies and offline plans).
 
-The simulator calls, for UAV ``u`` (over ROS, each ``uav`` node calls the same
-but ``swap_first``: the nodes fly booby, which never asks for a planned swap):
+The simulator calls, for UAV ``u`` (over ROS, each ``uav`` node's replica calls the
+same, :mod:`.replica`):
 
 - ``reset(ctx)`` once before t = 0 (initialisation: zoning, plan optimisation...);
 - ``decide(u, now)`` whenever ``u`` is idle: it returns the next target network
@@ -21,7 +21,7 @@ are scored by the same metrics as the online ones.
 """
 
 from dataclasses import dataclass
-from typing import List, Optional, Sequence, Set, Tuple
+from typing import Iterable, List, Optional, Sequence, Set, Tuple
 
 import numpy as np
 
@@ -145,6 +145,27 @@ class PlanPolicy(Policy):
     def swap_first(self, uav: int) -> bool:
         """Return True when the next position of ``uav``'s plan has a planned swap."""
         return self._next[uav] in self.swaps[uav]
+
+    def restore(self, ctx, plans: Sequence[Sequence[int]],
+                swaps: Sequence[Iterable[int]]) -> None:
+        """
+        Fly a plan made elsewhere (central control's): the state of ``reset``, no planning.
+
+        A replica of the mission (:mod:`.plan_team`) rebuilds the policy this way from
+        the published plan, so its state equals that of the policy that planned.
+        """
+        self.plans = [list(map(int, p)) for p in plans]
+        PlanPolicy.reset(self, ctx)
+        self.swaps = [set(map(int, s)) for s in swaps]
+
+    def uav_state(self, uav: int) -> tuple:
+        """Return what ``decide(uav)`` may change (to undo a decision the fleet never took)."""
+        return self._next[uav], frozenset(self.swaps[uav])
+
+    def set_uav_state(self, uav: int, state: tuple) -> None:
+        """Put back a state of :meth:`uav_state`."""
+        self._next[uav], swaps = state
+        self.swaps[uav] = set(swaps)
 
     def on_uav_lost(self, uav, now):
         """

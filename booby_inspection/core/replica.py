@@ -7,8 +7,11 @@ log's entries (:mod:`.mission_log`) in ``seq`` order, so all reach the same stat
 - the world record (inspected and reserved cells; what a cell held is learnt from
   the log) and the fleet's positions, which the booby agents read;
 - with a zoning, the booby board and agents (:class:`~.planners.booby.BoobyTeam`),
-  set up from central control's initial assignment; a uav node runs the agents of
-  its own UAVs (``deciders``) and answers their turns with :meth:`decide`;
+  set up from central control's initial assignment; with a published plan instead
+  (:mod:`.published_plan`, minmax), the whole plan policy
+  (:class:`~.plan_team.PlanTeam`), whose choices for the UAVs that do not decide
+  here are followed and checked; a uav node runs the agents of its own UAVs
+  (``deciders``, one or several) and answers their turns with :meth:`decide`;
 - with ``record=True``, a :class:`~.record.MissionRecord` (the metrics node).
 """
 
@@ -20,6 +23,7 @@ import numpy as np
 
 from .energy import EnergyModel
 from .mission_log import Entry, leg_from_dict, LOST_STATUS
+from .plan_team import PlanTeam
 from .planners.booby import BoobyParams, BoobyTeam
 from .policy import FINISH, FleetView, MissionContext
 from .record import MissionRecord
@@ -27,8 +31,27 @@ from .simulator import planner_rng
 from .world import World
 
 
+NO_ROLES = ('none', -1)      # the (role, zone) shown for a planner without roles
+
+
 class ReplicaError(RuntimeError):
     """A log entry this replica cannot apply: it has diverged from the world."""
+
+
+def mission_context(pipe_map, config, n_uavs: int) -> MissionContext:
+    """
+    Return a planner's MissionContext of a mission, as the engine gives it in-process.
+
+    A fresh world and fleet (nothing inspected, every UAV at the depot); the rng is the
+    planner's stream of ``config.seed`` (:func:`~.simulator.planner_rng`).
+    """
+    depot = (int(config.depot[0]), int(config.depot[1]))
+    return MissionContext(map=pipe_map, world=World(pipe_map, np.zeros(pipe_map.n_cells,
+                                                                       dtype=bool)),
+                          depot=depot, depot_xy=pipe_map.cell_to_xy(*depot),
+                          energy=EnergyModel.from_config(config), n_uavs=int(n_uavs),
+                          rng=planner_rng(config.seed), config=config,
+                          fleet=FleetView(pipe_map, depot, int(n_uavs)))
 
 
 @dataclass
@@ -40,8 +63,9 @@ class Decision:
     :ivar turn: the seq of its turn entry.
     :ivar target: a free cell, WAIT (-1) or FINISH (-2).
     :ivar ops: the board operations the decision made, in order.
-    :ivar status: its (role, zone) after deciding.
+    :ivar status: its (role, zone) after deciding (None: a planner without roles).
     :ivar decide_s: wall s it took (the turn's arrival and the decision).
+    :ivar swap: a planned battery swap at the depot on the way to ``target``.
 
     """
 
@@ -49,8 +73,15 @@ class Decision:
     turn: int
     target: int
     ops: List[list]
-    status: Tuple[str, int]
+    status: Optional[Tuple[str, int]]
     decide_s: float
+    swap: bool = False
+
+    def fields(self) -> dict:
+        """Return the fields of its ``decision`` payload, but the UAV's name."""
+        return {'turn': self.turn, 'target': self.target, 'ops': self.ops,
+                'status': None if self.status is None else list(self.status),
+                'decide_s': self.decide_s, 'swap': self.swap}
 
 
 class MissionReplica:
@@ -63,28 +94,34 @@ class MissionReplica:
     :param uav_names: the fleet's names (for the record; default cf1..cfU).
     :param zoning: the Zoning, to keep the booby board (None: no board).
     :param assignment: central control's initial [(uav, role, zone)] (with ``zoning``).
+    :param plan: central control's checked plan fields (:mod:`.published_plan`): the
+        replica then keeps that plan policy instead of a booby board.
     :param deciders: the UAVs whose turns this replica answers.
     :param record: keep a MissionRecord of tours and detections.
+    :param roles: the planner has roles (booby): the record notes a lost UAV's role as
+        LOST_STATUS; without (minmax) as nothing, as in-process.
+    :raises PlanError: if ``plan``'s parameters are not its planner's.
 
     """
 
     def __init__(self, pipe_map, config, n_uavs: int, *, uav_names: Sequence[str] = None,
-                 zoning=None, assignment=None, deciders: Sequence[int] = (),
-                 record: bool = False):
+                 zoning=None, assignment=None, plan=None, deciders: Sequence[int] = (),
+                 record: bool = False, roles: bool = True):
         self.map = pipe_map
+        self.roles = bool(roles)
         self.config = config
         self.n = int(n_uavs)
-        depot = (int(config.depot[0]), int(config.depot[1]))
-        self.world = World(pipe_map, np.zeros(pipe_map.n_cells, dtype=bool))
-        self.fleet = FleetView(pipe_map, depot, self.n)
-        energy = EnergyModel.from_config(config)
-        self.ctx = MissionContext(map=pipe_map, world=self.world, depot=depot,
-                                  depot_xy=pipe_map.cell_to_xy(*depot), energy=energy,
-                                  n_uavs=self.n, rng=planner_rng(config.seed), config=config,
-                                  fleet=self.fleet)
+        self.ctx = mission_context(pipe_map, config, self.n)
+        self.world, self.fleet, energy, depot = (self.ctx.world, self.ctx.fleet,
+                                                 self.ctx.energy, self.ctx.depot)
         self.deciders = frozenset(int(u) for u in deciders)
+        self.clock = 0.0                # s, the time of the last entry that has one
         self.team = None
-        if zoning is not None:
+        if plan is not None:
+            from .published_plan import restore_policy
+            self.team = PlanTeam(restore_policy(self.ctx, plan), self.deciders,
+                                 lambda: self.clock)
+        elif zoning is not None:
             self.team = BoobyTeam(self.ctx, zoning, BoobyParams.from_config(config),
                                   assignment, self.deciders)
         names = list(uav_names) if uav_names else [f'cf{i + 1}' for i in range(self.n)]
@@ -94,11 +131,11 @@ class MissionReplica:
         self.turn_time = 0.0            # s, its time
         self.ended = False
         self._open = {}                 # decider -> (turn seq, board log mark, wall t0)
-        self._decided = {}              # decider -> turn seq answered, not yet in the log
+        self._decided = {}              # decider -> (turn seq, target, swap) not yet in the log
 
     @property
     def board(self):
-        """Return the booby MissionBoard (None without a zoning)."""
+        """Return the booby MissionBoard (None without a zoning, or with a plan)."""
         return self.team.board if self.team is not None else None
 
     def apply(self, entry: Entry) -> bool:
@@ -121,12 +158,14 @@ class MissionReplica:
 
     def _apply(self, entry):
         kind = entry['kind']
+        if 't' in entry:
+            self.clock = float(entry['t'])
         if kind == 'turn':      # the turn is known even if its arrival cannot be applied
             uav = int(entry['uav'])
             self.last_turn = (int(entry['seq']), uav)
             self.turn_time = float(entry['t'])
             if uav in self.deciders:
-                self._open[uav] = (int(entry['seq']), len(self.board.log) if self.team else 0,
+                self._open[uav] = (int(entry['seq']), len(self.board.log) if self.board else 0,
                                    time.perf_counter())
         arrival = entry.get('arrival')
         if arrival:
@@ -135,7 +174,10 @@ class MissionReplica:
         if kind == 'decision':
             return self._decision(entry)
         if kind == 'gone':
-            self._open.pop(int(entry['uav']), None)
+            uav = int(entry['uav'])
+            self._open.pop(uav, None)
+            if self._decided.pop(uav, None) is not None and self.board is None:
+                self.team.unanswered(uav)       # its choice was never taken
             if self.record is not None:
                 self.record.decisions += 1     # the turn the lost UAV never answered
         elif kind == 'lost':
@@ -157,17 +199,22 @@ class MissionReplica:
             raise ReplicaError(f'UAV {uav} has no open turn in this replica')
         turn, mark, t0 = self._open.pop(uav)
         try:
-            target = int(self.team.decide(uav))
+            if self.board is None:      # a plan policy
+                target, swap = self.team.decide(uav)
+                ops = []
+            else:
+                target, swap = int(self.team.decide(uav)), False
+                ops = [list(op) for op in self.board.log[mark:] if op[0] != 'inspected']
         except (KeyError, TypeError, ValueError, IndexError, RuntimeError) as exc:
             raise ReplicaError(f'UAV {uav} cannot decide on this replica: '
                                f'{type(exc).__name__}: {exc}') from None
-        ops = [list(op) for op in self.board.log[mark:] if op[0] != 'inspected']
-        self._decided[uav] = turn
-        return Decision(uav, turn, target, ops, self.status(uav), time.perf_counter() - t0)
+        self._decided[uav] = (turn, target, swap)
+        return Decision(uav, turn, target, ops, self.team.status(uav),
+                        time.perf_counter() - t0, swap)
 
     def status(self, uav: int) -> Tuple[str, int]:
-        """Return ``uav``'s (role, zone) as its agent here knows it."""
-        return self.team.status(uav)
+        """Return ``uav``'s (role, zone) as its agent here knows it (NO_ROLES: no roles)."""
+        return self.team.status(uav) or NO_ROLES
 
     def mode(self, uav: int) -> str:
         """Return decider ``uav``'s next-location mode, 'ars' or 'default'."""
@@ -184,12 +231,18 @@ class MissionReplica:
 
     def _decision(self, entry):
         uav, target = int(entry['uav']), int(entry['target'])
-        ops = entry['ops']
+        ops, swap = entry['ops'], bool(entry.get('swap', False))
         broken = []
         if uav in self.deciders:
-            if self._decided.pop(uav, None) != entry['turn']:
+            if self._decided.pop(uav, None) != (entry['turn'], target, swap):
                 raise ReplicaError(f'the log holds a decision of UAV {uav} for turn '
                                    f'{entry["turn"]} that this replica did not take')
+            if self.board is None:
+                self.team.taken(uav)
+        elif self.board is None and self.team is not None:
+            reason = self.team.follow(uav, target, swap)
+            if reason:
+                broken.append(reason)
         elif self.team is not None:
             for op in ops:
                 try:
@@ -208,7 +261,9 @@ class MissionReplica:
                 self.record.flew(uav, leg_from_dict(uav, entry['flight']))
         self.decide_s += float(entry['decide_s'])
         if broken:
-            raise ReplicaError(f'accepted ops break the board: {"; ".join(broken)}')
+            raise ReplicaError(f'accepted decision {entry["seq"]} breaks the '
+                               f'{"board" if self.board is not None else "plan"}: '
+                               f'{"; ".join(broken)}')
         return any(op[0] == 'role' for op in ops)
 
     def _lost(self, entry):
@@ -222,7 +277,7 @@ class MissionReplica:
             self.team.uav_lost(uav)
         if self.record is not None:
             self.record.lost(uav, float(entry['lost_at']), float(entry['unflown']))
-            self.record.status(uav, t, LOST_STATUS)
+            self.record.status(uav, t, LOST_STATUS if self.roles else None)
 
     def _end(self, entry):
         self.ended = True

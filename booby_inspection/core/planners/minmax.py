@@ -133,6 +133,7 @@ class MinmaxPolicy(PlanPolicy):
     def __init__(self, params=None):
         super().__init__([])
         self.params = MinmaxParams.from_params(params)
+        self.searches = 0       # defects searched around (the ARS re-orderings)
 
     def reset(self, ctx):
         """Plan the tours (seeded from ``ctx.rng``), then fly them."""
