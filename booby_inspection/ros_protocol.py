@@ -30,6 +30,7 @@ NS = '/booby'
 TOPIC_ZONE_MAP = NS + '/zone_map'          # nav_msgs/OccupancyGrid, value = zone id
 TOPIC_ZONES = NS + '/zones'                # zone table (JSON)
 TOPIC_ROLES = NS + '/roles'                # initial assignment + role table (JSON)
+TOPIC_PLAN = NS + '/plan'                  # central_control's plan (minmax; JSON)
 TOPIC_READY = NS + '/ready'                # node readiness (JSON)
 TOPIC_LOG = NS + '/log'                    # the totally ordered mission log (JSON)
 TOPIC_VERDICTS = NS + '/claim_verdicts'    # central_control -> world (JSON)
@@ -81,6 +82,7 @@ NAME_FIELDS = ('node', 'uav')       # fields that hold a node's or a UAV's name
 _REQUIRED = {
     'zones': ('map', 'n_cells', 'k', 'labels', 'seed', 'checksum', 'planning_s'),
     'roles': ('version', 'assignment', 'roles'),
+    'plan': ('planner', 'params', 'plans', 'swaps', 'checksum'),
     'ready': ('node',),
     'log': ('entries',),
     'decision': ('uav', 'turn', 'target', 'ops', 'status', 'decide_s'),
@@ -324,6 +326,7 @@ def check_entry(entry, n_uavs, n_cells, k):
         check_ops(entry.get('ops'), uav, k)
         check_status(entry.get('status'))
         check_decide_s(entry.get('decide_s'))
+        check_swap(entry.get('swap', False), entry.get('target'))
         if entry.get('flight') is not None:
             check_flight(entry['flight'], n_cells)
     return entry
@@ -331,7 +334,8 @@ def check_entry(entry, n_uavs, n_cells, k):
 
 def check_decision(data, uav, n_cells, k):
     """
-    Check a decoded ``decision`` of UAV index ``uav`` (turn, target, ops, status, decide_s).
+    Check a decoded ``decision`` of UAV index ``uav`` (turn, target, ops, status, decide_s,
+    swap: absent means false).
 
     :returns: the payload with its ``ops`` as checked tuples.
     :raises ProtocolError: if any field is impossible.
@@ -342,7 +346,17 @@ def check_decision(data, uav, n_cells, k):
     data['ops'] = check_ops(data['ops'], uav, k)
     check_status(data['status'])
     check_decide_s(data['decide_s'])
+    check_swap(data.get('swap', False), data['target'])
     return data
+
+
+def check_swap(swap, target):
+    """Check a decision's ``swap``: a bool, true only with a target cell; returns it."""
+    if not isinstance(swap, bool):
+        raise ProtocolError(f'swap must be true or false, got {swap!r:.20}')
+    if swap and not (type(target) is int and target >= 0):
+        raise ProtocolError('a planned swap needs a target cell')
+    return swap
 
 
 def check_decide_s(value):
@@ -353,7 +367,9 @@ def check_decide_s(value):
 
 
 def check_status(status):
-    """Check a decision's ``status``: [role, zone] with a known role; returns it."""
+    """Check a decision's ``status``: [role, zone] with a known role, or null; returns it."""
+    if status is None:      # a planner without roles (minmax)
+        return status
     if not isinstance(status, list) or len(status) != 2 or status[0] not in ROLES:
         raise ProtocolError(f'bad status {status!r:.40}')
     _int(status[1], 'status zone')
@@ -423,9 +439,25 @@ def check_zones(data, pipe_map):
                             'zones')
     if labels_checksum(zoning.labels) != data['checksum']:
         raise ProtocolError('zone table checksum does not match its labels')
-    if not isinstance(data.get('assignment_checksum', ''), str):
-        raise ProtocolError('assignment_checksum must be a string')
+    for key in ('assignment_checksum', 'planner', 'plan_checksum'):
+        if not isinstance(data.get(key, ''), str):
+            raise ProtocolError(f'{key} must be a string')
     return zoning
+
+
+def check_plan(data, n_uavs, n_cells):
+    """
+    Check a decoded ``plan`` payload (:mod:`.core.published_plan`) for the fleet and map.
+
+    :returns: the payload.
+    :raises ProtocolError: if it is not a plan of ``n_uavs`` UAVs over ``n_cells`` cells
+        with its own checksum.
+    """
+    from .core.published_plan import check_plan as check, PlanError
+    try:
+        return check(data, n_uavs, n_cells)
+    except PlanError as exc:
+        raise ProtocolError(str(exc)) from None
 
 
 def claims_zone(ops):

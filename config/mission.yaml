@@ -21,6 +21,7 @@
     leave_threshold: 0.3
     fitness_w_defects: 2.0             # Eq. 8 w1
     fitness_w_cost: 1.0                # Eq. 8 w2
+    planner: booby                     # the ROS mission's planner: booby | minmax (`run` takes --planner)
     # Baseline planners (paper section 5.1, Tables 4 and 5); see docs/planners.md.
     aco:
       alpha: 1.0                       # pheromone exponent

@@ -20,7 +20,9 @@ def test_node_keys_are_what_the_nodes_declare():
     from booby_inspection.nodes.parameters import MISSION_PARAMS
     declared = set().union(*(set(p) for p in node_params().values()))
     declared -= set(MISSION_PARAMS) | {'use_sim_time'}
-    assert declared == set(NODE_KEYS)
+    minmax = {k for k in PLANNER_KEYS if k.startswith('minmax.')}   # central_control plans it
+    assert declared & set(PLANNER_KEYS) == minmax
+    assert declared - minmax == set(NODE_KEYS)
 
 
 def test_planner_keys_are_the_planners_fields():

@@ -34,6 +34,12 @@ def check_options(args):
         raise ConfigError(f'--restarts must be >= 0, got {args.restarts}')
     if args.domain_id is not None and not 0 <= args.domain_id <= 232:
         raise ConfigError(f'--domain-id must be in 0..232, got {args.domain_id}')
+    if getattr(args, 'planner', None) is not None:
+        from ..core.published_plan import check_ros_planner
+        try:
+            check_ros_planner(args.planner)
+        except ConfigError as exc:
+            raise ConfigError(f'--planner {args.planner}: {exc}') from None
 
 
 def node_params():

@@ -30,7 +30,7 @@ import time
 
 from .observers import add_observer_options, check_observer_options, start_observers
 from .uav_groups import discovery_env, group_fleet
-from ..core.config import default_config_path, MissionConfig, resolve_path
+from ..core.config import default_config_path, load_ros_params, MissionConfig, resolve_path
 from ..core.errors import ConfigError
 from ..progress import add_progress_option, CellProgress, LogProgress, wanted
 
@@ -48,6 +48,11 @@ def add_arguments(parser):
     parser.add_argument('--config', default=None,
                         help='ROS parameter YAML (default: the bundled config/mission.yaml)')
     parser.add_argument('--uavs', type=int, default=None, help='fleet size U (default: config)')
+    parser.add_argument('--planner', default=None,
+                        help='the planner the fleet flies: booby or minmax (central_control '
+                             'plans once and publishes the plan; default: the config\'s '
+                             'planner, booby); the other planners fly in-process only '
+                             '(booby-inspection run)')
     parser.add_argument('--map', default=None, help='nav2 map YAML (default: config)')
     parser.add_argument('--depot', type=int, nargs=2, metavar=('ROW', 'COL'), default=None,
                         help='take-off grid cell (default: config)')
@@ -260,6 +265,7 @@ def run(args):
     depot = tuple(args.depot) if args.depot else None
     cfg = MissionConfig.load(config_path, uavs=args.uavs, map=args.map, depot=depot,
                              seed=args.seed, severity=args.severity)
+    planner = mission_planner(config_path, args.planner)
     from ..core.mission_setup import load_mission
     from ..nodes.parameters import with_depot
     from ..ros_protocol import load_fleet
@@ -294,11 +300,11 @@ def run(args):
         '-p', f'use_sim_time:={"false" if realtime else "true"}',
         '-p', f'map:={map_path}', '-p', f'uavs:={cfg.uavs}', '-p', f'seed:={cfg.seed}',
         '-p', f'severity:={cfg.severity}', '-p', f'depot:=[{cfg.depot[0]},{cfg.depot[1]}]',
-        '-p', f'fleet_file:={fleet_path}']
+        '-p', f'fleet_file:={fleet_path}', '-p', f'planner:={planner}']
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))
     say(f'[mission] {pipe_map.name}: {pipe_map.n_cells} cells, {cfg.uavs} UAVs '
-        f'({", ".join(names)}) in {len(groups)} uav process(es), severity {cfg.severity}, '
-        f'seed {cfg.seed}, ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}; logs in {out}/logs')
+        f'({", ".join(names)}) in {len(groups)} uav process(es), planner {planner}, severity '
+        f'{cfg.severity}, seed {cfg.seed}, ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}; logs in {out}/logs')
     procs = MissionProcesses(out, env)
     procs.enclaves = args.enclaves
     procs.extra = extra
@@ -433,10 +439,28 @@ def run(args):
     return 0
 
 
+def mission_planner(config_path, option=None):
+    """
+    Return the planner the nodes fly: ``--planner``, else the config's ``planner`` (booby).
+
+    :raises ConfigError: for a planner the nodes do not fly, or a config whose
+        world, central_control and metrics sections name different planners.
+    """
+    from ..core.published_plan import check_ros_planner
+    if option is not None:
+        return check_ros_planner(option)
+    named = {load_ros_params(config_path, node).get('planner', 'booby')
+             for node in ('central_control', 'world', 'metrics')}
+    if len(named) > 1:
+        raise ConfigError(f'config {config_path}: planner differs between the nodes '
+                          f'({", ".join(sorted(map(str, named)))}); set it under /** once')
+    return check_ros_planner(named.pop())
+
+
 def format_summary(result, wall):
     """Return the metrics table (with lower bounds and ratios) as text, as ``run`` prints it."""
     from ..report import metrics_table
-    return (f'booby mission over ROS 2: {result.map_name}, {result.n_cells} cells, '
+    return (f'{result.planner} mission over ROS 2: {result.map_name}, {result.n_cells} cells, '
             f'{result.n_uavs} UAVs, severity {result.severity}, seed {result.seed}\n'
             f'{metrics_table(result)}\n'
             f'{"wall time, ROS incl. start-up":<30}{wall:>14.1f}  s')

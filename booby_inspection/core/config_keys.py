@@ -30,8 +30,10 @@ NODE_KEYS = frozenset({
     'arrival_timeout', 'drain_window', 'journal', 'journal_fsync_period', 'resume',
     'exit_at_claim',
     'bag', 'foxglove_port', 'discovery_period', 'drain_time', 'drain_limit',
+    'planner',
 })
-# The planners' parameters (AcoParams, PsoParams, MinmaxParams fields).
+# The planners' parameters (AcoParams, PsoParams, MinmaxParams fields; central_control
+# declares the minmax ones, it plans minmax over ROS).
 PLANNER_KEYS = frozenset({
     'aco.alpha', 'aco.ants', 'aco.balance', 'aco.balance_slack', 'aco.beta', 'aco.candidates',
     'aco.max_iterations', 'aco.patience', 'aco.q', 'aco.rho', 'aco.split',

@@ -12,8 +12,14 @@ every earlier log entry, no zone ends up with two primaries (it answers on
 ``/booby/claim_verdicts``; the world accepts the claim only on a positive verdict).
 A gap in the log (a lost message) or a claim whose turn it has not seen is repaired
 by asking the world for a replay (``/booby/log_request``).
+
+With ``planner: minmax`` it also plans the tours once, at start (``minmax.*``
+parameters; :func:`~booby_inspection.core.published_plan.make_plan`, seconds of
+LKH), and publishes the plan on ``/booby/plan`` (latched JSON) with its checksum in the
+zone table; every replica, its own included, flies that plan (no zone claims then).
 """
 
+from dataclasses import fields
 import time
 
 from rclpy.node import Node
@@ -25,14 +31,25 @@ from .faults import crash_at_first_claim, declare_faults, faulty
 from .latched import LatchedSamples
 from .log_reader import LogReader
 from .parameters import (declare_fleet, declare_mission_config, declare_params, EXIT_ON_END,
-                         load_mission_map, RETRY_PERIOD)
+                         load_mission_map, Param, PLANNER, RETRY_PERIOD)
 from .runtime import run_node, steady_clock
 from .. import ros_protocol as rp
 from ..core.planners.booby import initial_assignment, PRIMARY
+from ..core.planners.minmax import MinmaxParams
+from ..core.published_plan import check_ros_planner, make_plan, PLANNED
 from ..core.replica import MissionReplica, ReplicaError
 from ..core.zoning import make_zones
 
-PARAMS = (EXIT_ON_END, RETRY_PERIOD)
+MINMAX_TEXT = {     # the minmax planner's parameters (docs/planners.md)
+    'tsp_trials': 'minmax: LKH trials for the giant tour (about 0.4 s each per 10,000 cells)',
+    'tours': 'minmax: giant tours tried (LKH seeds); the best plan is flown',
+    'search_radius': 'minmax: m searched first around a found defect (0: off)',
+    'tolerance': 'minmax: relative precision of the min-max split',
+    'rounds': 'minmax: times the trips are re-ordered by their own LKH tours',
+}
+PARAMS = (EXIT_ON_END, RETRY_PERIOD, PLANNER) + tuple(
+    Param(f'minmax.{f.name}', f.default, MINMAX_TEXT[f.name], read_only=True)
+    for f in fields(MinmaxParams))
 
 
 class CentralControlNode(Node):
@@ -50,6 +67,7 @@ class CentralControlNode(Node):
         self.config = config or declare_mission_config(self)
         p = declare_params(self, PARAMS)
         self.exit_on_end, self.retry_period = p.exit_on_end, p.retry_period
+        self.planner = check_ros_planner(p.planner)
         faults = declare_faults(self)
         self.crash_hook = crash_at_first_claim(self)
         self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
@@ -62,8 +80,16 @@ class CentralControlNode(Node):
                                  cfg.zones_k_max)
         self.assignment = initial_assignment(self.zoning, self.n, cfg.seed)
         self.planning_s = time.perf_counter() - t0
+        self.plan = None             # the published plan's fields (minmax)
+        if self.planner in PLANNED:  # its planning time is the mission's (as in-process)
+            t0 = time.perf_counter()
+            self.plan = make_plan(self.map, cfg, self.n, self.planner, {
+                name: value for name, value in vars(p).items()
+                if name.startswith(self.planner + '.')})
+            self.planning_s = time.perf_counter() - t0
         self.replica = MissionReplica(self.map, cfg, self.n, uav_names=self.names,
-                                      zoning=self.zoning, assignment=self.assignment)
+                                      zoning=self.zoning, assignment=self.assignment,
+                                      plan=self.plan)
         self.board = self.replica.board
         self.reader = LogReader(self.diag, self.n, self.map.n_cells, self.zoning.k,
                                 name='central_control')
@@ -78,6 +104,7 @@ class CentralControlNode(Node):
                                              rp.TOPIC_ZONE_MAP, latched)
         self.zones_pub = self.create_publisher(String, rp.TOPIC_ZONES, latched)
         self.roles_pub = self.create_publisher(String, rp.TOPIC_ROLES, latched)
+        self.plan_pub = self.create_publisher(String, rp.TOPIC_PLAN, latched)
         self.ready_pub = self.create_publisher(String, rp.TOPIC_READY, latched)
         self.verdict_pub = faulty(self, self.create_publisher(
             String, rp.TOPIC_VERDICTS, rp.qos('ordered')), faults, 'verdicts')
@@ -90,6 +117,8 @@ class CentralControlNode(Node):
             self.create_subscription(String, rp.claim_topic(name),
                                      lambda msg, u=u: self.on_decision(msg, u),
                                      rp.qos('ordered'))
+        if self.plan is not None:   # before the zone table that names it
+            self.latched.publish(self.plan_pub, String(data=rp.encode('plan', **self.plan)))
         self.publish_zones()
         self.publish_roles()
         self.latched.publish(self.ready_pub, String(data=rp.encode('ready',
@@ -99,6 +128,12 @@ class CentralControlNode(Node):
         self.watchdog = Watchdog(self, 1.0)     # logs the stack of a stuck callback
         self.gap_timer = self.create_timer(max(0.02, self.retry_period / 2), self.check_gap,
                                            clock=steady)
+        if self.plan is not None:
+            self.get_logger().info(
+                f'central_control: {self.planner} plan of {self.n} tours over '
+                f'{self.map.n_cells} cells in {self.planning_s:.2f} s (checksum '
+                f'{self.plan["checksum"]}), published on {rp.TOPIC_PLAN}')
+            return
         self.get_logger().info(
             f'central_control: {self.zoning.k} zones on {self.map.n_cells} cells in '
             f'{self.planning_s:.2f} s; primaries '
@@ -108,12 +143,13 @@ class CentralControlNode(Node):
         """Publish the zone map (OccupancyGrid) and the zone table (latched JSON)."""
         self.map_pub.publish(grid_message(self.map, self.zoning.labels))
         z = self.zoning
+        plan = {} if self.plan is None else {'plan_checksum': self.plan['checksum']}
         self.latched.publish(self.zones_pub, String(data=rp.encode(
             'zones', map=self.map.name, n_cells=self.map.n_cells, k=z.k,
             labels=z.labels.tolist(), sizes=z.sizes.tolist(), centroids=z.centroids.tolist(),
             seed=int(self.config.seed), checksum=rp.labels_checksum(z.labels),
             assignment_checksum=rp.assignment_checksum(self.assignment_table()),
-            planning_s=self.planning_s, uavs=self.names)))
+            planning_s=self.planning_s, uavs=self.names, planner=self.planner, **plan)))
 
     def assignment_table(self):
         """Return the initial assignment as published: [[name, role, zone], ...]."""
@@ -122,12 +158,13 @@ class CentralControlNode(Node):
     def publish_roles(self):
         """Publish the initial assignment and the current role table (latched JSON, versioned)."""
         self.roles_version += 1
-        roles = {name: [self.board.role[i], int(self.board.zone_of_uav[i])]
-                 for i, name in enumerate(self.names)}
+        board = self.board      # None: a planner without roles (minmax)
+        roles = {name: [board.role[i], int(board.zone_of_uav[i])] if board else
+                 list(self.replica.status(i)) for i, name in enumerate(self.names)}
         self.latched.publish(self.roles_pub, String(data=rp.encode(
             'roles', version=self.roles_version, roles=roles,
             assignment=self.assignment_table(),
-            primary_of=[int(p) for p in self.board.primary_of])))
+            primary_of=[int(p) for p in board.primary_of] if board else [])))
 
     # -- the log -------------------------------------------------------------
     def check_gap(self):
@@ -189,6 +226,10 @@ class CentralControlNode(Node):
             self.diag.reject('invalid', f'decision: {exc}')
             return
         if not rp.claims_zone(ops):
+            return
+        if self.board is None:
+            self.diag.reject('invalid', f'zone claim of {data["uav"]}: {self.planner} has no '
+                             'zones to claim')
             return
         if turn < self.replica.last_turn[0] or turn in self.claims:
             self.diag.reject('stale', f'claim of {data["uav"]} for old turn {turn}')

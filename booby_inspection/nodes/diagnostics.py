@@ -237,3 +237,24 @@ def check_zones_message(diag, msg, pipe_map, kept):
         return kept
     data['zoning'] = zoning
     return data
+
+
+def check_plan_message(diag, msg, n_uavs, n_cells, kept, want=None):
+    """
+    Return the plan to keep after ``msg`` on /booby/plan: the first valid one counts.
+
+    Once a plan is kept, later samples (central_control repeats it) are not decoded.
+    A payload that is not a plan of this fleet and map (:func:`ros_protocol.check_plan`),
+    or whose checksum is not ``want`` (the zone table's ``plan_checksum``, if known), is
+    rejected (counted in ``diag``).
+    """
+    if kept is not None:
+        return kept
+    try:
+        data = rp.check_plan(rp.decode(msg.data, 'plan'), n_uavs, n_cells)
+        if want is not None and data['checksum'] != want:
+            raise rp.ProtocolError('not the plan the zone table names (forged?)')
+    except rp.ProtocolError as exc:
+        diag.reject('malformed', f'{rp.TOPIC_PLAN}: {exc}')
+        return None
+    return data

@@ -29,14 +29,15 @@ from .diagnostics import check_zones_message, Diagnostics, guarded
 from .latched import LatchedSamples
 from .log_reader import LogReader
 from .parameters import (declare_fleet, declare_mission_config, declare_params, EXIT_ON_END,
-                         load_mission_map, Param, RETRY_PERIOD)
+                         load_mission_map, Param, PLANNER, RETRY_PERIOD)
 from .runtime import run_node, steady_clock
 from .. import ros_protocol as rp
+from ..core.published_plan import check_ros_planner, has_roles
 from ..core.replica import MissionReplica, ReplicaError
 from ..core.result import MissionResult
 
 PARAMS = (Param('result_file', 'booby_result.json', "result JSON written at the end ('' = none)",
-                read_only=True), EXIT_ON_END, RETRY_PERIOD)
+                read_only=True), EXIT_ON_END, RETRY_PERIOD, PLANNER)
 
 
 class MetricsNode(Node):
@@ -57,12 +58,13 @@ class MetricsNode(Node):
         p = declare_params(self, PARAMS)
         self.result_file = p.result_file if result_file is None else result_file
         self.exit_on_end, self.retry_period = p.exit_on_end, p.retry_period
+        self.planner = check_ros_planner(p.planner)     # the label of the result
         self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
         self.n = int(self.config.uavs)
         self.names = list(uav_names) if uav_names else declare_fleet(self, self.n)
         self.diag = Diagnostics(self, 'metrics')
         self.replica = MissionReplica(self.map, self.config, self.n, uav_names=self.names,
-                                      record=True)
+                                      record=True, roles=has_roles(self.planner))
         self.reader = LogReader(self.diag, self.n, self.map.n_cells, name='metrics')
         self.zones = None            # central_control's zone table
         self.heard = {}              # cell -> (t, uav), from /booby/detections
@@ -166,7 +168,7 @@ class MetricsNode(Node):
         wall = (self.t_end or time.monotonic()) - (self.t_first or time.monotonic())
         if isinstance(self.world_wall, (int, float)) and 0.0 <= self.world_wall < 1e9:
             wall = float(self.world_wall)   # also right after a restart of this node
-        return self.replica.result('booby', planning_time=self.planning_s, wall_time=wall)
+        return self.replica.result(self.planner, planning_time=self.planning_s, wall_time=wall)
 
     def try_finish(self):
         """Once the log ended and the world's summary is in: check, write, publish."""

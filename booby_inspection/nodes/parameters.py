@@ -106,6 +106,9 @@ def is_real_time(flight_backend):
 
 ARRIVAL_TOLERANCE = Param('arrival_tolerance', 0.1, 'crazyswarm: a reported pose this close to '
                           "a leg's goal is its arrival (m)", lo=0.001, read_only=True)
+PLANNER = Param('planner', 'booby', 'the planner the fleet flies: booby, or minmax '
+                '(central_control plans once and publishes /booby/plan); the nodes fly no '
+                'other', read_only=True)
 RETRY_PERIOD = Param('retry_period', 1.0,
                      'wall s a log gap may last before a replay is requested', lo=0.01)
 

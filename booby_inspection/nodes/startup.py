@@ -19,9 +19,11 @@ class StartGate:
     says why not once ``start_timeout`` s passed without that.
 
     Anyone on the domain can publish a ``ready``: a UAV counts as ready when one of
-    the ready payloads heard for it carries central_control's checksum. One with
+    the ready payloads heard for it carries central_control's checksum (and, with a
+    plan, minmax, the plan's checksum the zone table names as ``plan``). One with
     another checksum is suspect (forged, or a UAV that built other zones): it is
-    rejected and waited out, and named if the start times out.
+    rejected and waited out, and named if the start times out. A zone table of
+    another planner than the world's is refused.
 
     :param node: the world node (it has ``diag``, ``map``, ``names``, ``fanout``,
         ``verdict_sub``).
@@ -61,9 +63,8 @@ class StartGate:
             self.diag.reject('unknown_uav', f'ready from unknown UAV {data.get("uav")!r:.40}')
             return
         name = data.get('uav') or data['node']
-        if name in self.ready and self.zones is not None and (
-                self.ready[name].get('checksum') == self.zones['checksum']):
-            if data.get('checksum') != self.zones['checksum'] and data['node'] == 'uav':
+        if name in self.ready and self.zones is not None and self.matches(self.ready[name]):
+            if not self.matches(data) and data['node'] == 'uav':
                 self._suspect(name, data)
             return          # a ready that matches counts: a later one cannot undo it
         self.ready[name] = data
@@ -71,7 +72,19 @@ class StartGate:
     @guarded(rp.TOPIC_ZONES)
     def on_zones(self, msg):
         """Keep central_control's zone table (latched); the first valid one counts."""
-        self.zones = check_zones_message(self.diag, msg, self.node.map, self.zones)
+        zones = check_zones_message(self.diag, msg, self.node.map, self.zones)
+        if zones is not None and self.zones is None and \
+                zones.get('planner', 'booby') != self.node.planner:
+            self.diag.reject('invalid', f'{rp.TOPIC_ZONES}: a zone table of planner '
+                             f'{zones.get("planner")!r:.20}, this world flies '
+                             f'{self.node.planner}')
+            return
+        self.zones = zones
+
+    def matches(self, ready):
+        """Whether a UAV's ``ready`` payload names central_control's zones (and plan)."""
+        return (ready.get('checksum') == self.zones['checksum']
+                and ready.get('plan') == self.zones.get('plan_checksum'))
 
     def links_up(self):
         """Whether every UAV reads its turn topic, the log has its readers, verdicts a writer."""
@@ -94,9 +107,9 @@ class StartGate:
         if self.expect_metrics and 'metrics' not in self.ready:
             return False
         for n in names:
-            if self.ready[n].get('checksum') != self.zones['checksum']:
+            if not self.matches(self.ready[n]):
                 self._suspect(n, self.ready[n])
-        if any(self.ready[n].get('checksum') != self.zones['checksum'] for n in names):
+        if any(not self.matches(self.ready[n]) for n in names):
             return False    # waited out: the real one may come (nodes publish it again)
         return self.links_up()
 
@@ -116,7 +129,7 @@ class StartGate:
                 missing += [f'{n} (its ready has another zone checksum than central_control'
                             ': forged, or it built other zones)' for n in self.node.names
                             if n in self.ready and n in self.suspect
-                            and self.ready[n].get('checksum') != self.zones['checksum']]
+                            and not self.matches(self.ready[n])]
             return (f'not every node became ready within {self.start_timeout:g} s (missing: '
                     f'{", ".join(missing) or "zones/subscriptions"})')
         return False

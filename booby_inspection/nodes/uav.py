@@ -4,7 +4,8 @@ The ``uav`` node: one UAV's own booby agent, a replica of the mission, its telem
 One node per UAV (``uav_name`` from the fleet file; its index = its order there), in a
 process of its own or with other UAVs' nodes in one process (``-p uav_names:=[cf1, cf2]``,
 :mod:`.uav_group`).
-From central_control's zone table and initial assignment it builds a
+From central_control's zone table and initial assignment (and, for minmax, its plan
+on ``/booby/plan``) it builds a
 :class:`~booby_inspection.core.replica.MissionReplica` whose only decider is this
 UAV, and applies every entry of the ordered mission log to it in sequence order;
 on its own turn the replica's agent decides, and the node publishes the decision
@@ -31,7 +32,7 @@ import time
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from .diagnostics import check_zones_message, Diagnostics, guarded, Watchdog
+from .diagnostics import check_plan_message, check_zones_message, Diagnostics, guarded, Watchdog
 from .faults import declare_faults, faulty, TurnFaults
 from .latched import LatchedSamples
 from .log_reader import LogReader
@@ -117,6 +118,7 @@ class UavNode(Node):
                                       publish_pose=not self.realtime)
         self.zones = None            # central_control's zone table (its Zoning in 'zoning')
         self.roles = None            # central_control's first valid role table
+        self.plan = None             # central_control's plan (minmax), if the zones name one
         self.replica = None
         self.finished = False
         self.ended_at = None         # wall time of the end entry
@@ -142,6 +144,7 @@ class UavNode(Node):
         deep = rp.qos('latched', depth=rp.LATCHED_READER_DEPTH)     # outlasts a burst
         self.create_subscription(String, rp.TOPIC_ZONES, self.on_zones, deep)
         self.create_subscription(String, rp.TOPIC_ROLES, self.on_roles, deep)
+        self.create_subscription(String, rp.TOPIC_PLAN, self.on_plan, deep)
         steady = steady_clock()
         self.timer = self.create_timer(0.05, self.tick, clock=steady)
         # heartbeats from a thread of their own: a long callback or a starved executor
@@ -189,11 +192,22 @@ class UavNode(Node):
             return
         self.build()
 
+    @guarded(rp.TOPIC_PLAN)
+    def on_plan(self, msg):
+        """central_control's plan (latched; minmax): the first valid one counts."""
+        want = self.zones.get('plan_checksum') if self.zones else None
+        self.plan = check_plan_message(self.diag, msg, self.n, self.map.n_cells, self.plan,
+                                       want)
+        self.build()
+
     def build(self):
-        """Build the replica once both the zones and the initial assignment are known."""
+        """Build the replica once the zones, the initial assignment and the plan are known."""
         if self.replica is not None or self.zones is None or self.roles is None:
             return
         zoning = self.zones['zoning']
+        want_plan = self.zones.get('plan_checksum')
+        if want_plan is not None and self.plan is None:
+            return
         try:
             assignment = rp.check_assignment(self.roles['assignment'], self.names, zoning.k)
             want = self.zones.get('assignment_checksum')
@@ -204,8 +218,14 @@ class UavNode(Node):
             self.roles = None
             self.diag.reject('malformed', f'{rp.TOPIC_ROLES}: {exc}')
             return
+        if self.plan is not None and self.plan['checksum'] != want_plan:
+            self.plan = None                # wait for the plan the zone table names
+            self.diag.reject('malformed', f'{rp.TOPIC_PLAN}: not the plan the zone table '
+                             'names (forged?)')
+            return
         self.replica = MissionReplica(self.map, self.config, self.n, uav_names=self.names,
-                                      zoning=zoning, assignment=assignment, deciders=[self.me])
+                                      zoning=zoning, assignment=assignment, plan=self.plan,
+                                      deciders=[self.me])
         self.backend.take_off(self.altitude)
         self.publish_status()
         role, zone = self.replica.status(self.me)
@@ -233,8 +253,9 @@ class UavNode(Node):
                 or self.claim_pub.get_subscription_count() < 1 or not self.backend.ready()):
             return
         self.ready_sent = True
+        plan = {'plan': self.plan['checksum']} if self.plan else {}
         self.latched.publish(self.ready_pub, String(data=rp.encode(
-            'ready', node='uav', uav=self.name, checksum=self.zones['checksum'])))
+            'ready', node='uav', uav=self.name, checksum=self.zones['checksum'], **plan)))
 
     # -- the log -------------------------------------------------------------
     @guarded('turn')
@@ -282,9 +303,7 @@ class UavNode(Node):
     def answer_turn(self, entry):
         """Answer this UAV's turn: its agent decides on the replica; publish the decision."""
         decision = self.replica.decide(self.me)
-        msg = String(data=rp.encode(
-            'decision', uav=self.name, turn=decision.turn, target=decision.target,
-            ops=decision.ops, status=list(decision.status), decide_s=decision.decide_s))
+        msg = String(data=rp.encode('decision', uav=self.name, **decision.fields()))
         self.decision_pub.publish(msg)
         sent = [(self.decision_pub, msg)]
         if rp.claims_zone(decision.ops):

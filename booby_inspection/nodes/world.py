@@ -35,7 +35,7 @@ from .faults import declare_faults
 from .log_fanout import LogFanout
 from .parameters import (ARRIVAL_TOLERANCE, declare_fleet, declare_mission_config,
                          declare_params, EXIT_ON_END, FLIGHT_BACKEND, is_real_time,
-                         load_mission_map, Param)
+                         load_mission_map, Param, PLANNER)
 from .runtime import run_node, steady_clock
 from .startup import StartGate
 from .world_display import WorldDisplay
@@ -48,6 +48,7 @@ from ..core.flights import ReportedFlights
 from ..core.liveness import Liveness
 from ..core.mission_log import MissionLog
 from ..core.mission_setup import mission_defects
+from ..core.published_plan import check_ros_planner, has_roles
 from ..core.world import WorldRuleError
 
 PARAMS = (
@@ -80,6 +81,7 @@ PARAMS = (
           read_only=True),
     Param('journal_fsync_period', 1.0, 'least s between two fsync of the journal (0: every '
           'write)', lo=0.0),
+    PLANNER,
 )
 
 
@@ -99,6 +101,8 @@ class WorldNode(Node):
         super().__init__('world', **kwargs)
         self.config = config or declare_mission_config(self)
         self.p = p = declare_params(self, PARAMS)
+        self.planner = check_ros_planner(p.planner)     # the label of the result
+        self.roles = has_roles(self.planner)            # booby's statuses; minmax has none
         faults = declare_faults(self)
         self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
         self.n = int(self.config.uavs)
@@ -116,7 +120,7 @@ class WorldNode(Node):
         self.engine = MissionEngine(self.map, self.config.depot, self.defect_cells, self.config,
                                     n_uavs=self.n, uav_names=self.names, flights=flights,
                                     loss_source=self.loss_source)
-        self.mission = MissionLog(self.engine)
+        self.mission = MissionLog(self.engine, roles=self.roles)
         self.journal = WorldJournal(self, p.journal, p.resume, p.journal_fsync_period)
 
         self.display = WorldDisplay(self, self.names, self.defect_cells.size, p.clock_period,
@@ -220,7 +224,7 @@ class WorldNode(Node):
 
         def back(u):
             ready = self.gate.ready.get(self.names[u]) or {}
-            return (zones is not None and ready.get('checksum') == zones['checksum']
+            return (zones is not None and self.gate.matches(ready)
                     and self.liveness.last_beat[u] is not None
                     and self.fanout.turn_pubs[u].get_subscription_count() >= 1)
         n_back = sum(back(u) for u in live)
@@ -329,7 +333,7 @@ class WorldNode(Node):
         seq, _, t_sent = self.open[:3]
         try:
             self.mission.decide(uav, int(data['target']), data['ops'], data['status'],
-                                float(data['decide_s']))
+                                float(data['decide_s']), data.get('swap', False))
         except (WorldRuleError, BoobyInputError) as exc:   # as the in-process run would
             self.open = self.candidate = None
             self._fail(f'the engine refused the decision of {self.names[uav]} at turn {seq}: '
@@ -409,7 +413,7 @@ class WorldNode(Node):
 
     def _end(self, over):
         result = self.engine.result(
-            'booby', severity=self.config.severity, decision_time=self.mission.decide_s,
+            self.planner, severity=self.config.severity, decision_time=self.mission.decide_s,
             planning_time=float((self.gate.zones or {}).get('planning_s', 0.0)),
             wall_time=time.monotonic() - self.started)
         for u in range(self.n):

@@ -74,6 +74,9 @@ class FleetIntake:
             return
         try:
             rp.check_decision(data, uav, world.map.n_cells, self.zone_count())
+            if not world.roles and (data['ops'] or data['status'] is not None):
+                raise rp.ProtocolError(f'{world.planner} has no roles: ops must be empty and '
+                                       'status null')
             if data['target'] >= 0 and not world.engine.world.is_free(data['target']):
                 raise rp.ProtocolError(f'target cell {data["target"]} is not free')
         except rp.ProtocolError as exc:
