@@ -334,8 +334,9 @@ def check_entry(entry, n_uavs, n_cells, k):
 
 def check_decision(data, uav, n_cells, k):
     """
-    Check a decoded ``decision`` of UAV index ``uav`` (turn, target, ops, status, decide_s,
-    swap: absent means false).
+    Check a decoded ``decision`` of UAV index ``uav``: turn, target, ops, status, decide_s.
+
+    ``swap`` may be absent (false).
 
     :returns: the payload with its ``ops`` as checked tuples.
     :raises ProtocolError: if any field is impossible.

@@ -123,6 +123,10 @@ CASES = [
     _node('uav group: no such robot', UAV, 'cf99', '-p', 'uav_names:=[cf1, cf99]'),
     _node('uav group: not a list', UAV, 'uav_names', '-p', 'uav_names:=cf1'),
     _cli('mission: --uav-processes -1', 'uav-processes', 'mission', '--uav-processes', '-1'),
+    _cli('mission: --planner aco (in-process only)', 'aco', 'mission', '--planner', 'aco'),
+    _cli('mission: config planner: ota', 'ota', 'mission', '--config',
+         '{d}/planner_ota.yaml'),
+    _node('central_control: planner aco', CENTRAL, 'aco', '-p', 'planner:=aco'),
     _node('metrics: seed -1', METRICS, 'seed', '-p', 'seed:=-1'),
     _node('central_control: speed .inf', CENTRAL, 'speed', '-p', 'speed:=.inf'),
     _node('crazyflie_server: bad fleet file', SERVER, 'nosuch.yaml',
@@ -171,6 +175,7 @@ def make_fixtures(folder):
     _write(d / 'uavs_true.yaml', _config(['uavs: true']))
     _write(d / 'speed_inf.yaml', _config(['speed: .inf']))
     _write(d / 'n_init0.yaml', _config(['zones_n_init: 0']))
+    _write(d / 'planner_ota.yaml', _config(['planner: ota']))
 
 
 def case_env(domain_id, code_root=None):

@@ -49,6 +49,10 @@ def relay_plan(pipe_map, cfg, defects, params=None, silent=None, decide_first=Fa
             for replica in replicas:
                 replica.apply(entry)
         applied = len(log.entries)
+        # no choice is pending now: every copy of every UAV's plan state is the same
+        states = [[(r.team.policy.plans[u], r.team.policy.uav_state(u)) for u in range(n)]
+                  for r in replicas[:-1]]
+        assert all(s == states[0] for s in states[1:]), f'replicas differ at {applied}'
         if isinstance(step, MissionOver):
             break
         assert isinstance(step, Turn)

@@ -27,7 +27,7 @@ MINMAX = Parameter('planner', value='minmax')
 
 
 def minmax_reference(cfg, pipe_map, defects, names, params=None, lose=None):
-    """The in-process minmax run of the same mission (``lose``: {uav: n-th decision})."""
+    """Return the in-process minmax run of the mission (``lose``: {uav: n-th decision})."""
     policy = MinmaxPolicy(params)
     if lose:
         policy = LoseAtDecision(policy, lose)

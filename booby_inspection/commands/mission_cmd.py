@@ -50,8 +50,8 @@ def add_arguments(parser):
     parser.add_argument('--uavs', type=int, default=None, help='fleet size U (default: config)')
     parser.add_argument('--planner', default=None,
                         help='the planner the fleet flies: booby or minmax (central_control '
-                             'plans once and publishes the plan; default: the config\'s '
-                             'planner, booby); the other planners fly in-process only '
+                             'plans once and publishes the plan; default: the planner '
+                             'of the config, booby); the other planners fly in-process only '
                              '(booby-inspection run)')
     parser.add_argument('--map', default=None, help='nav2 map YAML (default: config)')
     parser.add_argument('--depot', type=int, nargs=2, metavar=('ROW', 'COL'), default=None,
@@ -304,7 +304,8 @@ def run(args):
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))
     say(f'[mission] {pipe_map.name}: {pipe_map.n_cells} cells, {cfg.uavs} UAVs '
         f'({", ".join(names)}) in {len(groups)} uav process(es), planner {planner}, severity '
-        f'{cfg.severity}, seed {cfg.seed}, ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}; logs in {out}/logs')
+        f'{cfg.severity}, seed {cfg.seed}, ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}; '
+        f'logs in {out}/logs')
     procs = MissionProcesses(out, env)
     procs.enclaves = args.enclaves
     procs.extra = extra
@@ -454,7 +455,10 @@ def mission_planner(config_path, option=None):
     if len(named) > 1:
         raise ConfigError(f'config {config_path}: planner differs between the nodes '
                           f'({", ".join(sorted(map(str, named)))}); set it under /** once')
-    return check_ros_planner(named.pop())
+    try:
+        return check_ros_planner(named.pop())
+    except ConfigError as exc:
+        raise ConfigError(f'config {config_path}: {exc}') from None
 
 
 def format_summary(result, wall):

@@ -70,14 +70,14 @@ class PlanTeam:
         return None
 
     def uav_lost(self, uav: int) -> None:
-        """The fleet learns ``uav`` is lost: the policy re-plans (every replica alike)."""
+        """Re-plan: the fleet learns ``uav`` is lost (every replica alike)."""
         self.unanswered(uav)
         self.policy.on_uav_lost(uav, self.clock())
 
     def status(self, uav: int) -> Optional[Tuple[str, int]]:
-        """(role, zone) of ``uav``: None (a plan policy has no roles)."""
+        """Return ``uav``'s (role, zone): None (a plan policy has no roles)."""
         return self.policy.status(uav)
 
     def mode(self, uav: int) -> str:
-        """Return ``uav``'s next-location mode: always 'default' (minmax's search is in its plan)."""
+        """Return ``uav``'s next-location mode: 'default' (minmax's search is in its plan)."""
         return 'default'

@@ -155,4 +155,3 @@ def restore_policy(ctx, fields: Mapping[str, Any]):
         raise PlanError(f'plan params are not those of {name}: {sorted(fields["params"])}')
     policy.restore(ctx, fields['plans'], fields['swaps'])
     return policy
-

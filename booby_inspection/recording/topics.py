@@ -25,6 +25,7 @@ _GLOBAL = {
     rp.TOPIC_ZONE_MAP: (GRID, 'latched'),
     rp.TOPIC_ZONES: (STRING, 'latched'),
     rp.TOPIC_ROLES: (STRING, 'latched'),
+    rp.TOPIC_PLAN: (STRING, 'latched'),
     rp.TOPIC_READY: (STRING, 'latched'),
     rp.TOPIC_LOG: (STRING, 'ordered'),
     rp.TOPIC_VERDICTS: (STRING, 'ordered'),
