@@ -22,8 +22,11 @@ answer), so ``decisions x round trip`` is the least a mission of strictly sequen
 world -> uav -> world turns can take here, whatever the nodes do; and so is the CPU a bare
 rclpy reader process spends per message it receives (U readers of one writer).
 
+``--planner minmax`` flies minmax on both sides (central_control plans once over ROS); the
+planning time of each (in-process ``reset``, central_control's ``make_plan``) is printed.
+
 Usage: ``python benchmarks/bench_ros_mission.py [--uavs 4 16] [--uav-processes N]
-[--domain-id 90]``.
+[--domain-id 90] [--planner booby|minmax]``.
 Blocks for a few minutes.
 """
 
@@ -35,6 +38,8 @@ import sys
 import tempfile
 import threading
 import time
+
+from booby_inspection.core.result import TIMING_METRICS
 
 
 def descendants(pid):
@@ -181,18 +186,20 @@ def fleet_file(uavs, folder):
     return path
 
 
-def in_process(uavs, severity, seed, fleet):
+def in_process(uavs, severity, seed, fleet, planner='booby'):
     """Run the in-process simulator; returns (MissionResult, wall s)."""
-    from booby_inspection.core.config import MissionConfig, resolve_path
+    from booby_inspection.core.config import (default_config_path, load_ros_params,
+                                              MissionConfig, resolve_path)
     from booby_inspection.core.mission_setup import load_mission
-    from booby_inspection.core.planners.booby import BoobyPolicy
+    from booby_inspection.core.planners.registry import make_planner
     from booby_inspection.core.simulator import Simulator
     from booby_inspection.ros_protocol import load_fleet
     cfg = MissionConfig.load(None, uavs=uavs, severity=severity, seed=seed)
     setup = load_mission(cfg)
     names = load_fleet(resolve_path(fleet), uavs)
+    policy = make_planner(planner, load_ros_params(default_config_path()))
     t0 = time.perf_counter()
-    result = Simulator(setup.map, setup.depot, setup.scenario.defects, BoobyPolicy(), cfg,
+    result = Simulator(setup.map, setup.depot, setup.scenario.defects, policy, cfg,
                        n_uavs=uavs, uav_names=names, severity=severity).run()
     return result, time.perf_counter() - t0
 
@@ -211,13 +218,13 @@ def watch_start(log_path, t0, done, found):
 
 
 def ros_mission(uavs, severity, seed, domain_id, out, node_params=(), fleet=None,
-                processes=None, timeout=900.0):
+                processes=None, timeout=900.0, planner='booby'):
     """Run the ROS multi-process mission; returns (MissionResult, wall s, TreeStats, start s)."""
     from booby_inspection.core.result import MissionResult
     cmd = [sys.executable, '-m', 'booby_inspection.commands.mission_cmd', '--uavs', str(uavs),
            '--severity', severity, '--seed', str(seed), '--domain-id', str(domain_id),
            '--out', out, '--no-png', '--quiet', '--start-delay', '0',
-           '--timeout', str(timeout)]
+           '--timeout', str(timeout), '--planner', planner]
     if fleet:
         cmd += ['--fleet', fleet]
     if processes is not None:
@@ -383,11 +390,20 @@ def same(a, b):
             and [d['time'] for d in a.defects] == [d['time'] for d in b.defects])
 
 
+def same_metrics(a, b):
+    """Whether two results have equal metrics, the timing ones aside (NaN equals NaN)."""
+    mine = a.metrics()
+    return all(mine[k] == v or (mine[k] != mine[k] and v != v)
+               for k, v in b.metrics().items() if k not in TIMING_METRICS)
+
+
 def main(argv=None):
     """Run the benchmark and print the table (blocks for minutes)."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--uavs', type=int, nargs='+', default=[4, 16])
     parser.add_argument('--severity', default='advanced')
+    parser.add_argument('--planner', default='booby', choices=('booby', 'minmax'),
+                        help='the planner flown on both sides (default booby)')
     parser.add_argument('--seed', type=int, default=1)
     parser.add_argument('--domain-id', type=int, default=90)
     parser.add_argument('--json', default=None, help='also write the figures to this file')
@@ -417,15 +433,15 @@ def main(argv=None):
         fleet = fleet_file(uavs, fleets.name)
         # in-process runs on both sides of the ROS run (this machine's speed drifts by
         # up to 3x within an hour); the ratio uses their median
-        runs = [in_process(uavs, args.severity, args.seed, fleet)
+        runs = [in_process(uavs, args.severity, args.seed, fleet, args.planner)
                 for _ in range(1 if args.no_floor else 3)]
         rtt = float('nan') if args.no_floor else round_trip_s(args.domain_id + 1)
         per_msg = float('nan') if args.no_floor else delivery_cpu_s(args.domain_id + 2, uavs)
         with tempfile.TemporaryDirectory() as out:
             res, wall_ros, stats, start = ros_mission(
                 uavs, args.severity, args.seed, args.domain_id, out, args.node_param, fleet,
-                args.uav_processes, args.timeout)
-        runs += [in_process(uavs, args.severity, args.seed, fleet)
+                args.uav_processes, args.timeout, args.planner)
+        runs += [in_process(uavs, args.severity, args.seed, fleet, args.planner)
                  for _ in range(1 if args.no_floor else 2)]
         ref, wall_in = runs[0][0], sorted(w for _, w in runs)[len(runs) // 2]   # the median
         peak, cpu = stats.peak_mib, stats.cpu_by_role
@@ -440,14 +456,22 @@ def main(argv=None):
                      'ratio_floor': rtt * ref.decisions / wall_in,
                      'cpu_s_by_role': cpu, 'cpu_s': sum(cpu.values()),
                      'mission_cpu_s_by_role': phase, 'reader_cpu_s_per_message': per_msg,
-                     'cpu_utilisation': sum(cpu.values()) / (wall_ros * cores)})
+                     'cpu_utilisation': sum(cpu.values()) / (wall_ros * cores),
+                     'planner': args.planner, 'in_process_planning_s': ref.planning_time,
+                     'in_process_planner_cpu_s': ref.planner_cpu_time,
+                     'ros_planning_s': res.planning_time,
+                     'same_metrics': same_metrics(res, ref)})
         r = rows[-1]
         print(f'U={uavs:3d}: in-process {wall_in:6.2f} s | ROS total {wall_ros:6.1f} s '
               f'({r["ratio_total"]:5.1f}x), start-up {start:5.1f} s, mission phase '
               f'{res.wall_time:6.1f} s ({r["ratio_mission"]:5.1f}x, {ref.decisions} decisions)'
               f' | transport floor {1e6 * rtt:.0f} us per round trip = {r["floor_s"]:.1f} s '
               f'({r["ratio_floor"]:.1f}x) | peak memory of the tree {peak:7.0f} MiB '
-              f'({n_procs} processes) | same result: {r["same_result"]}', flush=True)
+              f'({n_procs} processes) | same result: {r["same_result"]}, same metrics: '
+              f'{r["same_metrics"]}', flush=True)
+        print(f'       {args.planner} planning: in-process {ref.planning_time:.2f} s wall, '
+              f'{ref.planner_cpu_time:.2f} s CPU; central_control {res.planning_time:.2f} s '
+              'wall', flush=True)
         print('       CPU s by role (whole run, start-up included): '
               + ', '.join(f'{k} {v:.1f}' for k, v in sorted(cpu.items()))
               + f' | total {r["cpu_s"]:.1f} s = {100 * r["cpu_utilisation"]:.0f} % of '
