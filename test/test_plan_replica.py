@@ -7,7 +7,6 @@ from booby_inspection.core.engine import MissionEngine, MissionOver, Turn
 from booby_inspection.core.errors import ConfigError
 from booby_inspection.core.mission_log import MissionLog
 from booby_inspection.core.planners.minmax import MinmaxPolicy
-from booby_inspection.core.policy import LOST
 from booby_inspection.core.published_plan import (check_plan, check_ros_planner, make_plan,
                                                   plan_checksum, PlanError)
 from booby_inspection.core.replica import MissionReplica, ReplicaError
@@ -16,32 +15,25 @@ from maps_for_tests import battery_for, line_map
 import numpy as np
 import pytest
 from test_replica import same_mission
+from test_uav_loss import LoseAtDecision
 
 
-class SilentAt(MinmaxPolicy):
-    """The in-process twin of a UAV that stops answering at its ``at``-th decision."""
+def relay_plan(pipe_map, cfg, defects, params=None, silent=None, decide_first=False,
+               groups=None):
+    """
+    Fly minmax through a MissionLog: central plans, every replica restores the plan.
 
-    def __init__(self, uav, at, params=None):
-        super().__init__(params)
-        self.uav, self.at, self.count = uav, at, 0
-
-    def decide(self, uav, now):
-        if uav == self.uav:
-            self.count += 1
-            if self.count == self.at:
-                return LOST
-        return super().decide(uav, now)
-
-
-def relay_plan(pipe_map, cfg, defects, params=None, silent=None, decide_first=False):
-    """Fly minmax through a MissionLog: central plans, every replica restores the plan."""
+    ``groups``: the deciders of each uav replica (default: one replica per UAV).
+    """
     n = cfg.uavs
     plan = make_plan(pipe_map, cfg, n, 'minmax', params or {})
     log = MissionLog(MissionEngine(pipe_map, cfg.depot, defects, cfg), roles=False)
-    uavs = [MissionReplica(pipe_map, cfg, n, plan=plan, deciders=[u]) for u in range(n)]
+    groups = groups or [[u] for u in range(n)]
+    shared = [MissionReplica(pipe_map, cfg, n, plan=plan, deciders=g) for g in groups]
+    uavs = [next(r for r in shared if u in r.deciders) for u in range(n)]
     central = MissionReplica(pipe_map, cfg, n, plan=plan)
     metrics = MissionReplica(pipe_map, cfg, n, record=True, roles=False)
-    replicas = uavs + [central, metrics]
+    replicas = shared + [central, metrics]
     applied, asked = 0, [0] * n
     while True:
         step = log.advance()
@@ -90,13 +82,15 @@ def test_a_relayed_minmax_mission_equals_the_in_process_one(seed, uavs, radius):
     assert all(p == plans[0] for p in plans[1:])      # every copy of every UAV's plan
 
 
-@pytest.mark.parametrize('decide_first', [False, True])
-def test_a_lost_uav_is_rebalanced_in_every_replica_as_in_process(decide_first):
+@pytest.mark.parametrize('decide_first, groups', [(False, None), (True, None),
+                                                  (True, [[0, 2], [1, 3]])])
+def test_a_lost_uav_is_rebalanced_in_every_replica_as_in_process(decide_first, groups):
+    """UAV 2 is lost at its 5th turn (it chose first: undone); ``groups``: shared replicas."""
     pipe_map, cfg, defects = _mission(11, 4)
-    ref = run_mission(pipe_map, cfg.depot, defects, SilentAt(2, 5), cfg)
+    ref = run_mission(pipe_map, cfg.depot, defects, LoseAtDecision(MinmaxPolicy(), {2: 5}), cfg)
     assert ref.tours[2].lost_at is not None
     world, metrics, replicas = relay_plan(pipe_map, cfg, defects, silent=(2, 5),
-                                          decide_first=decide_first)
+                                          decide_first=decide_first, groups=groups)
     same_mission(world, ref)
     same_mission(metrics, ref)
     states = [(r.team.policy.plans, r.team.policy._next) for r in replicas[:-1]

@@ -154,15 +154,20 @@ def test_the_world_starts_only_with_uavs_ready_on_central_controls_plan(ros_cont
 
 
 @pytest.mark.multiprocess
-def test_multiprocess_minmax_mission_equals_in_process(ros_domain_id, tmp_path):
+@pytest.mark.parametrize('loss', [False, True])
+def test_multiprocess_minmax_mission_equals_in_process(ros_domain_id, tmp_path, loss):
+    """The runner's minmax mission; ``loss``: cf2 exits at its 12th turn (its own process)."""
     cfg, pipe_map, defects, names = mission('small', 4, seed=2)
-    ref = minmax_reference(cfg, pipe_map, defects, names)
+    ref = minmax_reference(cfg, pipe_map, defects, names, lose={1: 12} if loss else None)
+    fault = ['--node-param', 'uav_cf2:exit_at_decision:=12', '--heartbeat-timeout', '1',
+             '--uav-processes', '4'] if loss else ['--uav-processes', '2']
     proc = subprocess.run(runner_cmd(ros_domain_id, tmp_path, '--map', 'maps/small_floor.yaml',
                                      '--uavs', '4', '--seed', '2', '--severity', 'simple',
                                      '--start-delay', '0', '--no-png', '--planner', 'minmax',
-                                     '--uav-processes', '2'),
+                                     *fault),
                           capture_output=True, text=True, timeout=180)
     assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert ('cf2 exited with status 17' in proc.stderr) == loss
     assert 'minmax mission over ROS 2' in proc.stdout
     result = MissionResult.from_json(str(tmp_path / 'result.json'))
     assert result.planner == 'minmax'
