@@ -5,6 +5,8 @@ import copy
 from booby_inspection.core.config import MissionConfig
 from booby_inspection.core.engine import MissionEngine, MissionOver, Turn
 from booby_inspection.core.errors import ConfigError
+from booby_inspection.core.journal import JournalError
+from booby_inspection.core.log_restore import restore
 from booby_inspection.core.mission_log import MissionLog
 from booby_inspection.core.planners.minmax import MinmaxPolicy
 from booby_inspection.core.published_plan import (check_plan, check_ros_planner, make_plan,
@@ -57,6 +59,7 @@ def relay_plan(pipe_map, cfg, defects, params=None, silent=None, decide_first=Fa
         d = uavs[step.uav].decide(step.uav)
         assert d.ops == [] and d.status is None
         log.decide(step.uav, d.target, d.ops, d.status, d.decide_s, d.swap)
+    relay_plan.log = log            # the last relayed mission's log, for journal tests
     return log.engine.result('minmax', decision_time=log.decide_s), \
         metrics.result('minmax'), replicas
 
@@ -145,3 +148,38 @@ def test_only_booby_and_minmax_fly_over_ros():
         check_ros_planner('aco')
     with pytest.raises(ConfigError, match="unknown planner 'boby'"):
         check_ros_planner('boby')
+
+
+def _restored(pipe_map, cfg, defects, entries, roles=False):
+    log = MissionLog(MissionEngine(pipe_map, cfg.depot, defects, cfg), roles=roles)
+    n, _ = restore(log, [{'kind': 'entry', 'entry': e} for e in entries])
+    return n, log
+
+
+def test_a_minmax_journal_replays_with_its_planned_swaps():
+    """A restarted world replays the decisions with their swaps (and role-less statuses)."""
+    pipe_map, cfg, defects = _mission(11, 4)
+    world, _, _ = relay_plan(pipe_map, cfg, defects, silent=(2, 5))
+    entries = copy.deepcopy(relay_plan.log.entries)
+    assert any(e.get('swap') for e in entries) and any(e['kind'] == 'lost' for e in entries)
+    n, log = _restored(pipe_map, cfg, defects, entries)
+    assert n == len(entries) and log.over
+    same_mission(log.engine.result('minmax'), world)
+    unswapped = copy.deepcopy(entries)      # a replay that drops the swaps flies elsewhere
+    for e in unswapped:
+        e.pop('swap', None)
+    with pytest.raises(JournalError, match='differs'):
+        _restored(pipe_map, cfg, defects, unswapped)
+
+
+def test_a_booby_journal_without_the_swap_field_still_replays():
+    from test_replica import relay
+    pipe_map, cfg, defects = _mission(3, 3)
+    cfg = MissionConfig(**dict(cfg.as_dict(), zones_k=2, depot=tuple(cfg.depot)))
+    relay(pipe_map, cfg, defects)
+    old = copy.deepcopy(relay.log.entries)
+    for e in old:
+        if e['kind'] == 'decision':
+            assert e.pop('swap') is False
+    n, _ = _restored(pipe_map, cfg, defects, old, roles=True)
+    assert n == len(old)

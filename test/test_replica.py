@@ -64,6 +64,7 @@ def relay(pipe_map, cfg, defects, silent=None):
             assert central.board.check_claim(decision.ops) == ''
         log.decide(step.uav, decision.target, decision.ops, decision.status, decision.decide_s)
     world = log.engine.result('booby', decision_time=log.decide_s)
+    relay.log = log                 # the last relayed mission's log, for journal tests
     return world, metrics.result('booby'), replicas
 
 
