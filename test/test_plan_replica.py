@@ -183,3 +183,22 @@ def test_a_booby_journal_without_the_swap_field_still_replays():
             assert e.pop('swap') is False
     n, _ = _restored(pipe_map, cfg, defects, old, roles=True)
     assert n == len(old)
+
+
+def test_the_swap_and_null_status_fields_are_checked():
+    from booby_inspection import ros_protocol as rp
+    base = {'uav': 'cf1', 'turn': 3, 'target': 5, 'ops': [], 'status': None, 'decide_s': 0.0}
+    assert rp.check_decision(dict(base, swap=True), 0, 10, 0)['swap'] is True
+    assert 'swap' not in rp.check_decision(dict(base), 0, 10, 0)      # absent: false
+    for bad, why in ((dict(base, swap=1), 'true or false'),
+                     (dict(base, swap=True, target=-2), 'needs a target cell'),
+                     (dict(base, status=['boss', 0]), 'bad status')):
+        with pytest.raises(rp.ProtocolError, match=why):
+            rp.check_decision(bad, 0, 10, 0)
+    entry = dict(base, kind='decision', seq=4, uav=0, flight=None)
+    assert rp.check_entry(dict(entry, swap=True), 2, 10, 0)
+    with pytest.raises(rp.ProtocolError, match='true or false'):
+        rp.check_entry(dict(entry, swap='yes'), 2, 10, 0)
+    with pytest.raises(rp.ProtocolError, match='one per UAV'):
+        rp.check_plan({'planner': 'minmax', 'params': {}, 'plans': [[0]], 'swaps': [[]],
+                       'checksum': ''}, 2, 1)
