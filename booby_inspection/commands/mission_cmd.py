@@ -471,10 +471,15 @@ def format_summary(result, wall):
 
 
 def render_mission_png(path, pipe_map, cfg, result, dpi=120):
-    """Draw the mission picture (zones, paths, detection times) to a PNG (blocks on file I/O)."""
+    """
+    Draw the mission picture (paths, detection times; booby's zones) to a PNG (blocks on I/O).
+
+    minmax has no zones: its picture has none, as ``booby-inspection run`` draws it.
+    """
     from ..core.zoning import make_zones
     from ..mission_plot import render_mission_png as draw
-    zoning = make_zones(pipe_map, cfg.zones_k, cfg.seed, cfg.zones_n_init, cfg.zones_k_max)
+    zoning = None if result.planner != 'booby' else make_zones(
+        pipe_map, cfg.zones_k, cfg.seed, cfg.zones_n_init, cfg.zones_k_max)
     return draw(path, pipe_map, result, zoning=zoning, dpi=dpi)
 
 

@@ -22,7 +22,7 @@ class WorldJournal:
     The world node's journal (no-op without a path); blocks only to write.
 
     :param node: the world node (``map``, ``config``, ``names``, ``defect_cells``,
-        ``mission``, ``realtime``, its logger).
+        ``planner``, ``mission``, ``realtime``, its logger).
     :param path: the journal file ('' for none).
     :param resume: restore the mission from the journal at ``path``.
     :param fsync_period: least s between two fsync.
@@ -41,8 +41,10 @@ class WorldJournal:
             if resume:
                 raise ConfigError('resume needs a journal (the journal parameter)')
             return
-        head = header(mission_identity(node.map, node.config, node.names, node.defect_cells,
-                                       'crazyswarm' if node.realtime else 'sim'))
+        head = header(dict(mission_identity(node.map, node.config, node.names,
+                                            node.defect_cells,
+                                            'crazyswarm' if node.realtime else 'sim'),
+                           planner=node.planner))     # a booby journal is no minmax mission
         if resume:
             if node.realtime:
                 raise ConfigError('resume: a real-time mission cannot be replayed (its '
