@@ -174,3 +174,30 @@ def test_multiprocess_minmax_mission_equals_in_process(ros_domain_id, tmp_path, 
     assert_same_mission(result, ref)
     assert 'rejected' not in (tmp_path / 'logs' / 'metrics.log').read_text()
     assert 'minmax plan of 4 tours' in (tmp_path / 'logs' / 'central_control.log').read_text()
+
+
+@pytest.mark.parametrize('planner, bad', [
+    ('minmax', [{'ops': [['withdraw', 0]]}, {'status': ['idle', -1]}]),
+    ('booby', [{'status': ['idle', -1], 'swap': 1}, {}])])     # {}: a null status
+def test_the_world_refuses_decisions_that_do_not_fit_its_planner(ros_context, planner, bad):
+    cfg, pipe_map, defects, names = mission('small', 2)
+    world = WorldNode(config=cfg, pipe_map=pipe_map, defect_cells=defects, uav_names=names,
+                      parameter_overrides=[Parameter('planner', value=planner)],
+                      context=ros_context)
+    try:
+        world.gate.zones = {'k': 7, 'planning_s': 0.0}
+        world.start()
+        seq, me = world.open[:2]
+        for fields in bad:
+            payload = dict({'uav': names[me], 'turn': seq, 'target': 0, 'ops': [],
+                            'status': None, 'decide_s': 0.0}, **fields)
+            world.intake.on_decision(String(data=rp.encode('decision', **payload)), me)
+        assert world.diag.counts.get('invalid') == len(bad), world.diag.counts
+        assert world.open[:2] == (seq, me)
+        ok = {'status': None} if planner == 'minmax' else {'status': ['idle', -1]}
+        world.intake.on_decision(String(data=rp.encode(
+            'decision', uav=names[me], turn=seq, target=0, ops=[], decide_s=0.0, swap=True,
+            **ok)), me)
+        assert world.mission.entries[seq + 1]['swap'] is True     # the planned swap is taken
+    finally:
+        world.destroy_node()

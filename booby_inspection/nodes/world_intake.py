@@ -77,6 +77,8 @@ class FleetIntake:
             if not world.roles and (data['ops'] or data['status'] is not None):
                 raise rp.ProtocolError(f'{world.planner} has no roles: ops must be empty and '
                                        'status null')
+            if world.roles and data['status'] is None:
+                raise rp.ProtocolError(f'{world.planner} decisions need a status')
             if data['target'] >= 0 and not world.engine.world.is_free(data['target']):
                 raise rp.ProtocolError(f'target cell {data["target"]} is not free')
         except rp.ProtocolError as exc:
