@@ -244,14 +244,14 @@ def test_uav_rejects_bad_log_input(ros_context):
     executor.add_node(uav)
     try:
         assert spin_until(executor, lambda: uav.replica is not None, 10)
-        uav.on_log(String(data='{"v": 1, "type": "log"'))
-        uav.on_log(String(data=rp.encode('log', entries='nope')))
-        uav.on_log(String(data=rp.encode('log', entries=[{'kind': 'turn'}])))
+        uav.log.on_turn(String(data='{"v": 1, "type": "log"'), 0)
+        uav.log.on_turn(String(data=rp.encode('log', entries='nope')), 0)
+        uav.log.on_turn(String(data=rp.encode('log', entries=[{'kind': 'turn'}])), 0)
         assert uav.diag.counts == {'malformed': 3}
-        uav.on_log(String(data=rp.encode('log', entries=[
-            {'seq': 0, 'kind': 'turn', 'uav': 1, 't': 0.0, 'arrival': None}])))
-        uav.on_log(String(data=rp.encode('log', entries=[
-            {'seq': 0, 'kind': 'turn', 'uav': 1, 't': 0.0, 'arrival': None}])))
+        uav.log.on_turn(String(data=rp.encode('log', entries=[
+            {'seq': 0, 'kind': 'turn', 'uav': 1, 't': 0.0, 'arrival': None}])), 0)
+        uav.log.on_turn(String(data=rp.encode('log', entries=[
+            {'seq': 0, 'kind': 'turn', 'uav': 1, 't': 0.0, 'arrival': None}])), 0)
         assert uav.diag.counts['duplicate'] == 1 and uav.reader.next_seq == 1
         assert not uav.finished
         with pytest.raises(Exception, match='not among'):
@@ -382,7 +382,7 @@ def test_a_second_or_malformed_zone_table_is_refused_by_every_node(fleet_nodes):
     forged = [String(data=rp.encode('zones', **other)),
               String(data=rp.encode('zones', **dict(other, k='2'))),
               String(data=rp.encode('zones', **dict(other, planning_s=None)))]
-    for node, handler in ((uav, uav.on_zones), (world, world.gate.on_zones),
+    for node, handler in ((uav, uav.log.on_zones), (world, world.gate.on_zones),
                           (metrics, metrics.on_zones)):
         for msg in forged:
             handler(msg)

@@ -181,12 +181,13 @@ CALLBACKS = {
     'world': ('gate.on_ready', 'gate.on_zones', 'on_metrics', 'intake.on_decision',
               'intake.on_verdict', 'intake.on_heartbeat', 'intake.on_arrival',
               'fanout.on_log_request'),
-    'uav': ('on_zones', 'on_roles', 'on_log'),
+    'uav': ('log.on_zones', 'log.on_roles', 'log.on_turn', 'log.on_log'),
     'central_control': ('on_log', 'on_decision'),
     'metrics': ('on_zones', 'on_log', 'on_detection', 'on_summary'),
 }
 # Called with the sender's index too (the UAV whose own topic the message came on).
-ON_OWN_TOPIC = ('intake.on_decision', 'intake.on_heartbeat', 'intake.on_arrival', 'on_decision')
+ON_OWN_TOPIC = ('intake.on_decision', 'intake.on_heartbeat', 'intake.on_arrival', 'on_decision',
+                'log.on_turn')
 
 
 @pytest.mark.parametrize('node_name', sorted(CALLBACKS))

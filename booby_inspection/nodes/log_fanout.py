@@ -2,11 +2,14 @@
 The world's publication of the mission log: on /booby/log, and to each UAV on its turn topic.
 
 Every entry is encoded once. ``/booby/log`` gets them in batches at most every
-``log_period`` s (central_control, metrics and any observer read it); each UAV
-gets, on ``/booby/<uav>/turn``, every entry up to its own turn when the turn is
-opened, and in the background with each batch, so a turn message holds only the
-few entries since. Payloads stay below one UDP datagram (``rp.encode_log_chunks``).
-A reader that missed entries asks on ``/booby/log_request`` for a replay from a seq.
+``log_period`` s (every uav process, central_control, metrics and any observer read
+it); each UAV gets, on ``/booby/<uav>/turn``, the entries up to its own turn that it
+has not had when the turn is opened: a batch on /booby/log counts as had by every
+reachable UAV (its process reads /booby/log), so a turn message holds only the few
+entries since the last batch. Payloads stay below one UDP datagram
+(``rp.encode_log_chunks``). A reader that missed entries asks on
+``/booby/log_request`` for a replay from a seq; a UAV that does not answer its turn
+gets again what it has not acknowledged (:meth:`LogFanout.resend`).
 """
 
 import time
@@ -74,9 +77,9 @@ class LogFanout:
         """
         Publish the pending entries on /booby/log (at most every ``log_period`` s, or now).
 
-        Every UAV for which ``reachable(uav)`` holds gets its entries too (not one that
-        is lost or quiet: a killed reader's unreleased buffers would fill the writer's
-        history and starve the others).
+        Every UAV for which ``reachable(uav)`` holds has them then (its process reads
+        /booby/log; one that misses some asks for a replay, or gets them again with its
+        turn's retry): its turn messages start after them. Not one that is lost or quiet.
         """
         now = time.monotonic()
         if self.log_cursor < len(self.encoded) and (force or now - self._t_log >= self.log_period):
@@ -86,7 +89,7 @@ class LogFanout:
             self._publish(self.log_pub, entries)
             for uav in range(len(self.cursor)):
                 if reachable(uav):
-                    self.send_turn(uav)
+                    self.cursor[uav] = max(self.cursor[uav], self.log_cursor)
 
     def resend(self, uav, turn=None):
         """Send ``uav`` again what it has not acknowledged (and its open ``turn`` in any case)."""

@@ -34,9 +34,12 @@ class LogReader:
         self.pending = {}                    # seq -> entry received early
         self.t_progress = time.monotonic()   # wall time the log last moved on
 
-    def add(self, msg, what):
+    def add(self, msg, what, count_dups=True):
         """
         Decode a ``log`` payload (a std_msgs/String) and buffer its entries.
+
+        :param count_dups: count entries seen already as rejected input (not when they
+            normally come on several topics).
 
         :returns: the seqs of the duplicates (a world asking again), or None if the
             payload was rejected.
@@ -50,20 +53,20 @@ class LogReader:
         k = self.zone_k if self.zone_k is not None else 10 ** 6
         dups = []
         for entry in data['entries']:
+            seq = entry.get('seq') if isinstance(entry, dict) else None
+            if type(seq) is int and (seq < self.next_seq or seq in self.pending):
+                dups.append(seq)        # seen already: not checked again
+                continue
             try:
                 rp.check_entry(entry, self.n, self.n_cells, k)
             except rp.ProtocolError as exc:
                 self.diag.reject('malformed', f'log entry: {exc} ({entry!r:.80})')
                 continue
-            seq = entry['seq']
-            if seq < self.next_seq or seq in self.pending:
-                dups.append(seq)
-                continue
             if self.max_gap is not None and seq > self.next_seq + self.max_gap:
                 self.diag.reject('future', f'log entry {seq} is far ahead of {self.next_seq}')
                 continue
             self.pending[seq] = entry
-        if dups:
+        if dups and count_dups:
             self.diag.reject('duplicate', f'{len(dups)} log entries seen already (first '
                              f'{dups[0]})')
         return dups

@@ -4,10 +4,12 @@ The ``uav`` node: one UAV's own booby agent, a replica of the mission, its telem
 One node per UAV (``uav_name`` from the fleet file; its index = its order there), in a
 process of its own or with other UAVs' nodes in one process (``-p uav_names:=[cf1, cf2]``,
 :mod:`.uav_group`).
-From central_control's zone table and initial assignment it builds a
-:class:`~booby_inspection.core.replica.MissionReplica` whose only decider is this
-UAV, and applies every entry of the ordered mission log to it in sequence order;
-on its own turn the replica's agent decides, and the node publishes the decision
+The process applies the ordered mission log once for all its UAVs
+(:class:`~.process_log.ProcessLog`: one
+:class:`~booby_inspection.core.replica.MissionReplica`, built from central_control's
+zone table and initial assignment, whose deciders are the process's UAVs); the
+entries that concern this UAV are handed to this node's own thread. On its own turn
+its agent decides on that replica, and the node publishes the decision
 (its board ops, target and status) on ``/booby/<uav>/decision`` (and, if it claims
 a zone, on ``/booby/<uav>/claim`` for central_control). A repeated entry of its open
 turn (the world's retry) makes it send the same decision again. It publishes its
@@ -26,27 +28,27 @@ for it). On its way out, also on Ctrl-C or a mission abort, the node lands its r
 (emergency stop only if landing fails).
 """
 
+from collections import deque
 import time
 
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from .diagnostics import check_zones_message, Diagnostics, guarded, Watchdog
+from .diagnostics import Diagnostics, guarded, Watchdog
 from .faults import declare_faults, faulty, TurnFaults
 from .latched import LatchedSamples
-from .log_reader import LogReader
 from .parameters import (ARRIVAL_TOLERANCE, declare, declare_fleet, declare_mission_config,
                          declare_params, EXIT_ON_END, FLIGHT_BACKEND, is_real_time,
                          load_mission_map, Param)
+from .process_log import ProcessLog, Wake
 from .runtime import run_node, steady_clock, wait_acked
 from .uav_flight import make_backend
 from .uav_telemetry import UavTelemetry
 from .. import ros_protocol as rp
 from ..core.energy import EnergyModel
 from ..core.errors import ConfigError
-from ..core.replica import MissionReplica, ReplicaError
+from ..core.replica import ReplicaError
 
-MAX_GAP = 100000    # log entries a replica buffers ahead of a gap (further ones: refused)
 PARAMS = (
     Param('altitude', 1.0, 'flight altitude above the pipes (m)', lo=0.0),
     Param('heartbeat_period', 0.2, 'wall s between heartbeats on /booby/<uav>/heartbeat',
@@ -84,11 +86,13 @@ class UavNode(Node):
     :param uav_names: fleet names (default: the first U robots of ``fleet_file``).
     :param backend_factory: callable(node) -> FlightBackend (default: by ``flight_backend``,
         :func:`~.uav_flight.make_backend`).
+    :param log: the process's :class:`~.process_log.ProcessLog` it joins (default: one of
+        its own, read and applied by this node: a process of one UAV).
 
     """
 
     def __init__(self, uav_name=None, config=None, pipe_map=None, uav_names=None,
-                 backend_factory=None, **kwargs):
+                 backend_factory=None, log=None, **kwargs):
         name = uav_name or _name_from_args()
         super().__init__(f'uav_{name}' if name else 'uav', **kwargs)
         self.name = declare(self, 'uav_name', name or 'cf1', "this UAV's name in the fleet file",
@@ -106,8 +110,6 @@ class UavNode(Node):
                               f'the fleet ({", ".join(self.names)})')
         self.me = self.names.index(self.name)
         self.diag = Diagnostics(self, f'uav {self.name}')
-        self.reader = LogReader(self.diag, self.n, self.map.n_cells, max_gap=MAX_GAP,
-                                name=self.name)
         self.depot_xy = self.map.cell_to_xy(*self.config.depot)
         self.energy = EnergyModel.from_config(self.config)
         self.realtime = is_real_time(p.flight_backend)
@@ -115,9 +117,7 @@ class UavNode(Node):
         self.backend = (backend_factory or make_backend)(self)
         self.telemetry = UavTelemetry(self, self.name, self.altitude, p.pose_period,
                                       publish_pose=not self.realtime)
-        self.zones = None            # central_control's zone table (its Zoning in 'zoning')
-        self.roles = None            # central_control's first valid role table
-        self.replica = None
+        self.replica = None          # the process's, once built
         self.finished = False
         self.ended_at = None         # wall time of the end entry
         self.exit_code = 0
@@ -137,11 +137,10 @@ class UavNode(Node):
         self.beat_pub = self.create_publisher(String, rp.heartbeat_topic(self.name), tele)
         self.ready_pub = self.create_publisher(String, rp.TOPIC_READY, latched)
         self.latched = LatchedSamples(self)     # its ready again until the log begins
-        self.log_sub = self.create_subscription(String, rp.turn_topic(self.name), self.on_log,
-                                                rp.qos('ordered'))
-        deep = rp.qos('latched', depth=rp.LATCHED_READER_DEPTH)     # outlasts a burst
-        self.create_subscription(String, rp.TOPIC_ZONES, self.on_zones, deep)
-        self.create_subscription(String, rp.TOPIC_ROLES, self.on_roles, deep)
+        self.inbox = deque()         # the process log's events for this UAV, in order
+        self.wake = Wake(self, self.on_inbox)
+        self.log = log if log is not None else ProcessLog(self, self.diag)
+        self.log.join(self)
         steady = steady_clock()
         self.timer = self.create_timer(0.05, self.tick, clock=steady)
         # heartbeats from a thread of their own: a long callback or a starved executor
@@ -164,48 +163,52 @@ class UavNode(Node):
             return
         self.n_beats += 1
         self.beat_pub.publish(String(data=rp.encode('heartbeat', uav=self.name,
-                                                    n=self.n_beats, seq=self.reader.next_seq)))
+                                                    n=self.n_beats, seq=self.log.next_seq)))
 
-    # -- start-up ------------------------------------------------------------
-    @guarded(rp.TOPIC_ZONES)
-    def on_zones(self, msg):
-        """central_control's zone table (latched); the first valid one counts."""
-        first = self.zones is None
-        self.zones = check_zones_message(self.diag, msg, self.map, self.zones)
-        if first and self.zones is not None:
-            self.reader.zone_k = self.zones['zoning'].k
-            self.build()
+    @property
+    def reader(self):
+        """Return the process's LogReader."""
+        return self.log.reader
 
-    @guarded(rp.TOPIC_ROLES)
-    def on_roles(self, msg):
-        """central_control's role table; the initial assignment builds the replica."""
+    @property
+    def zones(self):
+        """Return central_control's zone table as the process keeps it (None before)."""
+        return self.log.zones
+
+    def post(self, event):
+        """Any thread: hand an event of the process log to this node's thread (non-blocking)."""
+        self.inbox.append(event)
         try:
-            data = rp.decode(msg.data, 'roles')
-            if self.roles is not None:
-                return      # role updates: the replica follows the log instead
-            self.roles = data
-        except rp.ProtocolError as exc:
-            self.diag.reject('malformed', f'{rp.TOPIC_ROLES}: {exc}')
-            return
-        self.build()
+            self.wake()
+        except Exception:  # noqa: B902 - the node is being destroyed: nothing to do
+            pass
 
-    def build(self):
-        """Build the replica once both the zones and the initial assignment are known."""
-        if self.replica is not None or self.zones is None or self.roles is None:
-            return
-        zoning = self.zones['zoning']
-        try:
-            assignment = rp.check_assignment(self.roles['assignment'], self.names, zoning.k)
-            want = self.zones.get('assignment_checksum')
-            if want is not None and rp.assignment_checksum(self.roles['assignment']) != want:
-                raise rp.ProtocolError('its initial assignment is not the one the zone table '
-                                       'names (forged?)')
-        except rp.ProtocolError as exc:     # wait for a valid role table (it comes again)
-            self.roles = None
-            self.diag.reject('malformed', f'{rp.TOPIC_ROLES}: {exc}')
-            return
-        self.replica = MissionReplica(self.map, self.config, self.n, uav_names=self.names,
-                                      zoning=zoning, assignment=assignment, deciders=[self.me])
+    def on_inbox(self):
+        """This node's thread: act on the process log's events, in order."""
+        while self.inbox:
+            self.on_event(self.inbox.popleft())
+
+    @guarded('log')
+    def on_event(self, event):
+        """Act on one event: ``built``, ``entry``, ``again`` (a repeated turn) or ``failed``."""
+        what = event[0]
+        if what == 'built':
+            self.built()
+        elif what == 'failed':
+            self.get_logger().error(f'{self.name}: {event[1]}')
+            self.exit_code = 1
+            self.finished = True
+        elif self.silent or self.finished or self.ended_at is not None:
+            return          # gone, or the mission is over for this UAV: ignore
+        elif what == 'again' and self.sent is not None and self.sent[0] == event[1]:
+            for pub, answer in self.sent[1]:     # the world asks again: the same answer
+                pub.publish(answer)
+        elif what == 'entry':
+            self.apply(event[1])
+
+    def built(self):
+        """The process's replica is built: take off; ready once the links are up."""
+        self.replica = self.log.replica
         self.backend.take_off(self.altitude)
         self.publish_status()
         role, zone = self.replica.status(self.me)
@@ -228,7 +231,7 @@ class UavNode(Node):
             self.finished = True
         if self.ready_sent or self.replica is None:
             return
-        if (self.log_sub.get_publisher_count() < 1
+        if (not self.log.linked(self.me)
                 or self.decision_pub.get_subscription_count() < 1
                 or self.claim_pub.get_subscription_count() < 1 or not self.backend.ready()):
             return
@@ -237,32 +240,9 @@ class UavNode(Node):
             'ready', node='uav', uav=self.name, checksum=self.zones['checksum'])))
 
     # -- the log -------------------------------------------------------------
-    @guarded('turn')
-    def on_log(self, msg):
-        """Ordered log batch: apply entries in sequence order, buffering early ones."""
-        if self.silent or self.finished or self.ended_at is not None:
-            return          # gone, or the mission is over for this UAV: ignore
-        if self.replica is None:
-            self.diag.reject('early', 'log entry before the replica was built')
-            return
-        dups = self.reader.add(msg, 'log')
-        if dups and self.sent is not None and self.sent[0] in dups:
-            for pub, answer in self.sent[1]:     # the world asks again: the same answer
-                pub.publish(answer)
-        for entry in self.reader.take():
-            try:
-                self.apply(entry)
-            except ReplicaError as exc:
-                self.get_logger().error(f'log entry {entry["seq"]} cannot be applied: {exc}')
-                self.exit_code = 1
-                self.finished = True
-            if self.finished or self.ended_at is not None:
-                return
-
     def apply(self, entry):
-        """Apply one log entry to the replica; act on what concerns this UAV."""
+        """Act on a log entry that concerns this UAV (the process applied it to the replica)."""
         self.latched.stop()         # the mission has started
-        self.replica.apply(entry)
         kind, uav = entry['kind'], entry.get('uav')
         arrival = entry.get('arrival')
         if arrival and arrival['uav'] == self.me and self.flight is not None:
@@ -281,7 +261,13 @@ class UavNode(Node):
 
     def answer_turn(self, entry):
         """Answer this UAV's turn: its agent decides on the replica; publish the decision."""
-        decision = self.replica.decide(self.me)
+        try:
+            decision = self.log.decide(self.me, entry['seq'])
+        except ReplicaError as exc:
+            self.log.fail(f'turn {entry["seq"]} cannot be answered: {exc}')
+            return
+        if decision is None:
+            return          # the world gave up on this turn meanwhile
         msg = String(data=rp.encode(
             'decision', uav=self.name, turn=decision.turn, target=decision.target,
             ops=decision.ops, status=list(decision.status), decide_s=decision.decide_s))

@@ -1,12 +1,14 @@
 """
 Several ``uav`` nodes in one process (``-p uav_names:=[cf1, cf2, ...]``): still one node per UAV.
 
-Each UAV keeps its own node (``uav_<name>``), replica, agent, flight backend and
-heartbeat thread, exactly as in a process of its own; the process shares only its DDS
-participant (one per process: fewer participants to discover on a host) and the
-interpreter. Each node spins its own executor in a thread of its own, so a UAV whose
-callback hangs stalls no other UAV of the process (the world loses the hung one by its
-turn_timeout, as it would alone). A UAV that ends (the mission is over, it was declared
+Each UAV keeps its own node (``uav_<name>``), agent, flight backend and heartbeat
+thread, exactly as in a process of its own; the process shares its DDS participant (one
+per process: fewer participants to discover on a host), the interpreter, and the applied
+mission log (:class:`~.process_log.ProcessLog`: one reader and one replica, read and
+applied by a node of its own, ``uav_group_<first UAV>``, in a thread of its own). Each
+UAV node spins its own executor in a thread of its own, so a UAV whose callback hangs
+stalls no other UAV of the process (the world loses the hung one by its turn_timeout,
+as it would alone). A UAV that ends (the mission is over, it was declared
 lost, it failed) lands its aircraft (``on_exit``) and leaves the process; the process
 ends once every UAV did, or on SIGINT / SIGTERM (every UAV lands on the way out). Its
 exit status is the first non-zero status of its UAVs (in fleet order), else 0.
@@ -94,6 +96,47 @@ class GroupMember:
         end_node(self.node)
 
 
+class LogHost:
+    """
+    The node that reads and applies the process's mission log, in a thread of its own.
+
+    :param names: the process's UAVs (the node is ``uav_group_<first>``).
+
+    """
+
+    def __init__(self, names: Sequence[str]):
+        import rclpy
+
+        from .diagnostics import Diagnostics
+        from .process_log import ProcessLog
+        from .runtime import make_executor
+        self.node = rclpy.create_node(f'uav_group_{names[0]}')
+        self.log = ProcessLog(self.node, Diagnostics(self.node, f'uav group {names[0]}'))
+        self.executor = make_executor()
+        self.executor.add_node(self.node)
+        self.thread = None
+
+    def start(self, stop: threading.Event, members: Sequence[GroupMember]):
+        """Spin in a thread until ``stop`` or every member ended (non-blocking)."""
+        import rclpy
+
+        def run():
+            while rclpy.ok() and not stop.is_set() and any(
+                    m.thread.is_alive() for m in members):
+                self.executor.spin_once(timeout_sec=0.2)
+        self.thread = threading.Thread(target=run, name=self.node.get_name(), daemon=True)
+        self.thread.start()
+
+    def end(self):
+        """Wait for the thread (at most JOIN_GRACE s), destroy the node (blocks)."""
+        self.thread.join(timeout=JOIN_GRACE)
+        try:
+            self.executor.remove_node(self.node)
+            self.node.destroy_node()
+        except Exception:  # noqa: B902 - the context may be shutting down
+            pass
+
+
 def run_group(names: Sequence[str], args=None, exe='uav') -> int:
     """
     Host one UavNode per name of ``names`` in this process; return the exit status (blocks).
@@ -134,23 +177,30 @@ def run_group(names: Sequence[str], args=None, exe='uav') -> int:
         signal.signal(signum, on_signal)
     members = []
     code = 0
+    host = LogHost(names) if len(names) > 1 else None
     try:
         for name in names:
-            members.append(GroupMember(UavNode(uav_name=name), stop))
+            members.append(GroupMember(UavNode(uav_name=name, log=host and host.log), stop))
     except (BoobyInputError, ParameterException) as exc:
         code = user_error(exe, exc)
     if code:
         for m in members:
             m.node.destroy_node()
+        if host is not None:
+            host.node.destroy_node()
         rclpy.try_shutdown()
         return code
     for m in members:
         m.thread.start()
+    if host is not None:
+        host.start(stop, members)
     while any(m.thread.is_alive() for m in members) and not stop.is_set():
         time.sleep(0.1)
     deadline = time.monotonic() + JOIN_GRACE
     for m in members:       # after a signal: each lands; a hung one is left behind
         m.thread.join(timeout=max(0.0, deadline - time.monotonic()))
+    if host is not None:
+        host.end()
     hung = [m.node.name for m in members if m.thread.is_alive()]
     codes = [m.code if m.code is not None else 130 for m in members]
     code = next((c for c in codes if c), 0)

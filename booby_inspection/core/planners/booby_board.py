@@ -94,6 +94,28 @@ class MissionBoard:
         other._next_rid = self._next_rid
         return other
 
+    def checkpoint(self) -> tuple:
+        """
+        Return what :meth:`restore` needs to undo every later operation (cheap: O(zones + UAVs)).
+
+        Only open requests can change (an op takes or withdraws only open ones), so only
+        their state is kept; later requests are dropped on restore.
+        """
+        opened = [(r, r.taken_by, r.withdrawn) for r in self.requests.values() if r.open]
+        return (self.primary_of.copy(), self.remaining.copy(), self.defects_found.copy(),
+                list(self.role), list(self.zone_of_uav), opened, self._next_rid, len(self.log))
+
+    def restore(self, checkpoint: tuple) -> None:
+        """Undo every operation since :meth:`checkpoint` returned ``checkpoint``."""
+        (self.primary_of, self.remaining, self.defects_found, self.role, self.zone_of_uav,
+         opened, next_rid, n_log) = checkpoint
+        for req, taken_by, withdrawn in opened:
+            req.taken_by, req.withdrawn = taken_by, withdrawn
+        for rid in range(next_rid, self._next_rid):
+            del self.requests[rid]
+        self._next_rid = next_rid
+        del self.log[n_log:]
+
     def check_claim(self, ops: Sequence[Sequence]) -> str:
         """
         Judge a decision that claims a zone (central control's arbitration).

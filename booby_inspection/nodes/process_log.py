@@ -1,0 +1,265 @@
+"""
+The mission log as the UAV nodes of one process apply it: one reader, one replica.
+
+A uav process (one UAV, or several: :mod:`.uav_group`) reads the ordered mission log
+once, from ``/booby/log`` and from each of its UAVs' turn topics ``/booby/<uav>/turn``
+(the same entries may come on several of them: de-duplicated by ``seq``), and applies
+every entry once to ONE :class:`~booby_inspection.core.replica.MissionReplica` whose
+deciders are all its UAVs. What is the same for all of them is kept once (the world
+record, the fleet's positions, the booby board); each UAV keeps its own decision state
+(its agent, its random stream). A log with a gap is asked again on
+``/booby/log_request``.
+
+Threads: the *host* node's executor applies the entries (a process of one UAV: that
+UAV's node; several: a node of their own, ``uav_group_<first UAV>``). Each entry that
+concerns a member (its turn, its accepted decision, its loss, an arrival it reported,
+the end) is handed to that member's own executor thread (:class:`Wake`). At a member's
+turn the applying stops until that member has decided, in its thread, on the replica
+exactly as it is at its turn (the world keeps one turn open at a time, so nothing else
+can come first), or until the log says the member is gone or lost: a member that hangs
+stalls only itself. A decision taken but never accepted (the world gave up on the UAV
+meanwhile) is undone on the shared board (:meth:`MissionBoard.checkpoint`).
+
+Not covered: a member that hangs *inside* its agent's decision (it holds the shared
+replica's lock) stalls the process's log, and with it the other UAVs of the process.
+"""
+
+import threading
+
+from std_msgs.msg import String
+
+from .diagnostics import check_zones_message, guarded
+from .log_reader import LogReader
+from .runtime import steady_clock
+from .. import ros_protocol as rp
+from ..core.replica import MissionReplica, ReplicaError
+
+MAX_GAP = 100000    # log entries the reader buffers ahead of a gap (further ones: refused)
+PATIENCE = 0.5      # wall s a gap may last before a replay is asked (and between two asks)
+
+
+class Wake:
+    """Run ``callback()`` soon in the executor thread that spins ``node``; call from any thread."""
+
+    def __init__(self, node, callback):
+        self.callback = callback
+        self.timer = node.create_timer(1e-6, self._fire, clock=steady_clock())
+        self.timer.cancel()
+
+    def __call__(self):
+        """Wake the node's executor (non-blocking)."""
+        self.timer.reset()
+
+    def _fire(self):
+        self.timer.cancel()         # before the work: a wake meanwhile fires again
+        self.callback()
+
+
+class ProcessLog:
+    """
+    One process's reader and replica of the mission log; see the module docstring.
+
+    :param host: the node whose executor reads and applies the log.
+    :param diag: its Diagnostics (rejected input is counted there).
+
+    Members (UavNode) :meth:`join` before the host spins; each has ``me``, ``name``,
+    ``names``, ``map``, ``config`` and ``post(event)``, which runs the event in its
+    own thread: ``('built',)``, ``('entry', entry)``, ``('again', seq)``, ``('failed', why)``.
+    """
+
+    def __init__(self, host, diag):
+        self.host = host
+        self.diag = diag
+        self.lock = threading.Lock()    # the replica and the turn state below
+        self.members = {}               # uav index -> member node
+        self.reader = None
+        self.replica = None
+        self.zones = None               # central_control's zone table (its Zoning in 'zoning')
+        self.roles = None
+        self.waiting = None             # (uav, seq): a member's turn the applying waits for
+        self.undo = {}                  # uav -> board checkpoint from before its decision
+        self.failed = None
+        self.map = self.config = self.names = None
+        self.resume = Wake(host, self.pump)
+        deep = rp.qos('latched', depth=rp.LATCHED_READER_DEPTH)     # outlasts a burst
+        host.create_subscription(String, rp.TOPIC_ZONES, self.on_zones, deep)
+        host.create_subscription(String, rp.TOPIC_ROLES, self.on_roles, deep)
+        self.log_sub = host.create_subscription(String, rp.TOPIC_LOG, self.on_log,
+                                                rp.qos('ordered'))
+        self.turn_subs = {}
+        self.request_pub = host.create_publisher(String, rp.TOPIC_LOG_REQUEST,
+                                                 rp.qos('ordered', depth=100))
+        host.create_timer(PATIENCE / 2, self.check_gap, clock=steady_clock())
+
+    def join(self, member):
+        """Add a member UAV (before the replica is built); subscribe to its turn topic."""
+        if self.replica is not None:
+            raise RuntimeError(f'{member.name} joins after the replica was built')
+        if self.reader is None:
+            self.map, self.config, self.names = member.map, member.config, member.names
+            self.reader = LogReader(self.diag, len(self.names), self.map.n_cells,
+                                    max_gap=MAX_GAP, name=self.host.get_name())
+        self.members[member.me] = member
+        self.turn_subs[member.me] = self.host.create_subscription(
+            String, rp.turn_topic(member.name), lambda msg, u=member.me: self.on_turn(msg, u),
+            rp.qos('ordered'))
+
+    def linked(self, uav):
+        """Whether the log and ``uav``'s turn topic each have their publisher (the world)."""
+        return (self.log_sub.get_publisher_count() >= 1
+                and self.turn_subs[uav].get_publisher_count() >= 1)
+
+    @property
+    def next_seq(self):
+        """Return the seq of the next entry to apply (every earlier one is applied)."""
+        return self.reader.next_seq
+
+    # -- start-up ------------------------------------------------------------
+    @guarded(rp.TOPIC_ZONES)
+    def on_zones(self, msg):
+        """central_control's zone table (latched); the first valid one counts."""
+        first = self.zones is None
+        self.zones = check_zones_message(self.diag, msg, self.map, self.zones)
+        if first and self.zones is not None:
+            self.reader.zone_k = self.zones['zoning'].k
+            self.build()
+
+    @guarded(rp.TOPIC_ROLES)
+    def on_roles(self, msg):
+        """central_control's role table; the initial assignment builds the replica."""
+        try:
+            data = rp.decode(msg.data, 'roles')
+        except rp.ProtocolError as exc:
+            self.diag.reject('malformed', f'{rp.TOPIC_ROLES}: {exc}')
+            return
+        if self.roles is None:     # role updates: the replica follows the log instead
+            self.roles = data
+            self.build()
+
+    def build(self):
+        """Build the replica once both the zones and the initial assignment are known."""
+        if self.replica is not None or self.zones is None or self.roles is None:
+            return
+        zoning = self.zones['zoning']
+        try:
+            assignment = rp.check_assignment(self.roles['assignment'], self.names, zoning.k)
+            want = self.zones.get('assignment_checksum')
+            if want is not None and rp.assignment_checksum(self.roles['assignment']) != want:
+                raise rp.ProtocolError('its initial assignment is not the one the zone table '
+                                       'names (forged?)')
+        except rp.ProtocolError as exc:     # wait for a valid role table (it comes again)
+            self.roles = None
+            self.diag.reject('malformed', f'{rp.TOPIC_ROLES}: {exc}')
+            return
+        self.replica = MissionReplica(self.map, self.config, len(self.names),
+                                      uav_names=self.names, zoning=zoning,
+                                      assignment=assignment, deciders=sorted(self.members))
+        for member in self.members.values():
+            member.post(('built',))
+
+    # -- the log -------------------------------------------------------------
+    @guarded('turn')
+    def on_turn(self, msg, uav):
+        """A batch on member ``uav``'s turn topic; a repeat of its open turn: answer again."""
+        dups = self._add(msg, 'turn', True)
+        member = self.members[uav]
+        sent = member.sent
+        if dups and sent is not None and sent[0] in dups:
+            member.post(('again', sent[0]))      # the world asks again: the same answer
+        self.pump()
+
+    @guarded(rp.TOPIC_LOG)
+    def on_log(self, msg):
+        """A /booby/log batch (its entries come on the turn topics too: no duplicate count)."""
+        self._add(msg, rp.TOPIC_LOG, False)
+        self.pump()
+
+    def _add(self, msg, what, count_dups):
+        if self.replica is None:
+            self.diag.reject('early', 'log entry before the replica was built')
+            return None
+        if self.failed is not None:
+            return None
+        return self.reader.add(msg, what, count_dups=count_dups)
+
+    def check_gap(self):
+        """Steady timer: ask for a replay when the log has a gap."""
+        self.diag.maybe_publish()
+        if self.reader is None or self.failed is not None:
+            return
+        request = self.reader.replay_request(self.reader.gap, PATIENCE)
+        if request is not None:
+            self.request_pub.publish(String(data=request))
+
+    def pump(self):
+        """Apply the entries that are next in order, up to a member's turn (host thread)."""
+        if self.replica is None or self.failed is not None:
+            return
+        with self.lock:
+            while True:
+                if self.waiting is not None and not self._member_out(*self.waiting):
+                    return      # the member decides first (it wakes this up)
+                entry = self.reader.pending.get(self.reader.next_seq)
+                if entry is None:
+                    return
+                next(self.reader.take())
+                if not self._apply(entry):
+                    return
+
+    def _member_out(self, uav, seq):
+        """Whether the next entry says waited-for member ``uav`` is gone or lost (no answer)."""
+        entry = self.reader.pending.get(self.reader.next_seq)
+        if entry is None or entry['kind'] not in ('gone', 'lost') or entry['uav'] != uav:
+            return False
+        self.waiting = None         # its thread, should it still come, finds no open turn
+        return True
+
+    def _apply(self, entry):
+        """Apply one entry to the replica (lock held); hand it to the members it concerns."""
+        kind, uav = entry['kind'], entry.get('uav')
+        if kind in ('gone', 'lost') and uav in self.undo:
+            self.replica.board.restore(self.undo.pop(uav))     # its decision never counted
+        elif kind == 'decision':
+            self.undo.pop(uav, None)
+        try:
+            self.replica.apply(entry)
+        except ReplicaError as exc:
+            self.fail(f'log entry {entry["seq"]} cannot be applied: {exc}')
+            return False
+        arrival = entry.get('arrival')
+        for u, member in self.members.items():
+            if kind == 'end' or u == uav or (arrival and arrival['uav'] == u) or \
+                    entry['seq'] == 0:
+                member.post(('entry', entry))
+        if kind == 'turn' and uav in self.members:
+            self.waiting = (uav, entry['seq'])
+        return True
+
+    def decide(self, uav, seq):
+        """
+        Member thread: answer ``uav``'s turn ``seq`` on the replica; None if it is no longer open.
+
+        Blocks while the host applies an entry; the applying goes on after it.
+        :raises ReplicaError: if the replica cannot decide (it has diverged).
+        """
+        try:
+            with self.lock:
+                if self.waiting != (uav, seq) or self.failed is not None:
+                    return None
+                board = self.replica.board     # shared with other members: undoable
+                undo = board.checkpoint() if board is not None and len(self.members) > 1 \
+                    else None
+                decision = self.replica.decide(uav)
+                if undo is not None:
+                    self.undo[uav] = undo
+                self.waiting = None
+        finally:
+            self.resume()
+        return decision
+
+    def fail(self, why):
+        """The replica diverged: every member ends (status 1)."""
+        self.failed = why
+        self.waiting = None
+        for member in self.members.values():
+            member.post(('failed', why))
