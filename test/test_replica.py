@@ -106,6 +106,60 @@ def test_a_uav_that_goes_silent_is_covered_as_in_process():
     same_mission(metrics, ref)
 
 
+def board_state(board):
+    return (board.primary_of.tolist(), board.remaining.tolist(), list(board.role),
+            list(board.zone_of_uav), board._next_rid,
+            {rid: (r.kind, r.primary, r.zone, r.open) for rid, r in board.requests.items()})
+
+
+@pytest.mark.parametrize('undo_kinds', [('post',), ('take',), ('role',)])
+def test_one_shared_replica_undoes_a_decision_the_world_gave_up_on(undo_kinds):
+    """A process's one replica for all its UAVs: a decision taken, then 'gone', is undone."""
+    pipe_map, depot = line_map(11, lines=8)
+    cfg = MissionConfig(uavs=6, seed=11, zones_k=3, depot=depot,
+                        battery_capacity=battery_for(pipe_map, depot, 2.0))
+    defects = [1, 9, 20]
+    zoning = make_zones(pipe_map, cfg.zones_k, cfg.seed, cfg.zones_n_init, cfg.zones_k_max)
+    assignment = initial_assignment(zoning, 6, cfg.seed)
+    log = MissionLog(MissionEngine(pipe_map, cfg.depot, defects, cfg))
+    shared = MissionReplica(pipe_map, cfg, 6, zoning=zoning, assignment=assignment,
+                            deciders=range(6))
+    central = MissionReplica(pipe_map, cfg, 6, zoning=zoning, assignment=assignment)
+    metrics = MissionReplica(pipe_map, cfg, 6, record=True)
+    applied, counts, gone, undo = 0, [0] * 6, None, None
+    while True:
+        step = log.advance()
+        for entry in log.entries[applied:]:
+            if entry['kind'] == 'gone' and undo is not None:
+                shared.board.restore(undo)          # as ProcessLog does before 'gone'
+                undo = None
+            if entry['kind'] == 'turn':     # before its arrival: its agent may post then
+                checkpoint = shared.board.checkpoint()
+            for replica in (shared, central, metrics):
+                replica.apply(entry)
+            if entry['kind'] != 'turn':     # (the decider's ops reach central with its decision)
+                assert board_state(shared.board) == board_state(central.board)
+        applied = len(log.entries)
+        if isinstance(step, MissionOver):
+            break
+        if gone is not None and step.uav == gone[0]:
+            log.gone(step.uav)
+            continue
+        decision = shared.decide(step.uav)
+        counts[step.uav] += 1
+        if gone is None and counts[step.uav] > 1 and \
+                any(op[0] in undo_kinds for op in decision.ops):
+            gone, undo = (step.uav, counts[step.uav]), checkpoint     # the world gave up
+            log.gone(step.uav)
+            continue
+        log.decide(step.uav, decision.target, decision.ops, decision.status, decision.decide_s)
+    assert gone is not None
+    ref = run_mission(pipe_map, depot, defects, GoesSilent(*gone), cfg)
+    assert ref.tours[gone[0]].lost_at is not None
+    same_mission(log.engine.result('booby', decision_time=log.decide_s), ref)
+    same_mission(metrics.result('booby'), ref)
+
+
 def test_a_decision_the_replica_did_not_take_is_divergence():
     pipe_map, depot = line_map(2)
     cfg = MissionConfig(uavs=2, seed=2, zones_k=2, depot=depot)

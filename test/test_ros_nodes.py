@@ -13,6 +13,7 @@ from booby_inspection.core.simulator import Simulator
 from booby_inspection.nodes.central_control import CentralControlNode
 from booby_inspection.nodes.diagnostics import Diagnostics
 from booby_inspection.nodes.metrics import MetricsNode
+from booby_inspection.nodes.process_log import ProcessLog
 from booby_inspection.nodes.runtime import make_executor, wait_acked
 from booby_inspection.nodes.uav import UavNode
 from booby_inspection.nodes.world import WorldNode
@@ -122,21 +123,25 @@ def central_and_verdicts(ros_context):
     central.destroy_node()
 
 
-@pytest.mark.parametrize('name, uavs', [('tiny', 2), ('small', 4)])
-def test_in_process_nodes_reproduce_the_simulator(ros_context, tmp_path, name, uavs):
+@pytest.mark.parametrize('name, uavs, shared', [('tiny', 2, False), ('small', 4, False),
+                                                ('small', 4, True)])
+def test_in_process_nodes_reproduce_the_simulator(ros_context, tmp_path, name, uavs, shared):
+    """``shared``: the UAVs share one ProcessLog (one replica), as in a uav group process."""
     cfg, pipe_map, defects, names = mission(name, uavs)
     ref = reference(cfg, pipe_map, defects, names)
     kw = {'context': ros_context}
     nodes = [CentralControlNode(config=cfg, pipe_map=pipe_map, uav_names=names, **kw),
              MetricsNode(config=cfg, pipe_map=pipe_map, uav_names=names,
                          result_file=str(tmp_path / 'r.json'), **kw)]
-    nodes += [UavNode(uav_name=n, config=cfg, pipe_map=pipe_map, uav_names=names, **kw)
-              for n in names]
+    host = rclpy.create_node('uav_group_cf1', context=ros_context)
+    log = ProcessLog(host, Diagnostics(host, 'uav group cf1')) if shared else None
+    nodes += [UavNode(uav_name=n, config=cfg, pipe_map=pipe_map, uav_names=names, log=log,
+                      **kw) for n in names]
     world = WorldNode(config=cfg, pipe_map=pipe_map, defect_cells=defects, uav_names=names,
                       parameter_overrides=[Parameter('start_delay', value=0.0)], **kw)
     nodes.append(world)
     executor = make_executor(ros_context)
-    for node in nodes:
+    for node in nodes + [host]:
         executor.add_node(node)
     try:
         ok = spin_until(executor, lambda: all(n.finished for n in nodes) or world.error, 60)
@@ -147,8 +152,11 @@ def test_in_process_nodes_reproduce_the_simulator(ros_context, tmp_path, name, u
         metrics = nodes[1]
         assert_same_mission(metrics.result, ref)
         assert_same_mission(MissionResult.from_json(str(tmp_path / 'r.json')), ref)
+        if shared:
+            assert {id(n.replica) for n in nodes[2:-1]} == {id(log.replica)}
+            assert log.replica.deciders == frozenset(range(uavs)) and log.diag.rejected == 0
     finally:
-        for node in nodes:
+        for node in nodes + [host]:
             node.destroy_node()
 
 

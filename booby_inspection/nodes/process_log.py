@@ -18,7 +18,8 @@ turn the applying stops until that member has decided, in its thread, on the rep
 exactly as it is at its turn (the world keeps one turn open at a time, so nothing else
 can come first), or until the log says the member is gone or lost: a member that hangs
 stalls only itself. A decision taken but never accepted (the world gave up on the UAV
-meanwhile) is undone on the shared board (:meth:`MissionBoard.checkpoint`).
+meanwhile) is undone on the shared board (a checkpoint from before its turn entry:
+:meth:`~booby_inspection.core.planners.booby_board.MissionBoard.checkpoint`).
 
 Not covered: a member that hangs *inside* its agent's decision (it holds the shared
 replica's lock) stalls the process's log, and with it the other UAVs of the process.
@@ -160,7 +161,7 @@ class ProcessLog:
     # -- the log -------------------------------------------------------------
     @guarded('turn')
     def on_turn(self, msg, uav):
-        """A batch on member ``uav``'s turn topic; a repeat of its open turn: answer again."""
+        """Take a batch on member ``uav``'s turn topic (its open turn again: answer again)."""
         dups = self._add(msg, 'turn', True)
         member = self.members[uav]
         sent = member.sent
@@ -170,7 +171,7 @@ class ProcessLog:
 
     @guarded(rp.TOPIC_LOG)
     def on_log(self, msg):
-        """A /booby/log batch (its entries come on the turn topics too: no duplicate count)."""
+        """Take a /booby/log batch (its entries come on turn topics too: no duplicate count)."""
         self._add(msg, rp.TOPIC_LOG, False)
         self.pump()
 
@@ -221,6 +222,9 @@ class ProcessLog:
             self.replica.board.restore(self.undo.pop(uav))     # its decision never counted
         elif kind == 'decision':
             self.undo.pop(uav, None)
+        elif kind == 'turn' and uav in self.members and len(self.members) > 1 and \
+                self.replica.board is not None:     # before its arrival: its agent posts then
+            self.undo[uav] = self.replica.board.checkpoint()
         try:
             self.replica.apply(entry)
         except ReplicaError as exc:
@@ -246,19 +250,14 @@ class ProcessLog:
             with self.lock:
                 if self.waiting != (uav, seq) or self.failed is not None:
                     return None
-                board = self.replica.board     # shared with other members: undoable
-                undo = board.checkpoint() if board is not None and len(self.members) > 1 \
-                    else None
                 decision = self.replica.decide(uav)
-                if undo is not None:
-                    self.undo[uav] = undo
                 self.waiting = None
         finally:
             self.resume()
         return decision
 
     def fail(self, why):
-        """The replica diverged: every member ends (status 1)."""
+        """End every member (status 1): the replica diverged (``why``)."""
         self.failed = why
         self.waiting = None
         for member in self.members.values():

@@ -184,7 +184,7 @@ class UavNode(Node):
             pass
 
     def on_inbox(self):
-        """This node's thread: act on the process log's events, in order."""
+        """Act on the process log's events, in order (this node's thread)."""
         while self.inbox:
             self.on_event(self.inbox.popleft())
 
@@ -207,7 +207,7 @@ class UavNode(Node):
             self.apply(event[1])
 
     def built(self):
-        """The process's replica is built: take off; ready once the links are up."""
+        """Take off, now that the process's replica exists; ready once the links are up."""
         self.replica = self.log.replica
         self.backend.take_off(self.altitude)
         self.publish_status()

@@ -46,6 +46,7 @@ class MissionBoard:
         self.role = ['none'] * n_uavs                         # uav -> role
         self.zone_of_uav = [-1] * n_uavs                      # uav -> zone it works in
         self.requests = {}                                    # rid -> Request
+        self._open = set()                                    # rids of the open requests
         self.log = []
         self._next_rid = 0
 
@@ -90,31 +91,30 @@ class MissionBoard:
         other.role = list(self.role)
         other.zone_of_uav = list(self.zone_of_uav)
         other.requests = {rid: dataclasses.replace(req) for rid, req in self.requests.items()}
+        other._open = set(self._open)
         other.log = []
         other._next_rid = self._next_rid
         return other
 
     def checkpoint(self) -> tuple:
         """
-        Return what :meth:`restore` needs to undo every later operation (cheap: O(zones + UAVs)).
+        Return what :meth:`restore` needs to undo a decision's operations (O(zones + UAVs)).
 
-        Only open requests can change (an op takes or withdraws only open ones), so only
-        their state is kept; later requests are dropped on restore.
+        A decision's ops are role, post, take and withdraw (inspections are facts of the
+        log, never undone). Only open requests can change (an op takes or withdraws only
+        open ones), so only those are kept; later requests are dropped on restore.
         """
-        opened = [(r, r.taken_by, r.withdrawn) for r in self.requests.values() if r.open]
-        return (self.primary_of.copy(), self.remaining.copy(), self.defects_found.copy(),
-                list(self.role), list(self.zone_of_uav), opened, self._next_rid, len(self.log))
+        return (self.primary_of.copy(), list(self.role), list(self.zone_of_uav),
+                set(self._open), self._next_rid)
 
     def restore(self, checkpoint: tuple) -> None:
-        """Undo every operation since :meth:`checkpoint` returned ``checkpoint``."""
-        (self.primary_of, self.remaining, self.defects_found, self.role, self.zone_of_uav,
-         opened, next_rid, n_log) = checkpoint
-        for req, taken_by, withdrawn in opened:
-            req.taken_by, req.withdrawn = taken_by, withdrawn
+        """Undo the role, post, take and withdraw ops since ``checkpoint`` (``log`` keeps them)."""
+        self.primary_of, self.role, self.zone_of_uav, self._open, next_rid = checkpoint
         for rid in range(next_rid, self._next_rid):
             del self.requests[rid]
+        for rid in self._open:
+            self.requests[rid].taken_by, self.requests[rid].withdrawn = -1, False
         self._next_rid = next_rid
-        del self.log[n_log:]
 
     def check_claim(self, ops: Sequence[Sequence]) -> str:
         """
@@ -169,6 +169,7 @@ class MissionBoard:
         rid = self._next_rid
         self._next_rid += 1
         self.requests[rid] = Request(rid, kind, primary, zone)
+        self._open.add(rid)
         self._log('post', kind, primary, zone)
         return rid
 
@@ -178,13 +179,14 @@ class MissionBoard:
         if not req.open:
             raise ValueError(f'request {rid} is not open')
         req.taken_by = uav
+        self._open.discard(rid)
         self._log('take', rid, uav)
 
     def op_withdraw(self, primary: int) -> None:
         """Withdraw every open request of ``primary``."""
-        for req in self.requests.values():
-            if req.primary == primary and req.open:
-                req.withdrawn = True
+        for rid in [rid for rid in self._open if self.requests[rid].primary == primary]:
+            self.requests[rid].withdrawn = True
+            self._open.discard(rid)
         self._log('withdraw', primary)
 
     def op_inspected(self, cell: int, defect: bool) -> None:
