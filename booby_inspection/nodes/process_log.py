@@ -162,7 +162,7 @@ class ProcessLog:
     @guarded('turn')
     def on_turn(self, msg, uav):
         """Take a batch on member ``uav``'s turn topic (its open turn again: answer again)."""
-        dups = self._add(msg, 'turn', True)
+        dups = self._add(msg, 'turn', len(self.members) == 1)   # a group: on several topics
         member = self.members[uav]
         sent = member.sent
         if dups and sent is not None and sent[0] in dups:
