@@ -40,7 +40,8 @@ class LogFanout:
             String, rp.turn_topic(name), rp.qos('ordered')), fault_spec, f'turn {name}')
             for name in names]
         self.encoded = []                  # JSON text of every entry, by seq
-        self.cursor = [0] * len(names)     # per UAV: entries sent to it
+        self.cursor = [0] * len(names)     # per UAV: entries sent to it (or to its process)
+        self.process = [None] * len(names)  # per UAV: the process log it says it is in
         self.acked = [0] * len(names)      # per UAV: entries it surely applied
         self.log_cursor = 0                # entries published on /booby/log
         self._t_log = 0.0
@@ -67,11 +68,23 @@ class LogFanout:
             pub.publish(String(data=text))
 
     def send_turn(self, uav):
-        """Send ``uav`` every entry it has not had yet."""
-        if self.cursor[uav] < len(self.encoded):
+        """
+        Send ``uav`` every entry it has not had yet.
+
+        The other UAVs of its process (as their heartbeats say) have them then too: their
+        turn messages start after them (a process that misses them anyway asks for a
+        replay, or gets them with its turn's retry).
+        """
+        n = len(self.encoded)
+        if self.cursor[uav] < n:
             entries = self.encoded[self.cursor[uav]:]
-            self.cursor[uav] = len(self.encoded)
+            self.cursor[uav] = n
             self._publish(self.turn_pubs[uav], entries)
+            process = self.process[uav]
+            if process is not None:
+                for other, theirs in enumerate(self.process):
+                    if theirs == process and self.cursor[other] < n:
+                        self.cursor[other] = n
 
     def flush(self, reachable, force=False):
         """
@@ -96,11 +109,13 @@ class LogFanout:
         start = self.acked[uav] if turn is None else min(self.acked[uav], turn)
         self._publish(self.turn_pubs[uav], self.encoded[start:self.cursor[uav]])
 
-    def ack(self, uav, seq):
-        """``uav`` says it applied every entry before ``seq`` (its heartbeat)."""
+    def ack(self, uav, seq, process=None):
+        """``uav`` says it applied every entry before ``seq``, in ``process`` (its heartbeat)."""
         if isinstance(seq, int) and not isinstance(seq, bool) and \
                 self.acked[uav] < seq <= len(self.encoded):
             self.acked[uav] = seq
+        if isinstance(process, str) and process:
+            self.process[uav] = process[:100]
 
     @guarded(rp.TOPIC_LOG_REQUEST)
     def on_log_request(self, msg):

@@ -105,6 +105,11 @@ class ProcessLog:
             String, rp.turn_topic(member.name), lambda msg, u=member.me: self.on_turn(msg, u),
             rp.qos('ordered'))
 
+    @property
+    def name(self):
+        """Return the name of this process's log (its host node's), in the heartbeats."""
+        return self.host.get_name()
+
     def linked(self, uav):
         """Whether the log and ``uav``'s turn topic each have their publisher (the world)."""
         return (self.log_sub.get_publisher_count() >= 1

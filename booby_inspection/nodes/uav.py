@@ -163,7 +163,8 @@ class UavNode(Node):
             return
         self.n_beats += 1
         self.beat_pub.publish(String(data=rp.encode('heartbeat', uav=self.name,
-                                                    n=self.n_beats, seq=self.log.next_seq)))
+                                                    n=self.n_beats, seq=self.log.next_seq,
+                                                    log=self.log.name)))
 
     @property
     def reader(self):

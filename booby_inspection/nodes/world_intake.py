@@ -105,12 +105,12 @@ class FleetIntake:
 
     @guarded('/booby/<uav>/heartbeat')
     def on_heartbeat(self, msg, u):
-        """Note that UAV ``u`` (index; its own topic) is alive; its ``seq`` acknowledges."""
+        """Note that UAV ``u`` (its own topic) is alive; ``seq`` acknowledges, in ``log``."""
         data = self.diag.decode(msg, 'heartbeat', 'heartbeat')
         if data is None or not check_sender(self.diag, data, self.world.names[u], 'heartbeat'):
             return
         self.world.liveness.beat(u, time.monotonic())
-        self.world.fanout.ack(u, data.get('seq'))
+        self.world.fanout.ack(u, data.get('seq'), data.get('log'))
 
     @guarded('/booby/<uav>/arrival')
     def on_arrival(self, msg, u):
