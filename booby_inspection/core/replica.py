@@ -132,6 +132,7 @@ class MissionReplica:
         self.ended = False
         self._open = {}                 # decider -> (turn seq, board log mark, wall t0)
         self._decided = {}              # decider -> (turn seq, target, swap) not yet in the log
+        self._checkpoint = {}           # decider -> its board before its open turn (several)
 
     @property
     def board(self):
@@ -160,6 +161,7 @@ class MissionReplica:
         kind = entry['kind']
         if 't' in entry:
             self.clock = float(entry['t'])
+        self._undo_point(kind, entry.get('uav'))
         if kind == 'turn':      # the turn is known even if its arrival cannot be applied
             uav = int(entry['uav'])
             self.last_turn = (int(entry['seq']), uav)
@@ -186,6 +188,24 @@ class MissionReplica:
         elif kind == 'end':
             self._end(entry)
         return False
+
+    def _undo_point(self, kind, uav):
+        """
+        Keep, or go back to, a decider's board from before its turn (several deciders).
+
+        A decider's agent posts board ops from its turn's arrival on; with other deciders
+        sharing this board, a decision the world never took (the UAV was given up on:
+        ``gone`` or ``lost`` next) must not stay on it. Taken before the turn entry's
+        arrival; dropped when its decision is in the log.
+        """
+        if self.board is None or len(self.deciders) < 2 or uav not in self.deciders:
+            return
+        if kind == 'turn':
+            self._checkpoint[uav] = self.board.checkpoint()
+        elif kind == 'decision':
+            self._checkpoint.pop(uav, None)
+        elif kind in ('gone', 'lost') and uav in self._checkpoint:
+            self.board.restore(self._checkpoint.pop(uav))    # its decision never counted
 
     def decide(self, uav: int) -> Decision:
         """

@@ -2,11 +2,14 @@
 The world's publication of the mission log: on /booby/log, and to each UAV on its turn topic.
 
 Every entry is encoded once. ``/booby/log`` gets them in batches at most every
-``log_period`` s (central_control, metrics and any observer read it); each UAV
-gets, on ``/booby/<uav>/turn``, every entry up to its own turn when the turn is
-opened, and in the background with each batch, so a turn message holds only the
-few entries since. Payloads stay below one UDP datagram (``rp.encode_log_chunks``).
-A reader that missed entries asks on ``/booby/log_request`` for a replay from a seq.
+``log_period`` s (every uav process, central_control, metrics and any observer read
+it); each UAV gets, on ``/booby/<uav>/turn``, the entries up to its own turn that it
+has not had when the turn is opened: a batch on /booby/log counts as had by every
+reachable UAV (its process reads /booby/log), so a turn message holds only the few
+entries since the last batch. Payloads stay below one UDP datagram
+(``rp.encode_log_chunks``). A reader that missed entries asks on
+``/booby/log_request`` for a replay from a seq; a UAV that does not answer its turn
+gets again what it has not acknowledged (:meth:`LogFanout.resend`).
 """
 
 import time
@@ -37,7 +40,8 @@ class LogFanout:
             String, rp.turn_topic(name), rp.qos('ordered')), fault_spec, f'turn {name}')
             for name in names]
         self.encoded = []                  # JSON text of every entry, by seq
-        self.cursor = [0] * len(names)     # per UAV: entries sent to it
+        self.cursor = [0] * len(names)     # per UAV: entries sent to it (or to its process)
+        self.process = [None] * len(names)  # per UAV: the process log it says it is in
         self.acked = [0] * len(names)      # per UAV: entries it surely applied
         self.log_cursor = 0                # entries published on /booby/log
         self._t_log = 0.0
@@ -64,19 +68,31 @@ class LogFanout:
             pub.publish(String(data=text))
 
     def send_turn(self, uav):
-        """Send ``uav`` every entry it has not had yet."""
-        if self.cursor[uav] < len(self.encoded):
+        """
+        Send ``uav`` every entry it has not had yet.
+
+        The other UAVs of its process (as their heartbeats say) have them then too: their
+        turn messages start after them (a process that misses them anyway asks for a
+        replay, or gets them with its turn's retry).
+        """
+        n = len(self.encoded)
+        if self.cursor[uav] < n:
             entries = self.encoded[self.cursor[uav]:]
-            self.cursor[uav] = len(self.encoded)
+            self.cursor[uav] = n
             self._publish(self.turn_pubs[uav], entries)
+            process = self.process[uav]
+            if process is not None:
+                for other, theirs in enumerate(self.process):
+                    if theirs == process and self.cursor[other] < n:
+                        self.cursor[other] = n
 
     def flush(self, reachable, force=False):
         """
         Publish the pending entries on /booby/log (at most every ``log_period`` s, or now).
 
-        Every UAV for which ``reachable(uav)`` holds gets its entries too (not one that
-        is lost or quiet: a killed reader's unreleased buffers would fill the writer's
-        history and starve the others).
+        Every UAV for which ``reachable(uav)`` holds has them then (its process reads
+        /booby/log; one that misses some asks for a replay, or gets them again with its
+        turn's retry): its turn messages start after them. Not one that is lost or quiet.
         """
         now = time.monotonic()
         if self.log_cursor < len(self.encoded) and (force or now - self._t_log >= self.log_period):
@@ -86,18 +102,20 @@ class LogFanout:
             self._publish(self.log_pub, entries)
             for uav in range(len(self.cursor)):
                 if reachable(uav):
-                    self.send_turn(uav)
+                    self.cursor[uav] = max(self.cursor[uav], self.log_cursor)
 
     def resend(self, uav, turn=None):
         """Send ``uav`` again what it has not acknowledged (and its open ``turn`` in any case)."""
         start = self.acked[uav] if turn is None else min(self.acked[uav], turn)
         self._publish(self.turn_pubs[uav], self.encoded[start:self.cursor[uav]])
 
-    def ack(self, uav, seq):
-        """``uav`` says it applied every entry before ``seq`` (its heartbeat)."""
+    def ack(self, uav, seq, process=None):
+        """``uav`` says it applied every entry before ``seq``, in ``process`` (its heartbeat)."""
         if isinstance(seq, int) and not isinstance(seq, bool) and \
                 self.acked[uav] < seq <= len(self.encoded):
             self.acked[uav] = seq
+        if isinstance(process, str) and process:
+            self.process[uav] = process[:100]
 
     @guarded(rp.TOPIC_LOG_REQUEST)
     def on_log_request(self, msg):
