@@ -116,15 +116,15 @@ def test_a_forged_or_invalid_plan_is_refused(ros_context):
         forged['swaps'][0], forged['swaps'][1] = forged['swaps'][1], forged['swaps'][0]
         forged['checksum'] = plan_checksum(forged)
         bad = dict(real, plans=real['plans'][:1])
-        uav.on_plan(String(data=json.dumps(forged)))    # before the zone table: kept...
-        uav.on_zones(sent[rp.TOPIC_ZONES])
-        uav.on_roles(sent[rp.TOPIC_ROLES])
-        assert uav.replica is None and uav.diag.counts.get('malformed') == 1  # ...then refused
+        uav.log.on_plan(String(data=json.dumps(forged)))    # before the zone table: kept...
+        uav.log.on_zones(sent[rp.TOPIC_ZONES])
+        uav.log.on_roles(sent[rp.TOPIC_ROLES])
+        assert uav.log.replica is None and uav.diag.counts.get('malformed') == 1  # ...then refused
         for text in (json.dumps(bad), '{"v": 1, "type": "plan"}', json.dumps(forged)):
-            uav.on_plan(String(data=text))
-        assert uav.replica is None and uav.diag.counts['malformed'] == 4
-        uav.on_plan(sent[rp.TOPIC_PLAN])
-        assert uav.replica is not None and uav.replica.team.policy.plans == real['plans']
+            uav.log.on_plan(String(data=text))
+        assert uav.log.replica is None and uav.diag.counts['malformed'] == 4
+        uav.log.on_plan(sent[rp.TOPIC_PLAN])
+        assert uav.log.replica is not None and uav.log.replica.team.policy.plans == real['plans']
         assert uav.diag.counts['malformed'] == 4
     finally:
         uav.destroy_node()
