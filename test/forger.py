@@ -8,10 +8,12 @@ with a planner time of 12,345 s. Usage: ``python test/forger.py MAP_NAME N_CELLS
 """
 
 import json
+import signal
 import sys
 
 from booby_inspection import ros_protocol as rp
 import rclpy
+from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
 
 FORGED_PLANNING_S = 12345.0
@@ -61,14 +63,15 @@ class Forger:
 
 
 def main():
-    """Run the forger until SIGINT / SIGTERM."""
-    rclpy.init()
+    """Run the forger until SIGINT (its 5 ms timer wakes the wait, so it is seen at once)."""
+    signal.signal(signal.SIGINT, signal.default_int_handler)    # even if started ignoring it
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)    # SIGINT: KeyboardInterrupt
     node = rclpy.create_node('intruder')
     Forger(node, sys.argv[1], int(sys.argv[2]), sys.argv[3])
     try:
         rclpy.spin(node)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
+    except KeyboardInterrupt:
+        pass    # raised in this thread, between or in callbacks: none runs on a dead context
     finally:
         node.destroy_node()
         rclpy.try_shutdown()

@@ -9,9 +9,11 @@ from booby_inspection import ros_protocol as rp
 from booby_inspection.core.planners.booby import initial_assignment
 from booby_inspection.core.result import MissionResult
 from booby_inspection.core.zoning import make_zones
-from forger import FORGED_PLANNING_S, Forger
+from booby_inspection.nodes.metrics import MetricsNode
+from forger import FORGED_PLANNING_S, forged_zones, Forger
 import pytest
 import rclpy
+from std_msgs.msg import String
 from test_ros_faults import SMALL
 from test_ros_mission import runner_cmd
 from test_ros_nodes import assert_same_mission, mission, reference
@@ -47,6 +49,24 @@ def test_a_foreign_writer_cannot_stop_the_start_or_corrupt_the_record(ros_contex
     assert world.diag.counts.get('invalid', 0) >= 1, seen          # the forged ready
     refused = sum(n.diag.counts.get('malformed', 0) for n in nodes if hasattr(n, 'me'))
     assert refused >= 1, seen                                      # the forged roles
+
+
+def test_metrics_says_ready_only_with_a_zone_table_and_names_it(ros_context):
+    # a node holding a foreign table (k = 1) rejects every entry naming a higher zone,
+    # so no replay could fill its gap: the world must see which table it holds
+    cfg, pipe_map, defects, names = mission('small', 4, seed=2)
+    metrics = MetricsNode(cfg, pipe_map, names, result_file='', context=ros_context)
+    try:
+        def readies():
+            return [rp.decode(msg.data, 'ready') for pub, msg in metrics.latched.samples.items()
+                    if pub is metrics.ready_pub]
+        assert readies() == []
+        table = forged_zones(pipe_map.name, pipe_map.n_cells)
+        metrics.on_zones(String(data=table))
+        assert readies() == [{'v': rp.VERSION, 'type': 'ready', 'node': 'metrics',
+                              'checksum': rp.decode(table, 'zones')['checksum']}]
+    finally:
+        metrics.destroy_node()
 
 
 @pytest.mark.multiprocess

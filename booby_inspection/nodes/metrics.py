@@ -86,8 +86,7 @@ class MetricsNode(Node):
         self.create_subscription(String, rp.TOPIC_SUMMARY, self.on_summary, rp.qos('latched'))
         self.create_subscription(String, rp.TOPIC_ZONES, self.on_zones,
                                  rp.qos('latched', depth=rp.LATCHED_READER_DEPTH))
-        self.latched = LatchedSamples(self)     # its ready again until the log begins
-        self.latched.publish(self.ready_pub, String(data=rp.encode('ready', node='metrics')))
+        self.latched = LatchedSamples(self)     # its ready (once it has the zones) again
         steady = steady_clock()
         self.timer = self.create_timer(0.5, self.tick, clock=steady)
         self.gap_timer = self.create_timer(max(0.02, self.retry_period / 2), self.check_gap,
@@ -106,11 +105,21 @@ class MetricsNode(Node):
     # -- inputs --------------------------------------------------------------
     @guarded(rp.TOPIC_ZONES)
     def on_zones(self, msg):
-        """central_control's zone table (the first valid one): its planning time, zone count."""
+        """
+        Keep central_control's zone table (the first valid one): planning time, zone count.
+
+        The node says it is ready only once it has a table, with that table's checksum:
+        the world starts only if it is central_control's. A node holding a foreign
+        writer's table (``k`` = 1, say) would reject every log entry naming a higher
+        zone, and a replay would never fill that gap.
+        """
+        first = self.zones is None
         self.zones = check_zones_message(self.diag, msg, self.map, self.zones)
-        if self.zones is not None:
+        if self.zones is not None and first:
             self.planning_s = float(self.zones['planning_s'])
             self.reader.zone_k = self.zones['zoning'].k
+            self.latched.publish(self.ready_pub, String(data=rp.encode(
+                'ready', node='metrics', checksum=self.zones['checksum'])))
 
     @guarded(rp.TOPIC_LOG)
     def on_log(self, msg):

@@ -13,15 +13,17 @@ class StartGate:
     Decides when the world may start the mission; non-blocking.
 
     It reads the latched ``/booby/ready`` (every UAV with the zone checksum it built,
-    central_control, metrics) and ``/booby/zones``; :meth:`poll` says *start* once
-    all are in, every turn topic and the log have their readers and the verdicts a
-    writer, and ``start_delay`` s passed (observers discover the publishers); it
-    says why not once ``start_timeout`` s passed without that.
+    central_control, metrics with that of the zone table it holds) and
+    ``/booby/zones``; :meth:`poll` says *start* once all are in, every turn topic and
+    the log have their readers and the verdicts a writer, and ``start_delay`` s passed
+    (observers discover the publishers); it says why not once ``start_timeout`` s
+    passed without that.
 
-    Anyone on the domain can publish a ``ready``: a UAV counts as ready when one of
-    the ready payloads heard for it carries central_control's checksum. One with
-    another checksum is suspect (forged, or a UAV that built other zones): it is
-    rejected and waited out, and named if the start times out.
+    Anyone on the domain can publish a ``ready``: a UAV (or the metrics node, which
+    says which zone table it holds) counts as ready when one of the ready payloads
+    heard for it carries central_control's checksum. One with another checksum is
+    suspect (forged, or a node that holds other zones): it is rejected and waited out,
+    and named if the start times out.
 
     :param node: the world node (it has ``diag``, ``map``, ``names``, ``fanout``,
         ``verdict_sub``).
@@ -63,7 +65,7 @@ class StartGate:
         name = data.get('uav') or data['node']
         if name in self.ready and self.zones is not None and (
                 self.ready[name].get('checksum') == self.zones['checksum']):
-            if data.get('checksum') != self.zones['checksum'] and data['node'] == 'uav':
+            if data.get('checksum') != self.zones['checksum'] and name in self._expected():
                 self._suspect(name, data)
             return          # a ready that matches counts: a later one cannot undo it
         self.ready[name] = data
@@ -87,11 +89,13 @@ class StartGate:
             self.diag.reject('invalid', f'ready for {name} with zone checksum '
                              f'{data.get("checksum")!r:.24}, not that of central_control')
 
+    def _expected(self):
+        """Return the names whose ready must carry central_control's zone checksum."""
+        return self.node.names + ['metrics'] * bool(self.expect_metrics)
+
     def _all_in(self):
-        names = self.node.names
+        names = self._expected()
         if self.zones is None or any(name not in self.ready for name in names):
-            return False
-        if self.expect_metrics and 'metrics' not in self.ready:
             return False
         for n in names:
             if self.ready[n].get('checksum') != self.zones['checksum']:
@@ -114,7 +118,7 @@ class StartGate:
             missing = [n for n in self.node.names + ['metrics'] if n not in self.ready]
             if self.zones is not None:
                 missing += [f'{n} (its ready has another zone checksum than central_control'
-                            ': forged, or it built other zones)' for n in self.node.names
+                            ': forged, or it built other zones)' for n in self._expected()
                             if n in self.ready and n in self.suspect
                             and self.ready[n].get('checksum') != self.zones['checksum']]
             return (f'not every node became ready within {self.start_timeout:g} s (missing: '
