@@ -11,8 +11,10 @@ Crazyswarm2's names). Every payload carries ``v`` (:data:`VERSION`) and ``type``
 This module is import-light: rclpy is imported only by :func:`qos`.
 """
 
+import functools
 import hashlib
 import json
+import os
 
 import numpy as np
 
@@ -391,10 +393,13 @@ def assignment_checksum(assignment):
 
 def zoning_from_labels(pipe_map, labels):
     """Return the core Zoning of published zone ``labels``; ProtocolError if they are invalid."""
-    if not isinstance(labels, (list, np.ndarray)) or not all(
+    if isinstance(labels, list) and all(type(v) is int for v in labels):   # decoded JSON
+        if labels and not -2 ** 31 <= min(labels) <= max(labels) < 2 ** 31:
+            raise ProtocolError('zone label out of range (a zone id is below the cell count)')
+    elif not isinstance(labels, (list, np.ndarray)) or not all(
             isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in labels):
         raise ProtocolError('zone labels must be a list of integers')
-    if not all(-2 ** 31 <= int(v) < 2 ** 31 for v in labels):
+    elif not all(-2 ** 31 <= int(v) < 2 ** 31 for v in labels):
         raise ProtocolError('zone label out of range (a zone id is below the cell count)')
     try:
         return _zoning_from_labels(pipe_map, np.asarray(labels, dtype=np.int64))
@@ -468,26 +473,36 @@ def load_fleet(path, n_uavs=None):
 
     Robots with ``enabled: false`` are skipped; with ``n_uavs`` the first n are returned.
     Raises ConfigError for a missing/invalid file or too few robots (blocks on file I/O).
+    The file is parsed once per process while it is unchanged (a process hosting eight
+    UAVs of 64 read it eight times, 0.15 s each with PyYAML's pure-Python parser).
     """
-    import yaml
-
     from .core.errors import ConfigError
     try:
-        with open(path, encoding='utf-8') as f:
-            doc = yaml.safe_load(f) or {}
+        stat = os.stat(path)
+        names = _fleet_names(path, stat.st_mtime_ns, stat.st_size)
     except OSError as exc:
         raise ConfigError(f'cannot read fleet file {path}: {exc.strerror}') from None
-    robots = doc.get('robots') if isinstance(doc, dict) else None
-    if not isinstance(robots, dict) or not robots:
+    if names is None:
         raise ConfigError(f'fleet file {path} needs a non-empty robots: mapping')
-    names = [str(name) for name, spec in robots.items()
-             if not isinstance(spec, dict) or spec.get('enabled', True)]
     if n_uavs is not None:
         if n_uavs > len(names):
             raise ConfigError(f'fleet file {path} lists {len(names)} enabled robots, '
                               f'{n_uavs} UAVs requested')
         names = names[:n_uavs]
-    return names
+    return list(names)
+
+
+@functools.lru_cache(maxsize=8)
+def _fleet_names(path, mtime_ns, size):
+    """Return the enabled robots of fleet file ``path`` (a tuple), None without robots."""
+    import yaml
+    with open(path, encoding='utf-8') as f:
+        doc = yaml.load(f, Loader=getattr(yaml, 'CSafeLoader', yaml.SafeLoader)) or {}
+    robots = doc.get('robots') if isinstance(doc, dict) else None
+    if not isinstance(robots, dict) or not robots:
+        return None
+    return tuple(str(name) for name, spec in robots.items()
+                 if not isinstance(spec, dict) or spec.get('enabled', True))
 
 
 #: history depth of a reader of a latched topic with one owner (zones, roles): a burst
