@@ -165,9 +165,9 @@ def main(argv=None):
                       'start: ' + ', '.join(f'{k} {v:.1f}' for k, v in
                                             sorted(r['cpu_s_by_role'].items()))
                       + f' = {100 * r["cpu_utilisation"]:.0f} % of the cores', flush=True)
-    if args.json:
-        with open(args.json, 'w', encoding='utf-8') as f:
-            json.dump(rows, f, indent=1)
+                if args.json:       # after every run: a later failure keeps the rows so far
+                    with open(args.json, 'w', encoding='utf-8') as f:
+                        json.dump(rows, f, indent=1)
     return 0
 
 

@@ -2,6 +2,8 @@
 
 import dataclasses
 from dataclasses import dataclass
+import functools
+import os
 from types import SimpleNamespace
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
@@ -142,7 +144,19 @@ def load_mission_map(config):
     Load the PipeMap of ``config.map`` (blocks on file I/O).
 
     Without the occupancy-map warning (``mission`` gives it before the nodes start, and
-    a uav process does without scipy); an origin yaw is still warned of.
+    a uav process does without scipy); an origin yaw is still warned of. The nodes of one
+    process share one PipeMap while its YAML is unchanged (a group process loaded it once
+    per UAV).
     """
+    path = resolve_path(config.map)
+    try:
+        stat = os.stat(path)
+    except OSError:
+        stat = None     # load_map reports it
+    return _load_map(path, stat and stat.st_mtime_ns, stat and stat.st_size)
+
+
+@functools.lru_cache(maxsize=4)
+def _load_map(path, mtime_ns, size):
     from ..core.map_io import load_map
-    return load_map(resolve_path(config.map), lint=False)
+    return load_map(path, lint=False)
