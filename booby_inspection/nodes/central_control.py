@@ -56,14 +56,23 @@ class CentralControlNode(Node):
         self.n = int(self.config.uavs)
         self.names = list(uav_names) if uav_names else declare_fleet(self, self.n)
         self.diag = Diagnostics(self, 'central_control')
+        cfg = self.config
+        t0 = time.perf_counter()
+        self.zoning = make_zones(self.map, cfg.zones_k, cfg.seed, cfg.zones_n_init,
+                                 cfg.zones_k_max)
+        self.assignment = initial_assignment(self.zoning, self.n, cfg.seed)
+        self.planning_s = time.perf_counter() - t0
+        self.replica = MissionReplica(self.map, cfg, self.n, uav_names=self.names,
+                                      zoning=self.zoning, assignment=self.assignment)
+        self.board = self.replica.board
+        self.reader = LogReader(self.diag, self.n, self.map.n_cells, self.zoning.k,
+                                name='central_control')
         self.roles_version = 0
         self.claims = {}             # turn seq -> (uav, ops, payload) awaiting judgement
         self.finished = False
         self.exit_code = 0
         self.claims_judged = 0
 
-        # every endpoint first: DDS matches them with the others' while the zoning runs,
-        # so the zone table reaches the UAVs as soon as it is published
         latched = rp.qos('latched')
         self.map_pub = self.create_publisher(type(grid_message(self.map, [0])),
                                              rp.TOPIC_ZONE_MAP, latched)
@@ -81,18 +90,7 @@ class CentralControlNode(Node):
             self.create_subscription(String, rp.claim_topic(name),
                                      lambda msg, u=u: self.on_decision(msg, u),
                                      rp.qos('ordered'))
-        cfg = self.config
-        t0 = time.perf_counter()
-        self.zoning = make_zones(self.map, cfg.zones_k, cfg.seed, cfg.zones_n_init,
-                                 cfg.zones_k_max)
-        self.assignment = initial_assignment(self.zoning, self.n, cfg.seed)
-        self.planning_s = time.perf_counter() - t0
         self.publish_zones()
-        self.replica = MissionReplica(self.map, cfg, self.n, uav_names=self.names,
-                                      zoning=self.zoning, assignment=self.assignment)
-        self.board = self.replica.board
-        self.reader = LogReader(self.diag, self.n, self.map.n_cells, self.zoning.k,
-                                name='central_control')
         self.publish_roles()
         self.latched.publish(self.ready_pub, String(data=rp.encode('ready',
                                                                    node='central_control')))
