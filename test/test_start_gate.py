@@ -26,10 +26,10 @@ class Linked:
 
 
 class StandInNode:
-    """What StartGate reads of the world node: names, map, diag, its links, a logger."""
+    """What StartGate reads of the world node: names, map, planner, diag, links, a logger."""
 
     def __init__(self, pipe_map):
-        self.names, self.map = list(NAMES), pipe_map
+        self.names, self.map, self.planner = list(NAMES), pipe_map, 'booby'
         self.fanout = SimpleNamespace(turn_pubs=[Linked() for _ in NAMES], log_pub=Linked())
         self.verdict_sub = Linked()
         self.lines = []

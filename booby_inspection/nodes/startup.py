@@ -19,11 +19,13 @@ class StartGate:
     (observers discover the publishers); it says why not once ``start_timeout`` s
     passed without that.
 
-    Anyone on the domain can publish a ``ready``: a UAV (or the metrics node, which
-    says which zone table it holds) counts as ready when one of the ready payloads
-    heard for it carries central_control's checksum. One with another checksum is
-    suspect (forged, or a node that holds other zones): it is rejected and waited out,
-    and named if the start times out.
+    Anyone on the domain can publish a ``ready``: a UAV counts as ready when one of
+    the ready payloads heard for it carries central_control's checksum (and, with a
+    plan, minmax, the plan's checksum the zone table names as ``plan``), the metrics
+    node when its ready carries the checksum of the zone table it holds. One with
+    another checksum is suspect (forged, or a node that holds other zones): it is
+    rejected and waited out, and named if the start times out. A zone table of
+    another planner than the world's is refused.
 
     :param node: the world node (it has ``diag``, ``map``, ``names``, ``fanout``,
         ``verdict_sub``).
@@ -63,9 +65,8 @@ class StartGate:
             self.diag.reject('unknown_uav', f'ready from unknown UAV {data.get("uav")!r:.40}')
             return
         name = data.get('uav') or data['node']
-        if name in self.ready and self.zones is not None and (
-                self.ready[name].get('checksum') == self.zones['checksum']):
-            if data.get('checksum') != self.zones['checksum'] and name in self._expected():
+        if name in self.ready and self.zones is not None and self.matches(self.ready[name]):
+            if not self.matches(data) and name in self._expected():
                 self._suspect(name, data)
             return          # a ready that matches counts: a later one cannot undo it
         self.ready[name] = data
@@ -73,7 +74,25 @@ class StartGate:
     @guarded(rp.TOPIC_ZONES)
     def on_zones(self, msg):
         """Keep central_control's zone table (latched); the first valid one counts."""
-        self.zones = check_zones_message(self.diag, msg, self.node.map, self.zones)
+        zones = check_zones_message(self.diag, msg, self.node.map, self.zones)
+        if zones is not None and self.zones is None and \
+                zones.get('planner', 'booby') != self.node.planner:
+            self.diag.reject('invalid', f'{rp.TOPIC_ZONES}: a zone table of planner '
+                             f'{zones.get("planner")!r:.20}, this world flies '
+                             f'{self.node.planner}')
+            return
+        self.zones = zones
+
+    def matches(self, ready):
+        """Whether a ``ready`` names central_control's zones (a UAV's: and its plan)."""
+        if ready.get('node') == 'metrics':
+            return ready.get('checksum') == self.zones['checksum']
+        return (ready.get('checksum') == self.zones['checksum']
+                and ready.get('plan') == self.zones.get('plan_checksum'))
+
+    def _expected(self):
+        """Return the names whose ready must match central_control's zones."""
+        return self.node.names + ['metrics'] * bool(self.expect_metrics)
 
     def links_up(self):
         """Whether every UAV reads its turn topic, the log has its readers, verdicts a writer."""
@@ -89,18 +108,14 @@ class StartGate:
             self.diag.reject('invalid', f'ready for {name} with zone checksum '
                              f'{data.get("checksum")!r:.24}, not that of central_control')
 
-    def _expected(self):
-        """Return the names whose ready must carry central_control's zone checksum."""
-        return self.node.names + ['metrics'] * bool(self.expect_metrics)
-
     def _all_in(self):
         names = self._expected()
         if self.zones is None or any(name not in self.ready for name in names):
             return False
         for n in names:
-            if self.ready[n].get('checksum') != self.zones['checksum']:
+            if not self.matches(self.ready[n]):
                 self._suspect(n, self.ready[n])
-        if any(self.ready[n].get('checksum') != self.zones['checksum'] for n in names):
+        if any(not self.matches(self.ready[n]) for n in names):
             return False    # waited out: the real one may come (nodes publish it again)
         return self.links_up()
 
@@ -120,7 +135,7 @@ class StartGate:
                 missing += [f'{n} (its ready has another zone checksum than central_control'
                             ': forged, or it built other zones)' for n in self._expected()
                             if n in self.ready and n in self.suspect
-                            and self.ready[n].get('checksum') != self.zones['checksum']]
+                            and not self.matches(self.ready[n])]
             return (f'not every node became ready within {self.start_timeout:g} s (missing: '
                     f'{", ".join(missing) or "zones/subscriptions"})')
         return False
