@@ -13,15 +13,17 @@ class StartGate:
     Decides when the world may start the mission; non-blocking.
 
     It reads the latched ``/booby/ready`` (every UAV with the zone checksum it built,
-    central_control, metrics) and ``/booby/zones``; :meth:`poll` says *start* once
-    all are in, every turn topic and the log have their readers and the verdicts a
-    writer, and ``start_delay`` s passed (observers discover the publishers); it
-    says why not once ``start_timeout`` s passed without that.
+    central_control, metrics with that of the zone table it holds) and
+    ``/booby/zones``; :meth:`poll` says *start* once all are in, every turn topic and
+    the log have their readers and the verdicts a writer, and ``start_delay`` s passed
+    (observers discover the publishers); it says why not once ``start_timeout`` s
+    passed without that.
 
     Anyone on the domain can publish a ``ready``: a UAV counts as ready when one of
     the ready payloads heard for it carries central_control's checksum (and, with a
-    plan, minmax, the plan's checksum the zone table names as ``plan``). One with
-    another checksum is suspect (forged, or a UAV that built other zones): it is
+    plan, minmax, the plan's checksum the zone table names as ``plan``), the metrics
+    node when its ready carries the checksum of the zone table it holds. One with
+    another checksum is suspect (forged, or a node that holds other zones): it is
     rejected and waited out, and named if the start times out. A zone table of
     another planner than the world's is refused.
 
@@ -64,7 +66,7 @@ class StartGate:
             return
         name = data.get('uav') or data['node']
         if name in self.ready and self.zones is not None and self.matches(self.ready[name]):
-            if not self.matches(data) and data['node'] == 'uav':
+            if not self.matches(data) and name in self._expected():
                 self._suspect(name, data)
             return          # a ready that matches counts: a later one cannot undo it
         self.ready[name] = data
@@ -82,9 +84,15 @@ class StartGate:
         self.zones = zones
 
     def matches(self, ready):
-        """Whether a UAV's ``ready`` payload names central_control's zones (and plan)."""
+        """Whether a ``ready`` names central_control's zones (a UAV's: and its plan)."""
+        if ready.get('node') == 'metrics':
+            return ready.get('checksum') == self.zones['checksum']
         return (ready.get('checksum') == self.zones['checksum']
                 and ready.get('plan') == self.zones.get('plan_checksum'))
+
+    def _expected(self):
+        """Return the names whose ready must match central_control's zones."""
+        return self.node.names + ['metrics'] * bool(self.expect_metrics)
 
     def links_up(self):
         """Whether every UAV reads its turn topic, the log has its readers, verdicts a writer."""
@@ -101,10 +109,8 @@ class StartGate:
                              f'{data.get("checksum")!r:.24}, not that of central_control')
 
     def _all_in(self):
-        names = self.node.names
+        names = self._expected()
         if self.zones is None or any(name not in self.ready for name in names):
-            return False
-        if self.expect_metrics and 'metrics' not in self.ready:
             return False
         for n in names:
             if not self.matches(self.ready[n]):
@@ -127,7 +133,7 @@ class StartGate:
             missing = [n for n in self.node.names + ['metrics'] if n not in self.ready]
             if self.zones is not None:
                 missing += [f'{n} (its ready has another zone checksum than central_control'
-                            ': forged, or it built other zones)' for n in self.node.names
+                            ': forged, or it built other zones)' for n in self._expected()
                             if n in self.ready and n in self.suspect
                             and not self.matches(self.ready[n])]
             return (f'not every node became ready within {self.start_timeout:g} s (missing: '
