@@ -260,7 +260,7 @@ def test_uav_rejects_bad_log_input(ros_context):
             {'seq': 0, 'kind': 'turn', 'uav': 1, 't': 0.0, 'arrival': None}])), 0)
         uav.log.on_turn(String(data=rp.encode('log', entries=[
             {'seq': 0, 'kind': 'turn', 'uav': 1, 't': 0.0, 'arrival': None}])), 0)
-        assert uav.diag.counts['duplicate'] == 1 and uav.reader.next_seq == 1
+        assert uav.diag.counts['duplicate'] == 1 and uav.log.reader.next_seq == 1
         assert not uav.finished
         with pytest.raises(Exception, match='not among'):
             UavNode(uav_name='cf9', config=cfg, pipe_map=pipe_map, uav_names=names,

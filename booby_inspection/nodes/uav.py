@@ -168,11 +168,6 @@ class UavNode(Node):
                                                     log=self.log.name)))
 
     @property
-    def reader(self):
-        """Return the process's LogReader."""
-        return self.log.reader
-
-    @property
     def zones(self):
         """Return central_control's zone table as the process keeps it (None before)."""
         return self.log.zones
