@@ -18,6 +18,7 @@ import os
 
 import numpy as np
 
+from .core.planners.booby_board import claims_zone  # noqa: F401 - part of the protocol
 from .core.zoning import zoning_from_labels as _zoning_from_labels
 
 try:    # 3-5x faster JSON where installed (pip installs it); the standard library otherwise
@@ -316,6 +317,12 @@ def check_entry(entry, n_uavs, n_cells, k):
             check_flight(item[1], n_cells)
         return entry
     uav = _uav(entry.get('uav'), n_uavs)
+    if kind == 'turn' and entry.get('then') is not None:
+        then = entry['then']
+        if not isinstance(then, list) or len(then) >= n_uavs:
+            raise ProtocolError('then must be a list of other UAVs')
+        for u in then:
+            _uav(u, n_uavs, 'then uav')
     if kind == 'lost':
         _num(entry.get('lost_at'), 'lost_at')
         _num(entry.get('unflown'), 'unflown')
@@ -464,11 +471,6 @@ def check_plan(data, n_uavs, n_cells):
         return check(data, n_uavs, n_cells)
     except PlanError as exc:
         raise ProtocolError(str(exc)) from None
-
-
-def claims_zone(ops):
-    """Whether decision ``ops`` claim a zone as primary (central control must judge them)."""
-    return any(op[0] == 'role' and op[2] == 'primary' for op in ops)
 
 
 def check_assignment(assignment, names, k):

@@ -211,6 +211,26 @@ class MissionEngine:
                 best = (t, u)
         return -1 if best is None else best[1]
 
+    def asked_next(self, same: Callable[[int], bool], limit: int = 256) -> List[int]:
+        """
+        Return the waiting UAVs whose turns follow the open one, whatever it decides.
+
+        The run of the queue's "ask every waiting UAV" items right after the open turn,
+        as long as ``same(uav)`` holds (at most ``limit``): each is asked in this order,
+        one turn after the other, if the open turn's UAV answers anything but LOST (a
+        decision changes only its own UAV's waiting). Empty when what follows depends on
+        the open decision (after an arrival the sweep of the waiting UAVs is still to
+        come). Non-blocking; O(length of the run).
+        """
+        out: List[int] = []
+        for kind, u in self._queue:
+            if kind == _WAITING and u not in self.waiting:
+                continue                # step() skips it
+            if kind != _WAITING or u == self._turn or not same(u) or len(out) >= limit:
+                break
+            out.append(u)
+        return out
+
     # -- stepping ------------------------------------------------------------
     def step(self, horizon: float = math.inf) -> Step:
         """

@@ -15,8 +15,8 @@ from typing import Any, Dict, List, Sequence, Tuple
 from .journal import JournalError
 from .mission_log import MissionLog
 
-#: entry fields that depend on the wall clock, not on the mission
-WALL_FIELDS = ('wall_s', 'epoch')
+#: entry fields that depend on the wall clock or the driver's processes, not on the mission
+WALL_FIELDS = ('wall_s', 'epoch', 'then')
 
 
 def loss_record(mission: MissionLog, uav: int) -> Dict[str, Any]:

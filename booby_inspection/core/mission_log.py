@@ -8,7 +8,11 @@ same state. Entries are plain JSON-ready dicts:
 
 - ``turn``: UAV ``uav`` must decide at ``t`` (s); ``arrival`` is its own inspection
   just before (``{uav, cell, defect}``) or null; in real time ``epoch`` is the wall clock
-  of ``t`` (s).
+  of ``t`` (s). ``then`` (absent: none) lists the waiting UAVs of the same group (the
+  driver's: its uav process) whose turns come right after this one, in order, whatever
+  this UAV decides (:meth:`~.engine.MissionEngine.asked_next`): their turns will be
+  ``seq + 2``, ``seq + 4``... if each is answered, so their process may answer them with
+  this one (:mod:`.ahead`). It describes the driver's delivery, not the mission.
 - ``decision``: the accepted answer of UAV ``uav`` to its ``turn`` (seq): ``target``
   (a cell, -1 WAIT, -2 FINISH), its board ``ops``, its ``status`` [role, zone] (null
   for a planner without roles, minmax), its own decision time ``decide_s`` (s),
@@ -27,7 +31,7 @@ nodes) and writes these entries.
 """
 
 import math
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Callable, Dict, List, Optional, Sequence
 
 from .engine import Arrival, LossDetected, MissionEngine, MissionOver, Step, Turn
 from .flights import Leg
@@ -123,14 +127,18 @@ class MissionLog:
     :param roles: the planner reports (role, zone) statuses (booby): a UAV the fleet
         learns is lost is then recorded as LOST_STATUS; without (minmax) as None, as
         the in-process run records it.
+    :param group: callable(uav) -> the group (uav process) of a UAV, or None: turn
+        entries then name the group's UAVs asked next (``then``); None: never.
     :ivar entries: every entry so far, ``entries[seq]``.
     :ivar status: each UAV's last reported (role, zone), or None.
 
     """
 
-    def __init__(self, engine: MissionEngine, roles: bool = True):
+    def __init__(self, engine: MissionEngine, roles: bool = True,
+                 group: Optional[Callable[[int], Any]] = None):
         self.engine = engine
         self.roles = bool(roles)
+        self.group = group
         self.epoch = None       # real time: the wall clock of t = 0 (s); turns then carry it
         self.elapsed = None     # callable: wall s since the start (the end entry carries it)
         self.entries: List[Entry] = []
@@ -161,6 +169,9 @@ class MissionLog:
                 entry = turn_entry(step.uav, engine.names[step.uav], step.time, step.arrival)
                 if self.epoch is not None:
                     entry['epoch'] = self.epoch + step.time     # for wall-clock stamps
+                then = self._then(step)
+                if then:
+                    entry['then'] = then
                 seq = self._append(entry)['seq']
                 self.open_turn = (seq, step.uav)
             elif isinstance(step, MissionOver) and (
@@ -173,6 +184,14 @@ class MissionLog:
                     entry['wall_s'] = float(self.elapsed())   # the driver's whole mission
                 self._append(entry)
             return step
+
+    def _then(self, step):
+        if self.group is None or step.arrival is not None:
+            return None
+        key = self.group(step.uav)
+        if key is None:
+            return None
+        return self.engine.asked_next(lambda u: self.group(u) == key)
 
     def flight(self, leg: Optional[Leg]) -> Optional[dict]:
         """Return the ``flight`` field of ``leg`` (see :func:`leg_dict`)."""

@@ -21,6 +21,7 @@ from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .ahead import AheadAnswers
 from .energy import EnergyModel
 from .mission_log import Entry, leg_from_dict, LOST_STATUS
 from .plan_team import PlanTeam
@@ -133,6 +134,7 @@ class MissionReplica:
         self._open = {}                 # decider -> (turn seq, board log mark, wall t0)
         self._decided = {}              # decider -> (turn seq, target, swap) not yet in the log
         self._checkpoint = {}           # decider -> its board before its open turn (several)
+        self.ahead = AheadAnswers(self)  # turns of its deciders answered ahead (booby)
 
     @property
     def board(self):
@@ -161,12 +163,14 @@ class MissionReplica:
         kind = entry['kind']
         if 't' in entry:
             self.clock = float(entry['t'])
-        self._undo_point(kind, entry.get('uav'))
+        answered = self.ahead.follow(entry)     # a foreseen turn keeps its answer
+        if not answered:
+            self._undo_point(kind, entry.get('uav'))
         if kind == 'turn':      # the turn is known even if its arrival cannot be applied
             uav = int(entry['uav'])
             self.last_turn = (int(entry['seq']), uav)
             self.turn_time = float(entry['t'])
-            if uav in self.deciders:
+            if uav in self.deciders and not answered:
                 self._open[uav] = (int(entry['seq']), len(self.board.log) if self.board else 0,
                                    time.perf_counter())
         arrival = entry.get('arrival')
@@ -231,6 +235,20 @@ class MissionReplica:
         self._decided[uav] = (turn, target, swap)
         return Decision(uav, turn, target, ops, self.team.status(uav),
                         time.perf_counter() - t0, swap)
+
+    def answer_ahead(self, mates: Sequence[int], after: int) -> List[Decision]:
+        """
+        Answer the turns the world will open next for deciders ``mates`` (:mod:`.ahead`).
+
+        :param mates: a prefix of the ``then`` of turn entry ``after``, just answered WAIT.
+        :returns: their Decisions (WAITs), in order; they count as taken at their turns.
+        :raises ReplicaError: if an agent cannot decide on this replica (it has diverged).
+        """
+        return self.ahead.answer(mates, after)
+
+    def answered(self, uav: int, turn: int) -> bool:
+        """Whether decider ``uav``'s turn ``turn`` is answered here, not yet in the log."""
+        return self._decided.get(uav, (None,))[0] == turn
 
     def status(self, uav: int) -> Tuple[str, int]:
         """Return ``uav``'s (role, zone) as its agent here knows it (NO_ROLES: no roles)."""

@@ -33,7 +33,7 @@ UAV index), so one agent's choices do not depend on the order other agents ran
 in, and a ROS node running one agent reproduces the in-process mission.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -408,6 +408,17 @@ class BoobyTeam:
     def decide(self, uav: int) -> int:
         """Return ``uav``'s next target cell, WAIT or FINISH (it must decide here)."""
         return self.agents[uav].decide()
+
+    def agent_state(self, uav: int) -> tuple:
+        """Return what :meth:`set_agent_state` needs to undo ``uav``'s decisions since."""
+        agent = self.agents[uav]
+        return replace(agent.st, ars=list(agent.st.ars)), agent.rng.bit_generator.state
+
+    def set_agent_state(self, uav: int, state: tuple) -> None:
+        """Put ``uav``'s agent back as :meth:`agent_state` found it (its board is not touched)."""
+        agent = self.agents[uav]
+        agent.st, agent.rng.bit_generator.state = replace(state[0], ars=list(state[0].ars)), \
+            state[1]
 
     def uav_lost(self, uav: int) -> None:
         """

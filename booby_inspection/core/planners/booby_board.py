@@ -17,6 +17,11 @@ from typing import List, Sequence
 import numpy as np
 
 
+def claims_zone(ops: Sequence[Sequence]) -> bool:
+    """Whether a decision's board ``ops`` claim a zone as primary (central control judges them)."""
+    return any(op[0] == 'role' and op[2] == 'primary' for op in ops)
+
+
 @dataclass
 class Request:
     """A join (``kind='join'``) or temporary (``kind='temp'``) request of a primary."""
