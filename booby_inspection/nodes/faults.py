@@ -156,13 +156,18 @@ class TurnFaults:
                     'on), hung software that the world must find by its turn_timeout '
                     '(0 = never)', lo=0))
 
+    @property
+    def active(self):
+        """Whether a hook is set."""
+        return bool(self.exit_at or self.hang_at)
+
     def wrap(self, node, answer):
         """
         Return ``answer(entry)`` (the node's turn handler) with the hooks around it.
 
         ``node`` has ``go_silent(code, why)`` and a logger.
         """
-        if not self.exit_at and not self.hang_at:
+        if not self.active:
             return answer
 
         def hooked(entry):

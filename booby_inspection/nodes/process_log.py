@@ -25,6 +25,7 @@ Not covered: a member that hangs *inside* its agent's decision (it holds the sha
 replica's lock) stalls the process's log, and with it the other UAVs of the process.
 """
 
+from itertools import takewhile
 import threading
 
 from std_msgs.msg import String
@@ -33,6 +34,7 @@ from .diagnostics import check_plan_message, check_zones_message, guarded
 from .log_reader import LogReader
 from .runtime import steady_clock
 from .. import ros_protocol as rp
+from ..core.policy import WAIT
 from ..core.replica import MissionReplica, ReplicaError
 
 MAX_GAP = 100000    # log entries the reader buffers ahead of a gap (further ones: refused)
@@ -79,6 +81,9 @@ class ProcessLog:
         self.roles = None
         self.plan = None                # central_control's plan (minmax), if the zones name one
         self.waiting = None             # (uav, seq): a member's turn the applying waits for
+        self.then = []                  # the UAVs its turn entry says are asked next
+        self.given = {}                 # member -> its Decision answered ahead (turn to come)
+        self.ready = {}                 # member -> that Decision, its turn entry applied
         self.failed = None
         self.map = self.config = self.names = None
         self.resume = Wake(host, self.pump)
@@ -252,25 +257,47 @@ class ProcessLog:
                     entry['seq'] == 0:
                 member.post(('entry', entry))
         if kind == 'turn' and uav in self.members:
-            self.waiting = (uav, entry['seq'])
+            given = self.given.pop(uav, None)
+            if given is not None and given.turn == entry['seq'] and \
+                    self.replica.answered(uav, given.turn):
+                self.ready[uav] = given     # answered ahead: the applying goes on
+            else:
+                self.waiting = (uav, entry['seq'])
+                self.then = entry.get('then') or []
         return True
 
     def decide(self, uav, seq):
         """
         Member thread: answer ``uav``'s turn ``seq`` on the replica; None if it is no longer open.
 
+        :returns: (its Decision, the Decisions of the mates answered ahead with it, whether
+            the Decision was itself answered ahead: it went out with a mate's), or None.
+            Mates are answered ahead (:mod:`~booby_inspection.core.ahead`) when the
+            turn entry names them in ``then`` and ``uav`` answers a plain WAIT.
         Blocks while the host applies an entry; the applying goes on after it.
         :raises ReplicaError: if the replica cannot decide (it has diverged).
         """
         try:
             with self.lock:
-                if self.waiting != (uav, seq) or self.failed is not None:
+                if self.failed is not None:
+                    return None
+                ready = self.ready.pop(uav, None)
+                if ready is not None and ready.turn == seq:
+                    return ready, [], True
+                if self.waiting != (uav, seq):
                     return None
                 decision = self.replica.decide(uav)
                 self.waiting = None
+                ahead = []
+                if decision.target == WAIT and not rp.claims_zone(decision.ops):
+                    mates = list(takewhile(lambda m: m in self.members and
+                                           self.members[m].answers_ahead, self.then))
+                    ahead = self.replica.answer_ahead(mates, seq) if mates else []
+                    for d in ahead:
+                        self.given[d.uav] = d
         finally:
             self.resume()
-        return decision
+        return decision, ahead, False
 
     def fail(self, why):
         """End every member (status 1): the replica diverged (``why``)."""

@@ -102,7 +102,10 @@ class UavNode(Node):
         self.p = p = declare_params(self, PARAMS)
         self.altitude = p.altitude
         faults = declare_faults(self)
-        self.answer_turn = TurnFaults.declare(self).wrap(self, self.answer_turn)
+        turn_faults = TurnFaults.declare(self)
+        self.answer_turn = turn_faults.wrap(self, self.answer_turn)
+        # a UAV whose TEST ONLY turn hooks count its turns answers every one itself
+        self.answers_ahead = not turn_faults.active
         self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
         self.n = int(self.config.uavs)
         self.names = list(uav_names) if uav_names else declare_fleet(self, self.n)
@@ -261,18 +264,23 @@ class UavNode(Node):
     def answer_turn(self, entry):
         """Answer this UAV's turn: its agent decides on the replica; publish the decision."""
         try:
-            decision = self.log.decide(self.me, entry['seq'])
+            answer = self.log.decide(self.me, entry['seq'])
         except ReplicaError as exc:
             self.log.fail(f'turn {entry["seq"]} cannot be answered: {exc}')
             return
-        if decision is None:
+        if answer is None:
             return          # the world gave up on this turn meanwhile
-        msg = String(data=rp.encode('decision', uav=self.name, **decision.fields()))
-        self.decision_pub.publish(msg)
+        decision, ahead, given = answer
+        fields = decision.fields()
+        if ahead:           # the mates asked next, answered with this turn (one message)
+            fields['ahead'] = [dict(d.fields(), uav=self.names[d.uav]) for d in ahead]
+        msg = String(data=rp.encode('decision', uav=self.name, **fields))
         sent = [(self.decision_pub, msg)]
         if rp.claims_zone(decision.ops):
-            self.claim_pub.publish(msg)    # central_control arbitrates zone claims
-            sent.append((self.claim_pub, msg))
+            sent.append((self.claim_pub, msg))     # central_control arbitrates zone claims
+        if not given:       # (answered ahead: it went out with a mate's; sent if asked again)
+            for pub, out in sent:
+                pub.publish(out)
         self.sent = (decision.turn, sent)
         self.n_decisions += 1
         arrival = entry.get('arrival')

@@ -120,7 +120,10 @@ class WorldNode(Node):
         self.engine = MissionEngine(self.map, self.config.depot, self.defect_cells, self.config,
                                     n_uavs=self.n, uav_names=self.names, flights=flights,
                                     loss_source=self.loss_source)
-        self.mission = MissionLog(self.engine, roles=self.roles)
+        # turn entries name the UAVs of the same uav process asked next (their heartbeats
+        # say which): that process may answer them with the open turn (core/ahead.py)
+        self.mission = MissionLog(self.engine, roles=self.roles,
+                                  group=self.fanout.process.__getitem__)
         self.journal = WorldJournal(self, p.journal, p.resume, p.journal_fsync_period)
 
         self.display = WorldDisplay(self, self.names, self.defect_cells.size, p.clock_period,
@@ -136,6 +139,7 @@ class WorldNode(Node):
         self.candidate = None        # a zone claim awaiting central_control's verdict
         self.t_waiting = 0.0         # wall s spent waiting for the UAVs' answers
         self.n_turns = 0
+        self.n_ahead = 0             # of them, answered ahead (core/ahead.py)
         self.result = None
         self.error = None
         self.finished = False
@@ -251,7 +255,8 @@ class WorldNode(Node):
         self.display.coverage(self.engine.world)
         if self.mission.open_turn is not None:
             seq, uav = self.mission.open_turn
-            self._open_turn(Turn(uav, self.engine.clock))
+            if self._open_turn(Turn(uav, self.engine.clock)):
+                self.advance()
         elif self.mission.over:
             self._end(self.engine.over)
         else:
@@ -270,8 +275,12 @@ class WorldNode(Node):
     # -- the mission ---------------------------------------------------------
     def advance(self):
         """Step the engine until a UAV must decide (its turn goes out), a pause, or the end."""
-        if self.open is not None or self.finished or self.mission.over:
-            return
+        while self.open is None and not self.finished and not self.mission.over:
+            if not self._advance():
+                return
+
+    def _advance(self):
+        """Step once; returns whether the turn it opened was answered ahead (step again)."""
         horizon = math.inf
         if self.realtime:
             horizon = time.monotonic() - self.started   # the mission clock: s since the start
@@ -281,10 +290,10 @@ class WorldNode(Node):
             step = self.mission.advance(horizon)
         except Exception as exc:  # noqa: B902 - the engine refused: the mission cannot go on
             self._fail(f'{type(exc).__name__}: {exc}')
-            return
+            return False
         self._publish_entries()
         if isinstance(step, Turn):
-            self._open_turn(step)
+            return self._open_turn(step)
         elif isinstance(step, Idle) and not self.realtime:    # (real time: the tick polls)
             if self.p.real_time_factor > 0:
                 self._pace(step.until)
@@ -292,6 +301,7 @@ class WorldNode(Node):
                 self._fail('the engine waits for flight reports, which this world never gets')
         elif isinstance(step, MissionOver):
             self._end(step)
+        return False
 
     def _publish_entries(self):
         """Hand the entries written since the last call to the fan-out."""
@@ -310,11 +320,15 @@ class WorldNode(Node):
         self.open = (seq, step.uav, now, now + self.p.turn_timeout, now + self.p.retry_period)
         self.candidate = None
         self.display.clock(step.time)
+        answer = self.intake.take_ahead(seq, step.uav)
+        if answer is not None:      # answered with a mate's turn: no round trip
+            return self._accept(step.uav, answer, ahead=True)
         self.fanout.send_turn(step.uav)
         nxt = self.engine.upcoming(exclude=step.uav)
         if nxt >= 0 and self.liveness.reachable(nxt):
             self.fanout.send_turn(nxt)      # while it decides, the next decider catches up
         self.fanout.flush(self.liveness.reachable)
+        return False
 
     def _pace(self, until):
         """With a real_time_factor: advance again once the wall clock reaches sim ``until`` s."""
@@ -329,7 +343,12 @@ class WorldNode(Node):
         self._wake = self.create_timer(delay, wake, clock=steady_clock())
 
     def accept(self, uav, data):
-        """Take the open turn's checked decision; an engine refusal ends the mission."""
+        """Take the open turn's checked decision, then go on; an engine refusal ends it."""
+        if self._accept(uav, data):
+            self.advance()
+
+    def _accept(self, uav, data, ahead=False):
+        """Take the open turn's checked decision (``ahead``: a mate's answer ahead)."""
         seq, _, t_sent = self.open[:3]
         try:
             self.mission.decide(uav, int(data['target']), data['ops'], data['status'],
@@ -338,15 +357,18 @@ class WorldNode(Node):
             self.open = self.candidate = None
             self._fail(f'the engine refused the decision of {self.names[uav]} at turn {seq}: '
                        f'{exc}')
-            return
-        self.fanout.ack(uav, seq + 1)
+            return False
+        if not ahead:
+            self.fanout.ack(uav, seq + 1)
+            self.intake.hold_ahead(seq, data)
         self.t_waiting += time.monotonic() - t_sent
         self.n_turns += 1
+        self.n_ahead += ahead
         self.open = self.candidate = None
         self._publish_entries()
         if self.realtime:        # its robot flies now: the go_to is in this entry
             self.fanout.send_turn(uav)
-        self.advance()
+        return True
 
     def _watch_turn(self, now):
         seq, uav, _, deadline, retry_at = self.open
@@ -367,6 +389,7 @@ class WorldNode(Node):
 
     def _gone(self, uav, reason):
         """Close the open turn unanswered: its UAV is dead or hung."""
+        self.intake.ahead = {}
         self._declare_dead(uav, reason)
         self.mission.gone(uav)
         self._close_turn()
@@ -423,7 +446,8 @@ class WorldNode(Node):
         self.display.clock(over.time, force=True)
         self.display.coverage(self.engine.world)
         self.result = result
-        self.display.summary(result, self.n_turns, self.t_waiting, self.diag.rejected)
+        self.display.summary(result, self.n_turns, self.t_waiting, self.diag.rejected,
+                             self.n_ahead)
 
     def _wind_down(self, now):
         """After the end: repeat it to the readers behind, then end once metrics reported."""

@@ -88,12 +88,13 @@ class WorldDisplay:
         self.cov_pub.publish(grid_message(self.map, coverage_values(world)))
         self.marker_pub.publish(markers_message(self.map, self.found_cells))
 
-    def summary(self, result, n_turns, t_waiting, rejected):
+    def summary(self, result, n_turns, t_waiting, rejected, n_ahead=0):
         """
         Publish the authoritative MissionResult (latched, for metrics' check) and log it.
 
         :param n_turns: turns answered; ``t_waiting``: wall s the world waited for them.
         :param rejected: inputs the world rejected.
+        :param n_ahead: of the turns, those answered ahead with a process mate's.
 
         """
         self.summary_pub.publish(String(data=summary_data(result)))
@@ -103,7 +104,8 @@ class WorldDisplay:
             f'mission complete: {self.map.n_cells} cells inspected by t = '
             f'{result.makespan:.1f} s, {len(self.found_cells)} defects found, UAVs lost: '
             f'{", ".join(lost) or "none"}, {rejected} inputs rejected; {n_turns} turns in '
-            f'{result.wall_time:.2f} s wall, {per_turn * t_waiting:.3f} ms per turn waiting '
+            f'{result.wall_time:.2f} s wall ({n_ahead} of them answered ahead with a process '
+            f"mate's), {per_turn * t_waiting:.3f} ms per turn waiting "
             f'for the UAV (its own {per_turn * result.decision_time:.3f} ms)')
 
     def wait_acked(self, timeout_s):

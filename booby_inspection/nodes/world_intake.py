@@ -17,6 +17,7 @@ from std_msgs.msg import String
 from .diagnostics import check_sender, guarded
 from .. import ros_protocol as rp
 from ..core.flights import FlightReportError
+from ..core.policy import WAIT
 
 
 class FleetIntake:
@@ -34,6 +35,7 @@ class FleetIntake:
     def __init__(self, world, arrivals=False):
         self.world = world
         self.last_report = {}           # uav -> (cell, wall) of its last accepted report
+        self.ahead = {}                 # turn seq -> (uav, payload): answers ahead held
         for u, name in enumerate(world.names):
             world.create_subscription(String, rp.decision_topic(name),
                                       lambda msg, u=u: self.on_decision(msg, u),
@@ -72,6 +74,17 @@ class FleetIntake:
                 turn <= expect[0] else 'future'
             self.diag.reject(kind, f'decision of {name} for turn {turn!r}, open turn {expect}')
             return
+        if not self._valid(data, uav, 'decision'):
+            return
+        if rp.claims_zone(data['ops']):
+            world.candidate = data    # a zone claim: central_control arbitrates
+            world.fanout.flush(world.liveness.reachable, force=True)  # after every entry
+            return
+        world.accept(uav, data)
+
+    def _valid(self, data, uav, what, ahead=False):
+        """Whether decision ``data`` of UAV ``uav`` may be taken now (else it is rejected)."""
+        world = self.world
         try:
             rp.check_decision(data, uav, world.map.n_cells, self.zone_count())
             if not world.roles and (data['ops'] or data['status'] is not None):
@@ -81,14 +94,49 @@ class FleetIntake:
                 raise rp.ProtocolError(f'{world.planner} decisions need a status')
             if data['target'] >= 0 and not world.engine.world.is_free(data['target']):
                 raise rp.ProtocolError(f'target cell {data["target"]} is not free')
+            if ahead and (data['target'] != WAIT or rp.claims_zone(data['ops'])
+                          or 'ahead' in data):
+                raise rp.ProtocolError('an answer ahead must be a WAIT without a zone claim')
         except rp.ProtocolError as exc:
-            self.diag.reject('invalid', f'decision of {name}: {exc}')
+            self.diag.reject('invalid', f'{what} of {data["uav"]:.40}: {exc}')
+            return False
+        return True
+
+    # -- answers ahead (core/ahead.py): the mates asked next, answered with a WAIT ------
+    def hold_ahead(self, seq, data):
+        """Keep the answers ahead that came with the accepted decision of turn ``seq``."""
+        self.ahead = {}
+        items = data.get('ahead')
+        if not items:
             return
-        if rp.claims_zone(data['ops']):
-            world.candidate = data    # a zone claim: central_control arbitrates
-            world.fanout.flush(world.liveness.reachable, force=True)  # after every entry
+        then = self.world.mission.entries[seq].get('then') or []
+        if not isinstance(items, list) or len(items) > len(then) or \
+                data['target'] != WAIT or rp.claims_zone(data['ops']):
+            self.diag.reject('invalid', f'answers ahead of {data["uav"]} at turn {seq}: not a '
+                             'WAIT, or not for the UAVs its turn named')
             return
-        world.accept(uav, data)
+        for i, (uav, item) in enumerate(zip(then, items), 1):
+            self.ahead[seq + 2 * i] = (uav, item)
+
+    def take_ahead(self, seq, uav):
+        """Return the checked answer ahead to turn ``seq`` of ``uav``, or None: ask the UAV."""
+        held = self.ahead.pop(seq, None)
+        if held is None or held[0] != uav:
+            self.ahead = {}
+            return None
+        item = held[1]
+        name = self.world.names[uav]
+        if not isinstance(item, dict) or not check_sender(self.diag, item, name, 'answer ahead'):
+            self.ahead = {}
+            return None
+        if item.get('turn') != seq:
+            self.diag.reject('invalid', f'answer ahead of {name} for turn {item.get("turn")!r:.20}'
+                             f', its turn is {seq}')
+            item = None
+        if item is None or not self._valid(item, uav, 'answer ahead', ahead=True):
+            self.ahead = {}
+            return None
+        return item
 
     @guarded(rp.TOPIC_VERDICTS)
     def on_verdict(self, msg):
