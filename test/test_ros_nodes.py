@@ -155,6 +155,7 @@ def test_in_process_nodes_reproduce_the_simulator(ros_context, tmp_path, name, u
         if shared:
             assert {id(n.replica) for n in nodes[2:-1]} == {id(log.replica)}
             assert log.replica.deciders == frozenset(range(uavs)) and log.diag.rejected == 0
+        assert (world.n_ahead > 0) == shared, world.n_ahead    # one replica: answers ahead
     finally:
         for node in nodes + [host]:
             node.destroy_node()
