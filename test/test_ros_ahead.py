@@ -1,4 +1,4 @@
-"""The world node takes answers ahead (core/ahead.py) only as the protocol allows (rclpy, one process)."""
+"""The world node takes answers ahead (core/ahead.py) only as the protocol allows (rclpy)."""
 
 from booby_inspection import ros_protocol as rp
 from booby_inspection.nodes.world import WorldNode
@@ -33,7 +33,7 @@ def free_cell(world):
 @pytest.fixture
 def sweep_world(ros_context):
     """
-    A started world (small map, cf1..cf3 in one uav process) at cf2's turn after an arrival.
+    Start a world (small map, cf1..cf3 in one uav process); bring it to cf2's sweep turn.
 
     cf1 flies, cf2 and cf3 wait; cf1 arrives and flies on; then the waiting are asked again:
     cf2's turn (seq 8) names cf3 in ``then``.
@@ -75,8 +75,7 @@ def test_the_world_takes_an_answer_ahead_at_its_turn(sweep_world):
     (-1, [decision('cf3', 10, -1), decision('cf1', 12, -1)], 'invalid'),   # more than then
     ('FREE', [decision('cf3', 10, -1)], 'invalid'),          # the sender did not WAIT
 ])
-def test_the_world_asks_a_uav_whose_answer_ahead_it_cannot_take(sweep_world, own, ahead,
-                                                                 reason):
+def test_the_world_asks_a_uav_whose_answer_ahead_it_cannot_take(sweep_world, own, ahead, reason):
     world = sweep_world
     for item in ahead:
         if item['target'] == 'FREE':
