@@ -32,6 +32,7 @@ class LogReader:
         self.max_gap = max_gap
         self.next_seq = 0
         self.pending = {}                    # seq -> entry received early
+        self.last_seq = None                 # the seq of the last entry of the last payload
         self.t_progress = time.monotonic()   # wall time the log last moved on
 
     def add(self, msg, what, count_dups=True):
@@ -52,8 +53,10 @@ class LogReader:
             return None
         k = self.zone_k if self.zone_k is not None else 10 ** 6
         dups = []
+        self.last_seq = None
         for entry in data['entries']:
             seq = entry.get('seq') if isinstance(entry, dict) else None
+            self.last_seq = seq
             if type(seq) is int and (seq < self.next_seq or seq in self.pending):
                 dups.append(seq)        # seen already: not checked again
                 continue

@@ -84,6 +84,7 @@ class ProcessLog:
         self.then = []                  # the UAVs its turn entry says are asked next
         self.given = {}                 # member -> its Decision answered ahead (turn to come)
         self.ready = {}                 # member -> that Decision, its turn entry applied
+        self.given_turn = {}            # member -> the seq of that turn (until asked for it)
         self.failed = None
         self.map = self.config = self.names = None
         self.resume = Wake(host, self.pump)
@@ -196,6 +197,10 @@ class ProcessLog:
         if dups and sent is not None and sent[0] in dups:
             member.post(('again', sent[0]))      # the world asks again: the same answer
         self.pump()
+        seq = self.given_turn.pop(uav, None)
+        if seq is not None and seq == self.reader.last_seq and self.replica.answered(uav, seq):
+            member.post(('again', seq))  # a turn answered ahead that the world opened as any
+            # (it ends the message, its decision is not in: a restarted world): the answer
 
     @guarded(rp.TOPIC_LOG)
     def on_log(self, msg):
@@ -261,6 +266,7 @@ class ProcessLog:
             if given is not None and given.turn == entry['seq'] and \
                     self.replica.answered(uav, given.turn):
                 self.ready[uav] = given     # answered ahead: the applying goes on
+                self.given_turn[uav] = given.turn
             else:
                 self.waiting = (uav, entry['seq'])
                 self.then = entry.get('then') or []
