@@ -156,11 +156,12 @@ class Watchdog:
     :param period: wall s between checks and beats.
     :param beat: callable or None.
     :param stall_s: wall s after which a running callback counts as stuck.
+    :param thread: a :class:`WatchdogThread` that runs this watchdog with others of the
+        process (default: a thread of its own).
 
     """
 
-    def __init__(self, node, period, beat=None, stall_s=5.0):
-        import threading
+    def __init__(self, node, period, beat=None, stall_s=5.0, thread=None):
         self.node = node
         self.period = max(0.01, float(period))
         self.beat = beat
@@ -170,20 +171,28 @@ class Watchdog:
         self.main_id = threading.get_ident()
         self.busy_id = None         # the thread of the running guarded callback
         self._stop = threading.Event()
+        if thread is not None:
+            thread.add(self)
+            return
         self._thread = threading.Thread(target=self._run, name=f'{node.get_name()}-watchdog',
                                         daemon=True)
         self._thread.start()
 
     def _run(self):
-        while not self._stop.wait(self.period):
-            try:
-                if self.beat is not None:
-                    self.beat()
-                self._check_stall()
-            except Exception as exc:  # noqa: B902 - a shutting-down node: stop quietly
-                if self._stop.is_set() or not self.node.context.ok():
-                    return
-                self.node.get_logger().warning(f'watchdog: {type(exc).__name__}: {exc}')
+        while not self._stop.wait(self.period) and self.check():
+            pass
+
+    def check(self):
+        """Beat, and report a stuck callback (watchdog thread); False once the node ends."""
+        try:
+            if self.beat is not None:
+                self.beat()
+            self._check_stall()
+        except Exception as exc:  # noqa: B902 - a shutting-down node: stop quietly
+            if self._stop.is_set() or not self.node.context.ok():
+                return False
+            self.node.get_logger().warning(f'watchdog: {type(exc).__name__}: {exc}')
+        return True
 
     def _check_stall(self):
         import sys
@@ -200,9 +209,63 @@ class Watchdog:
         self.node.get_logger().error(f'a callback has been running for {busy:.1f} s; its '
                                      f'stack:\n{stack}')
 
+    @property
+    def stopped(self):
+        """Whether :meth:`stop` was called."""
+        return self._stop.is_set()
+
     def stop(self):
         """End the thread (returns at once; the thread ends within ``period``)."""
         self._stop.set()
+
+
+class WatchdogThread:
+    """
+    One daemon thread that runs the :class:`Watchdog` checks of several nodes of a process.
+
+    Each watchdog still beats every its own ``period`` s, from this thread, never from an
+    executor: a process of several uav nodes (:mod:`.uav_group`) wakes once per period
+    for all of them instead of once per node. A stopped watchdog is dropped; the thread
+    waits idle while it has none. Non-blocking.
+
+    :param name: the thread's name.
+
+    """
+
+    def __init__(self, name='watchdogs'):
+        import itertools
+        self._lock = threading.Lock()
+        self._due = []              # heap of (wall s it is due, tie-break, Watchdog)
+        self._count = itertools.count()
+        self._wake = threading.Event()
+        self._thread = threading.Thread(target=self._run, name=name, daemon=True)
+        self._thread.start()
+
+    def add(self, dog):
+        """Run ``dog`` from this thread, its first check ``dog.period`` s from now."""
+        import heapq
+        with self._lock:
+            heapq.heappush(self._due, (time.monotonic() + dog.period, next(self._count), dog))
+        self._wake.set()
+
+    def _run(self):
+        import heapq
+        while True:
+            with self._lock:
+                wait = self._due[0][0] - time.monotonic() if self._due else None
+            if wait is None or wait > 0:
+                self._wake.wait(wait)
+                self._wake.clear()
+                continue
+            with self._lock:
+                t_due, _, dog = heapq.heappop(self._due)
+            if dog.stopped or not dog.check():
+                continue
+            now = time.monotonic()
+            t_next = t_due + dog.period
+            with self._lock:        # on time; after a stall from now, without a burst
+                heapq.heappush(self._due, (t_next if t_next > now else now + dog.period,
+                                           next(self._count), dog))
 
 
 def check_sender(diag, data, sender, what):

@@ -50,6 +50,9 @@ from ..core.energy import EnergyModel
 from ..core.errors import ConfigError
 from ..core.replica import ReplicaError
 
+TICK_DUE = 0.05     # wall s between ticks while the readiness or the end is due
+TICK_IDLE = 1.0     # wall s between ticks otherwise (the diagnostics' period)
+
 PARAMS = (
     Param('altitude', 1.0, 'flight altitude above the pipes (m)', lo=0.0),
     Param('heartbeat_period', 0.2, 'wall s between heartbeats on /booby/<uav>/heartbeat',
@@ -89,12 +92,18 @@ class UavNode(Node):
         :func:`~.uav_flight.make_backend`).
     :param log: the process's :class:`~.process_log.ProcessLog` it joins (default: one of
         its own, read and applied by this node: a process of one UAV).
+    :param watchdogs: the process's :class:`~.diagnostics.WatchdogThread` that heartbeats
+        for it (default: a heartbeat thread of its own).
 
     """
 
     def __init__(self, uav_name=None, config=None, pipe_map=None, uav_names=None,
-                 backend_factory=None, log=None, **kwargs):
+                 backend_factory=None, log=None, watchdogs=None, **kwargs):
         name = uav_name or _name_from_args()
+        # no parameter services (6 per node, 12 DDS endpoints that every participant of the
+        # domain discovers: at U = 64 most of the uav processes' start-up CPU in DDS); its
+        # parameters are read at start from the command line and files, as before
+        kwargs.setdefault('start_parameter_services', False)
         super().__init__(f'uav_{name}' if name else 'uav', **kwargs)
         self.name = declare(self, 'uav_name', name or 'cf1', "this UAV's name in the fleet file",
                             read_only=True)
@@ -143,10 +152,15 @@ class UavNode(Node):
         self.log = log if log is not None else ProcessLog(self, self.diag)
         self.log.join(self)
         steady = steady_clock()
-        self.timer = self.create_timer(0.05, self.tick, clock=steady)
+        # tick() at TICK_IDLE s (its diagnostics); at TICK_DUE s only while something is
+        # due (the readiness, the end linger, a leaving robot): a waiting node wakes rarely
+        self.timer = self.create_timer(TICK_IDLE, self.tick, clock=steady)
+        self.due_timer = self.create_timer(TICK_DUE, self.tick, clock=steady)
+        self.due_timer.cancel()
         # heartbeats from a thread of their own: a long callback or a starved executor
         # does not make a live UAV look dead (a hung one is lost by the world's turn_timeout)
-        self.watchdog = Watchdog(self, p.heartbeat_period, self.heartbeat, stall_s=p.stall_report)
+        self.watchdog = Watchdog(self, p.heartbeat_period, self.heartbeat, stall_s=p.stall_report,
+                                 thread=watchdogs)
 
     def on_exit(self):
         """Before the node ends (also on Ctrl-C): land the robot, emergency stop if that fails."""
@@ -206,6 +220,7 @@ class UavNode(Node):
     def built(self):
         """Take off, now that the process's replica exists; ready once the links are up."""
         self.replica = self.log.replica
+        self.due_timer.reset()      # the readiness is due
         self.backend.take_off(self.altitude)
         self.publish_status()
         role, zone = self.replica.status(self.me)
@@ -215,6 +230,20 @@ class UavNode(Node):
     def tick(self):
         """Steady timer: announce readiness once the replica and the DDS links are up; end."""
         self.diag.maybe_publish()
+        self.check_end()
+        self.check_ready()
+        if not self.due():
+            self.due_timer.cancel()     # the idle tick goes on
+
+    def due(self):
+        """Whether tick() has work before TICK_IDLE: the readiness, the end linger, leaving."""
+        if self.finished:
+            return False
+        return (self.leaving is not None or (self.ended_at is not None and self.p.exit_on_end)
+                or (self.replica is not None and not self.ready_sent))
+
+    def check_end(self):
+        """End the node once a leaving robot is idle, or after the end linger (tick)."""
         if self.leaving is not None and (self.backend.idle() or time.monotonic()
                                          - self.leaving > self.p.leave_timeout):
             self.finished = True
@@ -226,6 +255,9 @@ class UavNode(Node):
                 self.get_logger().warning('ending with samples not acknowledged by every '
                                           f'reader on {", ".join(late)}')
             self.finished = True
+
+    def check_ready(self):
+        """Announce readiness once the replica and the DDS links are up (tick)."""
         if self.ready_sent or self.replica is None:
             return
         if (not self.log.linked(self.me)
@@ -308,6 +340,7 @@ class UavNode(Node):
         self.get_logger().info(f'{self.name}: mission over after {self.n_decisions} decisions')
         self.heartbeat()        # acknowledges the end to the world
         self.ended_at = time.monotonic()     # tick() ends the node after end_linger
+        self.due_timer.reset()
 
     def declared_lost(self, entry):
         """Leave the mission: the world declared THIS UAV lost (not heard in time)."""
@@ -328,6 +361,7 @@ class UavNode(Node):
         self.exit_code = code
         if linger:
             self.leaving = time.monotonic()
+            self.due_timer.reset()      # tick() ends it once the robot is idle
         else:
             self.finished = True
 

@@ -1,8 +1,11 @@
 """
 Several ``uav`` nodes in one process (``-p uav_names:=[cf1, cf2, ...]``): still one node per UAV.
 
-Each UAV keeps its own node (``uav_<name>``), agent, flight backend and heartbeat
-thread, exactly as in a process of its own; the process shares its DDS participant (one
+Each UAV keeps its own node (``uav_<name>``), agent and flight backend, exactly as in
+a process of its own; its heartbeats come from one watchdog thread of the process
+(:class:`~.diagnostics.WatchdogThread`, beating for every UAV at its own
+``heartbeat_period``, beside the executors, so a starved or hung executor does not
+silence them); the process shares its DDS participant (one
 per process: fewer participants to discover on a host), the interpreter, and the applied
 mission log (:class:`~.process_log.ProcessLog`: one reader and one replica, read and
 applied by a node of its own, ``uav_group_<first UAV>``, in a thread of its own). Each
@@ -110,7 +113,7 @@ class LogHost:
         from .diagnostics import Diagnostics
         from .process_log import ProcessLog
         from .runtime import make_executor
-        self.node = rclpy.create_node(f'uav_group_{names[0]}')
+        self.node = rclpy.create_node(f'uav_group_{names[0]}', start_parameter_services=False)
         self.log = ProcessLog(self.node, Diagnostics(self.node, f'uav group {names[0]}'))
         self.executor = make_executor()
         self.executor.add_node(self.node)
@@ -149,6 +152,7 @@ def run_group(names: Sequence[str], args=None, exe='uav') -> int:
     from rclpy.exceptions import ParameterException
     from rclpy.signals import SignalHandlerOptions
 
+    from .diagnostics import WatchdogThread
     from .runtime import (check_params_files, count_publications, published_line,
                           user_error, _rcl_reason)
     from .uav import UavNode
@@ -178,9 +182,11 @@ def run_group(names: Sequence[str], args=None, exe='uav') -> int:
     members = []
     code = 0
     host = LogHost(names) if len(names) > 1 else None
+    beats = WatchdogThread(f'uav_group_{names[0]}-watchdog') if host is not None else None
     try:
         for name in names:
-            members.append(GroupMember(UavNode(uav_name=name, log=host and host.log), stop))
+            members.append(GroupMember(UavNode(uav_name=name, log=host and host.log,
+                                               watchdogs=beats), stop))
     except (BoobyInputError, ParameterException) as exc:
         code = user_error(exe, exc)
     if code:

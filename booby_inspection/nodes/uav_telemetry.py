@@ -1,10 +1,13 @@
 """
 What a uav node shows observers: /<uav>/pose, /<uav>/path, /<uav>/battery, its status.
 
-Arrivals are noted on the decision path and published by steady timers off it:
-``/<uav>/pose`` (the latest arrival, best effort, at most every ``pose_period`` s; not
+Arrivals are noted on the decision path and published by steady one-shot timers off it
+(armed by what makes them due, so a UAV without news wakes for none of them):
+``/<uav>/pose`` (the latest arrival, best effort, ``pose_period`` s after the first
+arrival since the last pose, so at most every ``pose_period`` s; not
 published when the robot's own server publishes that topic, as Crazyswarm2 does),
-``/<uav>/path`` (every arrival in order, latched, once a second when it grew),
+``/<uav>/path`` (every arrival in order, latched, 1 s after it grew, so at most once
+a second),
 ``/<uav>/battery`` (the backend's state of charge) and ``/booby/<uav>/status``
 (role, zone, next-location mode; latched JSON, when it changes).
 """
@@ -15,6 +18,8 @@ from std_msgs.msg import String
 from .conversions import battery_message, pose_message
 from .runtime import steady_clock
 from .. import ros_protocol as rp
+
+PATH_PERIOD = 1.0       # wall s from a grown path (or a due battery) to its message
 
 
 class UavTelemetry:
@@ -48,26 +53,33 @@ class UavTelemetry:
         self.battery_stamp = None
         self.last_status = None
         steady = steady_clock()
-        node.create_timer(pose_period, self.publish_latest_pose, clock=steady)
-        node.create_timer(1.0, self.publish_path, clock=steady)
+        self.pose_timer = node.create_timer(pose_period, self.publish_latest_pose, clock=steady)
+        self.path_timer = node.create_timer(PATH_PERIOD, self.publish_path, clock=steady)
+        self.pose_timer.cancel()
+        self.path_timer.cancel()
 
     def arrived(self, cell, t):
         """Note the arrival at ``cell`` (mission time ``t`` s) for the pose and the path."""
         self.track.append((cell, t))
         self.pose_due = True
+        if self.pose_pub is not None:
+            _arm(self.pose_timer)
+        _arm(self.path_timer)
 
     def _pose(self, cell, t):
         x, y = self.node.map.xy[cell]
         return pose_message(x, y, self.altitude, t, rp.FRAME)
 
     def publish_latest_pose(self):
-        """Publish /<uav>/pose at the latest arrival, if there was one since (steady timer)."""
+        """Publish /<uav>/pose at the latest arrival, if there was one since (one-shot timer)."""
+        self.pose_timer.cancel()
         if self.pose_due and self.pose_pub is not None:
             self.pose_pub.publish(self._pose(*self.track[-1]))
         self.pose_due = False
 
     def publish_path(self):
-        """Publish /<uav>/path if it grew and /<uav>/battery if due (steady 1 s timer)."""
+        """Publish /<uav>/path if it grew and /<uav>/battery if due (one-shot 1 s timer)."""
+        self.path_timer.cancel()
         self.publish_battery()
         if self.n_path < len(self.track):
             self.path.poses.extend(self._pose(*item) for item in self.track[self.n_path:])
@@ -80,6 +92,8 @@ class UavTelemetry:
         self.battery_stamp = float(data['t_depart'])
         if data.get('via_depot'):
             self.publish_battery()
+        else:
+            _arm(self.path_timer)
 
     def publish_battery(self):
         """Publish /<uav>/battery (the backend's state of charge) if a leg changed it."""
@@ -95,3 +109,9 @@ class UavTelemetry:
             self.last_status = status
             self.status_pub.publish(String(data=rp.encode(
                 'uav_status', uav=self.name, role=status[0], zone=status[1], mode=status[2])))
+
+
+def _arm(timer):
+    """Start one-shot ``timer`` unless it is already running (its period from now)."""
+    if timer.is_canceled():
+        timer.reset()
