@@ -42,6 +42,8 @@ def test_the_due_tick_runs_only_from_the_replica_to_the_ready(ros_context):
     others = []
     try:
         spin_until(executor, lambda: False, 0.3)
+        # no parameter services: 12 DDS endpoints fewer per UAV for every participant
+        assert not [s.srv_name for s in uav.services if 'parameter' in s.srv_name]
         # waiting for the zones: only the idle tick (TICK_IDLE), no 20 Hz one, no telemetry
         assert uav.due_timer.is_canceled()
         assert uav.telemetry.pose_timer.is_canceled() and uav.telemetry.path_timer.is_canceled()
