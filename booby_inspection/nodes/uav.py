@@ -15,7 +15,10 @@ its agent decides on that replica, and the node publishes the decision
 a zone, on ``/booby/<uav>/claim`` for central_control). A repeated entry of its open
 turn (the world's retry) makes it send the same decision again. It publishes its
 telemetry (:mod:`.uav_telemetry`) and a heartbeat on ``/booby/<uav>/heartbeat`` every
-``heartbeat_period`` s from a thread of its own (the world's loss detection).
+``heartbeat_period`` s from a watchdog thread, its own or, in a process of several
+UAVs, the process's (the world's loss detection). Its timers wake it only when due:
+``tick`` every :data:`TICK_IDLE` s, every :data:`TICK_DUE` s from its replica to its
+ready and during its end; pose and path after an arrival. It starts no parameter services.
 
 It flies through a :class:`~.flight_backend.FlightBackend`. With ``flight_backend:
 sim`` the world simulates the legs. With ``crazyswarm`` a
