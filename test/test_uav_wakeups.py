@@ -127,3 +127,6 @@ def test_one_watchdog_thread_beats_each_node_at_its_own_period():
     time.sleep(0.3)
     assert len(beats['fast']) == n and len(beats['slow']) >= 5     # the other beats on
     slow.stop()
+    assert not thread._due          # a stopped watchdog (and its node) is not kept
+    thread.stop()
+    assert not thread._thread.is_alive()    # ended: nothing of the process is left running

@@ -171,6 +171,7 @@ class Watchdog:
         self.main_id = threading.get_ident()
         self.busy_id = None         # the thread of the running guarded callback
         self._stop = threading.Event()
+        self._shared = thread
         if thread is not None:
             thread.add(self)
             return
@@ -217,6 +218,8 @@ class Watchdog:
     def stop(self):
         """End the thread (returns at once; the thread ends within ``period``)."""
         self._stop.set()
+        if self._shared is not None:
+            self._shared.remove(self)
 
 
 class WatchdogThread:
@@ -226,7 +229,7 @@ class WatchdogThread:
     Each watchdog still beats every its own ``period`` s, from this thread, never from an
     executor: a process of several uav nodes (:mod:`.uav_group`) wakes once per period
     for all of them instead of once per node. A stopped watchdog is dropped; the thread
-    waits idle while it has none. Non-blocking.
+    waits idle while it has none; :meth:`stop` ends it. Non-blocking.
 
     :param name: the thread's name.
 
@@ -238,8 +241,24 @@ class WatchdogThread:
         self._due = []              # heap of (wall s it is due, tie-break, Watchdog)
         self._count = itertools.count()
         self._wake = threading.Event()
+        self._ended = False
         self._thread = threading.Thread(target=self._run, name=name, daemon=True)
         self._thread.start()
+
+    def remove(self, dog):
+        """Stop running ``dog`` (no reference to it, or its node, is kept)."""
+        import heapq
+        with self._lock:
+            self._due = [item for item in self._due if item[2] is not dog]
+            heapq.heapify(self._due)
+
+    def stop(self, timeout=1.0):
+        """End the thread; blocks until it ended, at most ``timeout`` s."""
+        with self._lock:
+            self._ended = True
+            self._due = []
+        self._wake.set()
+        self._thread.join(timeout)
 
     def add(self, dog):
         """Run ``dog`` from this thread, its first check ``dog.period`` s from now."""
@@ -251,19 +270,26 @@ class WatchdogThread:
     def _run(self):
         import heapq
         while True:
+            dog = None              # none kept while it waits
             with self._lock:
+                if self._ended:
+                    return
                 wait = self._due[0][0] - time.monotonic() if self._due else None
             if wait is None or wait > 0:
                 self._wake.wait(wait)
                 self._wake.clear()
                 continue
             with self._lock:
+                if not self._due:
+                    continue        # removed meanwhile
                 t_due, _, dog = heapq.heappop(self._due)
             if dog.stopped or not dog.check():
                 continue
             now = time.monotonic()
             t_next = t_due + dog.period
             with self._lock:        # on time; after a stall from now, without a burst
+                if self._ended or dog.stopped:
+                    continue
                 heapq.heappush(self._due, (t_next if t_next > now else now + dog.period,
                                            next(self._count), dog))
 

@@ -190,6 +190,8 @@ def run_group(names: Sequence[str], args=None, exe='uav') -> int:
     except (BoobyInputError, ParameterException) as exc:
         code = user_error(exe, exc)
     if code:
+        if beats is not None:
+            beats.stop()
         for m in members:
             m.node.destroy_node()
         if host is not None:
@@ -207,6 +209,8 @@ def run_group(names: Sequence[str], args=None, exe='uav') -> int:
         m.thread.join(timeout=max(0.0, deadline - time.monotonic()))
     if host is not None:
         host.end()
+    if beats is not None:
+        beats.stop()
     hung = [m.node.name for m in members if m.thread.is_alive()]
     codes = [m.code if m.code is not None else 130 for m in members]
     code = next((c for c in codes if c), 0)
