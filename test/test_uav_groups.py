@@ -26,10 +26,10 @@ def test_one_process_per_uav_keeps_the_old_names_and_arguments():
     assert groups[1].ros_args(extra) == ['-p', 'uav_name:=cf2', '-r', '__node:=uav_cf2']
 
 
-def test_the_default_is_one_process_per_eight_uavs():
-    assert UAVS_PER_PROCESS == 8
-    assert [default_processes(n) for n in (1, 8, 9, 16, 48, 64)] == [1, 1, 2, 2, 6, 8]
-    assert len(group_fleet(NAMES, 0)) == 2
+def test_the_default_is_one_process_per_32_uavs():
+    assert UAVS_PER_PROCESS == 32
+    assert [default_processes(n) for n in (1, 8, 32, 33, 48, 64, 65)] == [1, 1, 1, 2, 2, 2, 3]
+    assert len(group_fleet(NAMES, 0)) == 1
 
 
 def test_a_group_gets_each_uavs_parameters_in_the_node_name_form():

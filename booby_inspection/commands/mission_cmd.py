@@ -2,7 +2,7 @@
 ``booby-inspection mission``: fly the multi-node ROS 2 mission as separate processes.
 
 Starts ``central_control``, ``world``, ``metrics`` and the ``uav`` nodes, one per UAV, in
-``--uav-processes`` processes (default one per 8 UAVs; :mod:`.uav_groups`), each with
+``--uav-processes`` processes (default one per 32 UAVs; :mod:`.uav_groups`), each with
 ``--ros-args --params-file CONFIG -p use_sim_time:=true ...`` and in its own process
 group; with ``--backend crazyswarm`` a real-time mission instead (``use_sim_time``
 false, ``config/crazyswarm.yaml`` as a second parameter file, each uav flying its robot
@@ -96,7 +96,7 @@ def add_arguments(parser):
                              '(repeatable; for tests and fault injection)')
     parser.add_argument('--uav-processes', type=int, default=0, metavar='N',
                         help='host the uav nodes (one per UAV) in N processes of consecutive '
-                             'UAVs (default 0: one process per 8 UAVs; N >= U: one process '
+                             'UAVs (default 0: one process per 32 UAVs; N >= U: one process '
                              'per UAV); a process that dies loses exactly its UAVs')
     parser.add_argument('--shm', action='store_true',
                         help='let Fast DDS use shared memory between the nodes (default: UDP '

@@ -7,6 +7,10 @@ A process hosting one UAV is started as today (``-p uav_name:=cf1``, child and l
 ``uav_cf1``); one hosting several gets ``-p uav_names:=[cf1, cf2, ...]`` (child and log
 ``uavs_<k>``, k from 1) and each UAV's ``--node-param uav_<name>:...`` in the node-name
 form ``-p uav_<name>:NAME:=VALUE``. A group process that dies loses exactly its UAVs.
+Larger groups cost less (each process applies every log entry, and a process answers its
+waiting mates' turns ahead): at U = 64 on a 2-core machine the whole run took 98 s in 8
+processes, 64 s in 2 and 60 s in 1; the default of 32 keeps a crash from losing more than
+32 UAVs (docs/performance.md, "Answers ahead").
 
 Discovery on one host: with ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` a Fast DDS
 participant announces itself on 127.0.0.1 to the ports of participant ids 0..31 only,
@@ -20,7 +24,7 @@ import math
 import os
 from typing import Dict, List, Sequence, Tuple
 
-UAVS_PER_PROCESS = 8        # default grouping: this many UAVs per uav process
+UAVS_PER_PROCESS = 32       # default grouping: this many UAVs per uav process (see below)
 PROFILE = 'config/fastdds_localhost.xml'
 
 
