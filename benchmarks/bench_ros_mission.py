@@ -14,7 +14,9 @@ measures it), the number of processes, and the peak memory of the
 whole process tree (sum over the runner's descendants of their VmHWM, read from /proc
 while they run). It also checks that both runs give the same mission, and reads every
 process's CPU time from /proc: by role over the whole run, and over the mission phase
-(the last ``wall_time`` seconds before the world process ended) per decision.
+(the last ``wall_time`` seconds before the world process ended) per decision, and the
+world's count of turns answered ahead (a uav process answering its waiting mates' turns
+with the open one: those turns cost no round trip; docs/ros_interfaces.md).
 
 The transport floor is measured in the same run: a bare rclpy ping-pong between two
 processes (the mission's ``ordered`` QoS, the nodes' executor, a 1 KB turn and a 300 B
@@ -33,6 +35,7 @@ Blocks for a few minutes.
 import argparse
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -219,7 +222,11 @@ def watch_start(log_path, t0, done, found):
 
 def ros_mission(uavs, severity, seed, domain_id, out, node_params=(), fleet=None,
                 processes=None, timeout=900.0, planner='booby'):
-    """Run the ROS multi-process mission; returns (MissionResult, wall s, TreeStats, start s)."""
+    """
+    Run the ROS multi-process mission (blocks).
+
+    :returns: (MissionResult, wall s, TreeStats, start s, (turns, of them answered ahead)).
+    """
     from booby_inspection.core.result import MissionResult
     cmd = [sys.executable, '-m', 'booby_inspection.commands.mission_cmd', '--uavs', str(uavs),
            '--severity', severity, '--seed', str(seed), '--domain-id', str(domain_id),
@@ -245,7 +252,16 @@ def ros_mission(uavs, severity, seed, domain_id, out, node_params=(), fleet=None
     if proc.returncode != 0:
         raise RuntimeError(f'ROS mission failed ({proc.returncode}):\n{text}')
     start = found[0] if found else float('nan')
-    return MissionResult.from_json(os.path.join(out, 'result.json')), wall, stats, start
+    turns = answered_ahead(os.path.join(out, 'logs', 'world.log'))
+    return MissionResult.from_json(os.path.join(out, 'result.json')), wall, stats, start, turns
+
+
+def answered_ahead(world_log):
+    """Return (turns, of them answered ahead) from the world's "mission complete" line."""
+    with open(world_log, encoding='utf-8', errors='replace') as f:
+        found = re.search(r'(\d+) turns in [0-9.]+ s wall \((\d+) of them answered ahead',
+                          f.read())
+    return (int(found[1]), int(found[2])) if found else (0, 0)
 
 
 def pong():
@@ -438,7 +454,7 @@ def main(argv=None):
         rtt = float('nan') if args.no_floor else round_trip_s(args.domain_id + 1)
         per_msg = float('nan') if args.no_floor else delivery_cpu_s(args.domain_id + 2, uavs)
         with tempfile.TemporaryDirectory() as out:
-            res, wall_ros, stats, start = ros_mission(
+            res, wall_ros, stats, start, (turns, ahead) = ros_mission(
                 uavs, args.severity, args.seed, args.domain_id, out, args.node_param, fleet,
                 args.uav_processes, args.timeout, args.planner)
         runs += [in_process(uavs, args.severity, args.seed, fleet, args.planner)
@@ -459,7 +475,8 @@ def main(argv=None):
                      'cpu_utilisation': sum(cpu.values()) / (wall_ros * cores),
                      'planner': args.planner, 'in_process_planning_s': ref.planning_time,
                      'in_process_planner_cpu_s': ref.planner_cpu_time,
-                     'ros_planning_s': res.planning_time,
+                     'ros_planning_s': res.planning_time, 'turns': turns,
+                     'turns_answered_ahead': ahead,
                      'same_metrics': same_metrics(res, ref)})
         r = rows[-1]
         print(f'U={uavs:3d}: in-process {wall_in:6.2f} s | ROS total {wall_ros:6.1f} s '
@@ -469,6 +486,8 @@ def main(argv=None):
               f'({r["ratio_floor"]:.1f}x) | peak memory of the tree {peak:7.0f} MiB '
               f'({n_procs} processes) | same result: {r["same_result"]}, same metrics: '
               f'{r["same_metrics"]}', flush=True)
+        print(f'       turns: {turns}, of them {ahead} answered ahead with a process '
+              f"mate's ({turns - ahead} round trips world -> uav -> world)", flush=True)
         print(f'       {args.planner} planning: in-process {ref.planning_time:.2f} s wall, '
               f'{ref.planner_cpu_time:.2f} s CPU; central_control {res.planning_time:.2f} s '
               'wall', flush=True)
