@@ -28,7 +28,9 @@ rclpy reader process spends per message it receives (U readers of one writer).
 planning time of each (in-process ``reset``, central_control's ``make_plan``) is printed.
 
 Usage: ``python benchmarks/bench_ros_mission.py [--uavs 4 16] [--uav-processes N]
-[--domain-id 90] [--planner booby|minmax]``.
+[--domain-id 90] [--planner booby|minmax] [--json FILE] [--png FILE]`` (``--png``: wall
+times, CPU per decision by role, decisions and round trips against U;
+``benchmarks/plot_ros_mission.py`` draws the same from a ``--json`` file).
 Blocks for a few minutes.
 """
 
@@ -433,6 +435,7 @@ def main(argv=None):
                         help='one in-process run each side, no rclpy floors (quicker A/B runs)')
     parser.add_argument('--pong', action='store_true', help=argparse.SUPPRESS)
     parser.add_argument('--ping', action='store_true', help=argparse.SUPPRESS)
+    parser.add_argument('--png', help='also draw the figures to this PNG (plot_ros_mission.py)')
     parser.add_argument('--sink', action='store_true', help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
@@ -509,6 +512,10 @@ def main(argv=None):
     if args.json:
         with open(args.json, 'w', encoding='utf-8') as f:
             json.dump(rows, f, indent=1)
+    if args.png:
+        from plot_ros_mission import plot
+        plot(rows, args.png, f'bench_ros_mission.py --uavs {" ".join(map(str, args.uavs))}')
+        print(f'wrote {args.png}', flush=True)
     return 0
 
 
