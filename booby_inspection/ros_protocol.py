@@ -193,12 +193,24 @@ def decode(text, kind=None):
     if got not in _REQUIRED or (kinds is not None and got not in kinds):
         raise ProtocolError(f'unexpected payload type {got!r}'
                             + (f' (expected {"/".join(kinds)})' if kinds else ''))
-    missing = [f for f in _REQUIRED[got] if f not in data]
+    return check_fields(data, got)
+
+
+def check_fields(data, kind):
+    """
+    Check that the parsed ``kind`` payload ``data`` has its fields, names as strings.
+
+    :func:`decode` does this for every message; call it for a payload nested in another
+    (the answers ahead in a decision). Returns ``data``; raises ProtocolError.
+    """
+    if not isinstance(data, dict):
+        raise ProtocolError(f'a {kind} payload must be a JSON object, got {data!r:.40}')
+    missing = [f for f in _REQUIRED[kind] if f not in data]
     if missing:
-        raise ProtocolError(f'{got} payload lacks {", ".join(missing)}')
+        raise ProtocolError(f'{kind} payload lacks {", ".join(missing)}')
     for name in NAME_FIELDS:        # names key tables: a list or a dict there is not one
         if name in data and not isinstance(data[name], str):
-            raise ProtocolError(f'{got} payload: {name} must be a name (a string), '
+            raise ProtocolError(f'{kind} payload: {name} must be a name (a string), '
                                 f'got {data[name]!r:.40}')
     return data
 

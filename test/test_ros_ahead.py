@@ -1,5 +1,7 @@
 """The world node takes answers ahead (core/ahead.py) only as the protocol allows (rclpy)."""
 
+import time
+
 from booby_inspection import ros_protocol as rp
 from booby_inspection.nodes.world import WorldNode
 import numpy as np
@@ -74,11 +76,14 @@ def test_the_world_takes_an_answer_ahead_at_its_turn(sweep_world):
     (-1, [decision('cf3', 10, -1, ahead=[])], 'invalid'),    # nested
     (-1, [decision('cf3', 10, -1), decision('cf1', 12, -1)], 'invalid'),   # more than then
     ('FREE', [decision('cf3', 10, -1)], 'invalid'),          # the sender did not WAIT
+    (-1, [{'uav': 'cf3', 'turn': 10}], 'invalid'),           # fields missing
+    (-1, [dict(decision('cf3', 10, -1), uav=['cf3'])], 'invalid'),     # a name not a string
+    (-1, ['cf3'], 'invalid'),                                # not an object
 ])
 def test_the_world_asks_a_uav_whose_answer_ahead_it_cannot_take(sweep_world, own, ahead, reason):
     world = sweep_world
     for item in ahead:
-        if item['target'] == 'FREE':
+        if isinstance(item, dict) and item.get('target') == 'FREE':
             item['target'] = free_cell(world)
     send(world, 1, decision('cf2', 8, free_cell(world) if own == 'FREE' else own, ahead=ahead))
     assert world.mission.entries[9]['kind'] == 'decision'      # its own answer counts
@@ -88,3 +93,18 @@ def test_the_world_asks_a_uav_whose_answer_ahead_it_cannot_take(sweep_world, own
         assert world.open[:2] == (10, 2)
         send(world, 2, decision('cf3', 10, -1))
         assert world.mission.entries[11]['uav'] == 2 and world.diag.rejected == 1
+
+
+@pytest.mark.parametrize('how', ['quiet', 'lost'])
+def test_no_answer_ahead_is_taken_for_a_uav_the_world_does_not_hear(sweep_world, how):
+    """cf3 quiet (half its heartbeat timeout) or declared lost: its turn goes out as any."""
+    world = sweep_world
+    now = time.monotonic()
+    for u in (2, 0, 1):     # cf3 last heard 1 s before the others
+        world.liveness.beat(u, now - (1.0 if u == 2 else 0.0))
+    if how == 'lost':
+        world.liveness.dead.add(2)
+    send(world, 1, decision('cf2', 8, -1, ahead=[decision('cf3', 10, -1)]))
+    assert world.mission.entries[9]['kind'] == 'decision' and world.n_ahead == 0
+    assert world.diag.rejected == 0, world.diag.counts
+    assert world.open[:2] == (10, 2)         # asked: the loss rules see the turn

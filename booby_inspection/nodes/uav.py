@@ -117,7 +117,7 @@ class UavNode(Node):
         turn_faults = TurnFaults.declare(self)
         self.answer_turn = turn_faults.wrap(self, self.answer_turn)
         # a UAV whose TEST ONLY turn hooks count its turns answers every one itself
-        self.answers_ahead = not turn_faults.active
+        self.hooked_turns = turn_faults.active
         self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
         self.n = int(self.config.uavs)
         self.names = list(uav_names) if uav_names else declare_fleet(self, self.n)
@@ -352,6 +352,12 @@ class UavNode(Node):
         self.heartbeat()        # acknowledges the end to the world
         self.ended_at = time.monotonic()     # tick() ends the node after end_linger
         self.due_timer.reset()
+
+    @property
+    def answers_ahead(self):
+        """Whether its process mates may answer its WAITs (core/ahead.py): it is in the mission."""
+        return not (self.hooked_turns or self.silent or self.finished
+                    or self.ended_at is not None)
 
     def declared_lost(self, entry):
         """Leave the mission: the world declared THIS UAV lost (not heard in time)."""

@@ -320,7 +320,13 @@ class WorldNode(Node):
         self.open = (seq, step.uav, now, now + self.p.turn_timeout, now + self.p.retry_period)
         self.candidate = None
         self.display.clock(step.time)
-        answer = self.intake.take_ahead(seq, step.uav)
+        try:
+            answer = self.intake.take_ahead(seq, step.uav)
+        except Exception as exc:  # noqa: B902 - a check of ours failed: the turn goes out
+            self.intake.ahead = {}
+            self.diag.handler_error(f'answer ahead for {self.names[step.uav]} at turn {seq}',
+                                    exc)
+            answer = None
         if answer is not None:      # answered with a mate's turn: no round trip
             return self._accept(step.uav, answer, ahead=True)
         self.fanout.send_turn(step.uav)

@@ -103,7 +103,7 @@ class FleetIntake:
         return True
 
     # -- answers ahead (core/ahead.py): the mates asked next, answered with a WAIT ------
-    def hold_ahead(self, seq, data):
+    def hold_ahead(self, seq: int, data: dict) -> None:
         """Keep the answers ahead that came with the accepted decision of turn ``seq``."""
         self.ahead = {}
         items = data.get('ahead')
@@ -118,15 +118,25 @@ class FleetIntake:
         for i, (uav, item) in enumerate(zip(then, items), 1):
             self.ahead[seq + 2 * i] = (uav, item)
 
-    def take_ahead(self, seq, uav):
-        """Return the checked answer ahead to turn ``seq`` of ``uav``, or None: ask the UAV."""
+    def take_ahead(self, seq: int, uav: int):
+        """
+        Return the checked answer ahead to turn ``seq`` of ``uav``, or None: ask the UAV.
+
+        Only for a UAV the world hears (``Liveness.reachable``): the answers of a quiet or
+        lost one's mates are not taken, its turn goes out and the loss rules apply.
+        """
         held = self.ahead.pop(seq, None)
-        if held is None or held[0] != uav:
+        if held is None or held[0] != uav or not self.world.liveness.reachable(uav):
             self.ahead = {}
             return None
         item = held[1]
         name = self.world.names[uav]
-        if not isinstance(item, dict) or not check_sender(self.diag, item, name, 'answer ahead'):
+        try:
+            rp.check_fields(item, 'decision')
+        except rp.ProtocolError as exc:
+            self.diag.reject('invalid', f'answer ahead for {name} at turn {seq}: {exc}')
+            item = None
+        if item is None or not check_sender(self.diag, item, name, 'answer ahead'):
             self.ahead = {}
             return None
         if item.get('turn') != seq:
