@@ -80,6 +80,8 @@ def fly(pipe_map, cfg, defects, path, crash_at=None, lose=None, torn=False):
     once the log has that many entries (a heartbeat timeout). ``torn``: the driver dies
     after a step but before it journals (and so publishes) that step's entries; a UAV
     whose decision was lost answers its turn again, the same (as a uav node does).
+    Every UAV is in one uav process, so turn entries name the UAVs asked next (``then``);
+    a new driver learns the process only after its restore (as the world, from heartbeats).
     """
     n = cfg.uavs
     zoning = make_zones(pipe_map, cfg.zones_k, cfg.seed, cfg.zones_n_init, cfg.zones_k_max)
@@ -87,9 +89,11 @@ def fly(pipe_map, cfg, defects, path, crash_at=None, lose=None, torn=False):
     uavs = [MissionReplica(pipe_map, cfg, n, zoning=zoning, assignment=assignment, deciders=[u])
             for u in range(n)]
     triggered, dead = set(), set()     # losses the source found once; UAVs this driver knows dead
+    process = {'name': 'uavs_1'}       # what the driver knows of the UAVs' process
 
     def driver():
-        log = MissionLog(MissionEngine(pipe_map, cfg.depot, defects, cfg))
+        log = MissionLog(MissionEngine(pipe_map, cfg.depot, defects, cfg),
+                         group=lambda u: process['name'])
         journal = JournalWriter(path)
 
         def source(clock):
@@ -115,7 +119,9 @@ def fly(pipe_map, cfg, defects, path, crash_at=None, lose=None, torn=False):
             crashed = True                          # the driver dies; another takes over
             log, journal = driver()
             records, _ = read_journal(path, header(MISSION))
+            process['name'] = None
             _, pending = restore(log, records)
+            process['name'] = 'uavs_1'
             dead.clear()                            # the new driver knows what the log says
             dead.update(u for u in range(n) if not log.engine.alive[u])
             live = log.engine.loss_source
@@ -169,6 +175,19 @@ def test_a_mission_restored_from_its_journal_ends_as_the_uninterrupted_one(
     assert [e.get('seq') for e in log.entries] == list(range(len(ref_log.entries)))
     records, _ = read_journal(tmp_path / 'j.log', header(MISSION))
     assert [r['entry'] for r in records if r['kind'] == 'entry'] == ref_log.entries
+    assert log.entries == ref_log.entries       # 'then' too: as the world published them
+
+
+def test_a_restored_log_names_the_uavs_asked_next_as_journaled(tmp_path):
+    """'then' is not replayed but restored: the world checks answers ahead against it."""
+    pipe_map, depot = line_map(3)
+    cfg = MissionConfig(uavs=4, seed=3, zones_k=2, depot=depot,
+                        battery_capacity=battery_for(pipe_map, depot, 1.6))
+    defects = np.random.default_rng(3).choice(pipe_map.n_cells, size=5, replace=False)
+    _, ref_log = fly(pipe_map, cfg, defects, tmp_path / 'ref.log')
+    last = max(e['seq'] for e in ref_log.entries if 'then' in e)
+    _, log = fly(pipe_map, cfg, defects, tmp_path / 'j.log', crash_at=last + 1)
+    assert log.entries == ref_log.entries
 
 
 def test_a_journal_that_does_not_replay_is_refused(tmp_path):

@@ -100,6 +100,8 @@ def _replay(mission: MissionLog, entries: List[Dict[str, Any]], losses: List[tup
             if not _same(mine, theirs):
                 raise JournalError(f'the mission replayed from the journal differs at '
                                    f'entry {mine["seq"]}: {mine} against {theirs}')
+            # as it was published: the world checks answers ahead against its 'then'
+            mine.update((f, theirs[f]) for f in WALL_FIELDS if f in theirs)
         if len(mission.entries) == k:
             raise JournalError(f'the journal cannot be replayed past entry {k}')
     # a loss found after the last entry written (the driver died before the next one):
