@@ -21,6 +21,16 @@ stalls only itself. A decision taken but never accepted (the world gave up on th
 meanwhile) is undone by the replica (booby: the shared board's checkpoint from before
 its turn entry; minmax: the policy's state before its choice).
 
+Answers ahead (:mod:`booby_inspection.core.ahead`): when a member answers a plain WAIT
+and its turn entry names in ``then`` mates of this process asked next, the member's
+thread answers them too, on the replica, in the same message. Each such answer is
+*given* (kept per mate) until the mate's turn entry comes at the foreseen seq; then it is
+*ready* (kept per mate and seq) and the applying does not stop there: the mate's thread
+takes it as its answer without deciding again and sends nothing (the world has it). If
+the world opens that turn as any turn after all (a restarted world, or it refused the
+answer), the mate sends the same answer at once. A mate that left the mission
+(``UavNode.answers_ahead``) is not answered for.
+
 Not covered: a member that hangs *inside* its agent's decision (it holds the shared
 replica's lock) stalls the process's log, and with it the other UAVs of the process.
 """
@@ -83,7 +93,7 @@ class ProcessLog:
         self.waiting = None             # (uav, seq): a member's turn the applying waits for
         self.then = []                  # the UAVs its turn entry says are asked next
         self.given = {}                 # member -> its Decision answered ahead (turn to come)
-        self.ready = {}                 # member -> that Decision, its turn entry applied
+        self.ready = {}                 # (member, seq) -> that Decision, its turn entry applied
         self.given_turn = {}            # member -> the seq of that turn (until asked for it)
         self.failed = None
         self.map = self.config = self.names = None
@@ -194,11 +204,13 @@ class ProcessLog:
         dups = self._add(msg, 'turn', len(self.members) == 1)   # a group: on several topics
         member = self.members[uav]
         sent = member.sent
-        if dups and sent is not None and sent[0] in dups:
-            member.post(('again', sent[0]))      # the world asks again: the same answer
+        again = sent[0] if dups and sent is not None and sent[0] in dups else None
+        if again is not None:
+            member.post(('again', again))        # the world asks again: the same answer
         self.pump()
         seq = self.given_turn.pop(uav, None)
-        if seq is not None and seq == self.reader.last_seq and self.replica.answered(uav, seq):
+        if seq is not None and seq != again and seq == self.reader.last_seq and \
+                self.replica.answered(uav, seq):
             member.post(('again', seq))  # a turn answered ahead that the world opened as any
             # (it ends the message, its decision is not in: a restarted world): the answer
 
@@ -265,7 +277,7 @@ class ProcessLog:
             given = self.given.pop(uav, None)
             if given is not None and given.turn == entry['seq'] and \
                     self.replica.answered(uav, given.turn):
-                self.ready[uav] = given     # answered ahead: the applying goes on
+                self.ready[uav, given.turn] = given     # answered ahead: the applying goes on
                 self.given_turn[uav] = given.turn
             else:
                 self.waiting = (uav, entry['seq'])
@@ -287,8 +299,8 @@ class ProcessLog:
             with self.lock:
                 if self.failed is not None:
                     return None
-                ready = self.ready.pop(uav, None)
-                if ready is not None and ready.turn == seq:
+                ready = self.ready.pop((uav, seq), None)
+                if ready is not None:
                     return ready, [], True
                 if self.waiting != (uav, seq):
                     return None
