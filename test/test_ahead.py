@@ -162,3 +162,21 @@ def test_answers_ahead_of_a_turn_never_taken_are_undone(at):
     same_mission(world, ref)
     same_mission(metrics, ref)
     assert not shared[0].ahead.pending
+
+
+def test_an_undone_agent_is_its_old_self_random_stream_included():
+    """What an answer ahead changed in a mate's agent, set_agent_state puts back (no ROS)."""
+    pipe_map, cfg, defects = mission(3, 4)
+    zoning = make_zones(pipe_map, cfg.zones_k, cfg.seed, cfg.zones_n_init, cfg.zones_k_max)
+    rep = MissionReplica(pipe_map, cfg, 4, zoning=zoning,
+                         assignment=initial_assignment(zoning, 4, cfg.seed), deciders=range(4))
+    team, agent = rep.team, rep.team.agents[1]
+    before = team.agent_state(1)
+    draws = agent.rng.random(3)             # as a first cell chosen at random would
+    agent.st.ars.append(5)
+    agent.st.heading, agent.st.first_cell = 2, not agent.st.first_cell
+    team.set_agent_state(1, before)
+    assert team.agent_state(1)[0] == before[0] and agent.st.ars == []
+    assert np.array_equal(agent.rng.random(3), draws)       # the same stream again
+    agent.st.ars.append(7)                  # the state kept is a copy, not the agent's
+    assert before[0].ars == []
