@@ -124,9 +124,15 @@ def central_and_verdicts(ros_context):
 
 
 @pytest.mark.parametrize('name, uavs, shared', [('tiny', 2, False), ('small', 4, False),
-                                                ('small', 4, True)])
+                                                ('small', 4, True), ('small', 4, 'refused')])
 def test_in_process_nodes_reproduce_the_simulator(ros_context, tmp_path, name, uavs, shared):
-    """``shared``: the UAVs share one ProcessLog (one replica), as in a uav group process."""
+    """
+    ``shared``: the UAVs share one ProcessLog (one replica), as in a uav group process.
+
+    ``refused``: the same, and the world takes no answer ahead but opens every such turn
+    as any turn: the process sends the answer it gave ahead at once (a turn retry only
+    every 30 s would not let the mission end in time).
+    """
     cfg, pipe_map, defects, names = mission(name, uavs)
     ref = reference(cfg, pipe_map, defects, names)
     kw = {'context': ros_context}
@@ -137,8 +143,20 @@ def test_in_process_nodes_reproduce_the_simulator(ros_context, tmp_path, name, u
     log = ProcessLog(host, Diagnostics(host, 'uav group cf1')) if shared else None
     nodes += [UavNode(uav_name=n, config=cfg, pipe_map=pipe_map, uav_names=names, log=log,
                       **kw) for n in names]
+    retry = [Parameter('retry_period', value=30.0)] if shared == 'refused' else []
     world = WorldNode(config=cfg, pipe_map=pipe_map, defect_cells=defects, uav_names=names,
-                      parameter_overrides=[Parameter('start_delay', value=0.0)], **kw)
+                      parameter_overrides=[Parameter('start_delay', value=0.0)] + retry, **kw)
+    given = []          # turns a member answered with the answer given ahead
+    if shared == 'refused':
+        world.intake.take_ahead = lambda seq, uav: None
+        decide = log.decide
+
+        def counting(uav, seq):
+            out = decide(uav, seq)
+            if out is not None and out[2]:
+                given.append(seq)
+            return out
+        log.decide = counting
     nodes.append(world)
     executor = make_executor(ros_context)
     for node in nodes + [host]:
@@ -155,7 +173,9 @@ def test_in_process_nodes_reproduce_the_simulator(ros_context, tmp_path, name, u
         if shared:
             assert {id(n.replica) for n in nodes[2:-1]} == {id(log.replica)}
             assert log.replica.deciders == frozenset(range(uavs)) and log.diag.rejected == 0
-        assert (world.n_ahead > 0) == shared, world.n_ahead    # one replica: answers ahead
+        assert (world.n_ahead > 0) == (shared is True), world.n_ahead   # answers ahead taken
+        if shared == 'refused':         # none waited for the 30 s retry
+            assert given and world.t_waiting < 30.0, (len(given), world.t_waiting)
     finally:
         for node in nodes + [host]:
             node.destroy_node()
