@@ -13,7 +13,10 @@ entries that concern this UAV are handed to this node's own thread. On its own t
 its agent decides on that replica, and the node publishes the decision
 (its board ops, target, status and planned swap) on ``/booby/<uav>/decision`` (and, if it claims
 a zone, on ``/booby/<uav>/claim`` for central_control). A repeated entry of its open
-turn (the world's retry) makes it send the same decision again. It publishes its
+turn (the world's retry) makes it send the same decision again. A turn a process mate
+answered ahead for it (a plain WAIT, :mod:`booby_inspection.core.ahead`) is taken as its
+decision without deciding again and not sent (the world has it), unless the world asks
+for that turn as any. It publishes its
 telemetry (:mod:`.uav_telemetry`) and a heartbeat on ``/booby/<uav>/heartbeat`` every
 ``heartbeat_period`` s from a watchdog thread, its own or, in a process of several
 UAVs, the process's (the world's loss detection). Its timers wake it only when due:

@@ -5,7 +5,9 @@ Each UAV speaks on topics of its own (``/booby/<uav>/decision``, ``/heartbeat``,
 ``/arrival``), so the topic names the sender and a payload naming another UAV is
 refused as impersonation. A decision counts only for the UAV's open turn, with a
 free target and valid ops (a zone claim waits for central_control's verdict on
-``/booby/claim_verdicts``); a heartbeat feeds the liveness rule and acknowledges log
+``/booby/claim_verdicts``); the one exception, answers ahead: a plain WAIT may carry
+plain WAITs for the UAVs of its process its turn entry names in ``then``, each taken at
+that UAV's own turn with the same checks; a heartbeat feeds the liveness rule and acknowledges log
 entries; an arrival report (real-time flights) goes to the engine, which checks it
 against the leg. Everything else is rejected and counted in /diagnostics.
 """
