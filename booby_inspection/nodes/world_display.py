@@ -94,7 +94,8 @@ class WorldDisplay:
 
         :param n_turns: turns answered; ``t_waiting``: wall s the world waited for them.
         :param rejected: inputs the world rejected.
-        :param n_ahead: of the turns, those answered ahead with a process mate's.
+        :param n_ahead: of the turns, those answered ahead with a process mate's (a
+            restarted world counts those since its restart: the journal does not say).
 
         """
         self.summary_pub.publish(String(data=summary_data(result)))
