@@ -18,7 +18,7 @@ import os
 
 import numpy as np
 
-from .core.planners.booby_board import claims_zone  # noqa: F401 - part of the protocol
+from .core.planners.booby_board import claims_zone, plain_wait  # noqa: F401 - protocol
 from .core.zoning import zoning_from_labels as _zoning_from_labels
 
 try:    # 3-5x faster JSON where installed (pip installs it); the standard library otherwise

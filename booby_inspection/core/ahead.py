@@ -25,10 +25,12 @@ Rules (:class:`AheadAnswers`):
 """
 
 import time
-from typing import Dict, List, Sequence, Tuple
+from typing import Any, Dict, Iterable, List, Sequence, Tuple, TYPE_CHECKING
 
-from .planners.booby_board import claims_zone
-from .policy import WAIT
+from .planners.booby_board import plain_wait
+
+if TYPE_CHECKING:       # annotations only: replica.py imports this module
+    from .replica import Decision, MissionReplica
 
 
 class AheadAnswers:
@@ -40,11 +42,11 @@ class AheadAnswers:
     deciders). Non-blocking.
     """
 
-    def __init__(self, replica):
+    def __init__(self, replica: 'MissionReplica') -> None:
         self.replica = replica
         self.pending: Dict[int, Tuple[int, tuple]] = {}   # uav -> (its turn seq, agent state)
 
-    def answer(self, mates: Sequence[int], after: int) -> list:
+    def answer(self, mates: Sequence[int], after: int) -> List['Decision']:
         """
         Answer the turns of ``mates``, foreseen at seq ``after + 2``, ``after + 4``...
 
@@ -63,7 +65,7 @@ class AheadAnswers:
             r._checkpoint[uav] = r.board.checkpoint()
             r._open[uav] = (turn, len(r.board.log), time.perf_counter())
             decision = r.decide(uav)
-            if decision.target != WAIT or claims_zone(decision.ops):
+            if not plain_wait(decision.target, decision.ops):
                 self._undo([uav])
                 break
             out.append(decision)
@@ -75,7 +77,7 @@ class AheadAnswers:
         return (r.board is not None and len(r.deciders) >= 2 and uav in r.deciders
                 and uav not in r._open and uav not in r._decided and uav not in self.pending)
 
-    def follow(self, entry) -> bool:
+    def follow(self, entry: Dict[str, Any]) -> bool:
         """
         Check the next entry against the pending run (before it is applied).
 
@@ -94,7 +96,7 @@ class AheadAnswers:
         self._undo(list(self.pending))
         return False
 
-    def _undo(self, uavs):
+    def _undo(self, uavs: Iterable[int]) -> None:
         """Put the agents of ``uavs`` and the board back as they were before their answers."""
         r = self.replica
         first = min(uavs, key=lambda u: self.pending[u][0])

@@ -7,6 +7,8 @@ An exception raised inside a handler is not a rejection but a bug the input foun
 it is counted apart, as ``handler_error``, and logged with its stack.
 """
 
+import heapq
+import itertools
 import threading
 import time
 
@@ -236,7 +238,6 @@ class WatchdogThread:
     """
 
     def __init__(self, name='watchdogs'):
-        import itertools
         self._lock = threading.Lock()
         self._due = []              # heap of (wall s it is due, tie-break, Watchdog)
         self._count = itertools.count()
@@ -247,7 +248,6 @@ class WatchdogThread:
 
     def remove(self, dog):
         """Stop running ``dog`` (no reference to it, or its node, is kept)."""
-        import heapq
         with self._lock:
             self._due = [item for item in self._due if item[2] is not dog]
             heapq.heapify(self._due)
@@ -262,13 +262,11 @@ class WatchdogThread:
 
     def add(self, dog):
         """Run ``dog`` from this thread, its first check ``dog.period`` s from now."""
-        import heapq
         with self._lock:
             heapq.heappush(self._due, (time.monotonic() + dog.period, next(self._count), dog))
         self._wake.set()
 
     def _run(self):
-        import heapq
         while True:
             dog = None              # none kept while it waits
             with self._lock:

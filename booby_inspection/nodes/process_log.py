@@ -44,7 +44,6 @@ from .diagnostics import check_plan_message, check_zones_message, guarded
 from .log_reader import LogReader
 from .runtime import steady_clock
 from .. import ros_protocol as rp
-from ..core.policy import WAIT
 from ..core.replica import MissionReplica, ReplicaError
 
 MAX_GAP = 100000    # log entries the reader buffers ahead of a gap (further ones: refused)
@@ -307,7 +306,7 @@ class ProcessLog:
                 decision = self.replica.decide(uav)
                 self.waiting = None
                 ahead = []
-                if decision.target == WAIT and not rp.claims_zone(decision.ops):
+                if rp.plain_wait(decision.target, decision.ops):
                     mates = list(takewhile(lambda m: m in self.members and
                                            self.members[m].answers_ahead, self.then))
                     ahead = self.replica.answer_ahead(mates, seq) if mates else []

@@ -19,7 +19,6 @@ from std_msgs.msg import String
 from .diagnostics import check_sender, guarded
 from .. import ros_protocol as rp
 from ..core.flights import FlightReportError
-from ..core.policy import WAIT
 
 
 class FleetIntake:
@@ -96,8 +95,7 @@ class FleetIntake:
                 raise rp.ProtocolError(f'{world.planner} decisions need a status')
             if data['target'] >= 0 and not world.engine.world.is_free(data['target']):
                 raise rp.ProtocolError(f'target cell {data["target"]} is not free')
-            if ahead and (data['target'] != WAIT or rp.claims_zone(data['ops'])
-                          or 'ahead' in data):
+            if ahead and (not rp.plain_wait(data['target'], data['ops']) or 'ahead' in data):
                 raise rp.ProtocolError('an answer ahead must be a WAIT without a zone claim')
         except rp.ProtocolError as exc:
             self.diag.reject('invalid', f'{what} of {data["uav"]:.40}: {exc}')
@@ -113,7 +111,7 @@ class FleetIntake:
             return
         then = self.world.mission.entries[seq].get('then') or []
         if not isinstance(items, list) or len(items) > len(then) or \
-                data['target'] != WAIT or rp.claims_zone(data['ops']):
+                not rp.plain_wait(data['target'], data['ops']):
             self.diag.reject('invalid', f'answers ahead of {data["uav"]} at turn {seq}: not a '
                              'WAIT, or not for the UAVs its turn named')
             return

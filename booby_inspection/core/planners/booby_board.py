@@ -16,10 +16,17 @@ from typing import List, Sequence
 
 import numpy as np
 
+from ..policy import WAIT
+
 
 def claims_zone(ops: Sequence[Sequence]) -> bool:
     """Whether a decision's board ``ops`` claim a zone as primary (central control judges them)."""
     return any(op[0] == 'role' and op[2] == 'primary' for op in ops)
+
+
+def plain_wait(target: int, ops: Sequence[Sequence]) -> bool:
+    """Whether a decision (``target`` cell, board ``ops``) is a WAIT that claims no zone."""
+    return target == WAIT and not claims_zone(ops)
 
 
 @dataclass
