@@ -109,6 +109,14 @@ class FakeNode:
         raise AssertionError('nothing to log')
 
 
+def wait_for(done, deadline_s):
+    """Sleep until ``done()`` or the deadline (s); returns done()."""
+    end = time.monotonic() + deadline_s
+    while not done() and time.monotonic() < end:
+        time.sleep(0.01)
+    return done()
+
+
 def test_one_watchdog_thread_beats_each_node_at_its_own_period():
     thread = WatchdogThread('test-watchdogs')
     beats = {'fast': [], 'slow': []}
@@ -117,15 +125,19 @@ def test_one_watchdog_thread_beats_each_node_at_its_own_period():
         beats[kind].append(threading.get_ident())
     fast = Watchdog(FakeNode(), 0.05, lambda: beat('fast'), thread=thread)
     slow = Watchdog(FakeNode(), 0.2, lambda: beat('slow'), thread=thread)
-    time.sleep(1.03)
-    assert 10 <= len(beats['fast']) <= 21 and 3 <= len(beats['slow']) <= 5  # a loaded host
-    assert len(beats['fast']) >= 2.5 * len(beats['slow'])
+    t0 = time.monotonic()
+    assert wait_for(lambda: len(beats['slow']) >= 4, 10)
+    elapsed = time.monotonic() - t0
+    n_fast, n_slow = len(beats['fast']), len(beats['slow'])
+    # never more often than its period; each at its own (4x as often; a loaded host: 2x)
+    assert n_fast <= elapsed / 0.05 + 1 and n_slow <= elapsed / 0.2 + 1
+    assert n_fast >= 2 * n_slow
     assert len(set(beats['fast'] + beats['slow'])) == 1       # one thread for both
     assert threading.get_ident() not in beats['fast']
     fast.stop()
-    n = len(beats['fast'])
-    time.sleep(0.3)
-    assert len(beats['fast']) == n and len(beats['slow']) >= 5     # the other beats on
+    n_fast, n_slow = len(beats['fast']), len(beats['slow'])
+    assert wait_for(lambda: len(beats['slow']) >= n_slow + 2, 10)   # the other beats on
+    assert len(beats['fast']) <= n_fast + 1     # (one already taken from the heap)
     slow.stop()
     assert not thread._due          # a stopped watchdog (and its node) is not kept
     thread.stop()
