@@ -3,6 +3,7 @@
 import time
 
 from booby_inspection import ros_protocol as rp
+from booby_inspection.nodes.uav import UavNode
 from booby_inspection.nodes.world import WorldNode
 import numpy as np
 import pytest
@@ -108,3 +109,21 @@ def test_no_answer_ahead_is_taken_for_a_uav_the_world_does_not_hear(sweep_world,
     assert world.mission.entries[9]['kind'] == 'decision' and world.n_ahead == 0
     assert world.diag.rejected == 0, world.diag.counts
     assert world.open[:2] == (10, 2)         # asked: the loss rules see the turn
+
+
+@pytest.mark.parametrize('how', ['silent', 'ended', 'finished'])
+def test_a_uav_that_left_the_mission_is_not_answered_for(ros_context, how):
+    cfg, pipe_map, defects, names = mission('small', 3)
+    uav = UavNode(uav_name='cf2', config=cfg, pipe_map=pipe_map, uav_names=names,
+                  context=ros_context)
+    try:
+        assert uav.answers_ahead
+        if how == 'silent':     # its flight failed, its battery guard, Ctrl-C: landing
+            uav.go_silent(4, 'test: leaving', linger=True)
+        elif how == 'ended':
+            uav.ended_at = time.monotonic()
+        else:
+            uav.finished = True
+        assert not uav.answers_ahead
+    finally:
+        uav.destroy_node()
