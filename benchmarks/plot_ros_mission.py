@@ -42,7 +42,8 @@ def plot(rows: Sequence[dict], path: str, title: str = '') -> None:
         bottom = [b + m for b, m in zip(bottom, ms)]
     ax_c.set(xlabel='UAVs', ylabel='CPU per decision (ms)',
              title='Mission phase: CPU per decision by role')
-    ax_c.legend()
+    ax_c.set_ylim(0, 1.4 * max(bottom + [1e-3]))      # room for the legend above the bars
+    ax_c.legend(loc='upper center', ncol=2)
     ax_n.plot(us, [r['decisions'] for r in rows], 'o-', label="decisions (the planner's)")
     trips = [(r['uavs'], r['turns'] - r['turns_answered_ahead']) for r in rows
              if r.get('turns')]
