@@ -534,7 +534,8 @@ def load_fleet(path, n_uavs=None):
     if n_uavs is not None:
         if n_uavs > len(names):
             raise ConfigError(f'fleet file {path} lists {len(names)} enabled robots, '
-                              f'{n_uavs} UAVs requested')
+                              f'{n_uavs} UAVs requested (simulated fleets of up to 64: '
+                              'config/crazyflies_64.yaml)')
         names = names[:n_uavs]
     return list(names)
 
