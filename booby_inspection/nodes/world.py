@@ -41,6 +41,8 @@ from .startup import StartGate
 from .world_display import WorldDisplay
 from .world_intake import FleetIntake
 from .world_journal import WorldJournal
+from .world_rejoin import FleetRejoin
+from .world_wind_down import WindDown
 from .. import ros_protocol as rp
 from ..core.engine import Idle, MissionEngine, MissionOver, Turn
 from ..core.errors import BoobyInputError
@@ -145,13 +147,11 @@ class WorldNode(Node):
         self.finished = False
         self.exit_code = 0
         self._wake = None            # one-shot timer of a paced (real_time_factor) mission
-        self._t_end = None
-        self._t_repeat = 0.0
+        self.wind_down = None        # after the end: WindDown
         self.timer = self.create_timer(0.05, self.tick, clock=steady_clock())
-        self.rejoin_since = None     # a restarted world: wall time it began to wait for the fleet
-        self._t_first_back = None    # ... and when the first UAV was back
+        self.rejoin = None           # a restarted world waiting for its fleet: FleetRejoin
         if self.journal.restored:
-            self.rejoin_since = time.monotonic()
+            self.rejoin = FleetRejoin(self)
             self.get_logger().warning(
                 f'world restarted: {len(self.mission.entries)} log entries restored from '
                 f'{self.journal.path}, mission time {self.engine.clock:.1f} s; waiting for '
@@ -176,8 +176,9 @@ class WorldNode(Node):
         try:
             self.diag.maybe_publish()
             now = time.monotonic()
-            if self.started is None and self.rejoin_since is not None:
-                self._rejoin(now)
+            if self.started is None and self.rejoin is not None:
+                if self.rejoin.poll(now):
+                    self.resume()
             elif self.started is None:
                 verdict = self.gate.poll()
                 if verdict is True:
@@ -187,7 +188,9 @@ class WorldNode(Node):
             elif self.open is not None:
                 self._watch_turn(now)
             elif self.mission.over:
-                self._wind_down(now)
+                if self.wind_down is None:
+                    self.wind_down = WindDown(self, now)
+                self.finished = self.wind_down.step(now)
             elif self._wake is not None or self.realtime:
                 self._overdue()
                 self.advance()      # waiting for time or reports: a loss is found meanwhile
@@ -213,40 +216,10 @@ class WorldNode(Node):
         if self.realtime:
             self.mission.epoch = self.t0_wall
 
-    def _rejoin(self, now):
-        """
-        Go on (a restarted world) once every UAV still flying is back.
-
-        Back: heard, reading its turn topic, and ready with central_control's zones (a
-        fresh uav node has built its replica). A UAV not back 3 heartbeat timeouts (at
-        least 10 s) after the first one is taken for dead; the heartbeat rule finds it.
-        """
-        gone = {u for _, _, u in self.journal.pending}    # found dead before the restart
-        live = [u for u in range(self.n) if self.engine.alive[u] and not self.engine.done[u]
-                and u not in gone]
-        zones = self.gate.zones
-
-        def back(u):
-            ready = self.gate.ready.get(self.names[u]) or {}
-            return (zones is not None and self.gate.matches(ready)
-                    and self.liveness.last_beat[u] is not None
-                    and self.fanout.turn_pubs[u].get_subscription_count() >= 1)
-        n_back = sum(back(u) for u in live)
-        if n_back and self._t_first_back is None:
-            self._t_first_back = now
-        grace = max(10.0, 3 * self.p.heartbeat_timeout)
-        waited = self._t_first_back is not None and now - self._t_first_back > grace
-        late = now - self.rejoin_since > self.p.start_timeout
-        if n_back == len(live) or waited or late:
-            if n_back < len(live):
-                self.get_logger().warning(f'{len(live) - n_back} UAVs are not back; going on '
-                                          '(the heartbeat rule finds them)')
-            self.resume()
-
     def resume(self):
         """Go on with the mission restored from the journal (a restarted world)."""
         self._set_start(self.journal.t0_wall)
-        self.rejoin_since = None
+        self.rejoin = None
         self.liveness.start(time.monotonic())    # nobody is lost because the world was away
         self.liveness.dead.update(u for u in range(self.n) if not self.engine.alive[u])
         self.n_turns = sum(e['kind'] == 'decision' for e in self.mission.entries)
@@ -454,30 +427,6 @@ class WorldNode(Node):
         self.result = result
         self.display.summary(result, self.n_turns, self.t_waiting, self.diag.rejected,
                              self.n_ahead)
-
-    def _wind_down(self, now):
-        """After the end: repeat it to the readers behind, then end once metrics reported."""
-        if self._t_end is None:
-            self._t_end = self._t_repeat = now
-        behind = self.fanout.behind([u for u in range(self.n) if u not in self.liveness.dead])
-        if now - self._t_repeat >= self.p.retry_period:
-            # a lost last message has no later one to reveal the gap: send the end again to
-            # the UAVs whose heartbeat has not acknowledged it, and on /booby/log (nodes
-            # that have ended ignore it) until the metrics node reports
-            self._t_repeat = now
-            for u in behind:
-                self.fanout.resend(u)
-            self.fanout.repeat_last()
-        settled = not behind or now - self._t_end > 5.0
-        metrics_done = self.metrics_final or not self.p.expect_metrics or now - self._t_end > 30
-        if self.p.exit_on_end and settled and metrics_done:
-            if not self.metrics_final and self.p.expect_metrics:
-                self.get_logger().warning('metrics did not report within 30 s; ending')
-            late = self.display.wait_acked(self.p.end_ack_timeout)
-            if late:
-                self.get_logger().warning('ending with samples not acknowledged by every '
-                                          f'reader on {", ".join(late)}')
-            self.finished = True
 
 
 def main(args=None):
