@@ -4,8 +4,6 @@ import threading
 import time
 
 from booby_inspection import ros_protocol as rp
-from booby_inspection.core.config import MissionConfig, resolve_path
-from booby_inspection.core.map_io import load_map
 from booby_inspection.nodes.central_control import CentralControlNode
 from booby_inspection.nodes.diagnostics import Watchdog, WatchdogThread
 from booby_inspection.nodes.runtime import make_executor
@@ -14,27 +12,12 @@ from booby_inspection.nodes.world import WorldNode
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
 import pytest
-
-
-def spin_until(executor, done, deadline_s):
-    """Spin ``executor`` until ``done()`` or the deadline (s); returns done()."""
-    end = time.monotonic() + deadline_s
-    while not done() and time.monotonic() < end:
-        executor.spin_once(timeout_sec=0.05)
-    return done()
-
-
-def tiny(uavs=2):
-    """Return (config, map, names) of the tiny test map."""
-    cfg = MissionConfig.load(None, map='maps/tiny_floor.yaml', depot=(10, 10), uavs=uavs,
-                             seed=1, severity='simple')
-    return cfg, load_map(resolve_path('maps/tiny_floor.yaml')), [f'cf{i + 1}'
-                                                                 for i in range(uavs)]
+from test_ros_nodes import mission, spin_until
 
 
 @pytest.mark.ros
 def test_the_due_tick_runs_only_from_the_replica_to_the_ready(ros_context):
-    cfg, pipe_map, names = tiny()
+    cfg, pipe_map, _, names = mission('tiny', 2)
     kw = {'config': cfg, 'pipe_map': pipe_map, 'uav_names': names, 'context': ros_context}
     uav = UavNode(uav_name='cf1', **kw)
     executor = make_executor(ros_context)
@@ -63,7 +46,7 @@ def test_the_due_tick_runs_only_from_the_replica_to_the_ready(ros_context):
 @pytest.mark.ros
 def test_pose_and_path_follow_an_arrival_once_then_their_timers_rest(ros_context):
     import rclpy
-    cfg, pipe_map, names = tiny()
+    cfg, pipe_map, _, names = mission('tiny', 2)
     uav = UavNode(uav_name='cf1', config=cfg, pipe_map=pipe_map, uav_names=names,
                   context=ros_context)
     reader = rclpy.create_node('reader', context=ros_context)
