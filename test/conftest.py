@@ -11,7 +11,12 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 
 # ROS_DOMAIN_ID values handed out to tests: 1..101 (0, the default, is left to
 # whatever else runs on the machine; above 101 the DDS ports can clash on Linux).
+# BOOBY_ROS_DOMAIN_RANGE=FIRST:COUNT narrows it, so that test runs started side by side on
+# one host (several checkouts) never share a domain.
 _DOMAIN_MIN, _DOMAIN_COUNT = 1, 101
+if os.environ.get('BOOBY_ROS_DOMAIN_RANGE'):
+    _first, _count = os.environ['BOOBY_ROS_DOMAIN_RANGE'].split(':')
+    _DOMAIN_MIN, _DOMAIN_COUNT = int(_first), int(_count)
 _counter = itertools.count()
 
 
