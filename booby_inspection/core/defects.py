@@ -21,11 +21,22 @@ Distances are between cell centres in grid cells (rows, columns).
 from dataclasses import dataclass
 import json
 import os
+from typing import Any, Dict, List, Mapping, Optional, Sequence, TYPE_CHECKING, Union
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from .arrays import BoolArray, FloatArray, IntArray
 from .errors import ScenarioError
 from .yaml_file import read_yaml
+
+if TYPE_CHECKING:       # annotations only: scipy is imported where it is used
+    from scipy.spatial import cKDTree
+
+    from .pipe_map import PipeMap
+
+Preset = Dict[str, int]     #: {hotspots, defects_per_hotspot, radius_cells}
+PathLike = Union[str, 'os.PathLike[str]']
 
 DEFAULT_PRESETS = {
     'simple': {'hotspots': 3, 'defects_per_hotspot': 10, 'radius_cells': 30},
@@ -38,7 +49,7 @@ DRAW_FACTOR = 20           # random draws per wanted defect before the nearest-f
 CENTRE_TRIES = 50          # random centre draws before searching all eligible centres
 
 
-def load_presets(path=None):
+def load_presets(path: Optional[PathLike] = None) -> Dict[str, Preset]:
     """
     Severity presets ``{name: {hotspots, defects_per_hotspot, radius_cells}}``.
 
@@ -59,13 +70,13 @@ def load_presets(path=None):
     return presets
 
 
-def _check_preset(name, preset, source):
+def _check_preset(name: object, preset: object, source: object) -> Preset:
     if not isinstance(preset, dict):
         raise ScenarioError(f'{source}: severity {name!r} must map {", ".join(PRESET_KEYS)}')
     missing = [k for k in PRESET_KEYS if k not in preset]
     if missing:
         raise ScenarioError(f'{source}: severity {name!r} lacks key(s): {", ".join(missing)}')
-    out = {}
+    out: Preset = {}
     for key in PRESET_KEYS:
         value = preset[key]
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
@@ -94,13 +105,13 @@ class DefectScenario:
     severity: str
     seed: int
     radius_cells: int
-    hotspots: np.ndarray
-    defects: np.ndarray
-    defect_hotspot: np.ndarray
+    hotspots: IntArray
+    defects: IntArray
+    defect_hotspot: IntArray
     n_cells: int = 0
     map_name: str = ''
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         self.hotspots = _indices(self.hotspots, 'hotspots')
         self.defects = _indices(self.defects, 'defects')
         self.defect_hotspot = _indices(self.defect_hotspot, 'defect_hotspot')
@@ -116,7 +127,7 @@ class DefectScenario:
                              or np.any(self.hotspots >= self.n_cells)):
             raise ScenarioError(f'scenario: cell index outside 0..{self.n_cells - 1}')
 
-    def mask(self, n_cells):
+    def mask(self, n_cells: int) -> BoolArray:
         """Bool array (n_cells,): True on defect cells (the ``is_defect`` lookup)."""
         if self.defects.size and self.defects.max() >= n_cells:
             raise ScenarioError(f'scenario has defect cell {int(self.defects.max())} but the '
@@ -125,11 +136,11 @@ class DefectScenario:
         out[self.defects] = True
         return out
 
-    def counts(self):
+    def counts(self) -> IntArray:
         """Defects per hotspot, int array (H,)."""
         return np.bincount(self.defect_hotspot, minlength=self.hotspots.size)
 
-    def to_dict(self):
+    def to_dict(self) -> Dict[str, Any]:
         """JSON-ready dict."""
         return {
             'severity': self.severity, 'seed': int(self.seed),
@@ -139,7 +150,7 @@ class DefectScenario:
         }
 
     @classmethod
-    def from_dict(cls, data):
+    def from_dict(cls, data: object) -> 'DefectScenario':
         """Inverse of ``to_dict``; ScenarioError for missing or invalid fields."""
         keys = ('severity', 'seed', 'radius_cells', 'hotspots', 'defects', 'defect_hotspot')
         if not isinstance(data, dict):
@@ -158,7 +169,7 @@ class DefectScenario:
                                 'defect_hotspot lists of cell indices (64-bit integers)') \
                 from None
 
-    def check_map(self, pipe_map):
+    def check_map(self, pipe_map: 'PipeMap') -> 'DefectScenario':
         """Raise ScenarioError unless this scenario fits ``pipe_map``'s network; return self."""
         if self.n_cells and self.n_cells != pipe_map.n_cells:
             raise ScenarioError(f'scenario was drawn on a map of {self.n_cells} network cells, '
@@ -167,7 +178,7 @@ class DefectScenario:
         return self
 
 
-def _indices(values, what):
+def _indices(values: ArrayLike, what: str) -> IntArray:
     """Return ``values`` as an int64 array (N,); ScenarioError unless all are indices >= 0."""
     try:
         arr = np.asarray(values)
@@ -185,7 +196,7 @@ def _indices(values, what):
     return arr
 
 
-def save_scenario(scenario, path):
+def save_scenario(scenario: DefectScenario, path: PathLike) -> PathLike:
     """Write the scenario as JSON; returns the path."""
     folder = os.path.dirname(os.path.abspath(path))
     os.makedirs(folder, exist_ok=True)
@@ -194,7 +205,7 @@ def save_scenario(scenario, path):
     return path
 
 
-def load_scenario(path):
+def load_scenario(path: PathLike) -> DefectScenario:
     """Read a scenario JSON file; ScenarioError with a one-line reason if unusable."""
     try:
         with open(path, encoding='utf-8') as f:
@@ -211,7 +222,7 @@ def load_scenario(path):
         raise ScenarioError(f'{path}: {exc}') from None
 
 
-def resolve_preset(severity, presets=None):
+def resolve_preset(severity: str, presets: Optional[Mapping[str, object]] = None) -> Preset:
     """Return the preset dict for ``severity``; ScenarioError listing the known ones if unknown."""
     presets = DEFAULT_PRESETS if presets is None else presets
     if severity not in presets:
@@ -219,7 +230,8 @@ def resolve_preset(severity, presets=None):
     return _check_preset(severity, presets[severity], 'presets')
 
 
-def make_scenario(pipe_map, severity='advanced', seed=0, presets=None):
+def make_scenario(pipe_map: 'PipeMap', severity: str = 'advanced', seed: int = 0,
+                  presets: Optional[Mapping[str, object]] = None) -> DefectScenario:
     """
     Draw a defect scenario on ``pipe_map`` (see the module docstring for the method).
 
@@ -242,7 +254,9 @@ def make_scenario(pipe_map, severity='advanced', seed=0, presets=None):
     from scipy.spatial import cKDTree     # here: scipy.signal and .spatial cost ~1 s
     tree = cKDTree(cells)
     free = np.ones(n, dtype=bool)
-    hotspots, defects, owner = [], [], []
+    hotspots: List[int] = []
+    defects: List[int] = []
+    owner: List[int] = []
     for k in range(n_hot):
         centre = _draw_centre(rng, pipe_map, tree, free, hotspots, per_hot, radius, severity, k)
         chosen = _draw_defects(rng, cells, tree, free, centre, per_hot, radius)
@@ -258,12 +272,15 @@ def make_scenario(pipe_map, severity='advanced', seed=0, presets=None):
                           n_cells=n, map_name=pipe_map.name)
 
 
-def _free_within(tree, free, cell_xy, radius):
+def _free_within(tree: 'cKDTree', free: BoolArray, cell_xy: ArrayLike,
+                 radius: float) -> IntArray:
     ball = np.array(tree.query_ball_point(cell_xy, radius + 1e-9), dtype=np.int64)
     return ball[free[ball]]
 
 
-def _draw_centre(rng, pipe_map, tree, free, taken, per_hot, radius, severity, k):
+def _draw_centre(rng: np.random.Generator, pipe_map: 'PipeMap', tree: 'cKDTree',
+                 free: BoolArray, taken: Sequence[int], per_hot: int, radius: int,
+                 severity: str, k: int) -> int:
     """Draw a random network cell, not yet a centre, whose radius holds per_hot free cells."""
     n = pipe_map.n_cells
     for _ in range(CENTRE_TRIES):
@@ -288,13 +305,15 @@ def _draw_centre(rng, pipe_map, tree, free, taken, per_hot, radius, severity, k)
     return int(rng.choice(np.flatnonzero(ok)))
 
 
-def _draw_defects(rng, cells, tree, free, centre, per_hot, radius):
+def _draw_defects(rng: np.random.Generator, cells: FloatArray, tree: 'cKDTree',
+                  free: BoolArray, centre: int, per_hot: int, radius: int) -> List[int]:
     """``per_hot`` distinct free network cells within ``radius`` of ``centre`` (cells)."""
     mean = cells[centre]
     sigma = SIGMA_PER_RADIUS * radius
     cov = np.diag([sigma ** 2, sigma ** 2])
-    chosen = []
+    chosen: List[int] = []
     picked = set()
+
     budget = DRAW_FACTOR * per_hot
     while len(chosen) < per_hot and budget > 0:
         batch = min(budget, 2 * per_hot)

@@ -9,7 +9,7 @@ together. It is *reachable* (worth sending the log to in the background) while
 it is neither lost nor quiet for a quarter of the timeout.
 """
 
-from typing import List, Optional, Set
+from typing import Iterable, List, Optional, Set
 
 
 class Liveness:
@@ -21,7 +21,7 @@ class Liveness:
 
     """
 
-    def __init__(self, n_uavs: int, timeout: float):
+    def __init__(self, n_uavs: int, timeout: float) -> None:
         if not timeout >= 0:
             raise ValueError(f'heartbeat timeout must be >= 0 s, got {timeout!r}')
         self.timeout = float(timeout)
@@ -43,9 +43,10 @@ class Liveness:
 
     def quiet_for(self, uav: int) -> float:
         """Return the s since ``uav`` was last heard, measured at the last heartbeat of anyone."""
-        if self.t_any is None or self.last_beat[uav] is None:
+        last = self.last_beat[uav]
+        if self.t_any is None or last is None:
             return 0.0
-        return self.t_any - self.last_beat[uav]
+        return self.t_any - last
 
     def reachable(self, uav: int) -> bool:
         """Whether ``uav`` is neither lost nor quiet for a quarter of the timeout."""
@@ -56,11 +57,12 @@ class Liveness:
         if self.quiet_for(uav) <= self.timeout:
             self.suspect[uav] = None
             return False
-        if self.suspect[uav] is None:
-            self.suspect[uav] = float(now)
-        return now - self.suspect[uav] >= self.timeout / 4
+        since = self.suspect[uav]
+        if since is None:
+            since = self.suspect[uav] = float(now)
+        return now - since >= self.timeout / 4
 
-    def lost_now(self, uavs, now: float) -> List[int]:
+    def lost_now(self, uavs: Iterable[int], now: float) -> List[int]:
         """Return those of ``uavs`` not yet lost that are stale at ``now``; now they are lost."""
         lost = [u for u in uavs if u not in self.dead and self.stale(u, now)]
         self.dead.update(lost)

@@ -11,6 +11,7 @@ aligned: an origin yaw other than 0 is ignored, with a warning.
 
 import math
 import os
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from PIL import Image
@@ -22,11 +23,12 @@ from .map_lint import check_layout, warn_once
 from .pipe_map import PipeMap
 from .yaml_file import read_yaml
 
+PathLike = Union[str, 'os.PathLike[str]']
 REQUIRED_KEYS = ('image', 'resolution', 'origin', 'negate', 'occupied_thresh', 'free_thresh')
 IMAGE_SUFFIXES = ('.pgm', '.png', '.bmp', '.jpg', '.jpeg', '.tif', '.tiff')
 
 
-def load_map(yaml_path, lint=True):
+def load_map(yaml_path: PathLike, lint: bool = True) -> PipeMap:
     """
     Load a map from a nav2 map YAML file (blocks on file I/O).
 
@@ -54,13 +56,14 @@ def load_map(yaml_path, lint=True):
                                          free_thresh)
     occupied = nav2_image.pipe_cells(values, mode, occupied_thresh)
     name = os.path.splitext(os.path.basename(yaml_path))[0]
-    pipe_map = PipeMap(occupied, resolution=resolution, origin=origin, name=name)
+    pipe_map = PipeMap(occupied, resolution=resolution, origin=tuple(origin), name=name)
+
     if lint:
         check_layout(yaml_path, occupied, values == nav2_image.UNKNOWN)
     return pipe_map
 
 
-def check_not_image(yaml_path):
+def check_not_image(yaml_path: PathLike) -> str:
     """Return ``yaml_path`` (a str); MapError if its name is that of an image, not a YAML."""
     yaml_path = os.fspath(yaml_path)
     if yaml_path.lower().endswith(IMAGE_SUFFIXES):
@@ -69,7 +72,8 @@ def check_not_image(yaml_path):
     return yaml_path
 
 
-def _read_meta(yaml_path, meta):
+def _read_meta(yaml_path: str, meta: Mapping[str, Any]
+               ) -> Tuple[str, bool, float, float, float, List[float]]:
     """Return (mode, negate, occupied_thresh, free_thresh, resolution, origin) of a map YAML."""
     mode = meta.get('mode', 'trinary')
     if mode not in nav2_image.MODES:
@@ -104,7 +108,8 @@ def _read_meta(yaml_path, meta):
     return mode, negate, occupied_thresh, free_thresh, resolution, origin
 
 
-def save_map(pipe_map, yaml_path, image_name=None, depot=None):
+def save_map(pipe_map: PipeMap, yaml_path: PathLike, image_name: Optional[str] = None,
+             depot: Optional[Sequence[int]] = None) -> str:
     """
     Write ``pipe_map`` as YAML + PGM (pipe black, free white); returns the YAML path.
 
@@ -118,7 +123,7 @@ def save_map(pipe_map, yaml_path, image_name=None, depot=None):
         image_name = os.path.splitext(os.path.basename(yaml_path))[0] + '.pgm'
     pixels = np.where(pipe_map.occupied, 0, 254).astype(np.uint8)
     Image.fromarray(pixels, mode='L').save(os.path.join(folder, image_name))
-    meta = {
+    meta: Dict[str, Any] = {
         'image': image_name,
         'mode': 'trinary',
         'resolution': pipe_map.resolution,
@@ -134,7 +139,7 @@ def save_map(pipe_map, yaml_path, image_name=None, depot=None):
     return yaml_path
 
 
-def read_map_depot(yaml_path):
+def read_map_depot(yaml_path: PathLike) -> Optional[Tuple[int, int]]:
     """
     Return the optional ``depot: [row, col]`` of a map YAML as a tuple, or None.
 

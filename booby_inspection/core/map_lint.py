@@ -10,24 +10,27 @@ configured), each once per process.
 """
 
 import logging
+from typing import List, Set
 
 import numpy as np
+
+from .arrays import BoolArray
 
 LOG = logging.getLogger('booby_inspection.map')
 MAX_COMPONENTS = 20        # more 8-connected pieces than this: not one pipe network
 MAX_WIDE_SHARE = 0.10      # share of pipe cells inside a 3 x 3 block of pipe
 MAX_UNKNOWN_SHARE = 0.02   # share of the grid nav2 marks unknown
-_warned = set()
+_warned: Set[str] = set()
 
 
-def warn_once(message):
+def warn_once(message: str) -> None:
     """Log ``message`` as a warning unless this process already did (non-blocking)."""
     if message not in _warned:
         _warned.add(message)
         LOG.warning('warning: %s', message)
 
 
-def layout_signs(occupied, unknown):
+def layout_signs(occupied: BoolArray, unknown: BoolArray) -> List[str]:
     """
     Return what makes a grid look like a building's occupancy map (a list of phrases).
 
@@ -51,7 +54,7 @@ def layout_signs(occupied, unknown):
     return signs
 
 
-def check_layout(name, occupied, unknown):
+def check_layout(name: str, occupied: BoolArray, unknown: BoolArray) -> None:
     """Warn (once) when map ``name`` looks like an occupancy map rather than a pipe layout."""
     signs = layout_signs(occupied, unknown)
     if signs:

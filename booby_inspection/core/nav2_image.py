@@ -18,16 +18,20 @@ where the value is the occupancy in percent as written in the image, one whose v
 is above ``occupied_thresh`` x 100. Unknown cells are never pipe.
 """
 
-import numpy as np
-from PIL import Image, UnidentifiedImageError
+import os
+from typing import Optional, Tuple, Union
 
+import numpy as np
+from PIL import Image, ImageFile, UnidentifiedImageError
+
+from .arrays import BoolArray, FloatArray, Int16Array
 from .errors import MapError
 
 MODES = ('trinary', 'scale', 'raw')
 UNKNOWN = -1
 
 
-def read_shade(path):
+def read_shade(path: Union[str, 'os.PathLike[str]']) -> Tuple[FloatArray, Optional[FloatArray]]:
     """
     Return ``(shade, alpha)`` of image ``path``: float arrays (H, W) in 0..1 (blocks on I/O).
 
@@ -51,28 +55,31 @@ def read_shade(path):
         raise MapError(f'cannot read map image {path}: {_one_line(exc)}') from None
 
 
-def _channels(img):
+def _channels(img: ImageFile.ImageFile) -> Tuple[FloatArray, Optional[FloatArray]]:
     mode = img.mode
     if mode in ('I;16', 'I;16B', 'I;16L', 'I'):      # 16-bit grey (PNG gives 'I')
         values = np.asarray(img, dtype=np.float64)
         return np.clip(values / 65535.0, 0.0, 1.0), None
     if mode == 'F':
-        raise MapError(f'map image {img.filename}: floating-point images are not a nav2 map')
+        raise MapError(f'map image {os.fsdecode(img.filename)}: floating-point images are not '
+                       'a nav2 map')
+    pixels: Image.Image = img
     if mode == 'P':
-        img = img.convert('RGBA' if 'transparency' in img.info else 'RGB')
+        pixels = img.convert('RGBA' if 'transparency' in img.info else 'RGB')
     elif mode == '1':
-        img = img.convert('L')
+        pixels = img.convert('L')
     elif mode not in ('L', 'LA', 'RGB', 'RGBA'):
-        img = img.convert('RGBA' if 'A' in mode else 'RGB')
-    values = np.asarray(img, dtype=np.float64) / 255.0
+        pixels = img.convert('RGBA' if 'A' in mode else 'RGB')
+    values = np.asarray(pixels, dtype=np.float64) / 255.0
     if values.ndim == 2:
         return values, None
-    if img.mode in ('LA', 'RGBA'):
+    if pixels.mode in ('LA', 'RGBA'):
         return values[..., :-1].mean(axis=2), values[..., -1]
     return values.mean(axis=2), None
 
 
-def occupancy_values(shade, alpha, mode, negate, occupied_thresh, free_thresh):
+def occupancy_values(shade: FloatArray, alpha: Optional[FloatArray], mode: str, negate: bool,
+                     occupied_thresh: float, free_thresh: float) -> Int16Array:
     """
     Return nav2's OccupancyGrid values (int16 array (H, W): 0..100, -1 unknown) for a map.
 
@@ -99,12 +106,13 @@ def occupancy_values(shade, alpha, mode, negate, occupied_thresh, free_thresh):
     return out
 
 
-def pipe_cells(values, mode, occupied_thresh):
+def pipe_cells(values: Int16Array, mode: str, occupied_thresh: float) -> BoolArray:
     """Bool array of the pipe cells of OccupancyGrid ``values`` (see the module docstring)."""
-    if mode == 'raw':
-        return (values >= 0) & (values > occupied_thresh * 100.0)
-    return values == 100
+    pipe: BoolArray = ((values >= 0) & (values > occupied_thresh * 100.0) if mode == 'raw'
+                       else values == 100)
+    return pipe
 
 
-def _one_line(exc):
+def _one_line(exc: BaseException) -> str:
+
     return ' '.join(str(exc).split()) or type(exc).__name__

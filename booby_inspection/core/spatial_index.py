@@ -12,8 +12,10 @@ ties are broken deterministically (by the order of the search, not at random).
 
 from array import array
 import heapq
+from typing import Dict, List, Optional, Tuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 
 class LiveCellIndex:
@@ -27,7 +29,8 @@ class LiveCellIndex:
 
     """
 
-    def __init__(self, ids, rows, cols, live=None):
+    def __init__(self, ids: ArrayLike, rows: ArrayLike, cols: ArrayLike,
+                 live: Optional[ArrayLike] = None) -> None:
         ids = np.asarray(ids, dtype=np.int64)
         rows = np.asarray(rows, dtype=np.int64)
         cols = np.asarray(cols, dtype=np.int64)
@@ -39,32 +42,32 @@ class LiveCellIndex:
         self._levels = max(0, int(np.ceil(np.log2(extent))))
         side = 1 << self._levels
         self._side = side
-        self._where = {}  # id -> flat level-0 position
         id_at = np.full(side * side, -1, dtype=np.int64)
         flat = r * side + c
         id_at[flat] = ids
-        self._id_at = id_at.tolist()
-        self._where = dict(zip(ids.tolist(), flat.tolist()))
-        live = np.ones(ids.size, dtype=bool) if live is None else np.asarray(live, dtype=bool)
+        self._id_at: List[int] = id_at.tolist()
+        self._where: Dict[int, int] = dict(zip(ids.tolist(), flat.tolist()))   # id -> position
+        alive = np.ones(ids.size, dtype=bool) if live is None else np.asarray(live, dtype=bool)
         grid = np.zeros((side, side), dtype=np.int64)
-        grid.reshape(-1)[flat[live]] = 1
-        self._counts = []
+        grid.reshape(-1)[flat[alive]] = 1
+        self._counts: List['array[int]'] = []
         for _ in range(self._levels + 1):
             self._counts.append(array('i', grid.reshape(-1).tolist()))
             if grid.shape[0] > 1:
                 grid = grid.reshape(grid.shape[0] // 2, 2, grid.shape[1] // 2, 2).sum(axis=(1, 3))
-        self._size = int(live.sum())
+        self._size = int(alive.sum())
 
-    def __len__(self):
+    def __len__(self) -> int:
         """Return the number of live cells."""
         return self._size
 
-    def __contains__(self, cell_id):
+    def __contains__(self, cell_id: int) -> bool:
         """Whether ``cell_id`` is live."""
         pos = self._where.get(cell_id)
+
         return pos is not None and self._counts[0][pos] == 1
 
-    def _update(self, cell_id, delta):
+    def _update(self, cell_id: int, delta: int) -> None:
         pos = self._where[cell_id]
         side = self._side
         r, c = divmod(pos, side)
@@ -72,26 +75,27 @@ class LiveCellIndex:
             counts[(r >> k) * (side >> k) + (c >> k)] += delta
         self._size += delta
 
-    def discard(self, cell_id):
+    def discard(self, cell_id: int) -> None:
         """Make ``cell_id`` not live (no-op if it is not live or unknown)."""
         if cell_id in self:
             self._update(cell_id, -1)
 
-    def add(self, cell_id):
+    def add(self, cell_id: int) -> None:
         """Make ``cell_id`` live again (it must be one of the index's cells)."""
         if cell_id not in self._where:
             raise KeyError(f'cell {cell_id} is not part of this index')
         if cell_id not in self:
             self._update(cell_id, +1)
 
-    def nearest(self, row, col):
+    def nearest(self, row: int, col: int) -> int:
         """Id of the live cell nearest to grid point (row, col), or -1 when none is live."""
         if self._size <= 0:
             return -1
         r = row - self._row0
         c = col - self._col0
         top = self._levels
-        heap = [(0.0, top, 0, 0)]
+        heap: List[Tuple[float, int, int, int]] = [(0.0, top, 0, 0)]
+
         counts = self._counts
         side = self._side
         while heap:

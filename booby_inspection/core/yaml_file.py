@@ -1,9 +1,15 @@
 """Read a YAML file with a one-line, user-facing error for every way it can fail."""
 
+import os
+from typing import Any, Type, Union
+
 import yaml
 
+from .errors import BoobyInputError
 
-def read_yaml(path, error, what):
+
+def read_yaml(path: Union[str, 'os.PathLike[str]'], error: Type[BoobyInputError],
+              what: str) -> Any:
     """
     Return the parsed content of YAML file ``path`` (blocks on file I/O).
 

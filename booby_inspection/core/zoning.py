@@ -7,10 +7,19 @@ its remark in 5.2.1 that zones follow the defects contradicts that). ``k = 0``
 """
 
 from dataclasses import dataclass
+from typing import Dict, Iterable, List, Mapping, Optional, TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from .arrays import FloatArray, Int32Array, IntArray
 from .errors import ConfigError
+
+if TYPE_CHECKING:       # annotations only
+    from .pipe_map import PipeMap
+
+#: per k, its three indices: {k: {'silhouette', 'calinski_harabasz', 'davies_bouldin'}}
+Scores = Dict[int, Dict[str, float]]
 
 
 @dataclass
@@ -26,19 +35,19 @@ class Zoning:
 
     """
 
-    labels: np.ndarray
-    sizes: np.ndarray
-    centroids: np.ndarray
-    members: list
-    scores: dict = None
+    labels: Int32Array
+    sizes: IntArray
+    centroids: FloatArray
+    members: List[IntArray]
+    scores: Optional[Scores] = None
 
     @property
-    def k(self):
+    def k(self) -> int:
         """Return the number of zones."""
         return int(self.sizes.size)
 
 
-def kmeans_labels(xy, k, seed, n_init=4):
+def kmeans_labels(xy: FloatArray, k: int, seed: int, n_init: int = 4) -> Int32Array:
     """K-means labels (N,) of points ``xy`` (m) into ``k`` clusters; deterministic for a seed."""
     k = min(int(k), len(xy))
     if k <= 1:
@@ -49,10 +58,12 @@ def kmeans_labels(xy, k, seed, n_init=4):
     # One thread: on 2-D points of this size, thread start-up costs more than it
     # saves (measured 30 ms single-threaded against 50-300 ms with two threads).
     with threadpool_limits(1):
-        return model.fit_predict(xy).astype(np.int32)
+        labels: Int32Array = model.fit_predict(xy).astype(np.int32)
+        return labels
 
 
-def score_k(xy, k_values, seed, n_init=4, sample=3000):
+def score_k(xy: FloatArray, k_values: Iterable[int], seed: int, n_init: int = 4,
+            sample: int = 3000) -> Scores:
     """
     Score each k with three internal indices.
 
@@ -61,7 +72,7 @@ def score_k(xy, k_values, seed, n_init=4, sample=3000):
     """
     from sklearn.metrics import (calinski_harabasz_score, davies_bouldin_score,
                                  silhouette_score)
-    scores = {}
+    scores: Scores = {}
     for k in k_values:
         if k < 2 or k >= len(xy):
             continue
@@ -75,13 +86,13 @@ def score_k(xy, k_values, seed, n_init=4, sample=3000):
     return scores
 
 
-def best_k(scores):
+def best_k(scores: Mapping[int, Mapping[str, float]]) -> int:
     """Return the k with the lowest rank sum over the three indices (ties: higher silhouette)."""
     if not scores:
         raise ConfigError('no k could be scored (the map has too few cells)')
     ks = sorted(scores)
 
-    def ranks(key, reverse):
+    def ranks(key: str, reverse: bool) -> Dict[int, int]:
         order = sorted(ks, key=lambda k: scores[k][key], reverse=reverse)
         return {k: i for i, k in enumerate(order)}
 
@@ -91,7 +102,8 @@ def best_k(scores):
     return min(ks, key=lambda k: (sil[k] + ch[k] + db[k], -scores[k]['silhouette'], k))
 
 
-def make_zones(pipe_map, k=7, seed=0, n_init=4, k_max=12):
+def make_zones(pipe_map: 'PipeMap', k: int = 7, seed: int = 0, n_init: int = 4,
+               k_max: int = 12) -> Zoning:
     """Cluster ``pipe_map``'s network cells into zones; ``k = 0`` chooses k automatically."""
     xy = pipe_map.xy
     scores = None
@@ -109,7 +121,7 @@ def make_zones(pipe_map, k=7, seed=0, n_init=4, k_max=12):
     return zoning
 
 
-def zoning_from_labels(pipe_map, labels):
+def zoning_from_labels(pipe_map: 'PipeMap', labels: ArrayLike) -> Zoning:
     """
     Build the Zoning of ``pipe_map`` whose zone ids are ``labels`` (N,), ids 0..k-1.
 
@@ -119,17 +131,17 @@ def zoning_from_labels(pipe_map, labels):
     :raises ValueError: for a wrong shape, a negative id or an empty zone.
 
     """
-    labels = np.asarray(labels)
-    if labels.shape != (pipe_map.n_cells,):
-        raise ValueError(f'{labels.size} zone labels for {pipe_map.n_cells} cells')
-    if labels.size and (labels.min() < 0 or labels.max() >= pipe_map.n_cells):
+    given = np.asarray(labels)
+    if given.shape != (pipe_map.n_cells,):
+        raise ValueError(f'{given.size} zone labels for {pipe_map.n_cells} cells')
+    if given.size and (given.min() < 0 or given.max() >= pipe_map.n_cells):
         raise ValueError('zone labels must be ids in 0..k-1 with k at most the cell count')
-    labels = labels.astype(np.int32)
+    ids: Int32Array = given.astype(np.int32)
     xy = pipe_map.xy
-    kk = int(labels.max()) + 1
-    sizes = np.bincount(labels, minlength=kk)
+    kk = int(ids.max()) + 1
+    sizes = np.bincount(ids, minlength=kk)
     if (sizes == 0).any():
         raise ValueError(f'zone {int(np.flatnonzero(sizes == 0)[0])} has no cells')
-    centroids = np.stack([xy[labels == z].mean(axis=0) for z in range(kk)])
-    members = [np.flatnonzero(labels == z) for z in range(kk)]
-    return Zoning(labels=labels, sizes=sizes, centroids=centroids, members=members)
+    centroids = np.stack([xy[ids == z].mean(axis=0) for z in range(kk)])
+    members = [np.flatnonzero(ids == z) for z in range(kk)]
+    return Zoning(labels=ids, sizes=sizes, centroids=centroids, members=members)
