@@ -21,20 +21,32 @@ import json
 import os
 from pathlib import Path
 import time
-from typing import Any, Dict, List, Optional, Tuple
+from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tuple, \
+    TYPE_CHECKING, Union
 import zlib
 
 import numpy as np
 
-try:
-    import orjson
-except ImportError:     # pragma: no cover - optional: json does the same, slower
-    orjson = None
-
 from .errors import BoobyInputError
+
+if TYPE_CHECKING:       # annotations only
+    from .config import MissionConfig
+    from .pipe_map import PipeMap
 
 VERSION = 1
 Record = Dict[str, Any]
+PathLike = Union[str, 'os.PathLike[str]']
+
+
+def _json_dumps(record: Record) -> bytes:
+    return json.dumps(record, separators=(',', ':'), allow_nan=False).encode()
+
+
+_dumps: Callable[[Record], bytes]
+try:
+    from orjson import dumps as _dumps
+except ImportError:     # pragma: no cover - optional: json does the same, slower
+    _dumps = _json_dumps
 
 
 class JournalError(BoobyInputError):
@@ -49,12 +61,6 @@ def code_digest() -> str:
         h.update(path.relative_to(here).as_posix().encode())
         h.update(path.read_bytes())
     return h.hexdigest()[:16]
-
-
-def _dumps(record: Record) -> bytes:
-    if orjson is not None:
-        return orjson.dumps(record)
-    return json.dumps(record, separators=(',', ':'), allow_nan=False).encode()
 
 
 def _line(text: bytes) -> bytes:
@@ -84,7 +90,7 @@ class JournalWriter:
 
     """
 
-    def __init__(self, path, fsync_period: float = 1.0):
+    def __init__(self, path: PathLike, fsync_period: float = 1.0) -> None:
         self.path = Path(path)
         self.fsync_period = float(fsync_period)
         self._file = open(self.path, 'ab', buffering=0)
@@ -117,7 +123,8 @@ class JournalWriter:
             self._file.close()
 
 
-def mission_identity(pipe_map, config, names, defects, mode: str = 'sim') -> Dict[str, Any]:
+def mission_identity(pipe_map: 'PipeMap', config: 'MissionConfig', names: Sequence[str],
+                     defects: Iterable[int], mode: str = 'sim') -> Dict[str, Any]:
     """
     Return what makes a mission this one (JSON-ready), for a journal's header.
 
@@ -140,7 +147,7 @@ def header(mission: Dict[str, Any]) -> Record:
 
 def _flat(record: Record) -> Record:
     """Return ``record`` with its dict fields spread out as ``field.key``."""
-    out = {}
+    out: Record = {}
     for key, value in record.items():
         if isinstance(value, dict):
             out.update({f'{key}.{k}': v for k, v in value.items()})
@@ -149,7 +156,7 @@ def _flat(record: Record) -> Record:
     return out
 
 
-def read_journal(path, expect: Record) -> Tuple[List[Record], List[str]]:
+def read_journal(path: PathLike, expect: Record) -> Tuple[List[Record], List[str]]:
     """
     Read a journal for the mission whose header is ``expect``; returns (records, warnings).
 
@@ -165,7 +172,9 @@ def read_journal(path, expect: Record) -> Tuple[List[Record], List[str]]:
         data = path.read_bytes()
     except OSError as exc:
         raise JournalError(f'journal {path}: {exc.strerror or exc}') from None
-    records, good, warnings = [], 0, []
+    records: List[Record] = []
+    warnings: List[str] = []
+    good = 0
     for line in data.splitlines(keepends=True):
         record = _parse(line)
         if record is None:

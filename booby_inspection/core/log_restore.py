@@ -55,7 +55,7 @@ def restore(mission: MissionLog, records: Sequence[Dict[str, Any]]) -> Tuple[int
     losses: List[tuple] = [(int(r['events']), int(r['entries']), int(r['uav']))
                            for r in records if r.get('kind') == 'loss']
 
-    def replayed_losses(clock):
+    def replayed_losses(clock: float) -> List[int]:
         here = (engine.n_events, len(mission.entries))
         found = [u for e, n, u in losses if (e, n) == here]
         losses[:] = [x for x in losses if (x[0], x[1]) != here]

@@ -31,26 +31,30 @@ nodes) and writes these entries.
 """
 
 import math
-from typing import Any, Callable, Dict, List, Optional, Sequence
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, TYPE_CHECKING
 
 from .engine import Arrival, LossDetected, MissionEngine, MissionOver, Step, Turn
 from .flights import Leg
 from .planners.booby import LOST as LOST_ROLE
 from .policy import LOST
 
+if TYPE_CHECKING:       # annotations only
+    from .pipe_map import PipeMap
+
 Entry = Dict[str, Any]
+Status = Optional[Tuple[str, int]]      #: a UAV's (role, zone), or None (no roles)
 LOST_STATUS = (LOST_ROLE, -1)     # the (role, zone) of a UAV the fleet knows is lost
 
 
-def arrival_dict(arrival: Optional[Arrival]) -> Optional[dict]:
+def arrival_dict(arrival: Optional[Arrival]) -> Optional[Dict[str, Any]]:
     """Return the ``arrival`` field of an entry (None: no arrival)."""
     if arrival is None:
         return None
     return {'uav': int(arrival.uav), 'cell': int(arrival.cell), 'defect': bool(arrival.defect)}
 
 
-def leg_dict(leg: Optional[Leg], names: Sequence[str], pipe_map, depot_xy: Sequence[float],
-             capacity: float) -> Optional[dict]:
+def leg_dict(leg: Optional[Leg], names: Sequence[str], pipe_map: 'PipeMap',
+             depot_xy: Sequence[float], capacity: float) -> Optional[Dict[str, Any]]:
     """
     Return the ``flight`` field of a decision for ``leg`` (None: no leg).
 
@@ -68,7 +72,7 @@ def leg_dict(leg: Optional[Leg], names: Sequence[str], pipe_map, depot_xy: Seque
             'relaunch': bool(leg.relaunch), 'return': bool(leg.home), 'x': x, 'y': y}
 
 
-def leg_from_dict(uav: int, data: dict) -> Leg:
+def leg_from_dict(uav: int, data: Dict[str, Any]) -> Leg:
     """Rebuild UAV ``uav``'s Leg from a ``flight`` field made by :func:`leg_dict`."""
     return Leg(int(uav), int(data['cell']), float(data['leg_distance']),
                float(data['leg_energy']), float(data['t_depart']), float(data['t_arrive']),
@@ -82,16 +86,16 @@ def turn_entry(uav: int, name: str, t: float, arrival: Optional[Arrival]) -> Ent
             'arrival': arrival_dict(arrival)}
 
 
-def decision_entry(uav: int, turn: int, target: int, ops: List[list],
-                   status: Optional[Sequence], decide_s: float, flight: Optional[dict],
-                   swap: bool = False) -> Entry:
+def decision_entry(uav: int, turn: int, target: int, ops: Sequence[Sequence[Any]],
+                   status: Optional[Sequence[Any]], decide_s: float,
+                   flight: Optional[Dict[str, Any]], swap: bool = False) -> Entry:
     """Return a ``decision`` entry (see the module docstring)."""
     return {'kind': 'decision', 'uav': int(uav), 'turn': int(turn), 'target': int(target),
             'ops': [list(op) for op in ops], 'status': _status(status),
             'decide_s': float(decide_s), 'swap': bool(swap), 'flight': flight}
 
 
-def _status(status):
+def _status(status: Optional[Sequence[Any]]) -> Optional[List[Any]]:
     return None if status is None else [str(status[0]), int(status[1])]
 
 
@@ -107,7 +111,7 @@ def lost_entry(uav: int, t: float, lost_at: float, unflown: float, released: int
 
 
 def end_entry(t: float, arrival: Optional[Arrival], lost: Sequence[Sequence[float]],
-              returns: List[list]) -> Entry:
+              returns: List[List[Any]]) -> Entry:
     """Return the ``end`` entry (see the module docstring)."""
     return {'kind': 'end', 't': float(t), 'arrival': arrival_dict(arrival),
             'lost': [[int(u), float(at), float(d)] for u, at, d in lost], 'returns': returns}
@@ -135,18 +139,20 @@ class MissionLog:
     """
 
     def __init__(self, engine: MissionEngine, roles: bool = True,
-                 group: Optional[Callable[[int], Any]] = None):
+                 group: Optional[Callable[[int], Any]] = None) -> None:
         self.engine = engine
         self.roles = bool(roles)
         self.group = group
-        self.epoch = None       # real time: the wall clock of t = 0 (s); turns then carry it
-        self.elapsed = None     # callable: wall s since the start (the end entry carries it)
+        # real time: the wall clock of t = 0 (s); turns then carry it
+        self.epoch: Optional[float] = None
+        # callable: wall s since the start (the end entry carries it)
+        self.elapsed: Optional[Callable[[], float]] = None
         self.entries: List[Entry] = []
-        self.status: List[Optional[tuple]] = [None] * engine.n
-        self.open_turn: Optional[tuple] = None      # (seq, uav) of the open turn
+        self.status: List[Status] = [None] * engine.n
+        self.open_turn: Optional[Tuple[int, int]] = None      # (seq, uav) of the open turn
         self.decide_s = 0.0                         # s, the UAVs' own decision time
 
-    def _append(self, entry):
+    def _append(self, entry: Entry) -> Entry:
         entry['seq'] = len(self.entries)
         self.entries.append(entry)
         return entry
@@ -162,8 +168,10 @@ class MissionLog:
                 self.status[step.uav] = LOST_STATUS if self.roles else None
                 engine.record_status(step.uav, self.status[step.uav])
                 u = step.uav
-                self._append(lost_entry(u, step.time, engine.record.tours[u].lost_at,
-                                        engine.unflown[u], step.released))
+                lost_at = engine.record.tours[u].lost_at
+                assert lost_at is not None, 'a loss the fleet learns of has its time'
+                self._append(lost_entry(u, step.time, lost_at, engine.unflown[u],
+                                        step.released))
                 continue
             if isinstance(step, Turn):
                 entry = turn_entry(step.uav, engine.names[step.uav], step.time, step.arrival)
@@ -185,13 +193,14 @@ class MissionLog:
                 self._append(entry)
             return step
 
-    def _then(self, step):
-        if self.group is None or step.arrival is not None:
+    def _then(self, step: Turn) -> Optional[List[int]]:
+        group = self.group
+        if group is None or step.arrival is not None:
             return None
-        key = self.group(step.uav)
+        key = group(step.uav)
         if key is None:
             return None
-        return self.engine.asked_next(lambda u: self.group(u) == key)
+        return self.engine.asked_next(lambda u: group(u) == key)
 
     def flight(self, leg: Optional[Leg]) -> Optional[dict]:
         """Return the ``flight`` field of ``leg`` (see :func:`leg_dict`)."""
@@ -199,8 +208,8 @@ class MissionLog:
         return leg_dict(leg, engine.names, engine.map, engine.depot_xy,
                         engine.energy_model.capacity)
 
-    def decide(self, uav: int, target: int, ops: List[list], status: Optional[Sequence],
-               decide_s: float, swap: bool = False) -> Entry:
+    def decide(self, uav: int, target: int, ops: Sequence[Sequence[Any]],
+               status: Optional[Sequence[Any]], decide_s: float, swap: bool = False) -> Entry:
         """
         Take UAV ``uav``'s answer to its open turn; returns the ``decision`` entry.
 
@@ -210,12 +219,12 @@ class MissionLog:
 
         """
         seq, _ = self._open(uav)
-        status = None if status is None else (str(status[0]), int(status[1]))
-        leg = self.engine.decide(uav, target, status, bool(swap))
+        known: Status = None if status is None else (str(status[0]), int(status[1]))
+        leg = self.engine.decide(uav, target, known, bool(swap))
         self.open_turn = None
-        self.status[uav] = status
+        self.status[uav] = known
         self.decide_s += float(decide_s)
-        return self._append(decision_entry(uav, seq, target, ops, status, decide_s,
+        return self._append(decision_entry(uav, seq, target, ops, known, decide_s,
                                            self.flight(leg), swap))
 
     def gone(self, uav: int) -> Entry:
@@ -226,7 +235,7 @@ class MissionLog:
         self.open_turn = None
         return entry
 
-    def _open(self, uav):
+    def _open(self, uav: int) -> Tuple[int, int]:
         if self.open_turn is None or self.open_turn[1] != uav:
             raise RuntimeError(f'UAV {uav} has no open turn (open: {self.open_turn})')
         return self.open_turn

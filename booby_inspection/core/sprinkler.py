@@ -18,9 +18,12 @@ in metres and converted with the resolution, so the same seed gives the same flo
 at any size; the result is fully determined by (height, width, resolution, seed).
 """
 
+from typing import List, Sequence, Tuple
+
 import numpy as np
 from scipy import ndimage
 
+from .arrays import BoolArray
 from .errors import MapError
 from .pipe_map import PipeMap
 
@@ -39,34 +42,34 @@ MIN_SIZE = 16                   # smallest grid edge (cells) that holds a floor
 class _Plan:
     """Pipe drawing on a boolean grid, clipped to the grid; rows/cols in cells."""
 
-    def __init__(self, height, width):
-        self.grid = np.zeros((height, width), dtype=bool)
+    def __init__(self, height: int, width: int) -> None:
+        self.grid: BoolArray = np.zeros((height, width), dtype=bool)
 
-    def hline(self, row, c0, c1, thick=1):
+    def hline(self, row: int, c0: int, c1: int, thick: int = 1) -> None:
         lo, hi = sorted((c0, c1))
         self.grid[max(row, 0):max(row + thick, 0), max(lo, 0):max(hi + 1, 0)] = True
 
-    def vline(self, col, r0, r1, thick=1):
+    def vline(self, col: int, r0: int, r1: int, thick: int = 1) -> None:
         lo, hi = sorted((r0, r1))
         self.grid[max(lo, 0):max(hi + 1, 0), max(col, 0):max(col + thick, 0)] = True
 
-    def head(self, row, col):
+    def head(self, row: int, col: int) -> None:
         self.hline(row, col - 1, col + 1)
         self.vline(col, row - 1, row + 1)
 
-    def blob(self, row, col, half):
+    def blob(self, row: int, col: int, half: int) -> None:
         self.grid[max(row - half, 0):row + half + 1, max(col - half, 0):col + half + 1] = True
 
 
-def _even(start, length, spacing):
+def _even(start: int, length: int, spacing: int) -> List[int]:
     """Positions (cells) of ``round(length / spacing)`` (at least 1) evenly spaced items."""
     n = max(1, int(round(length / spacing)))
     return [start + int((i + 0.5) * length / n) for i in range(n)]
 
 
-def _split(rng, total, lo, hi):
+def _split(rng: np.random.Generator, total: int, lo: int, hi: int) -> List[int]:
     """Cut ``total`` cells into consecutive pieces of lo..hi cells (the last may be longer)."""
-    pieces = []
+    pieces: List[int] = []
     while total > 0:
         size = int(rng.integers(lo, hi + 1))
         if total - size < lo:
@@ -79,23 +82,24 @@ def _split(rng, total, lo, hi):
 class _Floor:
     """One random floor plan; ``draw()`` returns (grid, riser (row, col))."""
 
-    def __init__(self, height, width, resolution, rng):
+    def __init__(self, height: int, width: int, resolution: float,
+                 rng: np.random.Generator) -> None:
         self.rng = rng
         self.res = resolution
         self.plan = _Plan(height, width)
         self.height, self.width = height, width
 
-    def cells(self, metres):
+    def cells(self, metres: float) -> int:
         return max(1, int(round(metres / self.res)))
 
-    def span(self, bounds_m):
+    def span(self, bounds_m: Tuple[float, float]) -> Tuple[int, int]:
         return self.cells(bounds_m[0]), self.cells(bounds_m[1])
 
-    def pick(self, bounds_m):
+    def pick(self, bounds_m: Tuple[float, float]) -> int:
         lo, hi = self.span(bounds_m)
         return int(self.rng.integers(lo, hi + 1))
 
-    def draw(self):
+    def draw(self) -> Tuple[BoolArray, Tuple[int, int]]:
         rng, h, w = self.rng, self.height, self.width
         bh = max(8, int(round(h * rng.uniform(*BUILDING_FRACTION[0]))))
         bw = max(8, int(round(w * rng.uniform(*BUILDING_FRACTION[1]))))
@@ -108,7 +112,7 @@ class _Floor:
         depth_lo, depth_hi = self.span(ROOM_DEPTH_M)
         depth_lo = min(depth_lo, max(3, (bw - corridor) // 2))
         wings = _split(rng, bw, 2 * depth_lo + corridor, 2 * depth_hi + corridor)
-        main_cols = []
+        main_cols: List[int] = []
         col = c0
         for k, wing_w in enumerate(wings):
             left = (wing_w - corridor) // 2 + int(rng.integers(-(wing_w // 8), wing_w // 8 + 1))
@@ -128,7 +132,8 @@ class _Floor:
         self.plan.blob(self.main_row, riser_col, 1)
         return self.plan.grid, (self.main_row, riser_col)
 
-    def half_wing(self, ra, rb, strips, cross, top):
+    def half_wing(self, ra: int, rb: int, strips: Sequence[Tuple[int, int]], cross: int,
+                  top: bool) -> None:
         """Rooms of one half of a wing, and the cross main that feeds them."""
         rng = self.rng
         reach = [self.main_row]
@@ -152,7 +157,8 @@ class _Floor:
                     start += length
         self.plan.vline(cross, min(reach), max(reach), thick=2)
 
-    def room_branches(self, ra, rb, strip, cross, spacing, head_spacing):
+    def room_branches(self, ra: int, rb: int, strip: Tuple[int, int], cross: int, spacing: int,
+                      head_spacing: int) -> List[int]:
         """Branch lines perpendicular to the cross main; returns the rows they tee off at."""
         heads = _even(strip[0], strip[1] - strip[0], head_spacing)
         far = heads[0] if strip[0] < cross else heads[-1]
@@ -163,7 +169,8 @@ class _Floor:
                 self.plan.head(row, col)
         return rows
 
-    def room_header(self, ra, rb, strip, cross, spacing, head_spacing):
+    def room_header(self, ra: int, rb: int, strip: Tuple[int, int], cross: int, spacing: int,
+                    head_spacing: int) -> List[int]:
         """Branch lines parallel to the cross main, on a header across the room."""
         header = (ra + rb) // 2
         cols = _even(strip[0], strip[1] - strip[0], spacing)
@@ -177,7 +184,8 @@ class _Floor:
         return [header]
 
 
-def generate_sprinkler_map(height=500, width=500, resolution=0.5, seed=0):
+def generate_sprinkler_map(height: int = 500, width: int = 500, resolution: float = 0.5,
+                           seed: int = 0) -> Tuple[PipeMap, Tuple[int, int]]:
     """
     Generate a sprinkler floor plan as a pipe map.
 
