@@ -14,7 +14,9 @@ memory. A decider's choice the fleet never took (its turn was closed unanswered:
 the UAV was lost) is undone, as the in-process twin of that UAV never chose.
 """
 
-from typing import Callable, Dict, Iterable, Optional, Tuple
+from typing import Callable, Dict, FrozenSet, Iterable, Optional, Tuple
+
+from .policy import PlanPolicy
 
 
 class PlanTeam:
@@ -30,11 +32,13 @@ class PlanTeam:
 
     board = None        # no booby board: a plan policy makes no board ops
 
-    def __init__(self, policy, deciders: Iterable[int], clock: Callable[[], float]):
+    def __init__(self, policy: PlanPolicy, deciders: Iterable[int],
+                 clock: Callable[[], float]) -> None:
         self.policy = policy
         self.deciders = frozenset(deciders)
         self.clock = clock
-        self._undo: Dict[int, tuple] = {}     # decider -> its state before its open choice
+        # decider -> its state before its open choice
+        self._undo: Dict[int, Tuple[int, FrozenSet[int]]] = {}
 
     def on_inspected(self, uav: int, cell: int, defect: bool) -> None:
         """Tell the policy of ``uav``'s inspection (every replica, every UAV)."""

@@ -21,9 +21,18 @@ are scored by the same metrics as the online ones.
 """
 
 from dataclasses import dataclass
-from typing import Iterable, List, Optional, Sequence, Set, Tuple
+from typing import FrozenSet, Iterable, List, Optional, Protocol, Sequence, Set, Tuple, \
+    TYPE_CHECKING
 
 import numpy as np
+
+from .arrays import FloatArray
+
+if TYPE_CHECKING:       # annotations only: those modules import this one
+    from .config import MissionConfig
+    from .energy import EnergyModel
+    from .pipe_map import PipeMap
+    from .world import World
 
 WAIT = -1
 FINISH = -2
@@ -47,23 +56,23 @@ class MissionContext:
 
     """
 
-    map: object  # noqa: A003
-    world: object
-    depot: tuple
-    depot_xy: np.ndarray
-    energy: object
+    map: 'PipeMap'  # noqa: A003
+    world: 'World'
+    depot: Tuple[int, int]
+    depot_xy: FloatArray
+    energy: 'EnergyModel'
     n_uavs: int
     rng: np.random.Generator
-    config: object
-    fleet: object
+    config: 'MissionConfig'
+    fleet: 'FleetView'
 
 
 class FleetView:
     """Current positions of the UAVs: a network cell, or the depot (cell -1)."""
 
-    def __init__(self, pipe_map, depot: Sequence[int], n_uavs: int):
+    def __init__(self, pipe_map: 'PipeMap', depot: Sequence[int], n_uavs: int) -> None:
         self._map = pipe_map
-        self._depot = tuple(int(v) for v in depot)
+        self._depot = (int(depot[0]), int(depot[1]))
         self.cell = np.full(n_uavs, -1, dtype=np.int64)
 
     def grid(self, uav: int) -> Tuple[int, int]:
@@ -74,18 +83,44 @@ class FleetView:
         r, col = self._map.cells[c]
         return int(r), int(col)
 
-    def xy(self, uav: int) -> np.ndarray:
+    def xy(self, uav: int) -> FloatArray:
         """Metric (x, y) of ``uav``'s position (m)."""
         c = self.cell[uav]
         if c < 0:
             return self._map.cell_to_xy(*self._depot)
-        return self._map.xy[c]
+        here: FloatArray = self._map.xy[c]
+        return here
+
+
+class Planner(Protocol):
+    """What the simulator and the replicas call on a planner (see the module docstring)."""
+
+    name: str
+
+    def reset(self, ctx: MissionContext) -> None:
+        """Initialise for a mission (called once, before t = 0)."""
+
+    def decide(self, uav: int, now: float) -> int:
+        """Return the next target cell for idle ``uav`` at ``now`` (s), WAIT, FINISH or LOST."""
+
+    def swap_first(self, uav: int) -> bool:
+        """Whether ``uav`` swaps its battery at the depot before the cell it just chose."""
+
+    def on_inspected(self, uav: int, cell: int, defect: bool, now: float) -> None:
+        """Feedback after ``uav`` inspected ``cell`` at ``now`` (s)."""
+
+    def on_uav_lost(self, uav: int, now: float) -> None:
+        """Handle the fleet learning at ``now`` (s) that ``uav`` is lost."""
+
+    def status(self, uav: int) -> Optional[Tuple[str, int]]:
+        """``(role, zone)`` of ``uav`` for reports, or None."""
 
 
 class Policy:
-    """Base class of planners; see the module docstring for the call protocol."""
+    """Base class of planners (a :class:`Planner`); see the module docstring for the calls."""
 
     name = 'policy'
+    ctx: MissionContext
 
     def reset(self, ctx: MissionContext) -> None:
         """Initialise for a mission (called once, before t = 0)."""
@@ -132,13 +167,13 @@ class PlanPolicy(Policy):
         self._next = [0] * len(self.plans)
         self.swaps: List[Set[int]] = [set() for _ in self.plans]
 
-    def reset(self, ctx):
+    def reset(self, ctx: MissionContext) -> None:
         """Check the plan has one sequence per UAV."""
         super().reset(ctx)
         if len(self.plans) != ctx.n_uavs:
             raise ValueError(f'plan has {len(self.plans)} sequences for {ctx.n_uavs} UAVs')
         self._next = [0] * len(self.plans)
-        self._lost = set()
+        self._lost: Set[int] = set()
         if len(self.swaps) != len(self.plans):
             self.swaps = [set() for _ in self.plans]
 
@@ -146,7 +181,7 @@ class PlanPolicy(Policy):
         """Return True when the next position of ``uav``'s plan has a planned swap."""
         return self._next[uav] in self.swaps[uav]
 
-    def restore(self, ctx, plans: Sequence[Sequence[int]],
+    def restore(self, ctx: MissionContext, plans: Sequence[Sequence[int]],
                 swaps: Sequence[Iterable[int]]) -> None:
         """
         Fly a plan made elsewhere (central control's): the state of ``reset``, no planning.
@@ -158,16 +193,16 @@ class PlanPolicy(Policy):
         PlanPolicy.reset(self, ctx)
         self.swaps = [set(map(int, s)) for s in swaps]
 
-    def uav_state(self, uav: int) -> tuple:
+    def uav_state(self, uav: int) -> Tuple[int, FrozenSet[int]]:
         """Return what ``decide(uav)`` may change (to undo a decision the fleet never took)."""
         return self._next[uav], frozenset(self.swaps[uav])
 
-    def set_uav_state(self, uav: int, state: tuple) -> None:
+    def set_uav_state(self, uav: int, state: Tuple[int, FrozenSet[int]]) -> None:
         """Put back a state of :meth:`uav_state`."""
         self._next[uav], swaps = state
         self.swaps[uav] = set(swaps)
 
-    def on_uav_lost(self, uav, now):
+    def on_uav_lost(self, uav: int, now: float) -> None:
         """
         Repair the plan: hand the lost UAV's unvisited cells to a survivor.
 
@@ -184,7 +219,7 @@ class PlanPolicy(Policy):
             heir = min(alive, key=lambda u: (len(self.plans[u]) - self._next[u], u))
             self.plans[heir].extend(left)
 
-    def decide(self, uav, now):
+    def decide(self, uav: int, now: float) -> int:
         """Return the next unvisited cell of this UAV's sequence."""
         plan = self.plans[uav]
         world = self.ctx.world

@@ -23,11 +23,17 @@ import dataclasses
 import hashlib
 import importlib
 import json
-from typing import Any, Dict, Mapping
+from typing import Any, Dict, List, Mapping, TYPE_CHECKING
 
 import numpy as np
 
 from .errors import ConfigError
+
+if TYPE_CHECKING:       # annotations only
+    from .config import MissionConfig
+    from .pipe_map import PipeMap
+    from .planners.minmax import MinmaxPolicy
+    from .policy import MissionContext
 
 #: planners the ROS nodes fly
 ROS_PLANNERS = ('booby', 'minmax')
@@ -64,7 +70,7 @@ def plan_checksum(fields: Mapping[str, Any]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def make_plan(pipe_map, config, n_uavs: int, planner: str,
+def make_plan(pipe_map: 'PipeMap', config: 'MissionConfig', n_uavs: int, planner: str,
               params: Mapping[str, Any]) -> Dict[str, Any]:
     """
     Plan ``planner`` for the mission; return the plan's fields with their checksum.
@@ -89,7 +95,7 @@ def make_plan(pipe_map, config, n_uavs: int, planner: str,
     return fields
 
 
-def _ints(values, what):
+def _ints(values: object, what: str) -> List[int]:
     if not isinstance(values, list) or not all(
             type(v) is int and -2 ** 31 <= v < 2 ** 31 for v in values):
         raise PlanError(f'{what} must be a list of integers (cells, positions)')
@@ -135,7 +141,7 @@ def check_plan(fields: Mapping[str, Any], n_uavs: int, n_cells: int) -> Mapping[
     return fields
 
 
-def restore_policy(ctx, fields: Mapping[str, Any]):
+def restore_policy(ctx: 'MissionContext', fields: Mapping[str, Any]) -> 'MinmaxPolicy':
     """
     Return the policy of checked plan ``fields``, restored on ``ctx`` without planning.
 

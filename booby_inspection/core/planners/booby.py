@@ -34,15 +34,19 @@ in, and a ROS node running one agent reproduces the in-process mission.
 """
 
 from dataclasses import dataclass, field, replace
-from typing import Iterable, List, Optional, Sequence, Tuple
+from typing import Any, Iterable, List, Optional, Sequence, Tuple, TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from .booby_board import MissionBoard
+from .booby_board import MissionBoard, Request
 from .booby_rules import join_fitness, role_split, temp_quota, temp_rounds
 from ..policy import FINISH, MissionContext, Policy, WAIT
 from ..spatial_index import LiveCellIndex
 from ..zoning import Zoning
+
+if TYPE_CHECKING:       # annotations only
+    from ..config import MissionConfig
 
 PRIMARY, SECONDARY, TEMPORARY, IDLE, LOST = 'primary', 'secondary', 'temporary', 'idle', 'lost'
 
@@ -60,7 +64,7 @@ class BoobyParams:
     w_cost: float = 1.0                # Eq. 8 (per m)
 
     @classmethod
-    def from_config(cls, cfg):
+    def from_config(cls, cfg: 'MissionConfig') -> 'BoobyParams':
         """From a MissionConfig."""
         return cls(k=cfg.zones_k, k_max=cfg.zones_k_max, n_init=cfg.zones_n_init,
                    temp_threshold=cfg.temp_request_threshold,
@@ -77,7 +81,7 @@ class AgentState:
     quota_left: int = 0          # temporary requests it may still post (primary)
     rounds_left: int = 0         # cells it may still inspect (temporary)
     heading: int = -1            # index into DIRS4 of the last 4-neighbour step
-    ars: list = field(default_factory=list)   # cells queued by ARS mode
+    ars: List[int] = field(default_factory=list)   # cells queued by ARS mode
     first_cell: bool = False     # next cell chosen at random in the zone (primary)
     start_near: int = -1         # temporary: start at the zone cell nearest this UAV
 
@@ -92,14 +96,14 @@ class BoobyAgent:
 
     """
 
-    def __init__(self, uav, shared, rng):
+    def __init__(self, uav: int, shared: 'BoobyShared', rng: np.random.Generator) -> None:
         self.uav = uav
         self.s = shared
         self.rng = rng
         self.st = AgentState()
 
     # -- role changes --------------------------------------------------------
-    def become_primary(self, zone):
+    def become_primary(self, zone: int) -> None:
         """Take ``zone`` as its primary: one join request, a fresh Eq. 7 quota."""
         s, st = self.s, self.st
         s.board.op_role(self.uav, PRIMARY, zone)
@@ -110,14 +114,14 @@ class BoobyAgent:
         st.heading = -1
         s.board.op_post('join', self.uav, zone)
 
-    def become_secondary(self, zone, request=None):
+    def become_secondary(self, zone: int, request: Optional[Request] = None) -> None:
         """Work in ``zone`` as a secondary (taking join ``request`` if given)."""
         if request is not None:
             self.s.board.op_take(request.rid, self.uav)
         self.s.board.op_role(self.uav, SECONDARY, zone)
         self.st.role, self.st.zone, self.st.heading = SECONDARY, zone, -1
 
-    def become_temporary(self, request):
+    def become_temporary(self, request: Request) -> None:
         """Take temporary ``request``: an Eq. 9 round budget, start near its primary."""
         s, st = self.s, self.st
         board = s.board
@@ -128,14 +132,14 @@ class BoobyAgent:
                                      board.zoning.sizes[request.zone], s.n_uavs)
         st.start_near = request.primary
 
-    def become_idle(self):
+    def become_idle(self) -> None:
         """No zone: wait for work."""
         if self.st.role != IDLE:
             self.s.board.op_role(self.uav, IDLE, -1)
         self.st.role, self.st.zone = IDLE, -1
 
     # -- options -------------------------------------------------------------
-    def nearest_available_zone(self):
+    def nearest_available_zone(self) -> int:
         """Return the available zone whose centroid is nearest to this UAV, or -1."""
         board = self.s.board
         avail = board.available_zones()
@@ -146,10 +150,11 @@ class BoobyAgent:
                 return int(z)
         return -1
 
-    def best_join(self):
+    def best_join(self) -> Optional[Request]:
         """Return the open join request of highest Eq. 8 fitness, or None."""
         s = self.s
-        best, best_fit = None, None
+        best: Optional[Request] = None
+        best_fit: Optional[float] = None
         here = s.fleet.xy(self.uav)
         for req in s.board.open_requests('join'):
             if req.primary == self.uav:
@@ -161,14 +166,14 @@ class BoobyAgent:
                 best, best_fit = req, fit
         return best
 
-    def first_temp(self):
+    def first_temp(self) -> Optional[Request]:
         """Return the oldest open temporary request (FIFO) of another primary, or None."""
         for req in self.s.board.open_requests('temp'):
             if req.primary != self.uav:
                 return req
         return None
 
-    def nearest_uninspected_zone(self):
+    def nearest_uninspected_zone(self) -> int:
         """Return the uninspected zone nearest this UAV (by centroid), or -1."""
         board = self.s.board
         for z in self.s.zones_by_distance(self.s.fleet.xy(self.uav)):
@@ -176,7 +181,7 @@ class BoobyAgent:
                 return int(z)
         return -1
 
-    def reassign(self, options):
+    def reassign(self, options: Iterable[str]) -> bool:
         """Take the first applicable option of ``options`` (names); True if one applied."""
         for option in options:
             if option == 'primary':
@@ -202,7 +207,7 @@ class BoobyAgent:
         return False
 
     # -- protocol ------------------------------------------------------------
-    def on_inspected(self, cell, defect):
+    def on_inspected(self, cell: int, defect: bool) -> None:
         """After this UAV inspected ``cell``: ARS bookkeeping, rounds, temporary requests."""
         s, st = self.s, self.st
         if defect:
@@ -216,7 +221,7 @@ class BoobyAgent:
                 st.quota_left -= 1
                 s.board.op_post('temp', self.uav, st.zone)
 
-    def decide(self):
+    def decide(self) -> int:
         """Next target cell, WAIT or FINISH (called whenever this UAV is idle)."""
         s, st = self.s, self.st
         board = s.board
@@ -248,7 +253,7 @@ class BoobyAgent:
             return cell
         return FINISH if board.all_inspected() else WAIT
 
-    def next_cell(self):
+    def next_cell(self) -> int:
         """Paper Fig. 7: ARS neighbours, else a free in-zone 4-neighbour, else nearest free."""
         s, st = self.s, self.st
         world = s.world
@@ -289,12 +294,14 @@ class BoobyShared:
     """
     What all agents of one process share: board, zones, per-zone free-cell indices.
 
-    :param indexed: keep the per-zone free-cell indices (only deciding agents read them;
-        a replica that never decides saves their upkeep on every reservation).
+    :param indexed: keep the per-zone free-cell indices ``zone_index`` (only deciding agents
+        read them; a replica that never decides saves their upkeep on every reservation):
+        without, ``zone_index`` is empty.
 
     """
 
-    def __init__(self, ctx, zoning, params, indexed=True):
+    def __init__(self, ctx: MissionContext, zoning: Zoning, params: BoobyParams,
+                 indexed: bool = True) -> None:
         self.map = ctx.map
         self.world = ctx.world
         self.fleet = ctx.fleet
@@ -303,35 +310,35 @@ class BoobyShared:
         self.board = MissionBoard(zoning, ctx.n_uavs)
         self.centroids = np.asarray(zoning.centroids, dtype=float)
         cells = ctx.map.cells
-        self.zone_index = None
+        self.zone_index: List[LiveCellIndex] = []
         if indexed:
-            self.zone_index = []
             for members in zoning.members:
                 live = ~ctx.world.inspected[members] & (ctx.world.reserved_by[members] < 0)
                 self.zone_index.append(
                     LiveCellIndex(members, cells[members, 0], cells[members, 1], live))
             ctx.world.add_listener(self)
 
-    def zones_by_distance(self, xy):
+    def zones_by_distance(self, xy: ArrayLike) -> List[int]:
         """Zone ids by the distance (m) of their centroid from point ``xy`` (ties: lower id)."""
         d2 = np.sum((self.centroids - np.asarray(xy, dtype=float)) ** 2, axis=1)
-        return np.argsort(d2, kind='stable').tolist()
+        order: List[int] = np.argsort(d2, kind='stable').tolist()
+        return order
 
-    def cell_taken(self, cell):
+    def cell_taken(self, cell: int) -> None:
         """World listener: ``cell`` stopped being free."""
         self.zone_index[self.board.zoning.labels[cell]].discard(cell)
 
-    def cell_returned(self, cell):
+    def cell_returned(self, cell: int) -> None:
         """World listener: ``cell`` is free again."""
         self.zone_index[self.board.zoning.labels[cell]].add(cell)
 
 
-def agent_rng(seed, uav):
+def agent_rng(seed: int, uav: int) -> np.random.Generator:
     """UAV ``uav``'s own random stream for mission ``seed``."""
     return np.random.default_rng(np.random.SeedSequence([int(seed), 0xB0B1, int(uav)]))
 
 
-def central_rng(seed):
+def central_rng(seed: int) -> np.random.Generator:
     """Central control's random stream for mission ``seed``."""
     return np.random.default_rng(np.random.SeedSequence([int(seed), 0xCE47]))
 
@@ -349,7 +356,7 @@ def initial_assignment(zoning: Zoning, n_uavs: int, seed: int) -> List[Tuple[int
     order = rng.permutation(n_uavs)
     primaries = order[:n_primary]
     zones = sorted(range(zoning.k), key=lambda z: (-int(zoning.sizes[z]), z))
-    plan = []
+    plan: List[Tuple[int, str, int]] = []
     for i, uav in enumerate(primaries):
         if i < len(zones):
             plan.append((int(uav), PRIMARY, zones[i]))
@@ -380,7 +387,7 @@ class BoobyTeam:
 
     def __init__(self, ctx: MissionContext, zoning: Zoning, params: BoobyParams,
                  assignment: Sequence[Tuple[int, str, int]],
-                 deciders: Optional[Iterable[int]] = None):
+                 deciders: Optional[Iterable[int]] = None) -> None:
         self.zoning = zoning
         self.deciders = frozenset(range(ctx.n_uavs) if deciders is None else deciders)
         self.shared = BoobyShared(ctx, zoning, params, indexed=bool(self.deciders))
@@ -395,7 +402,7 @@ class BoobyTeam:
                 self.shared.board.op_role(uav, IDLE, -1)
 
     @property
-    def board(self):
+    def board(self) -> MissionBoard:
         """Return the shared MissionBoard."""
         return self.shared.board
 
@@ -409,12 +416,12 @@ class BoobyTeam:
         """Return ``uav``'s next target cell, WAIT or FINISH (it must decide here)."""
         return self.agents[uav].decide()
 
-    def agent_state(self, uav: int) -> tuple:
+    def agent_state(self, uav: int) -> Tuple[AgentState, Any]:
         """Return what :meth:`set_agent_state` needs to undo ``uav``'s decisions since."""
         agent = self.agents[uav]
         return replace(agent.st, ars=list(agent.st.ars)), agent.rng.bit_generator.state
 
-    def set_agent_state(self, uav: int, state: tuple) -> None:
+    def set_agent_state(self, uav: int, state: Tuple[AgentState, Any]) -> None:
         """Put ``uav``'s agent back as :meth:`agent_state` found it (its board is not touched)."""
         agent = self.agents[uav]
         agent.st, agent.rng.bit_generator.state = replace(state[0], ars=list(state[0].ars)), \
@@ -447,10 +454,10 @@ class BoobyPolicy(Policy):
 
     name = 'booby'
 
-    def __init__(self, params=None):
+    def __init__(self, params: Optional[BoobyParams] = None) -> None:
         self.params = params
 
-    def reset(self, ctx):
+    def reset(self, ctx: MissionContext) -> None:
         """Central control: zones, roles, zone assignment; then one agent per UAV."""
         super().reset(ctx)
         params = self.params or BoobyParams.from_config(ctx.config)
@@ -463,27 +470,27 @@ class BoobyPolicy(Policy):
                               initial_assignment(self.zoning, ctx.n_uavs, ctx.config.seed))
 
     @property
-    def board(self):
+    def board(self) -> MissionBoard:
         """Return the shared MissionBoard."""
         return self.team.board
 
     @property
-    def agents(self):
+    def agents(self) -> List[BoobyAgent]:
         """Return the agents, one per UAV."""
         return self.team.agents
 
-    def decide(self, uav, now):
+    def decide(self, uav: int, now: float) -> int:
         """Delegate to ``uav``'s agent."""
         return self.team.decide(uav)
 
-    def on_inspected(self, uav, cell, defect, now):
+    def on_inspected(self, uav: int, cell: int, defect: bool, now: float) -> None:
         """Record the inspection on the board, then tell ``uav``'s agent."""
         self.team.on_inspected(uav, cell, defect)
 
-    def on_uav_lost(self, uav, now):
+    def on_uav_lost(self, uav: int, now: float) -> None:
         """Give back what lost ``uav`` held (:meth:`BoobyTeam.uav_lost`)."""
         self.team.uav_lost(uav)
 
-    def status(self, uav):
+    def status(self, uav: int) -> Optional[Tuple[str, int]]:
         """(role, zone) of ``uav``."""
         return self.team.status(uav)

@@ -12,19 +12,25 @@ Zone states: *available* = no primary and not inspected;
 
 import dataclasses
 from dataclasses import dataclass
-from typing import List, Sequence
+from typing import Any, Dict, List, Sequence, Set, Tuple
 
 import numpy as np
 
+from ..arrays import IntArray
 from ..policy import WAIT
+from ..zoning import Zoning
+
+Op = Tuple[Any, ...]     #: a board operation as logged: (name, *args)
+#: what :meth:`MissionBoard.restore` needs: primaries, roles, zones, open rids, next rid
+Checkpoint = Tuple[IntArray, List[str], List[int], Set[int], int]
 
 
-def claims_zone(ops: Sequence[Sequence]) -> bool:
+def claims_zone(ops: Sequence[Sequence[Any]]) -> bool:
     """Whether a decision's board ``ops`` claim a zone as primary (central control judges them)."""
     return any(op[0] == 'role' and op[2] == 'primary' for op in ops)
 
 
-def plain_wait(target: int, ops: Sequence[Sequence]) -> bool:
+def plain_wait(target: int, ops: Sequence[Sequence[Any]]) -> bool:
     """Whether a decision (``target`` cell, board ``ops``) is a WAIT that claims no zone."""
     return target == WAIT and not claims_zone(ops)
 
@@ -41,7 +47,7 @@ class Request:
     withdrawn: bool = False
 
     @property
-    def open(self):  # noqa: A003
+    def open(self) -> bool:  # noqa: A003
         """Neither taken nor withdrawn."""
         return self.taken_by < 0 and not self.withdrawn
 
@@ -49,29 +55,29 @@ class Request:
 class MissionBoard:
     """Shared booby state for a zoning of the map and a fleet of ``n_uavs``."""
 
-    def __init__(self, zoning, n_uavs: int):
+    def __init__(self, zoning: Zoning, n_uavs: int) -> None:
         self.zoning = zoning
         k = zoning.k
-        self.primary_of = np.full(k, -1, dtype=np.int64)     # zone -> its primary UAV
-        self.remaining = zoning.sizes.astype(np.int64).copy()  # uninspected cells per zone
-        self.defects_found = np.zeros(k, dtype=np.int64)     # D_num per zone
+        self.primary_of: IntArray = np.full(k, -1, dtype=np.int64)   # zone -> its primary UAV
+        self.remaining: IntArray = zoning.sizes.astype(np.int64).copy()  # uninspected per zone
+        self.defects_found: IntArray = np.zeros(k, dtype=np.int64)   # D_num per zone
         self.role = ['none'] * n_uavs                         # uav -> role
         self.zone_of_uav = [-1] * n_uavs                      # uav -> zone it works in
-        self.requests = {}                                    # rid -> Request
-        self._open = set()                                    # rids of the open requests
-        self.log = []
+        self.requests: Dict[int, Request] = {}                # rid -> Request
+        self._open: Set[int] = set()                          # rids of the open requests
+        self.log: List[Op] = []
         self._next_rid = 0
 
     # -- reads ---------------------------------------------------------------
     def available(self, zone: int) -> bool:
         """No primary and not inspected."""
-        return self.primary_of[zone] < 0 and self.remaining[zone] > 0
+        return bool(self.primary_of[zone] < 0 and self.remaining[zone] > 0)
 
     def inspected(self, zone: int) -> bool:
         """Every cell of ``zone`` inspected."""
-        return self.remaining[zone] == 0
+        return bool(self.remaining[zone] == 0)
 
-    def available_zones(self) -> np.ndarray:
+    def available_zones(self) -> IntArray:
         """Ids of the available zones."""
         return np.flatnonzero((self.primary_of < 0) & (self.remaining > 0))
 
@@ -81,7 +87,7 @@ class MissionBoard:
 
     def uninspected_fraction(self, zone: int) -> float:
         """Uninspected cells / zone size."""
-        return self.remaining[zone] / self.zoning.sizes[zone]
+        return float(self.remaining[zone] / self.zoning.sizes[zone])
 
     def has_secondary(self, zone: int) -> bool:
         """Whether a secondary UAV works in ``zone``."""
@@ -108,7 +114,7 @@ class MissionBoard:
         other._next_rid = self._next_rid
         return other
 
-    def checkpoint(self) -> tuple:
+    def checkpoint(self) -> Checkpoint:
         """
         Return what :meth:`restore` needs to undo a decision's operations (O(zones + UAVs)).
 
@@ -119,7 +125,7 @@ class MissionBoard:
         return (self.primary_of.copy(), list(self.role), list(self.zone_of_uav),
                 set(self._open), self._next_rid)
 
-    def restore(self, checkpoint: tuple) -> None:
+    def restore(self, checkpoint: Checkpoint) -> None:
         """Undo the role, post, take and withdraw ops since ``checkpoint`` (``log`` keeps them)."""
         self.primary_of, self.role, self.zone_of_uav, self._open, next_rid = checkpoint
         for rid in range(next_rid, self._next_rid):
@@ -128,7 +134,7 @@ class MissionBoard:
             self.requests[rid].taken_by, self.requests[rid].withdrawn = -1, False
         self._next_rid = next_rid
 
-    def check_claim(self, ops: Sequence[Sequence]) -> str:
+    def check_claim(self, ops: Sequence[Sequence[Any]]) -> str:
         """
         Judge a decision that claims a zone (central control's arbitration).
 
@@ -155,12 +161,12 @@ class MissionBoard:
         return ''
 
     # -- operations (each logged) --------------------------------------------
-    def apply(self, op: Sequence) -> None:
+    def apply(self, op: Sequence[Any]) -> None:
         """Apply a logged operation tuple from another replica."""
         name, *args = op
         getattr(self, 'op_' + name)(*args)
 
-    def _log(self, *op):
+    def _log(self, *op: Any) -> None:
         self.log.append(op)
 
     def op_role(self, uav: int, role: str, zone: int) -> None:

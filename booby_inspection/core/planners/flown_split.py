@@ -9,14 +9,22 @@ gives the flown length of every piece starting there; :func:`split_flown` finds
 the least max piece length by bisection with a greedy cut per candidate.
 """
 
-from typing import List
+from typing import List, Optional, Sequence, Tuple, TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .plan_tools import flight_profile
+from ..arrays import FloatArray, IntArray
+
+if TYPE_CHECKING:       # annotations only
+    from ..energy import EnergyModel
+
+Cut = Tuple[int, bool]      #: (stop position, flown backwards) of one piece
 
 
-def prefix_flown(seq_xy, depot_xy, energy_model) -> np.ndarray:
+def prefix_flown(seq_xy: ArrayLike, depot_xy: ArrayLike,
+                 energy_model: 'EnergyModel') -> FloatArray:
     """Float array (n,): flown distance (m) from the depot up to each cell of ``seq_xy``."""
     p = np.asarray(seq_xy, dtype=float).reshape(-1, 2)
     if p.shape[0] == 0:
@@ -29,16 +37,18 @@ def prefix_flown(seq_xy, depot_xy, energy_model) -> np.ndarray:
     direct[1:] = np.hypot(*np.diff(p, axis=0).T)
     if swaps.size:
         direct[swaps] = back[swaps - 1] + back[swaps]
-    return np.cumsum(direct)
+    flown: FloatArray = np.cumsum(direct)
+    return flown
 
 
-def _flown(seq_xy, depot_xy, energy_model):
+def _flown(seq_xy: FloatArray, depot_xy: ArrayLike, energy_model: 'EnergyModel') -> float:
     return flight_profile(seq_xy, depot_xy, energy_model)[0] if len(seq_xy) else 0.0
 
 
-def _longest_reversed(rest_xy, depot_xy, energy_model, cap, k):
+def _longest_reversed(rest_xy: FloatArray, depot_xy: ArrayLike, energy_model: 'EnergyModel',
+                      cap: float, k: int) -> int:
     """Most cells ``m >= k`` of ``rest_xy`` flown backwards within ``cap`` m (gallop, bisect)."""
-    def fits(m):
+    def fits(m: int) -> bool:
         return _flown(rest_xy[:m][::-1], depot_xy, energy_model) <= cap
 
     n = len(rest_xy)
@@ -56,9 +66,11 @@ def _longest_reversed(rest_xy, depot_xy, energy_model, cap, k):
     return good
 
 
-def _greedy(order, xy, depot_xy, energy_model, n_parts, cap, reverse):
+def _greedy(order: IntArray, xy: FloatArray, depot_xy: ArrayLike, energy_model: 'EnergyModel',
+            n_parts: int, cap: float, reverse: bool) -> Optional[List[Cut]]:
     """Greedy pieces of flown length <= ``cap`` m: ``[(stop, reversed)]``, or None."""
-    cuts, pos, n = [], 0, order.size
+    cuts: List[Cut] = []
+    pos, n = 0, order.size
     for _ in range(n_parts):
         if pos >= n:
             cuts.append((n, False))
@@ -77,8 +89,9 @@ def _greedy(order, xy, depot_xy, energy_model, n_parts, cap, reverse):
     return cuts if pos >= n else None
 
 
-def split_flown(order, xy, depot_xy, energy_model, n_parts: int,
-                tolerance: float = 1e-3, reverse: bool = False) -> List[np.ndarray]:
+def split_flown(order: ArrayLike, xy: FloatArray, depot_xy: ArrayLike,
+                energy_model: 'EnergyModel', n_parts: int, tolerance: float = 1e-3,
+                reverse: bool = False) -> List[IntArray]:
     """
     Cut ``order`` into ``n_parts`` contiguous pieces minimising the longest flown piece.
 
@@ -89,24 +102,27 @@ def split_flown(order, xy, depot_xy, energy_model, n_parts: int,
         lets it take more cells within the bound.
     :returns: list of ``n_parts`` int arrays (pieces may be empty).
     """
-    order = np.asarray(order, dtype=np.int64)
-    if order.size == 0 or n_parts <= 1:
-        return [order] + [order[:0] for _ in range(max(0, n_parts - 1))]
-    hi = float(prefix_flown(xy[order], depot_xy, energy_model)[-1])
+    cells = np.asarray(order, dtype=np.int64)
+    if cells.size == 0 or n_parts <= 1:
+        return [cells] + [cells[:0] for _ in range(max(0, n_parts - 1))]
+    hi = float(prefix_flown(xy[cells], depot_xy, energy_model)[-1])
     lo = 0.0
-    best = _greedy(order, xy, depot_xy, energy_model, n_parts, hi, reverse)
+    best = _greedy(cells, xy, depot_xy, energy_model, n_parts, hi, reverse)
+    if best is None:        # cannot be: at the tour's own flown length one piece holds it all
+        raise ValueError('no split of the tour within its own flown length')
     while hi - lo > tolerance * hi:
         mid = 0.5 * (lo + hi)
-        cuts = _greedy(order, xy, depot_xy, energy_model, n_parts, mid, reverse)
+        cuts = _greedy(cells, xy, depot_xy, energy_model, n_parts, mid, reverse)
         if cuts is None:
             lo = mid
         else:
             hi, best = mid, cuts
-    pieces = np.split(order, [stop for stop, _ in best[:-1]])
+    pieces = np.split(cells, [stop for stop, _ in best[:-1]])
     return [p[::-1].copy() if flip else p for p, (_, flip) in zip(pieces, best)]
 
 
-def rebalance(plans, xy, depot_xy, energy_model) -> List[np.ndarray]:
+def rebalance(plans: Sequence[ArrayLike], xy: FloatArray, depot_xy: ArrayLike,
+              energy_model: 'EnergyModel') -> List[IntArray]:
     """
     Re-cut a plan made of consecutive pieces of one giant tour by flown length.
 
@@ -114,14 +130,14 @@ def rebalance(plans, xy, depot_xy, energy_model) -> List[np.ndarray]:
     :func:`split_flown` (pieces may be flown from either end); the new plan is
     returned when its longest flown tour is shorter, else the old one.
     """
-    plans = [np.asarray(p, dtype=np.int64) for p in plans]
-    if len(plans) <= 1:
-        return plans
-    order = np.concatenate(plans)
-    new = split_flown(order, xy, depot_xy, energy_model, len(plans), reverse=True)
+    old = [np.asarray(p, dtype=np.int64) for p in plans]
+    if len(old) <= 1:
+        return old
+    order = np.concatenate(old)
+    new = split_flown(order, xy, depot_xy, energy_model, len(old), reverse=True)
 
-    def longest(pl):
+    def longest(pl: List[IntArray]) -> float:
         return max(flight_profile(xy[p], depot_xy, energy_model)[0] if p.size else 0.0
                    for p in pl)
 
-    return new if longest(new) < longest(plans) else plans
+    return new if longest(new) < longest(old) else old

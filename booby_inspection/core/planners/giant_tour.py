@@ -16,18 +16,23 @@ Coordinates are passed in centimetres, rounded (LKH's EUC_2D metric); tours
 are scored in metres by the callers, so the rounding only steers the search.
 """
 
-from typing import List, Tuple
+from typing import List, Sequence, Tuple, TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .plan_tools import nearest_neighbour_order
+from ..arrays import FloatArray, IntArray
+
+if TYPE_CHECKING:       # annotations only
+    from ..pipe_map import PipeMap
 
 _SCALE = 100.0          # LKH works on integer distances: metres -> centimetres
 _SMALL = 8              # fewer nodes: the nearest-neighbour order is used
 
 
-def lkh_tour(pts: np.ndarray, trials: int = 3, seed: int = 1,
-             candidates: int = 5) -> np.ndarray:
+def lkh_tour(pts: ArrayLike, trials: int = 3, seed: int = 1,
+             candidates: int = 5) -> IntArray:
     """
     Return a closed tour (int array, a permutation of 0..n-1 starting at node 0) through ``pts``.
 
@@ -38,14 +43,14 @@ def lkh_tour(pts: np.ndarray, trials: int = 3, seed: int = 1,
     :param candidates: candidate edges per node (quadrant neighbours).
     """
     from elkai import _elkai
-    pts = np.asarray(pts, dtype=float).reshape(-1, 2)
-    n = pts.shape[0]
+    xy = np.asarray(pts, dtype=float).reshape(-1, 2)
+    n = xy.shape[0]
     params = (f'RUNS = 1\nMAX_TRIALS = {max(1, int(trials))}\nCANDIDATE_SET_TYPE = QUADRANT\n'
               f'MAX_CANDIDATES = {int(candidates)}\nSUBGRADIENT = NO\n'
               'INITIAL_TOUR_ALGORITHM = GREEDY\nMOVE_TYPE = 3\n'
               f'SEED = {int(seed) % 2147483647 or 1}\n'
               'TRACE_LEVEL = 0\nPROBLEM_FILE = :stdin:\n')
-    scaled = np.rint((pts - pts.min(axis=0)) * _SCALE).astype(np.int64)
+    scaled = np.rint((xy - xy.min(axis=0)) * _SCALE).astype(np.int64)
     lines = '\n'.join(f'{i + 1} {x} {y}' for i, (x, y) in enumerate(scaled.tolist()))
     problem = (f'TYPE : TSP\nDIMENSION : {n}\nEDGE_WEIGHT_TYPE : EUC_2D\n'
                f'NODE_COORD_SECTION\n{lines}\nEOF\n')
@@ -54,8 +59,8 @@ def lkh_tour(pts: np.ndarray, trials: int = 3, seed: int = 1,
     return np.roll(order, -start)
 
 
-def giant_order(pipe_map, depot, depot_xy, trials: int = 3,
-                seed: int = 1) -> np.ndarray:
+def giant_order(pipe_map: 'PipeMap', depot: Sequence[int], depot_xy: ArrayLike,
+                trials: int = 3, seed: int = 1) -> IntArray:
     """
     Return every network cell (int array N) in the order of a short tour from the depot.
 
@@ -72,8 +77,9 @@ def giant_order(pipe_map, depot, depot_xy, trials: int = 3,
     return tour if back[0] <= back[1] else tour[::-1].copy()
 
 
-def resolve_trips(order, xy: np.ndarray, depot_xy, trips: List[Tuple[int, int, bool]],
-                  trials: int = 3, seed: int = 1) -> np.ndarray:
+def resolve_trips(order: ArrayLike, xy: FloatArray, depot_xy: ArrayLike,
+                  trips: List[Tuple[int, int, bool]], trials: int = 3,
+                  seed: int = 1) -> IntArray:
     """
     Return ``order`` with each trip's cells re-ordered by its own LKH tour through the depot.
 
@@ -85,15 +91,15 @@ def resolve_trips(order, xy: np.ndarray, depot_xy, trips: List[Tuple[int, int, b
         that shortens its depot -> cells path. Trips of fewer than 3 cells stay.
     :returns: a new int array with the same cells (each trip keeps its positions).
     """
-    order = np.asarray(order, dtype=np.int64).copy()
+    tour = np.asarray(order, dtype=np.int64).copy()
     depot = np.asarray(depot_xy, dtype=float).reshape(1, 2)
 
-    def cost(cells, is_open):
+    def cost(cells: IntArray, is_open: bool) -> float:
         p = np.vstack([depot, xy[cells]] if is_open else [depot, xy[cells], depot])
         return float(np.hypot(*np.diff(p, axis=0).T).sum())
 
     for k, (i, j, is_open) in enumerate(trips):
-        cells = order[i:j]
+        cells = tour[i:j]
         if cells.size < 3:
             continue
         pts = np.vstack([depot, xy[cells]])          # node 0: the depot
@@ -101,5 +107,5 @@ def resolve_trips(order, xy: np.ndarray, depot_xy, trips: List[Tuple[int, int, b
         if is_open:
             new = min((new, new[::-1]), key=lambda c: cost(c, True))
         if cost(new, is_open) < cost(cells, is_open) - 1e-9:
-            order[i:j] = new
-    return order
+            tour[i:j] = new
+    return tour

@@ -34,16 +34,23 @@ the survivor with the least work left, which swaps its battery before it.
 """
 
 from dataclasses import dataclass
-from typing import List, Set, Tuple
+from typing import Any, List, Mapping, Optional, Set, Tuple, TYPE_CHECKING
 
 import numpy as np
 
 from .flown_split import split_flown
 from .giant_tour import giant_order, resolve_trips
 from .plan_tools import nearest_neighbour_order, plan_lengths, read_params
-from .trip_split import piece_plan, piece_time, split_trip_pieces, TourCosts
+from .trip_split import piece_plan, piece_time, split_trip_pieces, TourCosts, Trip
+from ..arrays import FloatArray, IntArray
 from ..errors import ConfigError
-from ..policy import FINISH, PlanPolicy
+from ..policy import FINISH, MissionContext, PlanPolicy
+
+if TYPE_CHECKING:       # annotations only
+    from ..energy import EnergyModel
+
+#: a tour's split: ((longest, total) piece time m, tour, costs, pieces)
+Split = Tuple[Tuple[float, float], IntArray, TourCosts, List[List[Trip]]]
 
 
 @dataclass
@@ -68,11 +75,11 @@ class MinmaxParams:
     rounds: int = 2
 
     @classmethod
-    def from_params(cls, params):
+    def from_params(cls, params: Optional[Mapping[str, Any]]) -> 'MinmaxParams':
         """Read ``minmax.*`` keys of a flat parameter dict (missing keys keep the defaults)."""
         return read_params(cls, 'minmax', params)
 
-    def validate(self):
+    def validate(self) -> 'MinmaxParams':
         """Raise ConfigError on impossible values; return self."""
         if self.tsp_trials < 1:
             raise ConfigError(f'minmax.tsp_trials must be >= 1, got {self.tsp_trials}')
@@ -87,7 +94,8 @@ class MinmaxParams:
         return self
 
 
-def _split(tour, xy, depot_xy, em, n_uavs, tolerance, start=None):
+def _split(tour: IntArray, xy: FloatArray, depot_xy: FloatArray, em: 'EnergyModel',
+           n_uavs: int, tolerance: float, start: Optional[float] = None) -> Split:
     """Return ``((longest, total) piece time m, tour, costs, pieces)`` of one tour's split."""
     costs = TourCosts.of(tour, xy, depot_xy, em)
     pieces = split_trip_pieces(costs, n_uavs, tolerance, start)
@@ -95,7 +103,8 @@ def _split(tour, xy, depot_xy, em, n_uavs, tolerance, start=None):
     return (round(max(times), 6), sum(times)), tour, costs, pieces
 
 
-def plan_minmax(ctx, params: MinmaxParams) -> Tuple[List[np.ndarray], List[Set[int]]]:
+def plan_minmax(ctx: MissionContext, params: MinmaxParams) -> Tuple[List[IntArray],
+                                                                    List[Set[int]]]:
     """
     Return one cell sequence per UAV for mission context ``ctx``, and its planned swaps.
 
@@ -109,10 +118,11 @@ def plan_minmax(ctx, params: MinmaxParams) -> Tuple[List[np.ndarray], List[Set[i
               for s in seeds]
     tours = [o for order in orders for o in (order, order[::-1].copy())]
     tours.append(nearest_neighbour_order(pipe_map, ctx.depot))
-    best = None
+    best: Optional[Split] = None
     for tour in tours:      # each split starts from the best bound so far (fewer attempts)
         found = _split(tour, xy, depot_xy, em, u, params.tolerance, best and best[0][0])
         best = found if best is None else min(best, found, key=lambda f: f[0])
+    assert best is not None, 'tours holds the nearest-neighbour order at least'
     for r in range(params.rounds):
         _, tour, _, pieces = best
         spans = [(i, j, k == len(p) - 1) for p in pieces for k, (i, j) in enumerate(p)]
@@ -130,12 +140,12 @@ class MinmaxPolicy(PlanPolicy):
 
     name = 'minmax'
 
-    def __init__(self, params=None):
+    def __init__(self, params: Optional[Mapping[str, Any]] = None) -> None:
         super().__init__([])
         self.params = MinmaxParams.from_params(params)
         self.searches = 0       # defects searched around (the ARS re-orderings)
 
-    def reset(self, ctx):
+    def reset(self, ctx: MissionContext) -> None:
         """Plan the tours (seeded from ``ctx.rng``), then fly them."""
         plans, swaps = plan_minmax(ctx, self.params)
         self.plans = [list(map(int, p)) for p in plans]
@@ -143,7 +153,7 @@ class MinmaxPolicy(PlanPolicy):
         self.swaps = swaps
         self.searches = 0
 
-    def decide(self, uav, now):
+    def decide(self, uav: int, now: float) -> int:
         """
         Return the next planned cell that is still free.
 
@@ -161,7 +171,7 @@ class MinmaxPolicy(PlanPolicy):
         self._next[uav] = i
         return plan[i] if i < len(plan) else FINISH
 
-    def on_inspected(self, uav, cell, defect, now):
+    def on_inspected(self, uav: int, cell: int, defect: bool, now: float) -> None:
         """After a defect: put the free cells within the search radius first in the plan."""
         radius = self.params.search_radius
         if not defect or radius <= 0 or uav in self._lost:
@@ -179,7 +189,8 @@ class MinmaxPolicy(PlanPolicy):
         taken = set(first)
         rest = [c for c in pending if c not in taken]
         # a planned swap stays before the same cell, or the next one left when it was taken
-        at, swapped = self._next[uav], set()
+        at = self._next[uav]
+        swapped: Set[int] = set()
         for p in sorted(s - at for s in self.swaps[uav] if s > at):
             later = next((c for c in pending[p:] if c not in taken), None)
             if later is not None:
@@ -189,7 +200,7 @@ class MinmaxPolicy(PlanPolicy):
         self.swaps[uav] = {len(first) + k for k, c in enumerate(rest) if c in swapped}
         self.searches += 1
 
-    def on_uav_lost(self, uav, now):
+    def on_uav_lost(self, uav: int, now: float) -> None:
         """Re-balance: split every cell no survivor plans among the survivors."""
         self._lost.add(uav)
         world = self.ctx.world

@@ -14,19 +14,40 @@ search over a short window of the sequence, not a Python step per cell.
 """
 
 from dataclasses import dataclass, fields
+from typing import Any, ClassVar, Dict, Iterable, List, Mapping, Optional, Protocol, Sequence, \
+    Tuple, Type, TYPE_CHECKING, TypeVar
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from ..arrays import FloatArray, IntArray
 from ..config import coerce
 from ..errors import ConfigError
-from ..policy import PlanPolicy
+from ..policy import MissionContext, PlanPolicy
 from ..spatial_index import LiveCellIndex
+
+if TYPE_CHECKING:       # annotations only
+    from ..energy import EnergyModel
+    from ..pipe_map import PipeMap
+
+
+class Validated(Protocol):
+    """A planner's parameter dataclass: ``validate()`` raises ConfigError or returns it."""
+
+    __dataclass_fields__: ClassVar[Dict[str, Any]]      # a dataclass (as dataclasses.fields)
+
+    def validate(self: 'P') -> 'P':
+        """Raise ConfigError on impossible values; return self."""
+
+
+P = TypeVar('P', bound=Validated)
 
 # The simulator's tolerance in the battery test (EnergyModel.plan_move).
 _ENERGY_EPS = 1e-9
 
 
-def flight_profile(seq_xy, depot_xy, energy_model):
+def flight_profile(seq_xy: ArrayLike, depot_xy: ArrayLike,
+                   energy_model: 'EnergyModel') -> Tuple[float, IntArray]:
     """
     Return the flown distance (m) and swap steps of one UAV flying ``seq_xy`` from the depot.
 
@@ -60,7 +81,7 @@ def flight_profile(seq_xy, depot_xy, energy_model):
     s = np.cumsum(em.rate * direct / em.speed + dwell)
     a = s + e_back
     eb_max = float(e_back.max())
-    swaps = []
+    steps: List[int] = []
     thr = em.capacity - em.reserve + _ENERGY_EPS   # swap at i  <=>  A[i] > thr
     start = 0
     while start < n:
@@ -81,18 +102,18 @@ def flight_profile(seq_xy, depot_xy, energy_model):
             if rest.size == 0:
                 break
             i = hi + int(rest[0])
-        swaps.append(i)
+        steps.append(i)
         # After a swap at i the energy is capacity - e_back[i] - dwell.
         thr = em.capacity - em.reserve + _ENERGY_EPS + s[i] - e_back[i] - dwell
         start = i + 1
-    swaps = np.asarray(swaps, dtype=np.int64)
+    swaps = np.asarray(steps, dtype=np.int64)
     total = float(direct.sum())
     if swaps.size:
         total += float((back[swaps - 1] + back[swaps] - direct[swaps]).sum())
     return total, swaps
 
 
-def tour_length(seq_xy, depot_xy, energy_model):
+def tour_length(seq_xy: ArrayLike, depot_xy: ArrayLike, energy_model: 'EnergyModel') -> float:
     """
     Distance (m) the simulator flies for one UAV's sequence, battery-swap detours included.
 
@@ -101,13 +122,15 @@ def tour_length(seq_xy, depot_xy, energy_model):
     return flight_profile(seq_xy, depot_xy, energy_model)[0]
 
 
-def plan_lengths(plans, xy, depot_xy, energy_model):
+def plan_lengths(plans: Sequence[ArrayLike], xy: FloatArray, depot_xy: ArrayLike,
+                 energy_model: 'EnergyModel') -> FloatArray:
     """Float array (U,): the true flown length (m) of each UAV's sequence of ``plans``."""
     return np.array([tour_length(xy[np.asarray(p, dtype=np.int64)], depot_xy, energy_model)
                      for p in plans], dtype=float)
 
 
-def split_balanced(order, xy, depot_xy, n_parts):
+def split_balanced(order: ArrayLike, xy: FloatArray, depot_xy: ArrayLike,
+                   n_parts: int) -> List[IntArray]:
     """
     Cut a giant tour into ``n_parts`` contiguous pieces of about equal along-tour length.
 
@@ -119,11 +142,11 @@ def split_balanced(order, xy, depot_xy, n_parts):
     :returns: list of ``n_parts`` int arrays (network cell indices).
 
     """
-    order = np.asarray(order, dtype=np.int64)
-    n = order.size
+    cells = np.asarray(order, dtype=np.int64)
+    n = cells.size
     if n == 0:
-        return [order.copy() for _ in range(n_parts)]
-    p = xy[order]
+        return [cells.copy() for _ in range(n_parts)]
+    p = xy[cells]
     legs = np.empty(n)
     legs[0] = np.hypot(*(p[0] - np.asarray(depot_xy, dtype=float)))
     legs[1:] = np.hypot(np.diff(p[:, 0]), np.diff(p[:, 1]))
@@ -131,10 +154,10 @@ def split_balanced(order, xy, depot_xy, n_parts):
     targets = cum[-1] * np.arange(1, n_parts) / n_parts
     cuts = np.searchsorted(cum, targets, side='left')
     cuts = np.maximum.accumulate(np.clip(cuts, 0, n))
-    return np.split(order, cuts)
+    return np.split(cells, cuts)
 
 
-def nearest_neighbour_order(pipe_map, depot):
+def nearest_neighbour_order(pipe_map: 'PipeMap', depot: Sequence[int]) -> IntArray:
     """
     Return a giant tour (int array N): from the depot, always the nearest cell not yet taken.
 
@@ -162,15 +185,15 @@ class StopRule:
     cost so far after each iteration, ``iteration_best`` each iteration's own best.
     """
 
-    def __init__(self, patience, max_iterations):
+    def __init__(self, patience: int, max_iterations: int) -> None:
         self.patience = int(patience)
         self.max_iterations = int(max_iterations)
         self.best = float('inf')
-        self.history = []
-        self.iteration_best = []
+        self.history: List[float] = []
+        self.iteration_best: List[float] = []
         self.last_improvement = -1
 
-    def update(self, cost):
+    def update(self, cost: float) -> bool:
         """Record one iteration's best ``cost``; True when another iteration should run."""
         cost = float(cost)
         it = len(self.history)
@@ -184,25 +207,25 @@ class StopRule:
         return done < self.max_iterations and stale < self.patience
 
     @property
-    def iterations(self):
+    def iterations(self) -> int:
         """Return the number of iterations run so far."""
         return len(self.history)
 
 
-def read_params(cls, prefix, params):
+def read_params(cls: Type[P], prefix: str, params: Optional[Mapping[str, Any]]) -> P:
     """
     Build dataclass ``cls`` from flat ROS parameters ``'<prefix>.<field>'`` (others ignored).
 
     :raises ConfigError: for a value of the wrong type.
 
     """
-    params = params or {}
-    values = {}
+    given = params or {}
+    values: Dict[str, Any] = {}
     for f in fields(cls):
         key = f'{prefix}.{f.name}'
-        if key not in params:
+        if key not in given:
             continue
-        values[f.name] = coerce(params[key], f.default, key, 'planner parameter')
+        values[f.name] = coerce(given[key], f.default, key, 'planner parameter')
     return cls(**values).validate()
 
 
@@ -223,7 +246,7 @@ class SearchParams:
     patience: int = 30
     balance: str = 'flown'
 
-    def _check(self, prefix):
+    def _check(self, prefix: str) -> None:
         if self.balance not in BALANCES:
             raise ConfigError(f'{prefix}.balance must be one of {", ".join(BALANCES)}, '
                               f'got {self.balance!r}')
@@ -248,7 +271,9 @@ class PlanSearch:
 
     """
 
-    def __init__(self, pipe_map, depot_xy, energy_model, n_uavs, params, rng, depot):
+    def __init__(self, pipe_map: 'PipeMap', depot_xy: ArrayLike, energy_model: 'EnergyModel',
+                 n_uavs: int, params: Any, rng: np.random.Generator,
+                 depot: Sequence[int]) -> None:
         self.map = pipe_map
         self.params = params
         self.rng = rng
@@ -270,18 +295,18 @@ class OfflinePlanPolicy(PlanPolicy):
 
     name = 'offline'
 
-    def __init__(self):
+    def __init__(self) -> None:
         super().__init__([])
-        self.history = []
-        self.iteration_best = []
+        self.history: List[float] = []
+        self.iteration_best: List[float] = []
         self.iterations = 0
         self.best_cost = float('nan')
 
-    def optimise(self, ctx):
+    def optimise(self, ctx: MissionContext) -> Tuple[Sequence[Iterable[int]], StopRule]:
         """Return ``(plans, stop_rule)`` for ``ctx`` (a MissionContext)."""
         raise NotImplementedError
 
-    def reset(self, ctx):
+    def reset(self, ctx: MissionContext) -> None:
         """Run the optimisation (seeded from ``ctx.rng``), then fly the best plan."""
         plans, rule = self.optimise(ctx)
         self.plans = [list(map(int, p)) for p in plans]
@@ -292,9 +317,9 @@ class OfflinePlanPolicy(PlanPolicy):
         super().reset(ctx)
 
 
-def check_range(xy, depot_xy, energy_model):
+def check_range(xy: FloatArray, depot_xy: FloatArray, energy_model: 'EnergyModel') -> FloatArray:
     """Return the cells' depot distances (m); ConfigError if a battery cannot serve one."""
-    back = np.hypot(xy[:, 0] - depot_xy[0], xy[:, 1] - depot_xy[1])
+    back: FloatArray = np.hypot(xy[:, 0] - depot_xy[0], xy[:, 1] - depot_xy[1])
     em = energy_model
     need = 2.0 * em.rate * back / em.speed + em.rate * em.dwell + em.reserve
     if back.size and np.any(need > em.capacity + _ENERGY_EPS):

@@ -22,9 +22,17 @@ minimum (a monotone deque): each attempt is one scalar pass over the tour.
 
 from collections import deque
 from dataclasses import dataclass, field
-from typing import List, Optional, Set, Tuple
+from typing import Deque, Dict, List, Optional, Set, Tuple, TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
+
+from ..arrays import FloatArray, IntArray
+
+if TYPE_CHECKING:       # annotations only
+    from ..energy import EnergyModel
+
+Trip = Tuple[int, int]      #: (start, stop) tour positions of one battery trip
 
 _MARGIN = 1e-6      # m kept below the battery's reach: the simulator sums legs one by one
 
@@ -43,20 +51,21 @@ class TourCosts:
 
     """
 
-    back: np.ndarray
-    prefix: np.ndarray
+    back: FloatArray
+    prefix: FloatArray
     limit: float
     dwell_m: float
-    lists: tuple = field(init=False, repr=False)
+    lists: Tuple[List[float], List[float], List[float]] = field(init=False, repr=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         """Keep plain-list copies (back, prefix, trip base) for the scalar split loop."""
         n = self.back.size
         base = self.back - self.prefix[:n] - self.dwell_m * np.arange(n)
         self.lists = (self.back.tolist(), self.prefix.tolist(), base.tolist())
 
     @classmethod
-    def of(cls, order, xy, depot_xy, energy_model) -> 'TourCosts':
+    def of(cls, order: ArrayLike, xy: FloatArray, depot_xy: ArrayLike,
+           energy_model: 'EnergyModel') -> 'TourCosts':
         """Return the costs of tour ``order`` (int array) on cell centres ``xy`` (m)."""
         em = energy_model
         p = xy[np.asarray(order, dtype=np.int64)]
@@ -66,7 +75,7 @@ class TourCosts:
         return cls(back, prefix, float(limit), float(em.dwell * em.speed))
 
 
-def _extend(c: TourCosts, a: int, bound: float, keep: bool):
+def _extend(c: TourCosts, a: int, bound: float, keep: bool) -> Tuple[int, Optional[List[Trip]]]:
     """
     Grow a piece from position ``a`` while its best trip split takes <= ``bound`` m.
 
@@ -76,8 +85,8 @@ def _extend(c: TourCosts, a: int, bound: float, keep: bool):
     n, limit, dw = c.back.size, c.limit, c.dwell_m
     back, prefix, base = c.lists
     key = {a: base[a]}          # key[i]: best (closed trips covering [a, i)) + base[i]
-    window = deque([a])         # candidate trip starts, keys increasing
-    cut = {}
+    window: Deque[int] = deque([a])     # candidate trip starts, keys increasing
+    cut: Dict[int, int] = {}
     lo, b = a, a
     for j in range(a, n):
         tail = prefix[j] + dw * (j + 1)
@@ -106,9 +115,15 @@ def _extend(c: TourCosts, a: int, bound: float, keep: bool):
     return b, trips[::-1]
 
 
-def _attempt(c: TourCosts, n_parts: int, bound: float, keep: bool):
-    """Return the greedy pieces' trips within ``bound`` m, or None when they miss cells."""
-    n, a, pieces = c.back.size, 0, []
+def _attempt(c: TourCosts, n_parts: int, bound: float,
+             keep: bool) -> Optional[List[Optional[List[Trip]]]]:
+    """
+    Return the greedy pieces' trips within ``bound`` m, or None when they miss cells.
+
+    Without ``keep`` each piece is None (only whether the pieces cover the tour counts).
+    """
+    n, a = c.back.size, 0
+    pieces: List[Optional[List[Trip]]] = []
     for _ in range(n_parts):
         if a >= n:
             pieces.append([])
@@ -121,7 +136,7 @@ def _attempt(c: TourCosts, n_parts: int, bound: float, keep: bool):
     return pieces if a >= n else None
 
 
-def piece_time(c: TourCosts, trips: List[Tuple[int, int]]) -> float:
+def piece_time(c: TourCosts, trips: List[Trip]) -> float:
     """Return a piece's time (m): closed trips, the last one open, plus the dwell."""
     total = 0.0
     for k, (i, j) in enumerate(trips):
@@ -132,7 +147,7 @@ def piece_time(c: TourCosts, trips: List[Tuple[int, int]]) -> float:
 
 
 def split_trip_pieces(c: TourCosts, n_parts: int, tolerance: float = 1e-3,
-                      start: Optional[float] = None) -> List[List[Tuple[int, int]]]:
+                      start: Optional[float] = None) -> List[List[Trip]]:
     """
     Return ``n_parts`` pieces (lists of trips, ``(start, stop)`` tour positions).
 
@@ -165,11 +180,18 @@ def split_trip_pieces(c: TourCosts, n_parts: int, tolerance: float = 1e-3,
             lo = mid
         else:
             hi = mid
-    return _attempt(c, n_parts, hi, True)
+    return _kept(_attempt(c, n_parts, hi, True))
 
 
-def piece_plan(order, c: TourCosts,
-               trips: List[Tuple[int, int]]) -> Tuple[np.ndarray, Set[int]]:
+def _kept(pieces: Optional[List[Optional[List[Trip]]]]) -> List[List[Trip]]:
+    """Return the pieces of an attempt with ``keep`` that covers the tour."""
+    if pieces is None or any(p is None for p in pieces):
+        raise ValueError('the split at the bound found no longer covers the tour')
+    return [p for p in pieces if p is not None]
+
+
+def piece_plan(order: ArrayLike, c: TourCosts,
+               trips: List[Trip]) -> Tuple[IntArray, Set[int]]:
     """
     Return one UAV's cell sequence for a piece and the positions of its planned swaps.
 
@@ -179,20 +201,20 @@ def piece_plan(order, c: TourCosts,
     Every trip but the first starts with a planned swap, so the flown distance is
     the piece's time whatever the order (before the dwell).
     """
-    order = np.asarray(order, dtype=np.int64)
+    cells_of = np.asarray(order, dtype=np.int64)
     if not trips:
-        return order[:0], set()
+        return cells_of[:0], set()
     back, prefix, dw = c.back, c.prefix, c.dwell_m
-    parts = []
+    parts: List[Tuple[float, int, IntArray]] = []
     for i, j in trips[:-1]:
         along = prefix[i:j] - prefix[i] + dw * np.arange(1, j - i + 1)
         ahead = float((back[i] + along).sum())
         behind = float((back[j - 1] + along[-1] - along[::-1] + dw).sum())
         length = back[i] + along[-1] + back[j - 1]
-        cells = order[i:j] if ahead <= behind else order[i:j][::-1]
+        cells = cells_of[i:j] if ahead <= behind else cells_of[i:j][::-1]
         parts.append((length / (j - i), i, cells))
     parts.sort(key=lambda p: (p[0], p[1]))
     i, j = trips[-1]
-    seqs = [cells for _, _, cells in parts] + [order[i:j]]
+    seqs = [cells for _, _, cells in parts] + [cells_of[i:j]]
     starts = np.cumsum([0] + [s.size for s in seqs[:-1]])
     return np.concatenate(seqs), {int(s) for s in starts[1:]}
