@@ -25,11 +25,12 @@ Rules (:class:`AheadAnswers`):
 """
 
 import time
-from typing import Any, Dict, Iterable, List, Sequence, Tuple, TYPE_CHECKING
+from typing import Any, Dict, List, Sequence, Tuple, TYPE_CHECKING
 
 from .planners.booby_board import plain_wait
 
 if TYPE_CHECKING:       # annotations only: replica.py imports this module
+    from .planners.booby import AgentState, BoobyTeam
     from .replica import Decision, MissionReplica
 
 
@@ -44,7 +45,14 @@ class AheadAnswers:
 
     def __init__(self, replica: 'MissionReplica') -> None:
         self.replica = replica
-        self.pending: Dict[int, Tuple[int, tuple]] = {}   # uav -> (its turn seq, agent state)
+        # uav -> (its turn seq, agent state)
+        self.pending: Dict[int, Tuple[int, Tuple['AgentState', Any]]] = {}
+
+    def _team(self) -> 'BoobyTeam':
+        """Return the replica's booby team (answers ahead are booby's: :meth:`can_answer`)."""
+        team = self.replica.booby
+        assert team is not None, 'only a booby replica answers ahead'
+        return team
 
     def answer(self, mates: Sequence[int], after: int) -> List['Decision']:
         """
@@ -56,14 +64,15 @@ class AheadAnswers:
 
         """
         r = self.replica
-        out: List = []
+        out: List['Decision'] = []
         for i, uav in enumerate(mates, 1):
             if not self.can_answer(uav):
                 break
+            team = self._team()
             turn = after + 2 * i
-            self.pending[uav] = (turn, r.team.agent_state(uav))
-            r._checkpoint[uav] = r.board.checkpoint()
-            r._open[uav] = (turn, len(r.board.log), time.perf_counter())
+            self.pending[uav] = (turn, team.agent_state(uav))
+            r._checkpoint[uav] = team.board.checkpoint()
+            r._open[uav] = (turn, len(team.board.log), time.perf_counter())
             decision = r.decide(uav)
             if not plain_wait(decision.target, decision.ops):
                 self._undo([uav])
@@ -96,13 +105,14 @@ class AheadAnswers:
         self._undo(list(self.pending))
         return False
 
-    def _undo(self, uavs: Iterable[int]) -> None:
+    def _undo(self, uavs: Sequence[int]) -> None:
         """Put the agents of ``uavs`` and the board back as they were before their answers."""
         r = self.replica
+        team = self._team()
         first = min(uavs, key=lambda u: self.pending[u][0])
-        r.board.restore(r._checkpoint[first])
+        team.board.restore(r._checkpoint[first])
         for uav in uavs:
             _, state = self.pending.pop(uav)
-            r.team.set_agent_state(uav, state)
+            team.set_agent_state(uav, state)
             for held in (r._checkpoint, r._open, r._decided):
                 held.pop(uav, None)

@@ -23,7 +23,7 @@ import dataclasses
 import hashlib
 import importlib
 import json
-from typing import Any, Dict, List, Mapping, TYPE_CHECKING
+from typing import Any, Callable, cast, Dict, List, Mapping, TYPE_CHECKING
 
 import numpy as np
 
@@ -37,7 +37,8 @@ if TYPE_CHECKING:       # annotations only
 
 #: planners the ROS nodes fly
 ROS_PLANNERS = ('booby', 'minmax')
-#: planners whose plan central control makes and publishes: name -> (module, class)
+#: planners whose plan central control makes and publishes: name -> (module, class); the
+#: annotations below name their class (MinmaxPolicy: a Union once there are several)
 PLANNED = {'minmax': ('.planners.minmax', 'MinmaxPolicy')}
 PLAN_FIELDS = ('planner', 'params', 'plans', 'swaps')
 
@@ -86,11 +87,12 @@ def make_plan(pipe_map: 'PipeMap', config: 'MissionConfig', n_uavs: int, planner
         raise ConfigError(f'planner {planner!r} has no plan to publish')
     from .planners.registry import make_planner
     from .replica import mission_context
-    policy = make_planner(planner, dict(params))
+    policy = cast('MinmaxPolicy', make_planner(planner, dict(params)))    # one of PLANNED
     policy.reset(mission_context(pipe_map, config, n_uavs))
-    fields = {'planner': planner, 'params': dataclasses.asdict(policy.params),
-              'plans': [[int(c) for c in p] for p in policy.plans],
-              'swaps': [sorted(int(s) for s in at) for at in policy.swaps]}
+    fields: Dict[str, Any] = {
+        'planner': planner, 'params': dataclasses.asdict(policy.params),
+        'plans': [[int(c) for c in p] for p in policy.plans],
+        'swaps': [sorted(int(s) for s in at) for at in policy.swaps]}
     fields['checksum'] = plan_checksum(fields)
     return fields
 
@@ -151,7 +153,8 @@ def restore_policy(ctx: 'MissionContext', fields: Mapping[str, Any]) -> 'MinmaxP
     """
     name = fields['planner']
     module, cls = PLANNED[name]
-    policy_class = getattr(importlib.import_module(module, __package__), cls)
+    policy_class: Callable[[Dict[str, Any]], 'MinmaxPolicy'] = getattr(
+        importlib.import_module(module, __package__), cls)
     flat = {f'{name}.{k}': v for k, v in fields['params'].items()}
     try:
         policy = policy_class(flat)     # its parameters are read and validated

@@ -17,7 +17,7 @@ log's entries (:mod:`.mission_log`) in ``seq`` order, so all reach the same stat
 
 from dataclasses import dataclass
 import time
-from typing import List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, TYPE_CHECKING, Union
 
 import numpy as np
 
@@ -26,10 +26,17 @@ from .energy import EnergyModel
 from .mission_log import Entry, leg_from_dict, LOST_STATUS
 from .plan_team import PlanTeam
 from .planners.booby import BoobyParams, BoobyTeam
+from .planners.booby_board import Checkpoint, MissionBoard
 from .policy import FINISH, FleetView, MissionContext
 from .record import MissionRecord
 from .simulator import planner_rng
 from .world import World
+from .zoning import Zoning
+
+if TYPE_CHECKING:       # annotations only
+    from .config import MissionConfig
+    from .pipe_map import PipeMap
+    from .result import MissionResult
 
 
 NO_ROLES = ('none', -1)      # the (role, zone) shown for a planner without roles
@@ -39,7 +46,7 @@ class ReplicaError(RuntimeError):
     """A log entry this replica cannot apply: it has diverged from the world."""
 
 
-def mission_context(pipe_map, config, n_uavs: int) -> MissionContext:
+def mission_context(pipe_map: 'PipeMap', config: 'MissionConfig', n_uavs: int) -> MissionContext:
     """
     Return a planner's MissionContext of a mission, as the engine gives it in-process.
 
@@ -73,12 +80,12 @@ class Decision:
     uav: int
     turn: int
     target: int
-    ops: List[list]
+    ops: List[List[Any]]
     status: Optional[Tuple[str, int]]
     decide_s: float
     swap: bool = False
 
-    def fields(self) -> dict:
+    def fields(self) -> Dict[str, Any]:
         """Return the fields of its ``decision`` payload, but the UAV's name."""
         return {'turn': self.turn, 'target': self.target, 'ops': self.ops,
                 'status': None if self.status is None else list(self.status),
@@ -105,9 +112,11 @@ class MissionReplica:
 
     """
 
-    def __init__(self, pipe_map, config, n_uavs: int, *, uav_names: Sequence[str] = None,
-                 zoning=None, assignment=None, plan=None, deciders: Sequence[int] = (),
-                 record: bool = False, roles: bool = True):
+    def __init__(self, pipe_map: 'PipeMap', config: 'MissionConfig', n_uavs: int, *,
+                 uav_names: Optional[Sequence[str]] = None, zoning: Optional[Zoning] = None,
+                 assignment: Optional[Sequence[Tuple[int, str, int]]] = None,
+                 plan: Optional[Mapping[str, Any]] = None, deciders: Sequence[int] = (),
+                 record: bool = False, roles: bool = True) -> None:
         self.map = pipe_map
         self.roles = bool(roles)
         self.config = config
@@ -117,12 +126,14 @@ class MissionReplica:
                                                  self.ctx.energy, self.ctx.depot)
         self.deciders = frozenset(int(u) for u in deciders)
         self.clock = 0.0                # s, the time of the last entry that has one
-        self.team = None
+        self.team: Union[PlanTeam, BoobyTeam, None] = None
         if plan is not None:
             from .published_plan import restore_policy
             self.team = PlanTeam(restore_policy(self.ctx, plan), self.deciders,
                                  lambda: self.clock)
         elif zoning is not None:
+            if assignment is None:
+                raise TypeError('a replica with a zoning needs the initial assignment')
             self.team = BoobyTeam(self.ctx, zoning, BoobyParams.from_config(config),
                                   assignment, self.deciders)
         names = list(uav_names) if uav_names else [f'cf{i + 1}' for i in range(self.n)]
@@ -131,15 +142,29 @@ class MissionReplica:
         self.last_turn = (-1, -1)       # (seq, uav) of the last turn entry
         self.turn_time = 0.0            # s, its time
         self.ended = False
-        self._open = {}                 # decider -> (turn seq, board log mark, wall t0)
-        self._decided = {}              # decider -> (turn seq, target, swap) not yet in the log
-        self._checkpoint = {}           # decider -> its board before its open turn (several)
+        # decider -> (turn seq, board log mark, wall t0)
+        self._open: Dict[int, Tuple[int, int, float]] = {}
+        # decider -> (turn seq, target, swap) not yet in the log
+        self._decided: Dict[int, Tuple[int, int, bool]] = {}
+        # decider -> its board before its open turn (several deciders)
+        self._checkpoint: Dict[int, Checkpoint] = {}
         self.ahead = AheadAnswers(self)  # turns of its deciders answered ahead (booby)
 
     @property
-    def board(self):
+    def booby(self) -> Optional[BoobyTeam]:
+        """Return the booby team (None without a zoning, or with a plan)."""
+        return self.team if isinstance(self.team, BoobyTeam) else None
+
+    @property
+    def board(self) -> Optional[MissionBoard]:
         """Return the booby MissionBoard (None without a zoning, or with a plan)."""
         return self.team.board if self.team is not None else None
+
+    def _team(self) -> Union[PlanTeam, BoobyTeam]:
+        """Return the planner's team; ReplicaError if this replica keeps none."""
+        if self.team is None:
+            raise ReplicaError('this replica keeps no planner (neither a zoning nor a plan)')
+        return self.team
 
     def apply(self, entry: Entry) -> bool:
         """
@@ -159,7 +184,7 @@ class MissionReplica:
             raise ReplicaError(f'{entry.get("kind")} entry {entry.get("seq")}: '
                                f'{type(exc).__name__}: {exc}') from None
 
-    def _apply(self, entry):
+    def _apply(self, entry: Entry) -> bool:
         kind = entry['kind']
         if 't' in entry:
             self.clock = float(entry['t'])
@@ -182,7 +207,7 @@ class MissionReplica:
         if kind == 'gone':
             uav = int(entry['uav'])
             self._open.pop(uav, None)
-            if self._decided.pop(uav, None) is not None and self.board is None:
+            if self._decided.pop(uav, None) is not None and isinstance(self.team, PlanTeam):
                 self.team.unanswered(uav)       # its choice was never taken
             if self.record is not None:
                 self.record.decisions += 1     # the turn the lost UAV never answered
@@ -193,7 +218,7 @@ class MissionReplica:
             self._end(entry)
         return False
 
-    def _undo_point(self, kind, uav):
+    def _undo_point(self, kind: str, uav: Optional[int]) -> None:
         """
         Keep, or go back to, a decider's board from before its turn (several deciders).
 
@@ -222,19 +247,19 @@ class MissionReplica:
         if uav not in self._open:
             raise ReplicaError(f'UAV {uav} has no open turn in this replica')
         turn, mark, t0 = self._open.pop(uav)
+        team = self._team()
+        ops: List[List[Any]] = []
         try:
-            if self.board is None:      # a plan policy
-                target, swap = self.team.decide(uav)
-                ops = []
+            if isinstance(team, PlanTeam):      # a plan policy
+                target, swap = team.decide(uav)
             else:
-                target, swap = int(self.team.decide(uav)), False
-                ops = [list(op) for op in self.board.log[mark:] if op[0] != 'inspected']
+                target, swap = int(team.decide(uav)), False
+                ops = [list(op) for op in team.board.log[mark:] if op[0] != 'inspected']
         except (KeyError, TypeError, ValueError, IndexError, RuntimeError) as exc:
             raise ReplicaError(f'UAV {uav} cannot decide on this replica: '
                                f'{type(exc).__name__}: {exc}') from None
         self._decided[uav] = (turn, target, swap)
-        return Decision(uav, turn, target, ops, self.team.status(uav),
-                        time.perf_counter() - t0, swap)
+        return Decision(uav, turn, target, ops, team.status(uav), time.perf_counter() - t0, swap)
 
     def answer_ahead(self, mates: Sequence[int], after: int) -> List[Decision]:
         """
@@ -252,14 +277,14 @@ class MissionReplica:
 
     def status(self, uav: int) -> Tuple[str, int]:
         """Return ``uav``'s (role, zone) as its agent here knows it (NO_ROLES: no roles)."""
-        return self.team.status(uav) or NO_ROLES
+        return self._team().status(uav) or NO_ROLES
 
     def mode(self, uav: int) -> str:
         """Return decider ``uav``'s next-location mode, 'ars' or 'default'."""
-        return self.team.mode(uav)
+        return self._team().mode(uav)
 
     # -- entries -------------------------------------------------------------
-    def _arrive(self, uav, cell, defect, t):
+    def _arrive(self, uav: int, cell: int, defect: bool, t: float) -> None:
         self.fleet.cell[uav] = cell
         self.world.inspect(cell, uav, t)
         if self.team is not None:
@@ -267,24 +292,25 @@ class MissionReplica:
         if self.record is not None:
             self.record.arrived(uav, cell, t, defect)
 
-    def _decision(self, entry):
+    def _decision(self, entry: Entry) -> bool:
         uav, target = int(entry['uav']), int(entry['target'])
         ops, swap = entry['ops'], bool(entry.get('swap', False))
-        broken = []
+        broken: List[str] = []
+        team = self.team
         if uav in self.deciders:
             if self._decided.pop(uav, None) != (entry['turn'], target, swap):
                 raise ReplicaError(f'the log holds a decision of UAV {uav} for turn '
                                    f'{entry["turn"]} that this replica did not take')
-            if self.board is None:
-                self.team.taken(uav)
-        elif self.board is None and self.team is not None:
-            reason = self.team.follow(uav, target, swap)
+            if isinstance(team, PlanTeam):
+                team.taken(uav)
+        elif isinstance(team, PlanTeam):
+            reason = team.follow(uav, target, swap)
             if reason:
                 broken.append(reason)
-        elif self.team is not None:
+        elif team is not None:
             for op in ops:
                 try:
-                    self.board.apply(tuple(op))
+                    team.board.apply(tuple(op))
                 except (ValueError, KeyError, IndexError, TypeError) as exc:
                     broken.append(f'{op}: {exc}')
         if target >= 0:
@@ -304,7 +330,7 @@ class MissionReplica:
                                f'{"; ".join(broken)}')
         return any(op[0] == 'role' for op in ops)
 
-    def _lost(self, entry):
+    def _lost(self, entry: Entry) -> None:
         uav, t = int(entry['uav']), float(entry['t'])
         cell = int(entry.get('released', -1))
         if cell >= 0 and self.world.reserved_by[cell] == uav:
@@ -317,7 +343,7 @@ class MissionReplica:
             self.record.lost(uav, float(entry['lost_at']), float(entry['unflown']))
             self.record.status(uav, t, LOST_STATUS if self.roles else None)
 
-    def _end(self, entry):
+    def _end(self, entry: Entry) -> None:
         self.ended = True
         if self.record is None:
             return
@@ -327,8 +353,14 @@ class MissionReplica:
             self.record.flew(int(uav), leg_from_dict(int(uav), flight))
 
     def result(self, planner: str, *, planning_time: float = 0.0, wall_time: float = 0.0,
-               severity: Optional[str] = None):
-        """Return the MissionResult of the record (``record=True``; the defects found)."""
+               severity: Optional[str] = None) -> 'MissionResult':
+        """
+        Return the MissionResult of the record (the defects found).
+
+        :raises ReplicaError: if this replica keeps no record (``record=False``).
+        """
+        if self.record is None:
+            raise ReplicaError('this replica keeps no record (record=False)')
         return self.record.result(planner=planner, config=self.config,
                                   severity=self.config.severity if severity is None
                                   else severity, planning_time=planning_time,
