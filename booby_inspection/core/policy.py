@@ -21,7 +21,7 @@ are scored by the same metrics as the online ones.
 """
 
 from dataclasses import dataclass
-from typing import FrozenSet, Iterable, List, Optional, Protocol, Sequence, Set, Tuple, \
+from typing import FrozenSet, Iterable, List, Optional, Protocol, Sequence, Set, Tuple, Type, \
     TYPE_CHECKING
 
 import numpy as np
@@ -229,3 +229,7 @@ class PlanPolicy(Policy):
             return FINISH
         cell = plan[self._next[uav]]
         return cell if world.is_free(cell) else WAIT
+
+
+if TYPE_CHECKING:       # mypy checks that every Policy offers the Planner protocol
+    _POLICY_IS_A_PLANNER: Type[Planner] = Policy

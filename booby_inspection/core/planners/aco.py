@@ -41,14 +41,24 @@ energy are measured by the simulator like every other planner's.
 """
 
 from dataclasses import dataclass
+from typing import Any, List, Mapping, Optional, Sequence, Tuple, TYPE_CHECKING, Union
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .aco_kernel import construct_giant_tours
 from .flown_split import rebalance
 from .plan_tools import (nearest_neighbour_order, OfflinePlanPolicy, plan_lengths, PlanSearch,
                          read_params, SearchParams, split_balanced, StopRule)
+from ..arrays import BoolArray, FloatArray, IntArray
 from ..errors import ConfigError
+from ..policy import MissionContext
+
+if TYPE_CHECKING:       # annotations only
+    from ..energy import EnergyModel
+    from ..pipe_map import PipeMap
+
+Plan = List[IntArray]       #: one cell sequence per UAV
 
 _FALLBACK_K = 64
 SPLITS = ('giant', 'concurrent')
@@ -82,11 +92,11 @@ class AcoParams(SearchParams):
     split: str = 'giant'
 
     @classmethod
-    def from_params(cls, params):
+    def from_params(cls, params: Optional[Mapping[str, Any]]) -> 'AcoParams':
         """Read ``aco.*`` keys of a flat parameter dict (missing keys keep the defaults)."""
         return read_params(cls, 'aco', params)
 
-    def validate(self):
+    def validate(self) -> 'AcoParams':
         """Raise ConfigError on impossible values; return self."""
         self._check('aco')
         checks = [
@@ -108,7 +118,11 @@ class AcoParams(SearchParams):
 class AntSystem(PlanSearch):
     """The Ant System search over one map, depot and fleet (see PlanSearch; call :meth:`run`)."""
 
-    def __init__(self, pipe_map, depot_xy, energy_model, n_uavs, params, rng, depot):
+    params: AcoParams
+
+    def __init__(self, pipe_map: 'PipeMap', depot_xy: ArrayLike, energy_model: 'EnergyModel',
+                 n_uavs: int, params: AcoParams, rng: np.random.Generator,
+                 depot: Sequence[int]) -> None:
         super().__init__(pipe_map, depot_xy, energy_model, n_uavs, params, rng, depot)
         self.n_ants = int(params.ants) or self.n_uavs
         xy = pipe_map.xy
@@ -140,12 +154,13 @@ class AntSystem(PlanSearch):
         else:
             i_f = np.full((1, kf), n)
         self.fallback = np.vstack([i_f, np.full((1, kf), n)]).astype(np.int64)
-        self.tau = None
+        self.tau: Optional[FloatArray] = None
         self.n_brute = 0
         self.n_rounds = 0
 
     # -- one ant colony iteration -----------------------------------------------
-    def construct(self, weights, n_uav):
+    def construct(self, weights: FloatArray, n_uav: int
+                  ) -> Tuple[FloatArray, IntArray, IntArray, IntArray, IntArray]:
         """
         Let every ant build a full plan of ``n_uav`` tours with edge ``weights`` (N + 1, k).
 
@@ -167,7 +182,10 @@ class AntSystem(PlanSearch):
         visited[:, n] = True
         remaining = np.full(n_ant, n, dtype=np.int64)
         slack = self.params.balance_slack
-        log_agent, log_cell, log_prev, log_slot = [], [], [], []
+        log_agent: List[IntArray] = []
+        log_cell: List[IntArray] = []
+        log_prev: List[IntArray] = []
+        log_slot: List[IntArray] = []
         cand_tab = self.cand
         xy_ext, back_ext = self.xy_ext, self.back_ext
         while True:
@@ -226,7 +244,8 @@ class AntSystem(PlanSearch):
         return (costs, np.concatenate(log_agent), np.concatenate(log_cell),
                 np.concatenate(log_prev), np.concatenate(log_slot))
 
-    def construct_giant(self, weights):
+    def construct_giant(self, weights: FloatArray
+                        ) -> Tuple[IntArray, IntArray, IntArray, IntArray]:
         """
         Let every ant build one giant tour over all cells with edge ``weights`` (N + 1, k).
 
@@ -249,12 +268,12 @@ class AntSystem(PlanSearch):
         return (agents.T.reshape(-1), cells.T.reshape(-1), prev.T.reshape(-1),
                 slots.T.reshape(-1))
 
-    def _fallback(self, nodes, ants, visited):
+    def _fallback(self, nodes: IntArray, ants: IntArray, visited: BoolArray) -> IntArray:
         """Nearest unvisited cell for agents whose candidates are all visited."""
         ext = self.fallback[nodes]
         free = ~visited[ants[:, None], ext]
         got = free.any(axis=1)
-        out = ext[np.arange(nodes.size), np.argmax(free, axis=1)]
+        out: IntArray = ext[np.arange(nodes.size), np.argmax(free, axis=1)]
         miss = np.flatnonzero(~got)
         if miss.size:
             xy = self.map.xy
@@ -268,7 +287,7 @@ class AntSystem(PlanSearch):
                 self.n_brute += sel.size
         return out
 
-    def _plans(self, agents, cells, n_uav):
+    def _plans(self, agents: IntArray, cells: IntArray, n_uav: int) -> List[Plan]:
         """Per-ant lists of per-UAV cell sequences from the move log."""
         order = np.argsort(agents, kind='stable')
         ag, ce = agents[order], cells[order]
@@ -278,7 +297,7 @@ class AntSystem(PlanSearch):
             return [split_balanced(t, self.map.xy, self.depot_xy, self.n_uavs) for t in tours]
         return [tours[a * n_uav:(a + 1) * n_uav] for a in range(self.n_ants)]
 
-    def run(self):
+    def run(self) -> Tuple[Plan, StopRule]:
         """Search until the stop rule; returns (best plan, StopRule)."""
         p = self.params
         rule = StopRule(p.patience, p.max_iterations)
@@ -286,12 +305,12 @@ class AntSystem(PlanSearch):
                                  self.depot_xy, self.n_uavs)
         l_nn = float(plan_lengths(nn_plan, self.map.xy, self.depot_xy, self.em).sum())
         tau0 = self.n_ants / max(l_nn, 1e-9)
-        self.tau = np.full(self.cand.shape, tau0)
-        self.tau[self.cand == self.n] = 0.0
-        best_plan = None
+        tau = self.tau = np.full(self.cand.shape, tau0)
+        tau[self.cand == self.n] = 0.0
+        best_plan: Optional[Plan] = None
         rows = self.cand.shape[0] * self.k
         while True:
-            tau_a = self.tau if p.alpha == 1.0 else self.tau ** p.alpha
+            tau_a = tau if p.alpha == 1.0 else tau ** p.alpha
             n_uav = 1 if p.split == 'giant' else self.n_uavs
             if n_uav == 1:
                 agents, cells, prev, slots = self.construct_giant(tau_a * self.eta_beta)
@@ -308,10 +327,11 @@ class AntSystem(PlanSearch):
             used = slots >= 0
             flat = prev[used] * self.k + slots[used]
             amount = (p.q / costs)[agents[used] // n_uav]
-            self.tau *= (1.0 - p.rho)
-            self.tau += np.bincount(flat, weights=amount, minlength=rows).reshape(self.tau.shape)
+            tau *= (1.0 - p.rho)
+            tau += np.bincount(flat, weights=amount, minlength=rows).reshape(tau.shape)
             if not rule.update(costs[best]):
                 break
+        assert best_plan is not None, 'the first iteration improves on an infinite cost'
         return best_plan, rule
 
 
@@ -327,11 +347,11 @@ class AcoPolicy(OfflinePlanPolicy):
 
     name = 'aco'
 
-    def __init__(self, params=None):
+    def __init__(self, params: Union[AcoParams, Mapping[str, Any], None] = None) -> None:
         super().__init__()
         self.params = params if isinstance(params, AcoParams) else AcoParams.from_params(params)
 
-    def optimise(self, ctx):
+    def optimise(self, ctx: MissionContext) -> Tuple[Plan, StopRule]:
         """Run the Ant System on ``ctx`` (seeded from ``ctx.rng``)."""
         search = AntSystem(ctx.map, ctx.depot_xy, ctx.energy, ctx.n_uavs, self.params,
                            ctx.rng, ctx.depot)

@@ -19,20 +19,31 @@ The function is compiled on first call (about 1-2 s; cached on disk in
 ``__pycache__`` when the folder is writable).
 """
 
+from typing import Any, Callable, Tuple
+
 import numpy as np
 
+from ..arrays import FloatArray, IntArray
+
+
+def _no_jit(*args: Any, **kwargs: Any) -> Any:
+    """Return the function itself (numba missing: the pure-Python loop, very slow)."""
+    if args and callable(args[0]):
+        return args[0]
+    return lambda f: f
+
+
+njit: Callable[..., Any]
 try:
     from numba import njit
 except ImportError:  # pragma: no cover - numba is an install requirement
-    def njit(*args, **kwargs):
-        """Return the function itself (numba missing: the pure-Python loop, very slow)."""
-        if args and callable(args[0]):
-            return args[0]
-        return lambda f: f
+    njit = _no_jit
 
 
 @njit(cache=True, nogil=True)
-def construct_giant_tours(weights, cand, fallback, xy, xy_ext, draws):  # pragma: no cover
+def construct_giant_tours(weights: FloatArray, cand: IntArray, fallback: IntArray,
+                          xy: FloatArray, xy_ext: FloatArray, draws: FloatArray
+                          ) -> Tuple[IntArray, IntArray, IntArray, int]:  # pragma: no cover
     """
     Build one giant tour per ant (compiled; see the module docstring).
 

@@ -8,7 +8,7 @@ class OpportunisticPolicy(Policy):
 
     name = 'ota'
 
-    def decide(self, uav, now):
+    def decide(self, uav: int, now: float) -> int:
         """Return the free cell nearest to ``uav`` (spatial index, no scan), WAIT or FINISH."""
         world = self.ctx.world
         if world.complete:

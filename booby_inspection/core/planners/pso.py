@@ -32,15 +32,23 @@ are measured (the paper could not time PSO's detections; flying the plan can).
 """
 
 from dataclasses import dataclass
+from typing import Any, List, Mapping, Optional, Sequence, Tuple, TYPE_CHECKING, Union
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
 from .flown_split import rebalance
 from .plan_tools import (nearest_neighbour_order, OfflinePlanPolicy, plan_lengths, PlanSearch,
                          read_params, SearchParams, split_balanced, StopRule)
+from ..arrays import IntArray
 from ..errors import ConfigError
+from ..policy import MissionContext
+
+if TYPE_CHECKING:       # annotations only
+    from ..energy import EnergyModel
+    from ..pipe_map import PipeMap
 
 INITS = ('nn', 'random')
 
@@ -61,11 +69,11 @@ class PsoParams(SearchParams):
     init: str = 'nn'
 
     @classmethod
-    def from_params(cls, params):
+    def from_params(cls, params: Optional[Mapping[str, Any]]) -> 'PsoParams':
         """Read ``pso.*`` keys of a flat parameter dict (missing keys keep the defaults)."""
         return read_params(cls, 'pso', params)
 
-    def validate(self):
+    def validate(self) -> 'PsoParams':
         """Raise ConfigError on impossible values; return self."""
         self._check('pso')
         if self.particles < 0:
@@ -85,7 +93,7 @@ class SwapVelocity:
 
     """
 
-    def __init__(self, x, target, rng):
+    def __init__(self, x: IntArray, target: IntArray, rng: np.random.Generator) -> None:
         n = x.size
         inv = np.empty(n, dtype=np.int64)
         inv[x] = np.arange(n)
@@ -107,7 +115,7 @@ class SwapVelocity:
         self.cum = np.cumsum(sizes[self.order] - 1)
         self.size = int(self.cum[-1])
 
-    def apply(self, y, coefficient):
+    def apply(self, y: IntArray, coefficient: float) -> IntArray:
         """``y + coefficient * v``: y after the first floor(coefficient |v|) swaps of the list."""
         if self.size == 0:
             return y.copy()
@@ -126,33 +134,38 @@ class SwapVelocity:
             # Partial chain of r swaps along one cycle, walked from its start.
             c0 = int(self.start[self.order[n_full]])
             q = self.q
-            chain = [c0]
+            walk = [c0]
             j = c0
             for _ in range(r):
                 j = int(q[j])
-                chain.append(j)
-            chain = np.asarray(chain, dtype=np.int64)
+                walk.append(j)
+            chain = np.asarray(walk, dtype=np.int64)
             src[chain[:-1]] = chain[1:]
             src[chain[-1]] = c0
-        return y[src]
+        moved: IntArray = y[src]
+        return moved
 
 
 class DiscretePso(PlanSearch):
     """The discrete PSO search over one map, depot and fleet (see PlanSearch; call :meth:`run`)."""
 
-    def __init__(self, pipe_map, depot_xy, energy_model, n_uavs, params, rng, depot):
+    params: PsoParams
+
+    def __init__(self, pipe_map: 'PipeMap', depot_xy: ArrayLike, energy_model: 'EnergyModel',
+                 n_uavs: int, params: PsoParams, rng: np.random.Generator,
+                 depot: Sequence[int]) -> None:
         super().__init__(pipe_map, depot_xy, energy_model, n_uavs, params, rng, depot)
         self.n_particles = int(params.particles) or self.n_uavs
 
-    def decode(self, x):
+    def decode(self, x: IntArray) -> List[IntArray]:
         """Return the U per-UAV sequences of permutation ``x`` (balanced contiguous pieces)."""
         return split_balanced(x, self.map.xy, self.depot_xy, self.n_uavs)
 
-    def cost(self, x):
+    def cost(self, x: IntArray) -> float:
         """Total flown distance (m) of the decoded plan of ``x``, swap detours included."""
         return float(plan_lengths(self.decode(x), self.map.xy, self.depot_xy, self.em).sum())
 
-    def initial_swarm(self):
+    def initial_swarm(self) -> IntArray:
         """(P, N) int array of initial positions (see the module docstring)."""
         n, count = self.map.n_cells, self.n_particles
         if self.params.init == 'random':
@@ -167,7 +180,7 @@ class DiscretePso(PlanSearch):
             swarm.append(x)
         return np.stack(swarm)
 
-    def run(self):
+    def run(self) -> Tuple[List[IntArray], StopRule]:
         """Search until the stop rule; returns (best plan, StopRule)."""
         p = self.params
         rule = StopRule(p.patience, p.max_iterations)
@@ -205,11 +218,11 @@ class PsoPolicy(OfflinePlanPolicy):
 
     name = 'pso'
 
-    def __init__(self, params=None):
+    def __init__(self, params: Union[PsoParams, Mapping[str, Any], None] = None) -> None:
         super().__init__()
         self.params = params if isinstance(params, PsoParams) else PsoParams.from_params(params)
 
-    def optimise(self, ctx):
+    def optimise(self, ctx: MissionContext) -> Tuple[List[IntArray], StopRule]:
         """Run the discrete PSO on ``ctx`` (seeded from ``ctx.rng``)."""
         search = DiscretePso(ctx.map, ctx.depot_xy, ctx.energy, ctx.n_uavs, self.params,
                              ctx.rng, ctx.depot)

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from ..policy import FINISH, Policy, WAIT
+from ..policy import FINISH, MissionContext, Policy, WAIT
 
 
 class RandomPolicy(Policy):
@@ -14,7 +14,7 @@ class RandomPolicy(Policy):
 
     name = 'random'
 
-    def reset(self, ctx):
+    def reset(self, ctx: MissionContext) -> None:
         """Start with every cell free."""
         super().reset(ctx)
         n = ctx.map.n_cells
@@ -23,7 +23,7 @@ class RandomPolicy(Policy):
         self._size = n
         ctx.world.add_listener(self)
 
-    def cell_taken(self, cell):
+    def cell_taken(self, cell: int) -> None:
         """World listener: ``cell`` is no longer free."""
         i = self._pos[cell]
         if i < 0:
@@ -35,7 +35,7 @@ class RandomPolicy(Policy):
         self._pos[cell] = -1
         self._size -= 1
 
-    def cell_returned(self, cell):
+    def cell_returned(self, cell: int) -> None:
         """World listener: ``cell`` is free again."""
         if self._pos[cell] >= 0:
             return
@@ -43,7 +43,7 @@ class RandomPolicy(Policy):
         self._pos[cell] = self._size
         self._size += 1
 
-    def decide(self, uav, now):
+    def decide(self, uav: int, now: float) -> int:
         """Return a uniformly random free cell, WAIT or FINISH."""
         if self.ctx.world.complete:
             return FINISH

@@ -5,6 +5,8 @@ Planner registry: name -> factory taking the flat parameter dict (``aco.*``, ``p
 the ROS nodes all go through it, so a planner name means the same everywhere.
 """
 
+from typing import Any, Callable, Dict, Mapping, Optional
+
 from .aco import AcoPolicy
 from .booby import BoobyPolicy
 from .minmax import MinmaxPolicy
@@ -12,21 +14,25 @@ from .opportunistic import OpportunisticPolicy
 from .pso import PsoPolicy
 from .random_walk import RandomPolicy
 from ..errors import ConfigError
+from ..policy import Policy
+
+Params = Optional[Mapping[str, Any]]    #: flat planner parameters (``aco.*`` ...), None: defaults
 
 
-def _booby(params=None):
+def _booby(params: Params = None) -> BoobyPolicy:
     return BoobyPolicy()  # reads its parameters from the mission config in reset()
 
 
-def _ota(params=None):
+def _ota(params: Params = None) -> OpportunisticPolicy:
     return OpportunisticPolicy()
 
 
-def _random(params=None):
+def _random(params: Params = None) -> RandomPolicy:
     return RandomPolicy()
 
 
-PLANNERS = {
+#: name -> factory of a fresh Policy (a :class:`~..policy.Planner`)
+PLANNERS: Dict[str, Callable[[Dict[str, Any]], Policy]] = {
     'ota': _ota,
     'random': _random,
     'aco': AcoPolicy,
@@ -36,7 +42,7 @@ PLANNERS = {
 }
 
 
-def make_planner(name, params=None):
+def make_planner(name: str, params: Params = None) -> Policy:
     """
     Build a new Policy for planner ``name`` configured from flat ``params`` (None = defaults).
 
