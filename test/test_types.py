@@ -9,11 +9,21 @@ from maps_for_tests import line_map
 import pytest
 
 
-def typed_modules(repo_root):
-    """Return the files setup.cfg's ``[mypy]`` section lists (the strictly typed modules)."""
+# The options that make the check strict (setup.cfg [mypy] must keep every one of them on).
+STRICT = ('disallow_untyped_defs', 'disallow_incomplete_defs', 'check_untyped_defs',
+          'warn_return_any', 'no_implicit_optional', 'warn_unused_ignores')
+
+
+def mypy_section(repo_root):
+    """Return setup.cfg's ``[mypy]`` section."""
     config = configparser.ConfigParser()
     config.read(os.path.join(repo_root, 'setup.cfg'))
-    return [f.strip() for f in config['mypy']['files'].split(',') if f.strip()]
+    return config['mypy']
+
+
+def typed_modules(repo_root):
+    """Return the files setup.cfg's ``[mypy]`` section lists (the strictly typed modules)."""
+    return [f.strip() for f in mypy_section(repo_root)['files'].split(',') if f.strip()]
 
 
 @pytest.mark.linter
@@ -22,6 +32,13 @@ def test_typed_modules_exist(repo_root):
     assert files, 'setup.cfg [mypy] lists no files'
     missing = [f for f in files if not os.path.isfile(os.path.join(repo_root, f))]
     assert not missing, f'setup.cfg [mypy] lists files that do not exist: {missing}'
+
+
+@pytest.mark.linter
+def test_mypy_configuration_is_strict(repo_root):
+    section = mypy_section(repo_root)
+    weak = [flag for flag in STRICT if section.get(flag, 'False').strip() != 'True']
+    assert not weak, f'setup.cfg [mypy] must set {", ".join(weak)} = True'
 
 
 @pytest.mark.linter
