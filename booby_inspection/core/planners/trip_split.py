@@ -120,7 +120,7 @@ def _attempt(c: TourCosts, n_parts: int, bound: float,
     """
     Return the greedy pieces' trips within ``bound`` m, or None when they miss cells.
 
-    Without ``keep`` each piece is None (only whether the pieces cover the tour counts).
+    Without ``keep`` a piece that holds cells is None (only whether they cover the tour counts).
     """
     n, a = c.back.size, 0
     pieces: List[Optional[List[Trip]]] = []
