@@ -80,3 +80,22 @@ def test_coerce_keeps_good_values():
     assert coerce(4.0, 1, 'uavs') == 4
     assert coerce(False, True, 'flag') is False
     assert coerce([1, 2], (0, 0), 'depot') == (1, 2)
+
+
+@pytest.mark.parametrize('name', ['exit_at_decision', 'hang_at_decision', 'fault_injection',
+                                  'exit_at_claim'])
+def test_the_test_only_fault_parameters_are_unknown_to_a_config(tmp_path, name):
+    # they live in test/fault_nodes.py: no production node declares them
+    path = _config(tmp_path, f'/**:\n  ros__parameters:\n    {name}: 3\n')
+    with pytest.raises(ConfigError, match=f"unknown parameter '{name}'"):
+        load_ros_params(path)
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize('spec', ['uav_cf2:exit_at_decision:=20', 'all:fault_injection:=drop=0.1',
+                                  'central_control:exit_at_claim:=/tmp/x',
+                                  'uav_cf1:hang_at_decision:=3'])
+def test_the_test_only_fault_parameters_are_no_node_param(spec):
+    from booby_inspection.commands.mission_checks import parse_node_params
+    with pytest.raises(ConfigError, match='has no parameter'):
+        parse_node_params([spec], ['cf1', 'cf2'])

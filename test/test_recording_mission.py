@@ -119,7 +119,7 @@ def test_foxglove_alone_starts_the_recorder_with_no_bag(ros_domain_id, tmp_path,
     # `mission --foxglove PORT` without --record: the recorder serves live and writes nothing
     import argparse
     import os
-    from booby_inspection.commands.mission_cmd import MissionProcesses
+    from booby_inspection.commands.mission_processes import MissionProcesses
     from booby_inspection.commands.observers import start_observers
     env = dict(os.environ, PYTHONUNBUFFERED='1')
     procs = MissionProcesses(str(tmp_path), env)

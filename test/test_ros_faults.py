@@ -13,7 +13,7 @@ from booby_inspection.core.result import MissionResult
 from booby_inspection.core.simulator import Simulator
 from mission_checks import assert_mission_invariants
 import pytest
-from test_ros_mission import _alive, _children, runner_cmd
+from test_ros_mission import _alive, _children, fault_runner_cmd, runner_cmd
 from test_ros_nodes import assert_same_mission, mission, reference
 from test_uav_loss import LoseAtDecision
 
@@ -68,25 +68,36 @@ def test_deterministic_loss_equals_the_in_process_mission(ros_domain_id, tmp_pat
     four UAVs share one process: cf2 ending or hanging stops none of the other three.
     """
     cfg, pipe_map, defects, names = mission('small', 4, seed=2)
-    policy = LoseAtDecision(BoobyPolicy(), {1: 20})
-    ref = Simulator(pipe_map, cfg.depot, defects, policy, cfg, n_uavs=4, uav_names=names,
-                    severity=cfg.severity).run()
-    assert ref.tours[1].lost_at is not None
-    fault = (['--node-param', 'uav_cf2:exit_at_decision:=20'] if how == 'exit' else
-             ['--turn-timeout', '2', '--node-param', 'uav_cf2:hang_at_decision:=20',
+    fault = (['--fault', 'uav_cf2:exit_at_decision:=20'] if how == 'exit' else
+             ['--turn-timeout', '2', '--fault', 'uav_cf2:hang_at_decision:=20',
               '--node-param', 'uav_cf2:stall_report:=1.0'])
-    proc = subprocess.run(runner_cmd(ros_domain_id, tmp_path, *SMALL, '--heartbeat-timeout',
-                                     '1', '--uav-processes', str(processes), *fault),
+    proc = subprocess.run(fault_runner_cmd(ros_domain_id, tmp_path, *SMALL,
+                                           '--heartbeat-timeout', '1', '--uav-processes',
+                                           str(processes), *fault),
                           capture_output=True, text=True, timeout=150)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert 'UAVs lost: cf2' in proc.stdout
     world_log = (tmp_path / 'logs' / 'world.log').read_text()
     uav_log = (tmp_path / 'logs' / ('uav_cf2.log' if processes == 4 else 'uavs_1.log')
                ).read_text()
+    # answers ahead stay on: the fault comes at the first turn from the 20th on that cf2
+    # answers itself (alone in its process: the 20th; with mates, turns they answered
+    # ahead for it are not faulted); the result is the in-process run losing it there
+    found = re.search(r'cf2: (exit|hang)_at_decision reached at its turn (\d+) \(seq \d+; '
+                      r'(\d+) of its turns were answered ahead\)', uav_log)
+    assert found, uav_log[-3000:]
+    turn, ahead = int(found.group(2)), int(found.group(3))
+    if processes == 4:
+        assert (turn, ahead) == (20, 0)
+    else:           # the production path: its mates answered some of its turns ahead
+        assert turn >= 20 and ahead > 0
+    policy = LoseAtDecision(BoobyPolicy(), {1: turn})
+    ref = Simulator(pipe_map, cfg.depot, defects, policy, cfg, n_uavs=4, uav_names=names,
+                    severity=cfg.severity).run()
+    assert ref.tours[1].lost_at is not None
     if how == 'exit':
         if processes == 4:
             assert 'uav_cf2 exited with status 17' in proc.stderr
-        assert 'cf2: exit_at_decision reached' in uav_log
         assert 'UAV cf2 lost (no heartbeat' in world_log
     else:
         assert 'UAV cf2 lost (turn ' in world_log and 'not answered within 2 s' in world_log

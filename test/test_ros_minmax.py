@@ -14,10 +14,11 @@ from booby_inspection.nodes.metrics import MetricsNode
 from booby_inspection.nodes.runtime import make_executor
 from booby_inspection.nodes.uav import UavNode
 from booby_inspection.nodes.world import WorldNode
+from fault_nodes import FaultyUav
 import pytest
 from rclpy.parameter import Parameter
 from std_msgs.msg import String
-from test_ros_mission import runner_cmd
+from test_ros_mission import fault_runner_cmd
 from test_ros_nodes import assert_same_mission, mission, spin_until
 from test_uav_loss import LoseAtDecision
 
@@ -42,8 +43,9 @@ def fly_in_one_process(ros_context, tmp_path, cfg, pipe_map, defects, names, cen
     nodes = [CentralControlNode(parameter_overrides=[MINMAX, *central], **kw),
              MetricsNode(result_file=str(tmp_path / 'r.json'),
                          parameter_overrides=[MINMAX], **kw)]
-    nodes += [UavNode(uav_name=n, parameter_overrides=list((uav or {}).get(n, ())), **kw)
-              for n in names]
+    faults = uav or {}      # the UAVs with test faults: fault_nodes.FaultyUav
+    nodes += [(FaultyUav if n in faults else UavNode)(
+        uav_name=n, parameter_overrides=list(faults.get(n, ())), **kw) for n in names]
     nodes.append(WorldNode(defect_cells=defects, parameter_overrides=[
         MINMAX, Parameter('start_delay', value=0.0), *world], **kw))
     executor = make_executor(ros_context)
@@ -159,12 +161,12 @@ def test_multiprocess_minmax_mission_equals_in_process(ros_domain_id, tmp_path, 
     """The runner's minmax mission; ``loss``: cf2 exits at its 12th turn (its own process)."""
     cfg, pipe_map, defects, names = mission('small', 4, seed=2)
     ref = minmax_reference(cfg, pipe_map, defects, names, lose={1: 12} if loss else None)
-    fault = ['--node-param', 'uav_cf2:exit_at_decision:=12', '--heartbeat-timeout', '1',
+    fault = ['--fault', 'uav_cf2:exit_at_decision:=12', '--heartbeat-timeout', '1',
              '--uav-processes', '4'] if loss else ['--uav-processes', '2']
-    proc = subprocess.run(runner_cmd(ros_domain_id, tmp_path, '--map', 'maps/small_floor.yaml',
-                                     '--uavs', '4', '--seed', '2', '--severity', 'simple',
-                                     '--start-delay', '0', '--no-png', '--planner', 'minmax',
-                                     *fault),
+    proc = subprocess.run(fault_runner_cmd(ros_domain_id, tmp_path, '--map',
+                                           'maps/small_floor.yaml', '--uavs', '4', '--seed', '2',
+                                           '--severity', 'simple', '--start-delay', '0',
+                                           '--no-png', '--planner', 'minmax', *fault),
                           capture_output=True, text=True, timeout=180)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert ('cf2 exited with status 17' in proc.stderr) == loss

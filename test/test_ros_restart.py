@@ -8,7 +8,7 @@ import time
 from booby_inspection.core.result import MissionResult
 import pytest
 from test_ros_faults import _child, _finish, _wait_for_start, SMALL
-from test_ros_mission import runner_cmd
+from test_ros_mission import fault_runner_cmd, runner_cmd
 from test_ros_nodes import assert_same_mission, mission, reference
 
 pytestmark = [pytest.mark.ros, pytest.mark.multiprocess]
@@ -78,8 +78,8 @@ def test_a_claim_pending_when_central_control_dies_is_judged_after_its_restart(
     cfg, pipe_map, defects, names = mission('small', 4, seed=2)
     ref = reference(cfg, pipe_map, defects, names)
     flag = tmp_path / 'crashed'
-    done = subprocess.run(runner_cmd(ros_domain_id, tmp_path, *SMALL, '--node-param',
-                                     f'central_control:exit_at_claim:={flag}'),
+    done = subprocess.run(fault_runner_cmd(ros_domain_id, tmp_path, *SMALL, '--fault',
+                                           f'central_control:exit_at_claim:={flag}'),
                           capture_output=True, text=True, timeout=150)
     assert done.returncode == 0, done.stdout + done.stderr
     assert flag.exists()

@@ -10,6 +10,7 @@ from booby_inspection.nodes.metrics import MetricsNode
 from booby_inspection.nodes.runtime import make_executor
 from booby_inspection.nodes.uav import UavNode
 from booby_inspection.nodes.world import WorldNode
+from fault_nodes import FaultyCentralControl, FaultyUav, FaultyWorld
 from hypothesis import given, HealthCheck, settings, strategies as st
 import pytest
 import rclpy
@@ -21,17 +22,25 @@ from test_ros_nodes import (assert_same_mission, fleet_nodes, mission,  # noqa: 
 pytestmark = pytest.mark.ros
 
 
-def fly(context, cfg, pipe_map, defects, names, params=(), extra_nodes=(), deadline=90):
-    """Fly an in-process mission (every node on one executor); returns (world, metrics, nodes)."""
+def fly(context, cfg, pipe_map, defects, names, params=(), extra_nodes=(), deadline=90,
+        faulty=False):
+    """
+    Fly an in-process mission (every node on one executor); returns (world, metrics, nodes).
+
+    ``faulty``: world, central_control and uav nodes from test/fault_nodes.py (they take
+    ``fault_injection`` among ``params``).
+    """
+    central, uav, world = ((FaultyCentralControl, FaultyUav, FaultyWorld) if faulty else
+                           (CentralControlNode, UavNode, WorldNode))
     kw = {'context': context, 'parameter_overrides': list(params)}
-    nodes = [CentralControlNode(config=cfg, pipe_map=pipe_map, uav_names=names, **kw),
+    nodes = [central(config=cfg, pipe_map=pipe_map, uav_names=names, **kw),
              MetricsNode(config=cfg, pipe_map=pipe_map, uav_names=names, result_file='',
                          **kw)]
-    nodes += [UavNode(uav_name=n, config=cfg, pipe_map=pipe_map, uav_names=names, **kw)
+    nodes += [uav(uav_name=n, config=cfg, pipe_map=pipe_map, uav_names=names, **kw)
               for n in names]
-    world = WorldNode(config=cfg, pipe_map=pipe_map, defect_cells=defects, uav_names=names,
-                      context=context, parameter_overrides=[
-                          Parameter('start_delay', value=0.0)] + list(params))
+    world = world(config=cfg, pipe_map=pipe_map, defect_cells=defects, uav_names=names,
+                  context=context, parameter_overrides=[
+                      Parameter('start_delay', value=0.0)] + list(params))
     nodes.append(world)
     executor = make_executor(context)
     for node in nodes + list(extra_nodes):
@@ -51,7 +60,8 @@ def test_dropped_duplicated_reordered_messages_change_nothing(ros_context, seed)
     ref = reference(cfg, pipe_map, defects, names)
     params = [Parameter('fault_injection', value=f'drop=0.1,dup=0.1,reorder=0.1,seed={seed}'),
               Parameter('retry_period', value=0.05)]
-    world, metrics, nodes = fly(ros_context, cfg, pipe_map, defects, names, params)
+    world, metrics, nodes = fly(ros_context, cfg, pipe_map, defects, names, params,
+                                faulty=True)
     assert world.error is None
     assert all(n.finished and n.exit_code == 0 for n in nodes), \
         [(type(n).__name__, n.finished, n.exit_code) for n in nodes]

@@ -51,16 +51,12 @@ def node_params():
                for name, (default, text) in parameters.MISSION_PARAMS.items()}
     common = dict(mission, fleet_file=Param('fleet_file', '', 'fleet file'),
                   use_sim_time=Param('use_sim_time', False, 'sim time'))
-    faults = {n: Param(n, d, 'test faults') for n, d in (
-        ('fault_injection', ''), ('exit_at_decision', 0), ('hang_at_decision', 0))}
     out = {}
     for node, module in (('world', world), ('central_control', central_control),
                          ('metrics', metrics), ('uav', uav)):
         out[node] = dict(common, **{p.name: p for p in module.PARAMS})
-        out[node]['fault_injection'] = faults['fault_injection']
-    out['uav'].update(faults, uav_name=Param('uav_name', '', 'uav name'),
+    out['uav'].update(uav_name=Param('uav_name', '', 'uav name'),
                       uav_names=Param('uav_names', [''], 'the UAVs of a uav process'))
-    out['central_control']['exit_at_claim'] = Param('exit_at_claim', '', 'test faults')
     out['crazyflie_server'] = dict(common, **{p.name: p for p in server.PARAMS})
     out['recorder'] = dict(common, **{p.name: p for p in recorder.PARAMS})
     return out

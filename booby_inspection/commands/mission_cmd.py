@@ -20,27 +20,22 @@ child (SIGINT, then SIGTERM, then SIGKILL, with deadlines) and exits non-zero. N
 logs go to ``OUT/logs/<node>.log``.
 """
 
-import ctypes
 import os
 import shutil
 import signal
-import subprocess
 import sys
 import time
 
+from .mission_processes import MissionProcesses
+from .mission_spec import build_spec, MissionInputs
 from .observers import add_observer_options, check_observer_options, start_observers
-from .uav_groups import discovery_env, group_fleet
+from .supervision import final_error, Supervisor
+from .uav_groups import group_fleet
 from ..core.config import default_config_path, load_ros_params, MissionConfig, resolve_path
 from ..core.errors import ConfigError
 from ..progress import add_progress_option, CellProgress, LogProgress, wanted
 
 HELP = 'run the multi-node ROS 2 mission (central_control, world, metrics, a uav node per UAV)'
-
-PACKAGE = 'booby_inspection.'
-STOP_STEPS = ((signal.SIGINT, 5.0), (signal.SIGTERM, 3.0), (signal.SIGKILL, 2.0))
-# uav exit statuses after which its robot is down or on its way down (declared lost, a
-# failed flight, the battery guard, a signal): any other, a crash or a kill, gets a lander
-LANDED_ITSELF = (0, 3, 4, 5, 130)
 
 
 def add_arguments(parser):
@@ -92,8 +87,8 @@ def add_arguments(parser):
                              'afresh and catches up from the log'),
     parser.add_argument('--node-param', action='append', default=[], metavar='NODE:NAME:=VALUE',
                         help='extra ROS parameter for one node (world, central_control, metrics, '
-                             'uav_<name>) or "all", e.g. uav_cf2:exit_at_decision:=40 '
-                             '(repeatable; for tests and fault injection)')
+                             'uav_<name>) or "all", e.g. uav_cf2:stall_report:=1.0 '
+                             '(repeatable)')
     parser.add_argument('--uav-processes', type=int, default=0, metavar='N',
                         help='host the uav nodes (one per UAV) in N processes of consecutive '
                              'UAVs (default 0: one process per 32 UAVs; N >= U: one process '
@@ -125,127 +120,6 @@ def add_arguments(parser):
     add_progress_option(parser)
 
 
-def _pdeathsig():
-    """In the child: die with SIGTERM when the runner dies (Linux), so nothing is orphaned."""
-    try:
-        ctypes.CDLL('libc.so.6', use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-    except OSError:
-        pass
-
-
-class MissionProcesses:
-    """
-    The mission's child processes, each in its own process group.
-
-    :param out: output folder (logs go to ``out/logs``).
-    :param env: environment for the children.
-
-    """
-
-    def __init__(self, out, env):
-        self.out = out
-        self.env = env
-        self.children = []      # (name, Popen, log path)
-        self.commands = {}      # name -> (module, ros_args), for restarts
-        self.extra = {}         # name -> extra ros args (--node-param)
-        self.enclaves = False   # SROS2: --enclave /booby/<name> for each child
-        os.makedirs(os.path.join(out, 'logs'), exist_ok=True)
-
-    def start(self, name, module, ros_args):
-        """Start ``python -m booby_inspection.<module> --ros-args ...`` (non-blocking)."""
-        log_path = os.path.join(self.out, 'logs', f'{name}.log')
-        restart = name in self.commands
-        self.commands[name] = (module, ros_args)
-        log = open(log_path, 'a' if restart else 'w', encoding='utf-8')
-        if restart:
-            log.write(f'\n[mission] --- {name} restarted ---\n')
-            log.flush()
-        ros_args = ros_args + self.extra.get('all', []) + self.extra.get(name, [])
-        if self.enclaves:
-            ros_args = ros_args + ['--enclave', f'/booby/{name}']
-        try:
-            proc = subprocess.Popen(
-                [sys.executable, '-m', PACKAGE + module, '--ros-args'] + ros_args,
-                stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, env=self.env,
-                start_new_session=True, preexec_fn=_pdeathsig)
-        finally:
-            log.close()
-        self.children.append((name, proc, log_path))
-        return proc
-
-    def restart(self, name):
-        """Start child ``name`` again with the same arguments (non-blocking)."""
-        module, ros_args = self.commands[name]
-        return self.start(name, module, ros_args)
-
-    def codes(self):
-        """Return the exit status of each child's latest process (None: running)."""
-        return {name: proc.poll() for name, proc, _ in self.children}
-
-    def log_path(self, name):
-        """Return the log file of child ``name``."""
-        return os.path.join(self.out, 'logs', f'{name}.log')
-
-    def log_tail(self, name, lines=15):
-        """Return the last ``lines`` lines of child ``name``'s log ('' if it has none)."""
-        try:
-            with open(self.log_path(name), encoding='utf-8', errors='replace') as f:
-                return ''.join(f.readlines()[-lines:])
-        except OSError:
-            return ''
-
-    def failed(self):
-        """(name, returncode, log path) of the first child that exited non-zero, or None."""
-        for name, proc, log_path in self.children:
-            code = proc.poll()
-            if code not in (None, 0):
-                return name, code, log_path
-        return None
-
-    def all_done(self):
-        """Whether every child has exited."""
-        return all(proc.poll() is not None for _, proc, _ in self.children)
-
-    def pids(self):
-        """Process ids of every child started."""
-        return [proc.pid for _, proc, _ in self.children]
-
-    def stop(self, last=()):
-        """
-        Stop every child still running: SIGINT, SIGTERM, SIGKILL (blocks, at most ~10 s each).
-
-        The children named in ``last`` are stopped after the others (the robots' server:
-        the uav nodes land their robots on the way out, through it).
-        """
-        first = [c for c in self.children if c[0] not in last]
-        if len(first) < len(self.children):
-            self._stop(first)
-        self._stop(self.children)
-
-    def _stop(self, children):
-        for sig, grace in STOP_STEPS:
-            alive = [proc for _, proc, _ in children if proc.poll() is None]
-            if not alive:
-                break
-            for proc in alive:
-                try:
-                    os.killpg(proc.pid, sig)
-                except (ProcessLookupError, PermissionError):
-                    pass
-            deadline = time.monotonic() + grace
-            while time.monotonic() < deadline and any(p.poll() is None for p in alive):
-                time.sleep(0.05)
-        for _, proc, _ in children:            # reap, and the groups' leftovers
-            try:
-                proc.wait(timeout=1.0)
-            except subprocess.TimeoutExpired:
-                pass
-            try:
-                os.killpg(proc.pid, signal.SIGKILL)
-            except (ProcessLookupError, PermissionError):
-                pass
-
-
 def check_interfaces():
     """Raise ConfigError unless the crazyflie_interfaces types import (the Crazyswarm2 backend)."""
     try:
@@ -255,176 +129,172 @@ def check_interfaces():
                           'with scripts/build_interfaces (or install Crazyswarm2)') from None
 
 
-def run(args):
-    """Run the mission; returns the exit status (blocks until it ends)."""
+class Stopped(KeyboardInterrupt):
+    """SIGTERM (or SIGHUP) reached the runner: stop every child, as on Ctrl-C."""
+
+
+def _on_stop_signal(number, frame):
+    """Raise :class:`Stopped` once; further signals wait for the children to be stopped."""
+    for sig in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, signal.SIG_IGN)
+    raise Stopped(signal.Signals(number).name)
+
+
+def run(args, adjust=None):
+    """
+    Run the mission; returns the exit status (blocks until it ends).
+
+    :param adjust: ``adjust(spec) -> spec`` applied to the :class:`~.mission_spec.MissionSpec`
+        before any child starts (e.g. another command for one child); None: as built.
+    """
+    mission, pipe_map = prepare(args)
+    spec = build_spec(mission, args, os.environ)
+    if adjust is not None:
+        spec = adjust(spec)
+    cfg, groups = mission.cfg, mission.groups
+    say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))
+    say(f'[mission] {pipe_map.name}: {pipe_map.n_cells} cells, {cfg.uavs} UAVs '
+        f'({", ".join(n for g in groups for n in g.members)}) in {len(groups)} uav '
+        f'process(es), planner {mission.planner}, severity {cfg.severity}, seed {cfg.seed}, '
+        f'ROS_DOMAIN_ID={spec.env.get("ROS_DOMAIN_ID", "0")}; logs in {mission.out}/logs')
+    t0 = time.monotonic()
+    procs = MissionProcesses(os.path.dirname(spec.result_path), dict(spec.env))
+    status = supervise(spec, args, procs, pipe_map.n_cells, say)
+    if status:
+        return status
+    return report(args, spec, procs, mission, pipe_map, time.monotonic() - t0)
+
+
+def prepare(args):
+    """
+    Check every input and resolve the mission (blocks on file I/O); no child starts yet.
+
+    Returns (:class:`~.mission_spec.MissionInputs`, the PipeMap). A ``--resume``
+    journal is copied to ``OUT/journal.log``; an old ``OUT/result.json`` is removed.
+
+    :raises ConfigError: (or another BoobyInputError) for the first mistake in the input.
+    """
     from .checks import writable_folder
     from .mission_checks import check_options, parse_node_params
+    from ..core.mission_setup import load_mission
+    from ..nodes.parameters import with_depot
+    from ..ros_protocol import load_fleet
     check_options(args)
     check_observer_options(args)
     config_path = resolve_path(args.config) if args.config else default_config_path()
     depot = tuple(args.depot) if args.depot else None
-    cfg = MissionConfig.load(config_path, uavs=args.uavs, map=args.map, depot=depot,
-                             seed=args.seed, severity=args.severity)
+    cfg = with_depot(MissionConfig.load(config_path, uavs=args.uavs, map=args.map, depot=depot,
+                                        seed=args.seed, severity=args.severity))
     planner = mission_planner(config_path, args.planner)
-    from ..core.mission_setup import load_mission
-    from ..nodes.parameters import with_depot
-    from ..ros_protocol import load_fleet
-    cfg = with_depot(cfg)
-    map_path = resolve_path(cfg.map)
     pipe_map = load_mission(cfg).map      # map, depot, range and defect scenario checked
     fleet_path = resolve_path(args.fleet)
     names = load_fleet(fleet_path, cfg.uavs)
     extra = parse_node_params(args.node_param, names)
-    groups = group_fleet(names, args.uav_processes)
     out = os.path.abspath(writable_folder(args.out, '--out'))
-    result_path = os.path.join(out, 'result.json')
-    if os.path.exists(result_path):
-        os.remove(result_path)
-    env = dict(os.environ)
-    if args.domain_id is not None:
-        env['ROS_DOMAIN_ID'] = str(args.domain_id)
-    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    if not args.shm:
-        env.setdefault('FASTDDS_BUILTIN_TRANSPORTS', 'UDPv4')
-    env = discovery_env(env, args.shm)
-    env['PYTHONUNBUFFERED'] = '1'
-    for name in ('OMP_NUM_THREADS', 'OPENBLAS_NUM_THREADS', 'MKL_NUM_THREADS'):
-        env.setdefault(name, '1')     # U + 3 processes: no thread pools each
     realtime = args.backend == 'crazyswarm'
     if realtime:
         check_interfaces()
-    overlay = ['--params-file', resolve_path('config/crazyswarm.yaml'), '-p',
-               'flight_backend:=crazyswarm'] if realtime else []
-    end_grace = args.end_grace if args.end_grace is not None else (60.0 if realtime else 5.0)
-    common = ['--params-file', config_path] + overlay + [
-        '-p', f'use_sim_time:={"false" if realtime else "true"}',
-        '-p', f'map:={map_path}', '-p', f'uavs:={cfg.uavs}', '-p', f'seed:={cfg.seed}',
-        '-p', f'severity:={cfg.severity}', '-p', f'depot:=[{cfg.depot[0]},{cfg.depot[1]}]',
-        '-p', f'fleet_file:={fleet_path}', '-p', f'planner:={planner}']
-    say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))
-    say(f'[mission] {pipe_map.name}: {pipe_map.n_cells} cells, {cfg.uavs} UAVs '
-        f'({", ".join(names)}) in {len(groups)} uav process(es), planner {planner}, severity '
-        f'{cfg.severity}, seed {cfg.seed}, ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}; '
-        f'logs in {out}/logs')
-    procs = MissionProcesses(out, env)
-    procs.enclaves = args.enclaves
-    procs.extra = extra
-    journal = os.path.join(out, 'journal.log')
-    resuming = 'false'
-    if args.resume:
-        if realtime:
-            raise ConfigError('--resume: a real-time mission cannot be resumed (its flights '
-                              'were flown by robots)')
-        source = os.path.abspath(args.resume)
-        if not os.path.isfile(source):
-            raise ConfigError(f'--resume {args.resume}: no such journal file')
-        if source != journal:
-            shutil.copyfile(source, journal)
-        resuming = 'true'
-    t0 = time.monotonic()
-    shown = wanted(args) and (args.progress or not args.quiet)
-    progress = LogProgress(procs.log_path('world'), CellProgress('mission', shown))
-    server = ('crazyflie_server',) if realtime and args.server == 'standin' else ()
-    observers = start_observers(args, MissionProcesses(out, env), common, say)
+    _resume_journal(args.resume, realtime, os.path.join(out, 'journal.log'))
+    result_path = os.path.join(out, 'result.json')
+    if os.path.exists(result_path):
+        os.remove(result_path)
+    overlay = resolve_path('config/crazyswarm.yaml') if realtime else None
+    return MissionInputs(cfg, planner, config_path, resolve_path(cfg.map), fleet_path,
+                         tuple(group_fleet(names, args.uav_processes)), extra, out,
+                         overlay), pipe_map
+
+
+def _resume_journal(resume, realtime, journal):
+    """Copy the ``--resume`` journal to ``journal`` (blocks on I/O); ConfigError if it cannot."""
+    if not resume:
+        return
+    if realtime:
+        raise ConfigError('--resume: a real-time mission cannot be resumed (its flights '
+                          'were flown by robots)')
+    source = os.path.abspath(resume)
+    if not os.path.isfile(source):
+        raise ConfigError(f'--resume {resume}: no such journal file')
+    if source != journal:
+        shutil.copyfile(source, journal)
+
+
+def supervise(spec, args, procs, n_cells, say):
+    """
+    Start the spec's children, act on their exits by the policy table until the end (blocks).
+
+    Returns None when the mission ended (world and metrics with status 0), else the
+    runner's exit status (1: a failure, printed; 130: Ctrl-C, SIGTERM or SIGHUP). Every
+    child is stopped before it returns, also when it is interrupted during start-up.
+    """
+    out = os.path.dirname(spec.result_path)
+    observers = None
+    progress = LogProgress(procs.log_path('world'), CellProgress(
+        'mission', wanted(args) and (args.progress or not args.quiet)))
+    stops = (signal.SIGTERM, signal.SIGHUP)
+    previous = {sig: signal.signal(sig, _on_stop_signal) for sig in stops}
     try:
-        if server:
-            procs.start('crazyflie_server', 'crazyflie_standin.server', common)
-        procs.start('central_control', 'nodes.central_control', common)
-        procs.start('metrics', 'nodes.metrics', common + ['-p', f'result_file:={result_path}'])
-        for group in groups:
-            procs.start(group.name, 'nodes.uav', common + group.ros_args(extra))
-        world_args = common + [
-            '-p', f'turn_timeout:={args.turn_timeout}', '-p', f'start_delay:={args.start_delay}',
-            '-p', f'heartbeat_timeout:={args.heartbeat_timeout}',
-            '-p', f'real_time_factor:={float(args.real_time_factor)}',
-            '-p', f'journal:={journal}']
-        procs.start('world', 'nodes.world', world_args + ['-p', f'resume:={resuming}'])
-        restarts = 0
-        node_restarts = 0
-        gone = set()
-        t_done = None
-        while not procs.all_done():
-            codes = procs.codes()
-            fatal = [n for n in ('world', 'central_control') + server if codes[n] not in (None, 0)]
-            # a node killed by a signal is restarted; one that exited with an error of its
-            # own (bad input, an abort) would fail again the same way
-            if fatal and fatal[0] in ('world', 'central_control') and not realtime and \
-                    codes[fatal[0]] < 0 and node_restarts < args.restarts:
-                name = fatal[0]
-                node_restarts += 1
-                how = ('it goes on from its journal' if name == 'world' else
-                       'it rebuilds its board from the log')
-                print(f'[mission] {name} exited with status {codes[name]}; restarting it '
-                      f'({node_restarts}/{args.restarts}), {how}', file=sys.stderr, flush=True)
-                if name == 'world':
-                    procs.start('world', 'nodes.world', world_args + ['-p', 'resume:=true'])
-                else:
-                    procs.restart(name)
-                continue
-            if codes['metrics'] not in (None, 0):
-                if restarts < args.metrics_restarts and codes['world'] is None:
-                    restarts += 1
-                    print(f'[mission] metrics exited with status {codes["metrics"]}; '
-                          f'restarting it ({restarts}/{args.metrics_restarts}), it replays '
-                          'the log', file=sys.stderr, flush=True)
-                    procs.restart('metrics')
-                    continue
-                fatal.append('metrics')
-            if fatal:
-                name = fatal[0]
-                procs.stop(last=server)
-                print(f'[mission] error: node {name} exited with status {codes[name]}; the '
-                      f'mission cannot go on without it. Its log ({procs.log_path(name)}) '
-                      f'ends with:\n{procs.log_tail(name)}', file=sys.stderr)
-                return 1
-            for group in groups:
-                code = codes[group.name]
-                if code not in (None, 0) and group.name not in gone:
-                    gone.add(group.name)
-                    them = ('it' if len(group.members) == 1 else
-                            f'its UAVs {", ".join(group.members)}')
-                    print(f'[mission] {group.name} exited with status {code} mid-mission; the '
-                          f'fleet goes on without {them} (the world detects each loss by its '
-                          'heartbeat)', file=sys.stderr, flush=True)
-                    if realtime and code not in LANDED_ITSELF:     # its robots may hover
-                        for name in group.members:
-                            procs.start(f'lander_{name}', 'nodes.lander',
-                                        common + ['-p', f'robots:=[{name}]'])
-            if codes['world'] == 0:
-                t_done = t_done or time.monotonic()
-                uavs_done = all(codes[g.name] is not None for g in groups)
-                if codes['metrics'] == 0 and (uavs_done or time.monotonic() - t_done > end_grace):
-                    break        # the rest (a UAV that missed the end, the server) is stopped
-                if codes['metrics'] is None and time.monotonic() - t_done > 20.0:
-                    procs.stop(last=server)
-                    print('[mission] error: the world ended but the metrics node did not '
-                          'finish within 20 s; every node was stopped', file=sys.stderr)
-                    return 1
-            if time.monotonic() - t0 > args.timeout:
-                procs.stop(last=server)
-                print(f'[mission] error: the mission did not end within {args.timeout:g} s; '
-                      'every node was stopped', file=sys.stderr)
-                return 1
-            progress.poll()
-            time.sleep(0.1)
-    except KeyboardInterrupt:
-        print('[mission] interrupted: stopping every node', file=sys.stderr, flush=True)
-        procs.stop(last=server)
+        observers = start_observers(args, MissionProcesses(out, dict(spec.env)),
+                                    list(spec.common), say)
+        for child in spec.processes:
+            procs.launch(child.name, child.argv)
+        return _watch(spec, args, procs, progress)
+    except KeyboardInterrupt as exc:
+        why = 'interrupted' if not isinstance(exc, Stopped) else f'{exc} received'
+        print(f'[mission] {why}: stopping every node', file=sys.stderr, flush=True)
+        procs.stop(last=spec.stop_last)
         return 130
     finally:
+        for sig in stops:
+            signal.signal(sig, signal.SIG_IGN)
         if procs.codes().get('world') == 0:        # every cell inspected
-            progress.bar(pipe_map.n_cells, pipe_map.n_cells)
+            progress.bar(n_cells, n_cells)
         progress.bar.close()
-        procs.stop(last=server)
-        observers.stop()        # after every node: the last messages are in the bag
-    codes = procs.codes()
-    bad = [n for n in ('world', 'central_control', 'metrics') if codes[n] not in (0, None)]
-    if bad and not (codes['world'] == 0 and codes['metrics'] == 0):
-        name = bad[0]
-        print(f'[mission] error: node {name} exited with status {codes[name]}; its log ends '
+        procs.stop(last=spec.stop_last)
+        if observers is not None:
+            observers.stop()        # after every node: the last messages are in the bag
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+def _watch(spec, args, procs, progress):
+    """Poll the children every 0.1 s and carry out the policy's actions (blocks)."""
+    boss = Supervisor({c.name: c.role for c in spec.processes},
+                      {c.name: c.members for c in spec.processes if c.role == 'uav'},
+                      {'restarts': args.restarts, 'metrics_restarts': args.metrics_restarts},
+                      spec.realtime, spec.end_grace, args.timeout, time.monotonic())
+    while not procs.all_done():
+        for action in boss.step(procs.codes(), time.monotonic()):
+            if action.kind == 'restart':
+                print(action.message, file=sys.stderr, flush=True)
+                procs.launch(action.name, spec.process(action.name).restart_command())
+            elif action.kind == 'lost':
+                print(action.message, file=sys.stderr, flush=True)
+            elif action.kind == 'land':
+                for robot in action.robots:
+                    lander = spec.lander(robot)
+                    procs.launch(lander.name, lander.argv)
+            elif action.kind == 'done':
+                return None
+            else:               # fatal, error: stop everything
+                procs.stop(last=spec.stop_last)
+                tail = (f' Its log ({procs.log_path(action.name)}) ends with:\n'
+                        f'{procs.log_tail(action.name)}' if action.kind == 'fatal' else '')
+                print(action.message + tail, file=sys.stderr)
+                return 1
+        progress.poll()
+        time.sleep(0.1)
+    return None
+
+
+def report(args, spec, procs, mission, pipe_map, wall):
+    """Judge the stopped children, print the metrics and write the picture; the exit status."""
+    bad = final_error(procs.codes())
+    if bad is not None:
+        name, code = bad
+        print(f'[mission] error: node {name} exited with status {code}; its log ends '
               f'with:\n{procs.log_tail(name)}', file=sys.stderr)
         return 1
-    wall = time.monotonic() - t0
+    result_path = spec.result_path
     if not os.path.exists(result_path):
         print(f'[mission] error: the metrics node wrote no result ({result_path})',
               file=sys.stderr)
@@ -434,8 +304,8 @@ def run(args):
     print(format_summary(result, wall))
     print(f'[mission] result: {result_path}')
     if not args.no_png:
-        png = os.path.join(out, 'mission.png')
-        render_mission_png(png, pipe_map, cfg, result)
+        png = os.path.join(mission.out, 'mission.png')
+        render_mission_png(png, pipe_map, mission.cfg, result)
         print(f'[mission] picture: {png}')
     return 0
 
@@ -483,14 +353,18 @@ def render_mission_png(path, pipe_map, cfg, result, dpi=120):
     return draw(path, pipe_map, result, zoning=zoning, dpi=dpi)
 
 
-def main(argv=None):
-    """Console script ``mission``: the same as ``booby-inspection mission``."""
+def main(argv=None, adjust=None):
+    """
+    Console script ``mission``: the same as ``booby-inspection mission`` (blocks).
+
+    :param adjust: as :func:`run`'s.
+    """
     import argparse
     parser = argparse.ArgumentParser(prog='mission', description=HELP)
     add_arguments(parser)
     args = parser.parse_args(argv)
     from ..cli import run_guarded
-    return run_guarded('mission', run, args)
+    return run_guarded('mission', lambda a: run(a, adjust), args)
 
 
 if __name__ == '__main__':

@@ -15,7 +15,7 @@ import difflib
 from .errors import ConfigError
 
 # Declared by the nodes (world, uav, metrics, central_control, crazyflie_server, recorder)
-# besides the mission parameters: their PARAMS, the fleet file, the uav name and test faults.
+# besides the mission parameters: their PARAMS, the fleet file and the uav name.
 NODE_KEYS = frozenset({
     'altitude', 'arrival_tolerance', 'battery_margin', 'climb_speed', 'clock_period',
     'coverage_every', 'drain', 'end_ack_timeout', 'end_linger', 'exit_on_end',
@@ -25,10 +25,8 @@ NODE_KEYS = frozenset({
     'real_time_factor', 'report_period', 'result_file', 'retry_period', 'speed_tolerance',
     'stall_report', 'start_delay', 'start_timeout', 'status_rate', 'takeoff_duration',
     'trace_file', 'turn_timeout',
-    'fleet_file', 'uav_name', 'uav_names', 'fault_injection', 'exit_at_decision',
-    'hang_at_decision',
+    'fleet_file', 'uav_name', 'uav_names',
     'arrival_timeout', 'drain_window', 'journal', 'journal_fsync_period', 'resume',
-    'exit_at_claim',
     'bag', 'foxglove_port', 'discovery_period', 'drain_time', 'drain_limit',
     'planner',
 })

@@ -27,7 +27,6 @@ from std_msgs.msg import String
 
 from .conversions import grid_message
 from .diagnostics import check_sender, Diagnostics, guarded, Watchdog
-from .faults import crash_at_first_claim, declare_faults, faulty
 from .latched import LatchedSamples
 from .log_reader import LogReader
 from .parameters import (declare_fleet, declare_mission_config, declare_params, EXIT_ON_END,
@@ -68,8 +67,6 @@ class CentralControlNode(Node):
         p = declare_params(self, PARAMS)
         self.exit_on_end, self.retry_period = p.exit_on_end, p.retry_period
         self.planner = check_ros_planner(p.planner)
-        faults = declare_faults(self)
-        self.crash_hook = crash_at_first_claim(self)
         self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
         self.n = int(self.config.uavs)
         self.names = list(uav_names) if uav_names else declare_fleet(self, self.n)
@@ -106,8 +103,7 @@ class CentralControlNode(Node):
         self.roles_pub = self.create_publisher(String, rp.TOPIC_ROLES, latched)
         self.plan_pub = self.create_publisher(String, rp.TOPIC_PLAN, latched)
         self.ready_pub = self.create_publisher(String, rp.TOPIC_READY, latched)
-        self.verdict_pub = faulty(self, self.create_publisher(
-            String, rp.TOPIC_VERDICTS, rp.qos('ordered')), faults, 'verdicts')
+        self.verdict_pub = self.create_publisher(String, rp.TOPIC_VERDICTS, rp.qos('ordered'))
         self.request_pub = self.create_publisher(String, rp.TOPIC_LOG_REQUEST,
                                                  rp.qos('ordered', depth=100))
         self.t_heard = time.monotonic()
@@ -234,8 +230,10 @@ class CentralControlNode(Node):
         if turn < self.replica.last_turn[0] or turn in self.claims:
             self.diag.reject('stale', f'claim of {data["uav"]} for old turn {turn}')
             return
-        if self.crash_hook is not None:
-            self.crash_hook()
+        self.queue_claim(turn, uav, ops, data)
+
+    def queue_claim(self, turn, uav, ops, data):
+        """Queue UAV ``uav``'s zone claim of turn ``turn`` (checked); judge what is due."""
         self.claims[turn] = (uav, ops, data)
         self.judge_claims()
 

@@ -17,7 +17,6 @@ import time
 from std_msgs.msg import String
 
 from .diagnostics import guarded
-from .faults import faulty
 from .. import ros_protocol as rp
 
 
@@ -27,18 +26,15 @@ class LogFanout:
 
     :param node: the world node (it has ``diag``).
     :param names: the fleet's names (UAV index order).
-    :param fault_spec: TEST ONLY fault injection on the log and turn publishers.
     :param log_period: least wall s between /booby/log batches.
 
     """
 
-    def __init__(self, node, names, fault_spec, log_period):
+    def __init__(self, node, names, log_period):
         self.log_period = float(log_period)
-        self.log_pub = faulty(node, node.create_publisher(String, rp.TOPIC_LOG,
-                                                          rp.qos('ordered')), fault_spec, 'log')
-        self.turn_pubs = [faulty(node, node.create_publisher(
-            String, rp.turn_topic(name), rp.qos('ordered')), fault_spec, f'turn {name}')
-            for name in names]
+        self.log_pub = node.create_publisher(String, rp.TOPIC_LOG, rp.qos('ordered'))
+        self.turn_pubs = [node.create_publisher(String, rp.turn_topic(name), rp.qos('ordered'))
+                          for name in names]
         self.encoded = []                  # JSON text of every entry, by seq
         self.cursor = [0] * len(names)     # per UAV: entries sent to it (or to its process)
         self.process = [None] * len(names)  # per UAV: the process log it says it is in

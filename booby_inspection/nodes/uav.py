@@ -42,7 +42,6 @@ from rclpy.node import Node
 from std_msgs.msg import String
 
 from .diagnostics import Diagnostics, guarded, Watchdog
-from .faults import declare_faults, faulty, TurnFaults
 from .latched import LatchedSamples
 from .parameters import (ARRIVAL_TOLERANCE, declare, declare_fleet, declare_mission_config,
                          declare_params, EXIT_ON_END, FLIGHT_BACKEND, is_real_time,
@@ -116,11 +115,6 @@ class UavNode(Node):
         self.config = config or declare_mission_config(self)
         self.p = p = declare_params(self, PARAMS)
         self.altitude = p.altitude
-        faults = declare_faults(self)
-        turn_faults = TurnFaults.declare(self)
-        self.answer_turn = turn_faults.wrap(self, self.answer_turn)
-        # a UAV whose TEST ONLY turn hooks count its turns answers every one itself
-        self.hooked_turns = turn_faults.active
         self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
         self.n = int(self.config.uavs)
         self.names = list(uav_names) if uav_names else declare_fleet(self, self.n)
@@ -148,11 +142,10 @@ class UavNode(Node):
         self.n_beats = 0
 
         latched, tele = rp.qos('latched'), rp.qos('telemetry')
-        self.decision_pub = faulty(self, self.create_publisher(
-            String, rp.decision_topic(self.name), rp.qos('ordered')), faults,
-            f'decisions {self.name}')
-        self.claim_pub = faulty(self, self.create_publisher(
-            String, rp.claim_topic(self.name), rp.qos('ordered')), faults, f'claims {self.name}')
+        self.decision_pub = self.create_publisher(String, rp.decision_topic(self.name),
+                                                  rp.qos('ordered'))
+        self.claim_pub = self.create_publisher(String, rp.claim_topic(self.name),
+                                               rp.qos('ordered'))
         self.beat_pub = self.create_publisher(String, rp.heartbeat_topic(self.name), tele)
         self.ready_pub = self.create_publisher(String, rp.TOPIC_READY, latched)
         self.latched = LatchedSamples(self)     # its ready again until the log begins
@@ -359,8 +352,7 @@ class UavNode(Node):
     @property
     def answers_ahead(self):
         """Whether its process mates may answer its WAITs (core/ahead.py): it is in the mission."""
-        return not (self.hooked_turns or self.silent or self.finished
-                    or self.ended_at is not None)
+        return not (self.silent or self.finished or self.ended_at is not None)
 
     def declared_lost(self, entry):
         """Leave the mission: the world declared THIS UAV lost (not heard in time)."""
@@ -413,12 +405,15 @@ def _name_from_args():
     return None
 
 
-def main(args=None):
+def main(args=None, node_class=None):
     """
     Run one uav node (``-p uav_name:=cf1``), or one per UAV of ``-p uav_names:=[cf1, cf2]``.
 
     ``ros2 run booby_inspection uav --ros-args --params-file config/mission.yaml -p
     uav_name:=cf1``; blocks until the node(s) end, returns the exit status.
+
+    :param node_class: the node class (default :class:`UavNode`; a subclass takes its
+        keyword arguments).
     """
     from .runtime import user_error, wants_help
     from .uav_group import names_from_args, run_group
@@ -429,9 +424,10 @@ def main(args=None):
         names = names_from_args(args)
     except ConfigError as exc:
         return user_error('uav', exc)
+    node_class = node_class or UavNode
     if names is None:
-        return run_node(UavNode, args, 'uav', __doc__, PARAMS)
-    return run_group(names, args)
+        return run_node(node_class, args, 'uav', __doc__, PARAMS)
+    return run_group(names, args, node_class=node_class)
 
 
 if __name__ == '__main__':

@@ -17,7 +17,7 @@ ends once every UAV did, or on SIGINT / SIGTERM (every UAV lands on the way out)
 exit status is the first non-zero status of its UAVs (in fleet order), else 0.
 
 Per-UAV parameters take the node-name form of ``--ros-args``:
-``-p uav_cf2:exit_at_decision:=20``.
+``-p uav_cf2:stall_report:=1.0``.
 """
 
 import os
@@ -140,9 +140,11 @@ class LogHost:
             pass
 
 
-def run_group(names: Sequence[str], args=None, exe='uav') -> int:
+def run_group(names: Sequence[str], args=None, exe='uav', node_class=None) -> int:
     """
     Host one UavNode per name of ``names`` in this process; return the exit status (blocks).
+
+    ``node_class``: the node class (default :class:`~.uav.UavNode`).
 
     Like :func:`~.runtime.run_node`: no rclpy signal handlers (a first SIGINT / SIGTERM
     stops every UAV between callbacks, each lands; a second one sends the emergency stop
@@ -156,6 +158,7 @@ def run_group(names: Sequence[str], args=None, exe='uav') -> int:
     from .runtime import (check_params_files, count_publications, published_line,
                           user_error, _rcl_reason)
     from .uav import UavNode
+    node_class = node_class or UavNode
     from ..core.errors import BoobyInputError
     try:
         check_params_files(args)
@@ -185,8 +188,8 @@ def run_group(names: Sequence[str], args=None, exe='uav') -> int:
     beats = WatchdogThread(f'uav_group_{names[0]}-watchdog') if host is not None else None
     try:
         for name in names:
-            members.append(GroupMember(UavNode(uav_name=name, log=host and host.log,
-                                               watchdogs=beats), stop))
+            members.append(GroupMember(node_class(uav_name=name, log=host and host.log,
+                                                  watchdogs=beats), stop))
     except (BoobyInputError, ParameterException) as exc:
         code = user_error(exe, exc)
     if code:

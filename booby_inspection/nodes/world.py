@@ -31,7 +31,6 @@ from rclpy.node import Node
 from std_msgs.msg import String
 
 from .diagnostics import Diagnostics, guarded
-from .faults import declare_faults
 from .log_fanout import LogFanout
 from .parameters import (ARRIVAL_TOLERANCE, declare_fleet, declare_mission_config,
                          declare_params, EXIT_ON_END, FLIGHT_BACKEND, is_real_time,
@@ -105,7 +104,6 @@ class WorldNode(Node):
         self.p = p = declare_params(self, PARAMS)
         self.planner = check_ros_planner(p.planner)     # the label of the result
         self.roles = has_roles(self.planner)            # booby's statuses; minmax has none
-        faults = declare_faults(self)
         self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
         self.n = int(self.config.uavs)
         self.names = list(uav_names) if uav_names else declare_fleet(self, self.n)
@@ -114,7 +112,7 @@ class WorldNode(Node):
         self.defect_cells = np.asarray(defect_cells, dtype=np.int64)
         self.diag = Diagnostics(self, 'world')
         self.liveness = Liveness(self.n, p.heartbeat_timeout)
-        self.fanout = LogFanout(self, self.names, faults, p.log_period)
+        self.fanout = LogFanout(self, self.names, p.log_period)
         self.gate = StartGate(self, p.expect_metrics, p.start_delay, p.start_timeout)
         self.realtime = is_real_time(p.flight_backend)    # reported flights, wall clock
         flights = ReportedFlights(self.config.speed, p.speed_tolerance,
