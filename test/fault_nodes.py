@@ -186,6 +186,15 @@ class FaultyUav(UavNode):
         while True:             # until the runner stops the process (SIGINT)
             time.sleep(0.05)
 
+    def end(self, entry):
+        """At the mission's end: say if a fault was due but no turn of its own came."""
+        due = [at for at in (self.exit_at, self.hang_at) if at]
+        if due and not self.silent:
+            self.get_logger().warning(
+                f'{self.name}: {self.turns} turns, {self.turns_ahead} answered ahead by its '
+                f'mates; the fault due at its turn {due[0]} never came')
+        return super().end(entry)
+
 
 NODES = {'world': FaultyWorld, 'central_control': FaultyCentralControl}
 

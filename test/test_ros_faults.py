@@ -55,60 +55,84 @@ def _finish(proc, timeout=120):
     return out
 
 
-@pytest.mark.parametrize('processes', [4, 1])
+@pytest.mark.parametrize('processes, victim, at', [(4, 'cf2', 20), (1, 'cf2', 20)])
 @pytest.mark.parametrize('how', ['exit', 'hang'])
 def test_deterministic_loss_equals_the_in_process_mission(ros_domain_id, tmp_path, how,
-                                                          processes):
+                                                          processes, victim, at):
     """
-    cf2 fails on its 20th turn: exactly the in-process run where it answers LOST then.
+    A UAV fails at its turn ``at``: exactly the in-process run where it answers LOST then.
 
     ``exit``: it goes silent and exits (found by its missing heartbeat). ``hang``: it
     hangs inside that callback while its watchdog thread keeps heartbeating (found by
-    the world's turn_timeout; its log tells where it hangs). With ``processes`` 1 the
-    four UAVs share one process: cf2 ending or hanging stops none of the other three.
+    the world's turn_timeout; its log tells where it hangs). Answers ahead are on, as in
+    production: with ``processes`` 1 the four UAVs share one process (its mates could
+    answer its WAITs ahead; none of cf2's first 20 turns is such a turn, the log says so),
+    and cf2 ending or hanging stops none of the other three.
     """
     cfg, pipe_map, defects, names = mission('small', 4, seed=2)
-    fault = (['--fault', 'uav_cf2:exit_at_decision:=20'] if how == 'exit' else
-             ['--turn-timeout', '2', '--fault', 'uav_cf2:hang_at_decision:=20',
-              '--node-param', 'uav_cf2:stall_report:=1.0'])
+    fault = ([f'--fault=uav_{victim}:exit_at_decision:={at}'] if how == 'exit' else
+             ['--turn-timeout', '2', f'--fault=uav_{victim}:hang_at_decision:={at}',
+              '--node-param', f'uav_{victim}:stall_report:=1.0'])
     proc = subprocess.run(fault_runner_cmd(ros_domain_id, tmp_path, *SMALL,
                                            '--heartbeat-timeout', '1', '--uav-processes',
                                            str(processes), *fault),
                           capture_output=True, text=True, timeout=150)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert 'UAVs lost: cf2' in proc.stdout
+    assert f'UAVs lost: {victim}' in proc.stdout
     world_log = (tmp_path / 'logs' / 'world.log').read_text()
-    uav_log = (tmp_path / 'logs' / ('uav_cf2.log' if processes == 4 else 'uavs_1.log')
+    uav_log = (tmp_path / 'logs' / (f'uav_{victim}.log' if processes == 4 else 'uavs_1.log')
                ).read_text()
-    # answers ahead stay on: the fault comes at the first turn from the 20th on that cf2
-    # answers itself (alone in its process: the 20th; with mates, turns they answered
-    # ahead for it are not faulted); the result is the in-process run losing it there
-    found = re.search(r'cf2: (exit|hang)_at_decision reached at its turn (\d+) \(seq \d+; '
-                      r'(\d+) of its turns were answered ahead\)', uav_log)
+    found = re.search(rf'{victim}: (exit|hang)_at_decision reached at its turn (\d+) '
+                      r'\(seq \d+; (\d+) of its turns were answered ahead\)', uav_log)
     assert found, uav_log[-3000:]
     turn, ahead = int(found.group(2)), int(found.group(3))
-    if processes == 4:
-        assert (turn, ahead) == (20, 0)
-    else:           # the production path: its mates answered some of its turns ahead
-        assert turn >= 20 and ahead > 0
-    policy = LoseAtDecision(BoobyPolicy(), {1: turn})
+    assert (turn, ahead) == (20, 0)
+    uav = names.index(victim)
+    policy = LoseAtDecision(BoobyPolicy(), {uav: turn})
     ref = Simulator(pipe_map, cfg.depot, defects, policy, cfg, n_uavs=4, uav_names=names,
                     severity=cfg.severity).run()
-    assert ref.tours[1].lost_at is not None
+    assert ref.tours[uav].lost_at is not None
     if how == 'exit':
         if processes == 4:
-            assert 'uav_cf2 exited with status 17' in proc.stderr
-        assert 'UAV cf2 lost (no heartbeat' in world_log
+            assert f'uav_{victim} exited with status 17' in proc.stderr
+        assert f'UAV {victim} lost (no heartbeat' in world_log
     else:
-        assert 'UAV cf2 lost (turn ' in world_log and 'not answered within 2 s' in world_log
+        assert f'UAV {victim} lost (turn ' in world_log
+        assert 'not answered within 2 s' in world_log
         assert 'a callback has been running for' in uav_log and 'in apply' in uav_log
     if processes == 1:      # the others of its process flew on to the end
-        for name in ('cf1', 'cf3', 'cf4'):
+        for name in set(names) - {victim}:
             assert f'{name}: mission over after' in uav_log
     result = MissionResult.from_json(str(tmp_path / 'result.json'))
     assert_same_mission(result, ref)
     assert [t.lost_at for t in result.tours] == [t.lost_at for t in ref.tours]
     assert 'rejected' not in (tmp_path / 'logs' / 'metrics.log').read_text()
+
+
+def test_a_member_whose_turns_its_mates_answer_ahead_is_not_needed(ros_domain_id, tmp_path):
+    """
+    cf4's turns 46..57 (its last) are answered ahead by its mates: a fault due there never comes.
+
+    The four UAVs in one process: after its 45th turn cf4 only waits, and its mates answer
+    each of its WAITs ahead with theirs (core/ahead.py), so a member hung or gone from then
+    on is found only at a turn it must answer itself (docs/robustness.md), here none: the
+    mission is the fault-free one, decision for decision, and cf4 is not lost.
+    """
+    cfg, pipe_map, defects, names = mission('small', 4, seed=2)
+    proc = subprocess.run(fault_runner_cmd(ros_domain_id, tmp_path, *SMALL,
+                                           '--heartbeat-timeout', '1', '--uav-processes', '1',
+                                           '--fault=uav_cf4:exit_at_decision:=46'),
+                          capture_output=True, text=True, timeout=150)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert 'UAVs lost: none' in (tmp_path / 'logs' / 'world.log').read_text()
+    uav_log = (tmp_path / 'logs' / 'uavs_1.log').read_text()
+    found = re.search(r'cf4: (\d+) turns, (\d+) answered ahead by its mates; the fault due '
+                      r'at its turn 46 never came', uav_log)
+    assert found, uav_log[-3000:]
+    turns, ahead = int(found.group(1)), int(found.group(2))
+    assert turns >= 46 and ahead >= turns - 45
+    assert_same_mission(MissionResult.from_json(str(tmp_path / 'result.json')),
+                        reference(cfg, pipe_map, defects, names))
 
 
 def _paced_runner(ros_domain_id, tmp_path, real_time_factor, processes):

@@ -71,7 +71,7 @@ def test_the_end_waits_for_metrics_and_the_uavs_within_their_graces():
     assert boss.step(dict(RUNNING, world=0), 10.0) == []
     assert boss.step(dict(RUNNING, world=0, metrics=0), 14.0) == []      # uavs within grace
     assert _kinds(boss.step(dict(RUNNING, world=0, metrics=0), 15.5)) == [('done', '')]
-    done = dict(world=0, metrics=0, uav_cf1=0, uavs_2=0, central_control=None)
+    done = {'world': 0, 'metrics': 0, 'uav_cf1': 0, 'uavs_2': 0, 'central_control': None}
     assert _kinds(_boss().step(done, 1.0)) == [('done', '')]
     slow = _boss()
     slow.step(dict(RUNNING, world=0), 10.0)
