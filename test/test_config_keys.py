@@ -1,9 +1,14 @@
-"""Config files: node sections, unknown keys, and values refused where they make no sense."""
+"""
+Config files: node sections, unknown keys, and values refused where they make no sense.
+
+That the nodes declare exactly the registry's parameters (the known keys):
+test_param_registry.py::test_each_node_declares_exactly_its_entries.
+"""
 
 from dataclasses import fields
 
 from booby_inspection.core.config import coerce, load_ros_params, MissionConfig
-from booby_inspection.core.config_keys import known_keys, NODE_KEYS, PLANNER_KEYS
+from booby_inspection.core.config_keys import known_keys, PLANNER_KEYS
 from booby_inspection.core.errors import ConfigError
 import pytest
 
@@ -12,17 +17,6 @@ def _config(tmp_path, text):
     path = tmp_path / 'c.yaml'
     path.write_text(text)
     return path
-
-
-@pytest.mark.ros
-def test_node_keys_are_what_the_nodes_declare():
-    from booby_inspection.commands.mission_checks import node_params
-    from booby_inspection.nodes.parameters import MISSION_PARAMS
-    declared = set().union(*(set(p) for p in node_params().values()))
-    declared -= set(MISSION_PARAMS) | {'use_sim_time'}
-    minmax = {k for k in PLANNER_KEYS if k.startswith('minmax.')}   # central_control plans it
-    assert declared & set(PLANNER_KEYS) == minmax
-    assert declared - minmax == set(NODE_KEYS)
 
 
 def test_planner_keys_are_the_planners_fields():

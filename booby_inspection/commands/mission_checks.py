@@ -43,23 +43,12 @@ def check_options(args):
 
 
 def node_params():
-    """Return ``{node: {name: Param}}`` of what each mission node declares (imports rclpy)."""
-    from ..crazyflie_standin import server
-    from ..nodes import central_control, metrics, parameters, recorder, uav, world
-    from ..nodes.parameters import Param
-    mission = {name: Param(name, default, text)
-               for name, (default, text) in parameters.MISSION_PARAMS.items()}
-    common = dict(mission, fleet_file=Param('fleet_file', '', 'fleet file'),
-                  use_sim_time=Param('use_sim_time', False, 'sim time'))
-    out = {}
-    for node, module in (('world', world), ('central_control', central_control),
-                         ('metrics', metrics), ('uav', uav)):
-        out[node] = dict(common, **{p.name: p for p in module.PARAMS})
-    out['uav'].update(uav_name=Param('uav_name', '', 'uav name'),
-                      uav_names=Param('uav_names', [''], 'the UAVs of a uav process'))
-    out['crazyflie_server'] = dict(common, **{p.name: p for p in server.PARAMS})
-    out['recorder'] = dict(common, **{p.name: p for p in recorder.PARAMS})
-    return out
+    """Return ``{node: {name: Param}}`` of what each mission node declares (the registry's)."""
+    from ..core import param_registry as registry
+    common = {p.name: p for p in registry.mission_params()}
+    common['use_sim_time'] = registry.Param('use_sim_time', False, 'sim time', ())
+    return {node: dict(common, **{p.name: p for p in registry.node_params(node, own=True)})
+            for node in ('world', 'central_control', 'metrics', 'uav') + NODES[3:]}
 
 
 def parse_node_params(specs, uav_names):

@@ -33,6 +33,7 @@ from .supervision import final_error, Supervisor
 from .uav_groups import group_fleet
 from ..core.config import default_config_path, load_ros_params, MissionConfig, resolve_path
 from ..core.errors import ConfigError
+from ..core.param_registry import default
 from ..progress import add_progress_option, CellProgress, LogProgress, wanted
 
 HELP = 'run the multi-node ROS 2 mission (central_control, world, metrics, a uav node per UAV)'
@@ -53,8 +54,8 @@ def add_arguments(parser):
                         help='take-off grid cell (default: config)')
     parser.add_argument('--seed', type=int, default=None, help='mission seed (default: config)')
     parser.add_argument('--severity', default=None, help='defect severity (default: config)')
-    parser.add_argument('--fleet', default='config/crazyflies.yaml',
-                        help='crazyflies.yaml-style fleet file (default config/crazyflies.yaml)')
+    parser.add_argument('--fleet', default=default('fleet_file'),
+                        help='crazyflies.yaml-style fleet file (default %(default)s)')
     parser.add_argument('--out', default='mission_out',
                         help='output folder for result.json, mission.png, logs/ '
                              '(default mission_out)')
@@ -62,18 +63,31 @@ def add_arguments(parser):
                         help='ROS_DOMAIN_ID for every node (default: $ROS_DOMAIN_ID or 0)')
     parser.add_argument('--timeout', type=float, default=900.0,
                         help='wall-time limit of the whole mission in s (default 900)')
-    parser.add_argument('--turn-timeout', type=float, default=10.0,
+    _add_world_options(parser)
+    _add_supervision_options(parser)
+
+
+def _add_world_options(parser):
+    """Register the options passed to the world node (their defaults are its parameters')."""
+    parser.add_argument('--turn-timeout', type=float, default=default('turn_timeout', 'world'),
                         help='wall s a UAV may take to answer its turn; one that still '
-                             'heartbeats but does not answer is then lost (default 10)')
-    parser.add_argument('--start-delay', type=float, default=1.0,
+                             'heartbeats but does not answer is then lost (default '
+                             '%(default)g)')
+    parser.add_argument('--start-delay', type=float, default=default('start_delay', 'world'),
                         help='s between "every node ready" and the start, for observers to '
-                             'discover the publishers (default 1)')
-    parser.add_argument('--heartbeat-timeout', type=float, default=2.0,
+                             'discover the publishers (default %(default)g)')
+    parser.add_argument('--heartbeat-timeout', type=float,
+                        default=default('heartbeat_timeout', 'world'),
                         help='wall s without a uav heartbeat before that UAV is lost '
-                             '(default 2)')
-    parser.add_argument('--real-time-factor', type=float, default=0.0,
-                        help='run at most this many sim s per wall s (default 0: as fast as '
-                             'possible)')
+                             '(default %(default)g)')
+    parser.add_argument('--real-time-factor', type=float,
+                        default=default('real_time_factor', 'world'),
+                        help='run at most this many sim s per wall s (default %(default)g: as '
+                             'fast as possible)')
+
+
+def _add_supervision_options(parser):
+    """Register the options of the runner's supervision, hosting and output."""
     parser.add_argument('--metrics-restarts', type=int, default=3,
                         help='times a dead metrics node is restarted (default 3)')
     parser.add_argument('--restarts', type=int, default=3,

@@ -6,12 +6,12 @@ The file has the ROS 2 parameter layout (``/**: ros__parameters: {...}`` and/or
 declare, so a mission run in-process and over ROS uses identical settings.
 """
 
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, field, fields, make_dataclass
 import math
 import os
 
-
 from .errors import ConfigError
+from .param_registry import mission_params
 from .yaml_file import read_yaml
 
 PACKAGE = 'booby_inspection'
@@ -128,54 +128,19 @@ def _integer(value):
     return number
 
 
-@dataclass
-class MissionConfig:
-    """Every setting of a mission. Units: m, s, J. Defaults are the paper's (Tables 2, 6)."""
-
-    map: str = 'maps/sprinkler_floor.yaml'  # noqa: A003
-    depot: tuple = (-1, -1)              # grid (row, col) of the take-off cell; -1 -1: the map's
-    uavs: int = 8
-    severity: str = 'advanced'
-    seed: int = 1
-    scenarios_file: str = 'config/scenarios.yaml'
-    speed: float = 1.0                   # m/s
-    energy_rate: float = 5.8             # mu, J/s while flying or hovering
-    battery_capacity: float = 2430.0     # delta_m, J
-    battery_reserve: float = 0.0         # J kept beyond the energy to reach the depot
-    dwell_time: float = 0.0              # s spent inspecting a cell on arrival
-    loss_detection_delay: float = 2.0    # s from a UAV's loss until the fleet knows of it
-    zones_k: int = 7                     # k-means zones; 0 means "auto"
-    zones_k_max: int = 12                # upper k tried by auto
-    zones_n_init: int = 4                # k-means restarts
-    temp_request_threshold: float = 0.7  # X: uninspected fraction above which temps are asked
-    leave_threshold: float = 0.3         # uninspected fraction below which a primary may leave
-    fitness_w_defects: float = 2.0       # Eq. 8 weight of D_num
-    fitness_w_cost: float = 1.0          # Eq. 8 weight of Cost (m)
+class _MissionMethods:
+    """What MissionConfig does; its fields are the mission entries of the parameter registry."""
 
     def validate(self):
-        """Raise ConfigError on impossible values; return self."""
-        checks = [
-            (self.uavs >= 1, f'uavs must be >= 1, got {self.uavs}'),
-            (self.seed >= 0, f'seed must be >= 0, got {self.seed}'),
-            (self.speed > 0, f'speed must be > 0 m/s, got {self.speed}'),
-            (self.energy_rate > 0, f'energy_rate must be > 0 J/s, got {self.energy_rate}'),
-            (self.battery_capacity > 0, 'battery_capacity must be > 0 J'),
-            (0 <= self.battery_reserve < self.battery_capacity,
-             'battery_reserve must be in [0, battery_capacity)'),
-            (self.dwell_time >= 0, 'dwell_time must be >= 0 s'),
-            (self.loss_detection_delay >= 0, 'loss_detection_delay must be >= 0 s'),
-            (self.zones_k >= 0, 'zones_k must be >= 1, or 0 for auto'),
-            (self.zones_k_max >= 2, 'zones_k_max must be >= 2'),
-            (self.zones_n_init >= 1, f'zones_n_init must be >= 1, got {self.zones_n_init}'),
-            (self.fitness_w_defects >= 0 and self.fitness_w_cost >= 0,
-             'fitness_w_defects and fitness_w_cost must be >= 0'),
-            (0 <= self.temp_request_threshold <= 1, 'temp_request_threshold must be in [0, 1]'),
-            (0 <= self.leave_threshold <= 1, 'leave_threshold must be in [0, 1]'),
-            (len(tuple(self.depot)) == 2, 'depot must be [row, col]'),
-        ]
-        for ok, message in checks:
-            if not ok:
-                raise ConfigError(message)
+        """Raise ConfigError on impossible values (the registry's ranges and more); return self."""
+        for param in mission_params():
+            why = param.range_error(getattr(self, param.name))
+            if why is not None:
+                raise ConfigError(why)
+        if not self.battery_reserve < self.battery_capacity:
+            raise ConfigError('battery_reserve must be in [0, battery_capacity)')
+        if len(tuple(self.depot)) != 2:
+            raise ConfigError('depot must be [row, col]')
         return self
 
     @classmethod
@@ -201,3 +166,16 @@ class MissionConfig:
         out = asdict(self)
         out['depot'] = list(self.depot)
         return out
+
+
+MissionConfig = make_dataclass(
+    'MissionConfig', [(p.name, type(p.default), field(default=p.default))
+                      for p in mission_params()],
+    bases=(_MissionMethods,), namespace={'__module__': __name__, '__doc__': """
+    Every setting of a mission. Units: m, s, J. Defaults are the paper's (Tables 2, 6).
+
+    One field per mission entry of :data:`.param_registry.PARAMS` (name, default, range,
+    unit and meaning are there): ``map``, ``depot`` (grid (row, col) of the take-off
+    cell; (-1, -1): the map's), ``uavs``, ``severity``, ``seed``, ``speed`` (m/s),
+    ``energy_rate`` (J/s), ``battery_capacity`` and ``battery_reserve`` (J), ...
+    """})

@@ -28,22 +28,10 @@ from rclpy.node import Node
 from .robot import Robot, RobotParams
 from ..core import battery as lipo
 from ..nodes.parameters import (declare_fleet, declare_mission_config, declare_params,
-                                load_mission_map, Param)
+                                load_mission_map, node_params)
 from ..nodes.runtime import run_node, steady_clock
 
-PARAMS = (
-    Param('max_speed', 2.0, 'horizontal speed limit of the robots (m/s)', lo=0.01),
-    Param('climb_speed', 1.0, 'take-off and landing speed (m/s)', lo=0.01),
-    Param('physics_rate', 50.0, 'robot model steps per s', lo=1.0),
-    Param('pose_rate', 20.0, '/<cf>/pose messages per s and robot', lo=0.1),
-    Param('status_rate', 2.0, '/<cf>/status messages per s and robot', lo=0.1),
-    Param('faults', '', 'NAME:drop@S or NAME:freeze@S, comma-separated: a fault S s after '
-          "that robot's take-off (empty: none)"),
-    Param('trace_file', '', 'CSV of every robot pose and energy, one line per pose message '
-          "('' = none)"),
-    Param('drain', '', 'NAME:FACTOR, comma-separated: the battery of that robot drains FACTOR '
-          'times faster than energy_rate (empty: none)'),
-)
+PARAMS = node_params('crazyflie_server')    # core/param_registry.py
 
 
 def parse_drain(spec, names):

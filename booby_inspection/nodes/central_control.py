@@ -19,7 +19,6 @@ LKH), and publishes the plan on ``/booby/plan`` (latched JSON) with its checksum
 zone table; every replica, its own included, flies that plan (no zone claims then).
 """
 
-from dataclasses import fields
 import time
 
 from rclpy.node import Node
@@ -29,26 +28,16 @@ from .conversions import grid_message
 from .diagnostics import check_sender, Diagnostics, guarded, Watchdog
 from .latched import LatchedSamples
 from .log_reader import LogReader
-from .parameters import (declare_fleet, declare_mission_config, declare_params, EXIT_ON_END,
-                         load_mission_map, Param, PLANNER, RETRY_PERIOD)
+from .parameters import (declare_fleet, declare_mission_config, declare_params,
+                         load_mission_map, node_params)
 from .runtime import run_node, steady_clock
 from .. import ros_protocol as rp
 from ..core.planners.booby import initial_assignment, PRIMARY
-from ..core.planners.minmax import MinmaxParams
 from ..core.published_plan import check_ros_planner, make_plan, PLANNED
 from ..core.replica import MissionReplica, ReplicaError
 from ..core.zoning import make_zones
 
-MINMAX_TEXT = {     # the minmax planner's parameters (docs/planners.md)
-    'tsp_trials': 'minmax: LKH trials for the giant tour (about 0.4 s each per 10,000 cells)',
-    'tours': 'minmax: giant tours tried (LKH seeds); the best plan is flown',
-    'search_radius': 'minmax: m searched first around a found defect (0: off)',
-    'tolerance': 'minmax: relative precision of the min-max split',
-    'rounds': 'minmax: times the trips are re-ordered by their own LKH tours',
-}
-PARAMS = (EXIT_ON_END, RETRY_PERIOD, PLANNER) + tuple(
-    Param(f'minmax.{f.name}', f.default, MINMAX_TEXT[f.name], read_only=True)
-    for f in fields(MinmaxParams))
+PARAMS = node_params('central_control')    # core/param_registry.py (minmax.* among them)
 
 
 class CentralControlNode(Node):

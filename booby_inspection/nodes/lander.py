@@ -17,16 +17,10 @@ import rclpy
 from rclpy.signals import SignalHandlerOptions
 
 from .crazyswarm_backend import CrazyswarmBackend, CrazyswarmSettings
-from .parameters import declare_params, Param
+from .parameters import declare_params, node_params
 from .runtime import make_executor, wants_help
 
-PARAMS = (
-    Param('robots', [''], 'the robots to land (names in crazyflies.yaml)'),
-    Param('takeoff_duration', 2.0, 'landing time (s)', lo=0.1),
-    Param('altitude', 1.0, 'the altitude they fly at (m)', lo=0.0),
-    Param('link_timeout', 10.0, 's to wait for the services, pose and status of each robot '
-          '(a new process discovers them in a few s on a busy host)', lo=0.0),
-)
+PARAMS = node_params('lander')    # core/param_registry.py
 
 
 def main(args=None):

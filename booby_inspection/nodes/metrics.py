@@ -28,16 +28,15 @@ from .conversions import metrics_data
 from .diagnostics import check_zones_message, Diagnostics, guarded
 from .latched import LatchedSamples
 from .log_reader import LogReader
-from .parameters import (declare_fleet, declare_mission_config, declare_params, EXIT_ON_END,
-                         load_mission_map, Param, PLANNER, RETRY_PERIOD)
+from .parameters import (declare_fleet, declare_mission_config, declare_params,
+                         load_mission_map, node_params)
 from .runtime import run_node, steady_clock
 from .. import ros_protocol as rp
 from ..core.published_plan import check_ros_planner, has_roles
 from ..core.replica import MissionReplica, ReplicaError
 from ..core.result import MissionResult
 
-PARAMS = (Param('result_file', 'booby_result.json', "result JSON written at the end ('' = none)",
-                read_only=True), EXIT_ON_END, RETRY_PERIOD, PLANNER)
+PARAMS = node_params('metrics')    # core/param_registry.py
 
 
 class MetricsNode(Node):

@@ -1,7 +1,13 @@
-"""Node parameters: declared with descriptors (text, range, read-only), read from config/ YAML."""
+"""
+Node parameters: the registry's entries declared with descriptors (text, range, read-only).
+
+The entries (name, default, range, unit, doc, readers) are in
+:mod:`booby_inspection.core.param_registry`; this module builds their rclpy
+``ParameterDescriptor`` s and declares them (a node's own: ``declare_params(self,
+node_params('world'))``).
+"""
 
 import dataclasses
-from dataclasses import dataclass
 import functools
 import os
 from types import SimpleNamespace
@@ -10,43 +16,14 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 
 from .. import ros_protocol as rp
 from ..core.config import MissionConfig, resolve_path
+from ..core.param_registry import get, mission_params, node_params, Param
 
-# What each mission parameter means (units); the defaults are MissionConfig's own.
-PARAM_TEXT = {
-    'map': 'nav2 map YAML (relative: cwd, then package share)',
-    'depot': "take-off grid cell [row, col]; [-1, -1]: the map YAML's depot",
-    'uavs': 'fleet size U (the first U robots of the fleet file)',
-    'severity': 'defect severity preset of scenarios_file',
-    'seed': 'mission seed (defects, zones, agents)',
-    'scenarios_file': 'severity presets YAML',
-    'speed': 'flight speed (m/s)',
-    'energy_rate': 'energy rate mu while flying (J/s)',
-    'battery_capacity': 'battery capacity delta_m (J)',
-    'battery_reserve': 'energy kept beyond the return-to-depot energy (J)',
-    'dwell_time': 'inspection time per cell (s)',
-    'loss_detection_delay': 'sim s from a UAV loss until the fleet learns of it',
-    'zones_k': 'k-means zones (0 = automatic)',
-    'zones_k_max': 'largest k tried by automatic zoning',
-    'zones_n_init': 'k-means restarts',
-    'temp_request_threshold': 'X: uninspected fraction above which temporaries are asked',
-    'leave_threshold': 'uninspected fraction below which a primary may leave',
-    'fitness_w_defects': 'Eq. 8 weight of defects found',
-    'fitness_w_cost': 'Eq. 8 weight of distance cost (per m)',
-}
+__all__ = ['declare', 'declare_fleet', 'declare_mission_config', 'declare_param',
+           'declare_params', 'is_real_time', 'load_mission_map', 'MISSION_PARAMS', 'node_params',
+           'Param', 'with_depot']
 
-
-def _mission_params():
-    """Return {name: (default, text)} of every MissionConfig field (config/mission.yaml keys)."""
-    out = {}
-    for field in dataclasses.fields(MissionConfig):
-        default = field.default
-        out[field.name] = (list(default) if isinstance(default, tuple) else default,
-                           PARAM_TEXT[field.name])   # KeyError: a new field needs its text
-    return out
-
-
-# Mission parameters every node declares, with units.
-MISSION_PARAMS = _mission_params()
+# Mission parameters every node declares (read-only), from the registry.
+MISSION_PARAMS = mission_params()
 
 
 def declare(node, name, default, description, *, lo=None, hi=None, read_only=False):
@@ -74,28 +51,16 @@ def declare(node, name, default, description, *, lo=None, hi=None, read_only=Fal
     return node.get_parameter(name).value
 
 
-@dataclass(frozen=True)
-class Param:
-    """One node parameter: name, default, meaning (with units), range, read-only."""
-
-    name: str
-    default: object
-    text: str
-    lo: float = None
-    hi: float = None
-    read_only: bool = False
+def declare_param(node, param: Param):
+    """Declare registry entry ``param`` on ``node`` with its descriptor; return its value."""
+    default = list(param.default) if isinstance(param.default, tuple) else param.default
+    return declare(node, param.name, default, param.text, lo=param.lo, hi=param.hi,
+                   read_only=param.read_only)
 
 
 def declare_params(node, params):
-    """Declare every :class:`Param` of ``params`` on ``node``; return their values by name."""
-    return SimpleNamespace(**{p.name: declare(node, p.name, p.default, p.text, lo=p.lo, hi=p.hi,
-                                              read_only=p.read_only) for p in params})
-
-
-EXIT_ON_END = Param('exit_on_end', True, 'end the node after the mission')
-FLIGHT_BACKEND = Param('flight_backend', 'sim', 'sim: the world simulates every flight (sim '
-                       'time); crazyswarm: each uav flies its robot through crazyflie_server '
-                       'and reports its arrivals (real time, use_sim_time false)', read_only=True)
+    """Declare every registry entry of ``params`` on ``node``; return their values by name."""
+    return SimpleNamespace(**{p.name: declare_param(node, p) for p in params})
 
 
 def is_real_time(flight_backend):
@@ -106,27 +71,15 @@ def is_real_time(flight_backend):
     return flight_backend == 'crazyswarm'
 
 
-ARRIVAL_TOLERANCE = Param('arrival_tolerance', 0.1, 'crazyswarm: a reported pose this close to '
-                          "a leg's goal is its arrival (m)", lo=0.001, read_only=True)
-PLANNER = Param('planner', 'booby', 'the planner the fleet flies: booby, or minmax '
-                '(central_control plans once and publishes /booby/plan); the nodes fly no '
-                'other', read_only=True)
-RETRY_PERIOD = Param('retry_period', 1.0,
-                     'wall s a log gap may last before a replay is requested', lo=0.01)
-
-
 def declare_mission_config(node):
     """Declare every mission parameter (read-only) on ``node``; return their MissionConfig."""
-    values = {name: declare(node, name, default, text, read_only=True)
-              for name, (default, text) in MISSION_PARAMS.items()}
-    values['depot'] = list(values['depot'])
+    values = {p.name: declare_param(node, p) for p in MISSION_PARAMS}
     return with_depot(MissionConfig.from_params(values))
 
 
 def declare_fleet(node, n_uavs):
     """Declare ``fleet_file``; return the names of its first ``n_uavs`` robots (blocks on I/O)."""
-    path = declare(node, 'fleet_file', 'config/crazyflies.yaml',
-                   'crazyflies.yaml-style fleet file (robots: {cf1: ...})', read_only=True)
+    path = declare_param(node, get('fleet_file'))
     return rp.load_fleet(resolve_path(path), n_uavs)
 
 

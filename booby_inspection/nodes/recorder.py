@@ -25,26 +25,14 @@ from rclpy.event_handler import SubscriptionEventCallbacks, UnsupportedEventType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from .parameters import declare_fleet, declare_mission_config, declare_params, Param
+from .parameters import declare_fleet, declare_mission_config, declare_params, node_params
 from .runtime import run_node, steady_clock
 from ..recording import topics as mt
 
 READY_LINE = 'recorder ready: '          # the runner waits for this line in the log
 COUNTS_LINE = 'recorded per topic: '
 DEPTH = 5000        # reader queue: as deep as the mission's deepest writers (rp.qos 'ordered')
-PARAMS = (
-    Param('bag', '', "bag folder to write (rosbag2, MCAP storage; must not exist; '' = none)",
-          read_only=True),
-    Param('foxglove_port', -1, 'serve the topics live over the Foxglove WebSocket protocol on '
-          '127.0.0.1 at this port (0 = any free port, -1 = no server)', lo=-1, hi=65535,
-          read_only=True),
-    Param('discovery_period', 1.0, 'wall s between looks for mission topics not yet recorded',
-          lo=0.05, read_only=True),
-    Param('drain_time', 0.5, 'wall s without a message that ends the drain after SIGINT',
-          lo=0.0, read_only=True),
-    Param('drain_limit', 2.0, 'wall s after SIGINT when the drain ends even if messages still '
-          'come (a server streaming poses never falls silent)', lo=0.0, read_only=True),
-)
+PARAMS = node_params('recorder')    # core/param_registry.py
 
 
 def reader_qos(kind: str) -> QoSProfile:

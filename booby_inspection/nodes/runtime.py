@@ -109,8 +109,8 @@ def wants_help(args, exe, doc, params=()):
           'config/mission.yaml -p use_sim_time:=true [-p NAME:=VALUE ...]\n')
     print((doc or '').strip())
     print('\nmission parameters (config/mission.yaml; read-only):')
-    for name, (default, text) in MISSION_PARAMS.items():
-        print(f'  {name:<24} {text} (default {default!r})')
+    for p in MISSION_PARAMS:
+        print(f'  {p.name:<24} {p.text} (default {p.default!r})')
     if params:
         print(f'\n{exe} parameters:')
         for p in params:

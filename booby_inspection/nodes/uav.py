@@ -36,6 +36,7 @@ for it). On its way out, also on Ctrl-C or a mission abort, the node lands its r
 """
 
 from collections import deque
+import dataclasses
 import time
 
 from rclpy.node import Node
@@ -43,9 +44,8 @@ from std_msgs.msg import String
 
 from .diagnostics import Diagnostics, guarded, Watchdog
 from .latched import LatchedSamples
-from .parameters import (ARRIVAL_TOLERANCE, declare, declare_fleet, declare_mission_config,
-                         declare_params, EXIT_ON_END, FLIGHT_BACKEND, is_real_time,
-                         load_mission_map, Param)
+from .parameters import (declare_fleet, declare_mission_config, declare_param,
+                         declare_params, get, is_real_time, load_mission_map, node_params)
 from .process_log import ProcessLog, Wake
 from .runtime import run_node, steady_clock, wait_acked
 from .uav_flight import make_backend
@@ -58,31 +58,7 @@ from ..core.replica import ReplicaError
 TICK_DUE = 0.05     # wall s between ticks while the readiness or the end is due
 TICK_IDLE = 1.0     # wall s between ticks otherwise (the diagnostics' period)
 
-PARAMS = (
-    Param('altitude', 1.0, 'flight altitude above the pipes (m)', lo=0.0),
-    Param('heartbeat_period', 0.2, 'wall s between heartbeats on /booby/<uav>/heartbeat',
-          lo=0.01),
-    Param('pose_period', 0.1, 'least wall s between /<uav>/pose messages (the latest arrival; '
-          '/<uav>/path has every one)', lo=0.01),
-    Param('end_linger', 1.0, 'wall s the node stays after the mission before it ends, so '
-          'subscribers get the final path, pose and status (then up to as long again until '
-          'its readers acknowledged them)', lo=0.0),
-    Param('stall_report', 5.0, 'wall s a callback may run before its stack is logged', lo=0.0),
-    EXIT_ON_END, FLIGHT_BACKEND, ARRIVAL_TOLERANCE,
-    Param('go_to_timeout_factor', 2.0, 'crazyswarm: a go_to fails after this many times its '
-          'duration...', lo=1.0),
-    Param('go_to_timeout_margin', 3.0, '...plus this many s (then this UAV leaves the mission)',
-          lo=0.0),
-    Param('takeoff_duration', 2.0, 'crazyswarm: take-off and landing time (s)', lo=0.1),
-    Param('report_period', 0.5, 'crazyswarm: wall s between repeats of an arrival report the '
-          'world has not shown yet', lo=0.05),
-    Param('battery_margin', 100.0, 'crazyswarm: J kept beyond the flight home and the reserve; '
-          'below that the robot goes home and leaves the mission', lo=0.0),
-    Param('drain_window', 6.0, 'crazyswarm: s of flight over which the battery drain is '
-          'measured (longer: steadier on a noisy voltage, slower to notice)', lo=1.0),
-    Param('leave_timeout', 60.0, 'crazyswarm: wall s a UAV that leaves the mission waits for '
-          'its robot to be home or down before the node ends', lo=0.0),
-)
+PARAMS = node_params('uav')    # core/param_registry.py
 
 
 class UavNode(Node):
@@ -110,8 +86,8 @@ class UavNode(Node):
         # parameters are read at start from the command line and files, as before
         kwargs.setdefault('start_parameter_services', False)
         super().__init__(f'uav_{name}' if name else 'uav', **kwargs)
-        self.name = declare(self, 'uav_name', name or 'cf1', "this UAV's name in the fleet file",
-                            read_only=True)
+        self.name = declare_param(self, dataclasses.replace(get('uav_name'),
+                                                            default=name or 'cf1'))
         self.config = config or declare_mission_config(self)
         self.p = p = declare_params(self, PARAMS)
         self.altitude = p.altitude

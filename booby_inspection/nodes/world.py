@@ -32,9 +32,8 @@ from std_msgs.msg import String
 
 from .diagnostics import Diagnostics, guarded
 from .log_fanout import LogFanout
-from .parameters import (ARRIVAL_TOLERANCE, declare_fleet, declare_mission_config,
-                         declare_params, EXIT_ON_END, FLIGHT_BACKEND, is_real_time,
-                         load_mission_map, Param, PLANNER)
+from .parameters import (declare_fleet, declare_mission_config, declare_params, is_real_time,
+                         load_mission_map, node_params)
 from .runtime import run_node, steady_clock
 from .startup import StartGate
 from .world_display import WorldDisplay
@@ -52,38 +51,7 @@ from ..core.mission_setup import mission_defects
 from ..core.published_plan import check_ros_planner, has_roles
 from ..core.world import WorldRuleError
 
-PARAMS = (
-    Param('turn_timeout', 10.0, 'wall s a UAV may take to answer its turn; a UAV that '
-          'heartbeats but does not answer is then lost', lo=0.0),
-    Param('heartbeat_timeout', 2.0, 'wall s without a heartbeat after which a UAV is lost '
-          '(while others are heard)', lo=0.0),
-    Param('retry_period', 1.0, 'wall s without an answer before a turn is sent again', lo=0.01),
-    Param('start_timeout', 120.0, 'wall s to wait for every node to be ready', lo=0.0),
-    Param('start_delay', 1.0, 'wall s between "every node ready" and the start, so observers '
-          '(RViz, loggers) discover the publishers', lo=0.0),
-    Param('expect_metrics', True, 'wait for the metrics node before starting / ending'),
-    Param('clock_period', 0.1, 'least wall s between /clock messages; 0 = every event (each '
-          'costs every node ~0.4 ms of CPU)', lo=0.0),
-    Param('log_period', 0.2, 'least wall s between /booby/log batches, and between the '
-          "background batches on every UAV's turn topic", lo=0.0),
-    Param('coverage_every', 200, 'publish the coverage grid every this many arrivals', lo=1),
-    Param('real_time_factor', 0.0, 'sim s per wall s the mission may run at most (0 = as fast '
-          'as the UAVs answer)', lo=0.0),
-    Param('end_ack_timeout', 3.0, 'wall s the node waits at the end for every reader of the '
-          'coverage, markers, detections and summary to acknowledge them', lo=0.0),
-    EXIT_ON_END, FLIGHT_BACKEND, ARRIVAL_TOLERANCE,
-    Param('speed_tolerance', 1.5, 'crazyswarm: a reported leg may be flown at most this many '
-          'times faster than the mission speed (else the report is refused)', lo=1.0),
-    Param('arrival_timeout', 15.0, 'crazyswarm: a leg with no valid arrival report 2 x its '
-          'duration + this many s after it left makes its UAV lost', lo=0.0),
-    Param('journal', '', 'file the world writes every log entry to before it publishes it '
-          "('': none)", read_only=True),
-    Param('resume', False, 'go on with the mission of the journal (a restarted world)',
-          read_only=True),
-    Param('journal_fsync_period', 1.0, 'least s between two fsync of the journal (0: every '
-          'write)', lo=0.0),
-    PLANNER,
-)
+PARAMS = node_params('world')    # core/param_registry.py
 
 
 class WorldNode(Node):

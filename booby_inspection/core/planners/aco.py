@@ -49,6 +49,7 @@ from .flown_split import rebalance
 from .plan_tools import (nearest_neighbour_order, OfflinePlanPolicy, plan_lengths, PlanSearch,
                          read_params, SearchParams, split_balanced, StopRule)
 from ..errors import ConfigError
+from ..param_registry import default
 
 _FALLBACK_K = 64
 SPLITS = ('giant', 'concurrent')
@@ -72,14 +73,17 @@ class AcoParams(SearchParams):
 
     """
 
-    alpha: float = 1.0
-    beta: float = 5.0
-    rho: float = 0.5
-    q: float = 1.0
-    ants: int = 0
-    candidates: int = 16
-    balance_slack: float = 1.0
-    split: str = 'giant'
+    max_iterations: int = default('aco.max_iterations')     # defaults: core/param_registry.py
+    patience: int = default('aco.patience')
+    balance: str = default('aco.balance')
+    alpha: float = default('aco.alpha')
+    beta: float = default('aco.beta')
+    rho: float = default('aco.rho')
+    q: float = default('aco.q')
+    ants: int = default('aco.ants')
+    candidates: int = default('aco.candidates')
+    balance_slack: float = default('aco.balance_slack')
+    split: str = default('aco.split')
 
     @classmethod
     def from_params(cls, params):

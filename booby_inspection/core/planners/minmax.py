@@ -43,6 +43,7 @@ from .giant_tour import giant_order, resolve_trips
 from .plan_tools import nearest_neighbour_order, plan_lengths, read_params
 from .trip_split import piece_plan, piece_time, split_trip_pieces, TourCosts
 from ..errors import ConfigError
+from ..param_registry import default
 from ..policy import FINISH, PlanPolicy
 
 
@@ -61,11 +62,11 @@ class MinmaxParams:
 
     """
 
-    tsp_trials: int = 3
-    tours: int = 2
-    search_radius: float = 0.0
-    tolerance: float = 1e-3
-    rounds: int = 2
+    tsp_trials: int = default('minmax.tsp_trials')      # defaults: core/param_registry.py
+    tours: int = default('minmax.tours')
+    search_radius: float = default('minmax.search_radius')
+    tolerance: float = default('minmax.tolerance')
+    rounds: int = default('minmax.rounds')
 
     @classmethod
     def from_params(cls, params):

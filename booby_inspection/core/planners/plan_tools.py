@@ -219,9 +219,9 @@ class SearchParams:
     (:func:`.flown_split.rebalance`); 'length' keeps the cut by along-tour length.
     """
 
-    max_iterations: int = 1000
-    patience: int = 30
-    balance: str = 'flown'
+    max_iterations: int     # defaults: the planner's own (core/param_registry.py)
+    patience: int
+    balance: str
 
     def _check(self, prefix):
         if self.balance not in BALANCES:

@@ -41,6 +41,7 @@ from .flown_split import rebalance
 from .plan_tools import (nearest_neighbour_order, OfflinePlanPolicy, plan_lengths, PlanSearch,
                          read_params, SearchParams, split_balanced, StopRule)
 from ..errors import ConfigError
+from ..param_registry import default
 
 INITS = ('nn', 'random')
 
@@ -57,8 +58,11 @@ class PsoParams(SearchParams):
 
     """
 
-    particles: int = 0
-    init: str = 'nn'
+    max_iterations: int = default('pso.max_iterations')     # defaults: core/param_registry.py
+    patience: int = default('pso.patience')
+    balance: str = default('pso.balance')
+    particles: int = default('pso.particles')
+    init: str = default('pso.init')
 
     @classmethod
     def from_params(cls, params):
