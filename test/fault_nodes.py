@@ -17,7 +17,8 @@ ahead of its turn entry (core/ahead.py); such a turn is counted but not faulted 
 answer went out with the mate's, the UAV has nothing left to answer), so the fault comes
 at the first turn from the N-th on that the UAV answers itself. The uav logs at which of
 its turns (``K``) and after how many answered ahead, so a test compares with the
-in-process run that loses the UAV at its K-th decision.
+in-process run that loses the UAV at its K-th decision; if no such turn comes before the
+end, it says so at the end (the member was never needed: its mates answered for it).
 
 Run as a node executable: ``python test/fault_nodes.py world|central_control|uav
 --ros-args ...`` (``fault_mission.py`` makes the runner start it for the children that

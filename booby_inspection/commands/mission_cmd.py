@@ -15,9 +15,14 @@ lands each of its robots); a ``metrics`` child that dies is restarted
 (``--metrics-restarts``) and rebuilds its record from the world's log; so are a ``world``
 (it goes on from its journal, ``OUT/journal.log``) and ``central_control`` (``--restarts``,
 simulated missions). ``--resume JOURNAL`` goes on with a crashed run's mission. On
-Ctrl-C, the failure of a node beyond its restarts or the time limit it stops every
-child (SIGINT, then SIGTERM, then SIGKILL, with deadlines) and exits non-zero. Node
-logs go to ``OUT/logs/<node>.log``.
+Ctrl-C, SIGTERM or SIGHUP (also during the start-up), the failure of a node beyond its
+restarts or the time limit it stops every child (SIGINT, then SIGTERM, then SIGKILL, with
+deadlines) and exits non-zero. Node logs go to ``OUT/logs/<node>.log``.
+
+The children are data: :mod:`.mission_spec` builds them (command lines, environment) by a
+pure function, :mod:`.supervision` holds the policy table (which exit restarts what,
+which is fatal, what is printed), :mod:`.mission_processes` starts and stops them; this
+module checks the input, runs the spec, consults the table and reports.
 """
 
 import os

@@ -27,8 +27,7 @@ MISSION = 'mission'     # reader: every node and the CLI (a MissionConfig field,
 NODES = ('world', 'central_control', 'metrics', 'uav', 'crazyflie_server', 'recorder',
          'lander')
 PLANNERS = ('aco', 'pso', 'minmax')
-ALL = ('world', 'central_control', 'metrics', 'uav', 'crazyflie_server', 'recorder')
-FLEET_NODES = ALL       # the nodes that read fleet_file
+FLEET_NODES = ('world', 'central_control', 'metrics', 'uav', 'crazyflie_server', 'recorder')
 # Parameters every rclpy node has (not declared by us).
 ROS_KEYS = frozenset({'use_sim_time', 'start_type_description_service'})
 ROS_PREFIXES = ('qos_overrides.',)
@@ -67,12 +66,12 @@ class Param:
 
     @property
     def text(self) -> str:
-        """The doc with its unit, as descriptors and ``--help`` show it."""
+        """Return the doc with its unit, as descriptors and ``--help`` show it."""
         return f'{self.doc} ({self.unit})' if self.unit else self.doc
 
     @property
     def kind(self) -> str:
-        """Its type's name: bool, int, float, str, int list, str list."""
+        """Return its type's name: bool, int, float, str, int list, str list."""
         if isinstance(self.default, tuple):
             return 'int list'
         if isinstance(self.default, list):
@@ -80,7 +79,7 @@ class Param:
         return type(self.default).__name__
 
     def range_error(self, value) -> Optional[str]:
-        """Return why ``value`` is out of range ('' kind of text), or None if it is in range."""
+        """Return why ``value`` is out of range (a message naming it), or None if in range."""
         if self.lo is None and self.hi is None or isinstance(value, (bool, str, tuple, list)):
             return None
         unit = f' {self.unit}' if self.unit else ''
