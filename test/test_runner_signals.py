@@ -35,7 +35,7 @@ def test_a_signal_during_start_up_stops_every_child_even_one_ignoring_sigterm(
         assert _wait_for(lambda: world_log.exists() and 'stubborn' in world_log.read_text(),
                          60), proc.poll()
         kids = _children(proc.pid)
-        assert len(kids) == 7       # central_control, metrics, 4 uav processes, the world
+        assert len(kids) == 4       # central_control, metrics, the uav process, the world
         proc.send_signal(sig)
         out, err = proc.communicate(timeout=30)
         assert proc.returncode == 130, err

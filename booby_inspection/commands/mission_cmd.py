@@ -234,6 +234,7 @@ def _resume_journal(resume, realtime, journal):
     if not os.path.isfile(source):
         raise ConfigError(f'--resume {resume}: no such journal file')
     if source != journal:
+        os.makedirs(os.path.dirname(journal), exist_ok=True)
         shutil.copyfile(source, journal)
 
 
