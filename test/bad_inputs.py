@@ -115,6 +115,13 @@ CASES = [
     _cli('mission: mistyped key', 'uav', 'mission', '--config', '{d}/typo.yaml'),
     _node('world: flat params file', WORLD, 'ros__parameters', '--params-file',
           '{d}/flat.yaml'),
+    # the test-only fault parameters live in test/fault_nodes.py: unknown to users
+    _cli('mission: a test-only parameter in the config', 'hang_at_decision', 'mission',
+         '--config', '{d}/test_only.yaml'),
+    _cli('mission: --node-param exit_at_decision', 'exit_at_decision', 'mission',
+         '--node-param', 'uav_cf1:exit_at_decision:=3'),
+    _node('world: fault_injection in its params file', WORLD, 'fault_injection',
+          '--params-file', '{d}/fault_injection.yaml'),
     # -- node parameters
     _node('world: speed -1', WORLD, 'speed', '-p', 'speed:=-1'),
     _node('world: uavs a string', WORLD, 'uavs', '-p', 'uavs:=abc'),
@@ -176,6 +183,8 @@ def make_fixtures(folder):
     _write(d / 'speed_inf.yaml', _config(['speed: .inf']))
     _write(d / 'n_init0.yaml', _config(['zones_n_init: 0']))
     _write(d / 'planner_ota.yaml', _config(['planner: ota']))
+    _write(d / 'test_only.yaml', _config(['hang_at_decision: 3']))
+    _write(d / 'fault_injection.yaml', _config(["fault_injection: 'drop=0.1'"]))
 
 
 def case_env(domain_id, code_root=None):
