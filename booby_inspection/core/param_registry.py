@@ -50,6 +50,7 @@ class Param:
     :param read_only: cannot change once the node runs (mission parameters always).
     :param own: declared by the node's own code, not with the node's PARAMS (fleet_file,
         uav_name, uav_names).
+    :param note: more for the docs' tables (why, measurements), not for ``--help``.
 
     """
 
@@ -63,6 +64,7 @@ class Param:
     unit: str = ''
     read_only: bool = False
     own: bool = False
+    note: str = ''
 
     @property
     def text(self) -> str:
@@ -136,7 +138,11 @@ PARAMS: Tuple[Param, ...] = (
     # -- shared by several nodes -----------------------------------------------------------
     Param('planner', 'booby', 'the planner the fleet flies: booby or minmax (central_control '
           'plans once and publishes /booby/plan; mission --planner); the nodes fly no other',
-          ('world', 'central_control', 'metrics'), read_only=True),
+          ('world', 'central_control', 'metrics'), read_only=True,
+          note='set it in `config/mission.yaml` under `/**`; the runner passes its `--planner` '
+          'to every node, and refuses a config whose sections name different ones; the world '
+          'refuses a zone table of another planner, and world and metrics label the result '
+          'with it'),
     Param('fleet_file', 'config/crazyflies.yaml', 'crazyflies.yaml-style fleet file (robots: '
           '{cf1: ...})', FLEET_NODES, read_only=True, own=True),
     Param('exit_on_end', True, 'end the node after the mission',
@@ -150,7 +156,9 @@ PARAMS: Tuple[Param, ...] = (
           ('central_control', 'metrics'), lo=0.01),
     # -- world -----------------------------------------------------------------------------
     Param('turn_timeout', 10.0, 'wall s a UAV may take to answer its turn; a UAV that '
-          'heartbeats but does not answer is then lost', ('world',), lo=0.0),
+          'heartbeats but does not answer is then lost', ('world',), lo=0.0,
+          note='a `gone` entry: hung software is as good as a dead aircraft; the mission '
+          'aborts only if it was the last UAV'),
     Param('heartbeat_timeout', 2.0, 'wall s without a heartbeat after which a UAV is lost '
           '(while others are heard)', ('world',), lo=0.0),
     Param('retry_period', 1.0, 'wall s without an answer before a turn is sent again',
@@ -162,24 +170,32 @@ PARAMS: Tuple[Param, ...] = (
     Param('expect_metrics', True, 'wait for the metrics node before starting / ending',
           ('world',)),
     Param('clock_period', 0.1, 'least wall s between /clock messages; 0 = every event (each '
-          'costs every node ~0.4 ms of CPU)', ('world',), lo=0.0),
+          'costs every node ~0.4 ms of CPU)', ('world',), lo=0.0,
+          note="in rclpy's time source: 50 Hz took 3 % of a core per idle uav node here, "
+          '10 Hz 1.5 %'),
     Param('log_period', 0.2, 'least wall s between /booby/log batches, and between the '
-          "background batches on every UAV's turn topic", ('world',), lo=0.0),
+          "background batches on every UAV's turn topic", ('world',), lo=0.0,
+          note='every uav process reads them; before one applied log per uav process, each '
+          "UAV's turn topic got them again; U = 16 then, A/B in one hour: 0.05 s gave a 25.9 "
+          '/ 22.4 s mission phase and 3.06 / 2.72 ms of CPU per decision, 0.2 s 19.4 / 19.7 s '
+          'and 2.25 / 2.34 ms, 0.5 s 27.8 s, 1.0 s 31.0 s'),
     Param('coverage_every', 200, 'publish the coverage grid every this many arrivals',
           ('world',), lo=1),
     Param('real_time_factor', 0.0, 'sim s per wall s the mission may run at most (0 = as fast '
           'as the UAVs answer)', ('world',), lo=0.0),
     Param('end_ack_timeout', 3.0, 'wall s the node waits at the end for every reader of the '
-          'coverage, markers, detections and summary to acknowledge them', ('world',), lo=0.0),
+          'coverage, markers, detections and summary to acknowledge them', ('world',), lo=0.0,
+          note='under load a datagram dropped on loopback is only sent again while the writer '
+          "lives (a user's subscriber once missed the final coverage grid)"),
     Param('speed_tolerance', 1.5, 'crazyswarm: a reported leg may be flown at most this many '
           'times faster than the mission speed (else the report is refused)', ('world',),
           lo=1.0),
     Param('arrival_timeout', 15.0, 'crazyswarm: a leg with no valid arrival report 2 x its '
           'duration + this many s after it left makes its UAV lost', ('world',), lo=0.0),
     Param('journal', '', 'file the world writes every log entry to before it publishes it '
-          "('': none)", ('world',), read_only=True),
+          "('': none)", ('world',), read_only=True, note='the runner: `OUT/journal.log`'),
     Param('resume', False, 'go on with the mission of the journal (a restarted world)',
-          ('world',), read_only=True),
+          ('world',), read_only=True, note='docs/robustness.md'),
     Param('journal_fsync_period', 1.0, 'least s between two fsync of the journal (0: every '
           'write)', ('world',), lo=0.0),
     # -- metrics ---------------------------------------------------------------------------
@@ -189,11 +205,14 @@ PARAMS: Tuple[Param, ...] = (
     Param('uav_name', 'cf1', "this UAV's name in the fleet file", ('uav',), read_only=True,
           own=True),
     Param('uav_names', [''], 'on the command line only: the UAVs of one uav process (a '
-          'uav_<name> node each)', ('uav',), own=True),
+          'uav_<name> node each)', ('uav',), own=True,
+          note='nodes/uav_group.py; per-UAV parameters then take the node-name form '
+          '`-p uav_cf2:NAME:=VALUE`'),
     Param('altitude', 1.0, 'flight altitude above the pipes', ('uav', 'lander'), lo=0.0,
           unit='m'),
     Param('heartbeat_period', 0.2, 'wall s between heartbeats on /booby/<uav>/heartbeat',
-          ('uav',), lo=0.01),
+          ('uav',), lo=0.01, note='sent by a watchdog thread beside the executors, one per uav '
+          'process for all its UAVs, so a long callback does not silence them'),
     Param('pose_period', 0.1, 'least wall s between /<uav>/pose messages (the latest arrival; '
           '/<uav>/path has every one)', ('uav',), lo=0.01),
     Param('end_linger', 1.0, 'wall s the node stays after the mission before it ends, so '
