@@ -7,15 +7,16 @@ declarations with their descriptors (``nodes/parameters.py``: description, range
 read-only), their ``--help``, the config key check (:func:`known_keys`, the "did you
 mean" error), what ``mission --node-param`` accepts, the ``mission`` options whose
 defaults are a node's (``--turn-timeout`` ...), the planners' parameter defaults
-(``aco.*``, ``pso.*``, ``minmax.*``) and the README's Configuration table
-(``scripts/param_tables``; test/test_param_registry.py checks the README holds it).
+(``aco.*``, ``pso.*``, ``minmax.*``), the README's Configuration table and the node
+table of docs/ros_interfaces.md (``scripts/param_tables``; test/test_param_registry.py
+checks both files hold what it writes).
 
 **Adding a parameter is one entry** in :data:`PARAMS`: e.g. a world parameter
 ``Param('pad_margin', 0.5, 'distance kept from a pad', ('world',), lo=0.0, unit='m')``;
 the world then has ``self.p.pad_margin``, with its descriptor, ``--help`` line, config
 key and ``--node-param`` check; a mission parameter (``readers=MISSION``) becomes a
-``MissionConfig`` field (read-only on every node; run ``scripts/param_tables`` to
-refresh the README table); a planner parameter (``readers=('aco',)``, name
+``MissionConfig`` field (read-only on every node); run ``scripts/param_tables`` to
+refresh the tables. A planner parameter (``readers=('aco',)``, name
 ``aco.NAME``) also needs its field in the planner's dataclass, whose default it gives
 (:func:`default`). ROS-free: the rclpy descriptors are built in ``nodes/parameters.py``.
 """
