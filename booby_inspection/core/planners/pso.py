@@ -44,6 +44,7 @@ from .plan_tools import (nearest_neighbour_order, OfflinePlanPolicy, plan_length
                          read_params, SearchParams, split_balanced, StopRule)
 from ..arrays import IntArray
 from ..errors import ConfigError
+from ..param_registry import default
 from ..policy import MissionContext
 
 if TYPE_CHECKING:       # annotations only
@@ -65,8 +66,11 @@ class PsoParams(SearchParams):
 
     """
 
-    particles: int = 0
-    init: str = 'nn'
+    max_iterations: int = default('pso.max_iterations')     # defaults: core/param_registry.py
+    patience: int = default('pso.patience')
+    balance: str = default('pso.balance')
+    particles: int = default('pso.particles')
+    init: str = default('pso.init')
 
     @classmethod
     def from_params(cls, params: Optional[Mapping[str, Any]]) -> 'PsoParams':
