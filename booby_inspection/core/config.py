@@ -9,6 +9,7 @@ declare, so a mission run in-process and over ROS uses identical settings.
 from dataclasses import asdict, field, fields, make_dataclass
 import math
 import os
+from typing import Any, TYPE_CHECKING
 
 from .errors import ConfigError
 from .param_registry import mission_params
@@ -168,14 +169,24 @@ class _MissionMethods:
         return out
 
 
-MissionConfig = make_dataclass(
-    'MissionConfig', [(p.name, type(p.default), field(default=p.default))
-                      for p in mission_params()],
-    bases=(_MissionMethods,), namespace={'__module__': __name__, '__doc__': """
+_DOC = """
     Every setting of a mission. Units: m, s, J. Defaults are the paper's (Tables 2, 6).
 
     One field per mission entry of :data:`.param_registry.PARAMS` (name, default, range,
     unit and meaning are there): ``map``, ``depot`` (grid (row, col) of the take-off
     cell; (-1, -1): the map's), ``uavs``, ``severity``, ``seed``, ``speed`` (m/s),
     ``energy_rate`` (J/s), ``battery_capacity`` and ``battery_reserve`` (J), ...
-    """})
+    """
+
+if TYPE_CHECKING:
+    class MissionConfig(_MissionMethods):
+        """What a type checker sees: the fields come from the registry at run time."""
+
+        def __init__(self, **values: Any) -> None: ...
+
+        def __getattr__(self, name: str) -> Any: ...
+else:
+    MissionConfig = make_dataclass(
+        'MissionConfig', [(p.name, type(p.default), field(default=p.default))
+                          for p in mission_params()],
+        bases=(_MissionMethods,), namespace={'__module__': __name__, '__doc__': _DOC})
