@@ -61,6 +61,7 @@ setup(
     extras_require={
         'test': [
             'pytest>=7',
+            'pytest-xdist>=3.5',        # the tiers' tests in parallel (scripts/quickstart test)
             'hypothesis>=6.80',
             'flake8>=7',
             'flake8-builtins',

@@ -1,13 +1,26 @@
-"""Shared pytest fixtures: the repository root and a private ROS domain per test."""
+"""
+Shared pytest fixtures: the repository root and a private ROS domain per test.
+
+The suite runs in three tiers (test/unit, test/ros, test/system; README, Development).
+Tests import the shared helpers beside this file (bad_inputs, forger, maps_for_tests,
+mission_checks) and each other's modules by their bare name (``from test_ros_nodes import
+mission``), whichever tier they are in: this folder and every tier folder go on sys.path.
+"""
 
 import hashlib
 import itertools
 import os
 from pathlib import Path
+import sys
 
 import pytest
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
+TIERS = ('unit', 'ros', 'system')
+_HERE = Path(__file__).resolve().parent
+for _folder in [_HERE] + [_HERE / tier for tier in TIERS]:
+    if str(_folder) not in sys.path:
+        sys.path.insert(0, str(_folder))
 
 # ROS_DOMAIN_ID values handed out to tests: 1..101 (0, the default, is left to
 # whatever else runs on the machine; above 101 the DDS ports can clash on Linux).
@@ -39,13 +52,15 @@ def next_ros_domain_id():
     """
     Return a ROS_DOMAIN_ID in 1..101 that no other test of this run holds right now.
 
-    Worker ``gwN`` of ``W`` xdist workers takes N, N + W, N + 2W, ... so parallel
-    workers never pick the same id until the range wraps around.
+    The range is cut into one block per xdist worker: worker ``gwN`` of ``W`` hands out
+    the ids of block N in turn, so parallel workers never share an id (a worker runs one
+    test at a time) as long as the range holds at least W ids.
     """
     worker = os.environ.get('PYTEST_XDIST_WORKER', 'gw0')
     index = int(worker[2:]) if worker[2:].isdigit() else 0
     workers = max(1, int(os.environ.get('PYTEST_XDIST_WORKER_COUNT', '1') or 1))
-    slot = index + workers * next(_counter) + _run_offset()
+    block = max(1, _DOMAIN_COUNT // workers)
+    slot = (index % workers) * block + next(_counter) % block + _run_offset()
     return _DOMAIN_MIN + slot % _DOMAIN_COUNT
 
 
@@ -80,3 +95,25 @@ def ros_context(ros_domain_id):
     rclpy.init(context=context)
     yield context
     context.try_shutdown()
+
+
+def pytest_addoption(parser):
+    """Add ``--serial``: which of the tests marked ``serial`` this run takes."""
+    parser.addoption('--serial', choices=('include', 'exclude', 'only'), default='include',
+                     help='tests marked serial (timing-sensitive under parallel load): '
+                          'include them (default), exclude them (the parallel pass of '
+                          'scripts/quickstart test) or run only them (its serial pass)')
+
+
+def pytest_collection_modifyitems(config, items):
+    """Deselect the tests ``--serial`` leaves out."""
+    choice = config.getoption('serial')
+    if choice == 'include':
+        return
+    keep, dropped = [], []
+    for item in items:
+        serial = item.get_closest_marker('serial') is not None
+        (keep if serial == (choice == 'only') else dropped).append(item)
+    if dropped:
+        config.hook.pytest_deselected(items=dropped)
+        items[:] = keep

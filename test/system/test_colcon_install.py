@@ -19,7 +19,7 @@ import sys
 import pytest
 
 PACKAGE = 'booby_inspection'
-REPO_ROOT = Path(__file__).resolve().parents[1]
+REPO_ROOT = Path(__file__).resolve().parents[2]
 DATA_FOLDERS = ('config', 'maps')
 LAYOUTS = ('isolated', 'merged')
 # Top-level entries of the source tree that are not part of the package source.

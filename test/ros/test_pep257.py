@@ -5,7 +5,7 @@ import os
 from ament_pep257.main import main
 import pytest
 
-LINTED = ['booby_inspection', 'test', 'setup.py', 'benchmarks']
+LINTED = ['booby_inspection', 'test', 'setup.py', 'benchmarks', 'scripts/architecture.py']
 
 
 @pytest.mark.linter

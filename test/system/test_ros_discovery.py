@@ -16,7 +16,7 @@ import time
 from booby_inspection.commands.uav_groups import discovery_env
 import pytest
 
-pytestmark = [pytest.mark.ros, pytest.mark.multiprocess, pytest.mark.slow]
+pytestmark = [pytest.mark.ros, pytest.mark.multiprocess, pytest.mark.slow, pytest.mark.serial]
 
 PARTICIPANTS = 36
 CHILD = """

@@ -123,6 +123,7 @@ def central_and_verdicts(ros_context):
     central.destroy_node()
 
 
+@pytest.mark.serial     # answers ahead are taken only if the process is quick enough
 @pytest.mark.parametrize('name, uavs, shared', [('tiny', 2, False), ('small', 4, False),
                                                 ('small', 4, True), ('small', 4, 'refused')])
 def test_in_process_nodes_reproduce_the_simulator(ros_context, tmp_path, name, uavs, shared):

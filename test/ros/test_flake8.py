@@ -7,7 +7,7 @@ from ament_flake8.main import main_with_errors
 import pytest
 
 # The package's Python code; benchmarks/ joins when it exists.
-LINTED = ['booby_inspection', 'test', 'setup.py', 'benchmarks']
+LINTED = ['booby_inspection', 'test', 'setup.py', 'benchmarks', 'scripts/architecture.py']
 
 # Plugins ament_flake8.ini relies on (flake8 silently skips checks whose plugin is
 # missing): entry-point name -> distribution, as listed by setup.py's test extras.

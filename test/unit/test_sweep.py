@@ -29,7 +29,7 @@ TINY = {
     'severities': ['simple', 'average'],
     'runs': 2,
     'base_seed': 7,
-    'map': str(Path(__file__).resolve().parents[1] / 'maps' / 'small_floor.yaml'),
+    'map': str(Path(__file__).resolve().parents[2] / 'maps' / 'small_floor.yaml'),
     'params': {'aco': {'max_iterations': 15, 'patience': 4},
                'pso': {'max_iterations': 15, 'patience': 4}},
 }
