@@ -18,11 +18,14 @@ process's CPU time from /proc: by role over the whole run, and over the mission 
 world's count of turns answered ahead (a uav process answering its waiting mates' turns
 with the open one: those turns cost no round trip; docs/ros_interfaces.md).
 
-The transport floor is measured in the same run: a bare rclpy ping-pong between two
-processes (the mission's ``ordered`` QoS, the nodes' executor, a 1 KB turn and a 300 B
-answer), so ``decisions x round trip`` is the least a mission of strictly sequential
-world -> uav -> world turns can take here, whatever the nodes do; and so is the CPU a bare
-rclpy reader process spends per message it receives (U readers of one writer).
+The transport floor is measured in the same run (``ros_floor.py``): a bare rclpy
+ping-pong between two processes (the mission's ``ordered`` QoS, the nodes' executor, a
+1 KB turn and a 300 B answer), so ``decisions x round trip`` is the least a mission of
+strictly sequential world -> uav -> world turns can take here, whatever the nodes do; and
+so is the CPU a bare rclpy reader process spends per message it receives (U readers of
+one writer). No process the benchmark starts outlives it: the mission runner is stopped
+(SIGTERM, then SIGKILL) if the benchmark ends early, the floors' helpers are killed with
+their process groups.
 
 ``--planner minmax`` flies minmax on both sides (central_control plans once over ROS); the
 planning time of each (in-process ``reset``, central_control's ``make_plan``) is printed.
@@ -38,6 +41,7 @@ import argparse
 import json
 import os
 import re
+import signal
 import subprocess
 import sys
 import tempfile
@@ -45,6 +49,8 @@ import threading
 import time
 
 from booby_inspection.core.result import TIMING_METRICS
+
+from ros_floor import cpu_s, delivery_cpu_s, round_trip_s  # the script's folder
 
 
 def descendants(pid):
@@ -76,16 +82,6 @@ def vm_hwm_kib(pid):
     except OSError:
         pass
     return 0
-
-
-def cpu_s(pid):
-    """Return the user + system CPU seconds ``pid`` has used so far, or None."""
-    try:
-        with open(f'/proc/{pid}/stat') as f:
-            fields = f.read().rsplit(')', 1)[1].split()
-        return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
-    except (OSError, IndexError, ValueError):
-        return None
 
 
 def role_of(pid):
@@ -247,10 +243,19 @@ def ros_mission(uavs, severity, seed, domain_id, out, node_params=(), fleet=None
     watcher.start()
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     stats = TreeStats(proc.pid)
-    text, _ = proc.communicate()
+    try:
+        text, _ = proc.communicate()
+    finally:
+        if proc.poll() is None:     # ended early (Ctrl-C): the runner stops its nodes
+            proc.send_signal(signal.SIGINT)
+            try:
+                proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                proc.kill()         # its nodes get SIGTERM from the kernel (PDEATHSIG)
+                proc.wait()
+        done.set()
+        stats.close()
     wall = time.perf_counter() - t0
-    done.set()
-    stats.close()
     if proc.returncode != 0:
         raise RuntimeError(f'ROS mission failed ({proc.returncode}):\n{text}')
     start = found[0] if found else float('nan')
@@ -264,141 +269,6 @@ def answered_ahead(world_log):
         found = re.search(r'(\d+) turns in [0-9.]+ s wall \((\d+) of them answered ahead',
                           f.read())
     return (int(found[1]), int(found[2])) if found else (0, 0)
-
-
-def pong():
-    """Answer every /bench/ping with a 300 B /bench/pong until killed (the other process)."""
-    import rclpy
-    from std_msgs.msg import String
-
-    from booby_inspection import ros_protocol as rp
-    from booby_inspection.nodes.runtime import make_executor
-    rclpy.init()
-    node = rclpy.create_node('bench_pong')
-    pub = node.create_publisher(String, '/bench/pong', rp.qos('ordered'))
-    answer = String(data='x' * 300)
-    node.create_subscription(String, '/bench/ping', lambda msg: pub.publish(answer),
-                             rp.qos('ordered'))
-    executor = make_executor()
-    executor.add_node(node)
-    while rclpy.ok():
-        executor.spin_once(timeout_sec=0.2)
-
-
-def ping(n=3000, warmup=200):
-    """Ping /bench/ping, wait for each /bench/pong; print the mean round trip (s)."""
-    import rclpy
-    from std_msgs.msg import String
-
-    from booby_inspection import ros_protocol as rp
-    from booby_inspection.nodes.runtime import make_executor
-    rclpy.init()
-    node = rclpy.create_node('bench_ping')
-    pub = node.create_publisher(String, '/bench/ping', rp.qos('ordered'))
-    got = [0]
-    node.create_subscription(String, '/bench/pong', lambda msg: got.__setitem__(
-        0, got[0] + 1), rp.qos('ordered'))
-    executor = make_executor()
-    executor.add_node(node)
-    message = String(data='x' * 1000)
-    deadline = time.monotonic() + 30
-    while (pub.get_subscription_count() < 1 or got[0] == 0) and time.monotonic() < deadline:
-        pub.publish(message)
-        executor.spin_once(timeout_sec=0.1)
-    t0 = None
-    for i in range(warmup + n):
-        if i == warmup:
-            t0 = time.perf_counter()
-        k = got[0]
-        pub.publish(message)
-        while got[0] == k:
-            executor.spin_once(timeout_sec=0.2)
-    print((time.perf_counter() - t0) / n)
-
-
-def helper_env(domain_id):
-    """Environment of the floor measurements' helper processes: their own domain, UDP loopback."""
-    from booby_inspection.commands.uav_groups import discovery_env
-    return discovery_env(dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
-                              FASTDDS_BUILTIN_TRANSPORTS=os.environ.get(
-                                  'FASTDDS_BUILTIN_TRANSPORTS', 'UDPv4')), shm=False)
-
-
-def round_trip_s(domain_id):
-    """Return the mean wall s of one bare rclpy ping-pong between two processes (blocks)."""
-    env = helper_env(domain_id)
-    other = subprocess.Popen([sys.executable, __file__, '--pong'], env=env)
-    try:
-        out = subprocess.run([sys.executable, __file__, '--ping'], env=env, check=True,
-                             capture_output=True, text=True, timeout=120).stdout
-        return float(out.split()[-1])
-    finally:
-        other.kill()
-        other.wait()
-
-
-def sink():
-    """Count every /bench/fan message until killed; print the count on SIGTERM (a reader)."""
-    import signal
-
-    import rclpy
-    from std_msgs.msg import String
-
-    from booby_inspection import ros_protocol as rp
-    from booby_inspection.nodes.runtime import make_executor
-    rclpy.init()
-    node = rclpy.create_node('bench_sink')
-    got = [0]
-    node.create_subscription(String, '/bench/fan', lambda msg: got.__setitem__(0, got[0] + 1),
-                             rp.qos('ordered'))
-    stop = []
-    signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
-    executor = make_executor()
-    executor.add_node(node)
-    while not stop:
-        executor.spin_once(timeout_sec=0.1)
-    print(got[0], flush=True)
-
-
-def delivery_cpu_s(domain_id, readers, n=1500, period=0.002):
-    """
-    Return the CPU s one reader process spends per message it receives (blocks ~10 s).
-
-    ``readers`` processes subscribe to one topic (the mission's ``ordered`` QoS and the
-    nodes' executor); this process publishes ``n`` 1 KB messages, one per ``period`` s,
-    and reads the readers' CPU time (/proc) before and after. The replicas of a
-    mission pay this for every log message they get, besides applying its entries.
-    """
-    import rclpy
-    from std_msgs.msg import String
-
-    from booby_inspection import ros_protocol as rp
-    env = helper_env(domain_id)
-    procs = [subprocess.Popen([sys.executable, __file__, '--sink'], env=env,
-                              stdout=subprocess.PIPE, text=True) for _ in range(readers)]
-    context = rclpy.Context()
-    try:
-        rclpy.init(context=context, domain_id=domain_id)   # this process's env untouched
-        node = rclpy.create_node('bench_fan', context=context)
-        pub = node.create_publisher(String, '/bench/fan', rp.qos('ordered'))
-        deadline = time.monotonic() + 60
-        while pub.get_subscription_count() < readers and time.monotonic() < deadline:
-            time.sleep(0.1)
-        time.sleep(1.0)     # the readers' start-up CPU settles
-        before = [cpu_s(p.pid) for p in procs]
-        message = String(data='x' * 1000)
-        for _ in range(n):
-            pub.publish(message)
-            time.sleep(period)
-        time.sleep(0.5)
-        after = [cpu_s(p.pid) for p in procs]
-        node.destroy_node()
-    finally:
-        context.try_shutdown()
-        for p in procs:
-            p.terminate()
-    got = sum(int((p.communicate(timeout=30)[0] or '0').split()[-1]) for p in procs)
-    return (sum(after) - sum(before)) / max(1, got)     # a sink has no timers
 
 
 def same(a, b):
@@ -433,18 +303,9 @@ def main(argv=None):
                         help="the runner's --uav-processes (default: the runner's default)")
     parser.add_argument('--no-floor', action='store_true',
                         help='one in-process run each side, no rclpy floors (quicker A/B runs)')
-    parser.add_argument('--pong', action='store_true', help=argparse.SUPPRESS)
-    parser.add_argument('--ping', action='store_true', help=argparse.SUPPRESS)
     parser.add_argument('--png', help='also draw the figures to this PNG (plot_ros_mission.py)')
-    parser.add_argument('--sink', action='store_true', help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    if args.pong:
-        return pong()
-    if args.sink:
-        return sink()
-    if args.ping:
-        return ping()
     rows = []
     cores = os.cpu_count() or 1
     fleets = tempfile.TemporaryDirectory()
