@@ -235,8 +235,9 @@ def draw_packages(ax, sizes, edges):
     for box, (n, lines, ros) in sizes.items():
         x, y = pos[box]
         ax.text(x, y, f'{box}\n{n} module{"s" if n > 1 else ""}, {lines:,} lines',
-                ha='center', va='center', fontsize=10, bbox={'boxstyle': 'round,pad=0.4', 'ec': '0.3',
-                                       'fc': '#dbe9f6' if ros else '#d9f0d3'})
+                ha='center', va='center', fontsize=10,
+                bbox={'boxstyle': 'round,pad=0.4', 'ec': '0.3',
+                      'fc': '#dbe9f6' if ros else '#d9f0d3'})
     ax.text(0.5, -0.08, 'blue: imports rclpy or ROS messages somewhere; green: ROS-free',
             ha='center', fontsize=9, transform=ax.transAxes)
     ax.set_xlim(-0.05, 1.05)

@@ -110,6 +110,7 @@ def _paced_runner(ros_domain_id, tmp_path, real_time_factor, processes):
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
+@pytest.mark.serial     # under load a replay can overlap the log: 'rejected (duplicate)'
 @pytest.mark.parametrize('kills', [1, 2])
 def test_sigkilled_uavs_are_detected_and_the_rest_finish(ros_domain_id, tmp_path, kills):
     cfg, pipe_map, defects, names = mission('small', 4, seed=2)
