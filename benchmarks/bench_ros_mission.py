@@ -31,8 +31,9 @@ their process groups.
 planning time of each (in-process ``reset``, central_control's ``make_plan``) is printed.
 
 Usage: ``python benchmarks/bench_ros_mission.py [--uavs 4 16] [--uav-processes N]
-[--domain-id 90] [--planner booby|minmax] [--json FILE] [--png FILE]`` (``--png``: wall
-times, CPU per decision by role, decisions and round trips against U;
+[--domain-id 90] [--floor-domain-id 91] [--planner booby|minmax] [--json FILE]
+[--png FILE]`` (``--png``: wall times, CPU per decision by role, decisions and round
+trips against U;
 ``benchmarks/plot_ros_mission.py`` draws the same from a ``--json`` file).
 Blocks for a few minutes.
 """
@@ -293,7 +294,10 @@ def main(argv=None):
     parser.add_argument('--planner', default='booby', choices=('booby', 'minmax'),
                         help='the planner flown on both sides (default booby)')
     parser.add_argument('--seed', type=int, default=1)
-    parser.add_argument('--domain-id', type=int, default=90)
+    parser.add_argument('--domain-id', type=int, default=90, help="the mission's ROS_DOMAIN_ID")
+    parser.add_argument('--floor-domain-id', type=int, default=None, metavar='ID',
+                        help='the ROS_DOMAIN_ID of the floor measurements, one after the '
+                             'other (default: --domain-id + 1)')
     parser.add_argument('--json', default=None, help='also write the figures to this file')
     parser.add_argument('--node-param', action='append', default=[], metavar='NODE:NAME:=VALUE',
                         help='passed to the mission runner (A/B runs: world:log_period:=0.2)')
@@ -315,8 +319,10 @@ def main(argv=None):
         # up to 3x within an hour); the ratio uses their median
         runs = [in_process(uavs, args.severity, args.seed, fleet, args.planner)
                 for _ in range(1 if args.no_floor else 3)]
-        rtt = float('nan') if args.no_floor else round_trip_s(args.domain_id + 1)
-        per_msg = float('nan') if args.no_floor else delivery_cpu_s(args.domain_id + 2, uavs)
+        floor_domain = args.domain_id + 1 if args.floor_domain_id is None else \
+            args.floor_domain_id
+        rtt = float('nan') if args.no_floor else round_trip_s(floor_domain)
+        per_msg = float('nan') if args.no_floor else delivery_cpu_s(floor_domain, uavs)
         with tempfile.TemporaryDirectory() as out:
             res, wall_ros, stats, start, (turns, ahead) = ros_mission(
                 uavs, args.severity, args.seed, args.domain_id, out, args.node_param, fleet,
