@@ -20,12 +20,12 @@ with the open one: those turns cost no round trip; docs/ros_interfaces.md).
 
 The transport floor is measured in the same run (``ros_floor.py``): a bare rclpy
 ping-pong between two processes (the mission's ``ordered`` QoS, the nodes' executor, a
-1 KB turn and a 300 B answer), so ``decisions x round trip`` is the least a mission of
-strictly sequential world -> uav -> world turns can take here, whatever the nodes do; and
-so is the CPU a bare rclpy reader process spends per message it receives (U readers of
-one writer). No process the benchmark starts outlives it: the mission runner is stopped
-(SIGTERM, then SIGKILL) if the benchmark ends early, the floors' helpers are killed with
-their process groups.
+1 KB turn and a 300 B answer), so ``round trips x round trip`` (the round trips: the
+turns not answered ahead) is the least a mission of strictly sequential world -> uav ->
+world turns can take here, whatever the nodes do; and so is the CPU a bare rclpy reader
+process spends per message it receives (U readers of one writer). No process the
+benchmark starts outlives it: the mission runner is stopped (SIGINT, then SIGKILL) if the
+benchmark ends early, the floors' helpers are killed with their process groups.
 
 ``--planner minmax`` flies minmax on both sides (central_control plans once over ROS); the
 planning time of each (in-process ``reset``, central_control's ``make_plan``) is printed.
@@ -333,13 +333,15 @@ def main(argv=None):
         peak, cpu = stats.peak_mib, stats.cpu_by_role
         phase = stats.cpu_in_last(res.wall_time)
         n_procs = len(stats.role)       # the runner and every child it started
+        trips = turns - ahead if turns else ref.decisions
         rows.append({'uavs': uavs, 'cells': ref.n_cells, 'decisions': ref.decisions,
                      'in_process_s': wall_in, 'ros_total_s': wall_ros, 'start_up_s': start,
                      'ros_mission_s': res.wall_time, 'ratio_total': wall_ros / wall_in,
                      'ratio_mission': res.wall_time / wall_in, 'peak_tree_mib': peak,
                      'processes': n_procs, 'same_result': same(res, ref),
-                     'round_trip_s': rtt, 'floor_s': rtt * ref.decisions,
-                     'ratio_floor': rtt * ref.decisions / wall_in,
+                     'round_trip_s': rtt, 'round_trips': trips, 'floor_s': rtt * trips,
+                     'ratio_floor': rtt * trips / wall_in,
+                     'mission_over_floor': res.wall_time / (rtt * trips),
                      'cpu_s_by_role': cpu, 'cpu_s': sum(cpu.values()),
                      'mission_cpu_s_by_role': phase, 'reader_cpu_s_per_message': per_msg,
                      'cpu_utilisation': sum(cpu.values()) / (wall_ros * cores),
@@ -352,8 +354,9 @@ def main(argv=None):
         print(f'U={uavs:3d}: in-process {wall_in:6.2f} s | ROS total {wall_ros:6.1f} s '
               f'({r["ratio_total"]:5.1f}x), start-up {start:5.1f} s, mission phase '
               f'{res.wall_time:6.1f} s ({r["ratio_mission"]:5.1f}x, {ref.decisions} decisions)'
-              f' | transport floor {1e6 * rtt:.0f} us per round trip = {r["floor_s"]:.1f} s '
-              f'({r["ratio_floor"]:.1f}x) | peak memory of the tree {peak:7.0f} MiB '
+              f' | transport floor {1e6 * rtt:.0f} us per round trip x {trips} = '
+              f'{r["floor_s"]:.1f} s ({r["ratio_floor"]:.1f}x in-process; the mission phase '
+              f'is {r["mission_over_floor"]:.1f}x it) | peak memory of the tree {peak:7.0f} MiB '
               f'({n_procs} processes) | same result: {r["same_result"]}, same metrics: '
               f'{r["same_metrics"]}', flush=True)
         print(f'       turns: {turns}, of them {ahead} answered ahead with a process '
