@@ -370,7 +370,7 @@ print(sorted({m.split('.')[0] for m in sys.modules} & {'scipy', 'sklearn', 'matp
 """
 
 
-def test_a_uav_process_imports_neither_scipy_nor_scikit_learn(repo_root):
+def test_a_uav_process_imports_neither_scipy_nor_scikit_learn(repo_root, ros_domain_id):
     # 16 of a mission's 20 processes are uav nodes: scipy alone cost each ~0.4 s to import
     import subprocess
     import sys
