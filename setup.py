@@ -61,6 +61,7 @@ setup(
     extras_require={
         'test': [
             'pytest>=7',
+            'pytest-xdist>=3.5',        # the tiers' tests in parallel (scripts/quickstart test)
             'hypothesis>=6.80',
             'flake8>=7',
             'flake8-builtins',
@@ -76,7 +77,7 @@ setup(
             'mcap>=1.1',                # an independent reader of the recorded bags
             'mcap-ros2-support>=0.5',
             'websockets>=12',           # a Foxglove WebSocket client for the live-view test
-            'mypy>=1.11,<2',            # the type check of test/test_types.py
+            'mypy>=1.11',            # the type check of test/unit/test_types.py
             'types-PyYAML>=6.0,<7',     # yaml's types, for that check
         ],
         # `booby-inspection replay --out mission.mp4`: an ffmpeg binary from PyPI.

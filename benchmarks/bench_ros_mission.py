@@ -18,18 +18,22 @@ process's CPU time from /proc: by role over the whole run, and over the mission 
 world's count of turns answered ahead (a uav process answering its waiting mates' turns
 with the open one: those turns cost no round trip; docs/ros_interfaces.md).
 
-The transport floor is measured in the same run: a bare rclpy ping-pong between two
-processes (the mission's ``ordered`` QoS, the nodes' executor, a 1 KB turn and a 300 B
-answer), so ``decisions x round trip`` is the least a mission of strictly sequential
-world -> uav -> world turns can take here, whatever the nodes do; and so is the CPU a bare
-rclpy reader process spends per message it receives (U readers of one writer).
+The transport floor is measured in the same run (``ros_floor.py``): a bare rclpy
+ping-pong between two processes (the mission's ``ordered`` QoS, the nodes' executor, a
+1 KB turn and a 300 B answer), so ``round trips x round trip`` (the round trips: the
+turns not answered ahead) is the least a mission of strictly sequential world -> uav ->
+world turns can take here, whatever the nodes do; and so is the CPU a bare rclpy reader
+process spends per message it receives (U readers of one writer). No process the
+benchmark starts outlives it: the mission runner is stopped (SIGINT, then SIGKILL) if the
+benchmark ends early, the floors' helpers are killed with their process groups.
 
 ``--planner minmax`` flies minmax on both sides (central_control plans once over ROS); the
 planning time of each (in-process ``reset``, central_control's ``make_plan``) is printed.
 
 Usage: ``python benchmarks/bench_ros_mission.py [--uavs 4 16] [--uav-processes N]
-[--domain-id 90] [--planner booby|minmax] [--json FILE] [--png FILE]`` (``--png``: wall
-times, CPU per decision by role, decisions and round trips against U;
+[--domain-id 90] [--floor-domain-id 91] [--planner booby|minmax] [--json FILE]
+[--png FILE]`` (``--png``: wall times, CPU per decision by role, decisions and round
+trips against U;
 ``benchmarks/plot_ros_mission.py`` draws the same from a ``--json`` file).
 Blocks for a few minutes.
 """
@@ -38,6 +42,7 @@ import argparse
 import json
 import os
 import re
+import signal
 import subprocess
 import sys
 import tempfile
@@ -45,6 +50,8 @@ import threading
 import time
 
 from booby_inspection.core.result import TIMING_METRICS
+
+from ros_floor import cpu_s, delivery_cpu_s, round_trip_s  # the script's folder
 
 
 def descendants(pid):
@@ -76,16 +83,6 @@ def vm_hwm_kib(pid):
     except OSError:
         pass
     return 0
-
-
-def cpu_s(pid):
-    """Return the user + system CPU seconds ``pid`` has used so far, or None."""
-    try:
-        with open(f'/proc/{pid}/stat') as f:
-            fields = f.read().rsplit(')', 1)[1].split()
-        return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
-    except (OSError, IndexError, ValueError):
-        return None
 
 
 def role_of(pid):
@@ -247,10 +244,19 @@ def ros_mission(uavs, severity, seed, domain_id, out, node_params=(), fleet=None
     watcher.start()
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     stats = TreeStats(proc.pid)
-    text, _ = proc.communicate()
+    try:
+        text, _ = proc.communicate()
+    finally:
+        if proc.poll() is None:     # ended early (Ctrl-C): the runner stops its nodes
+            proc.send_signal(signal.SIGINT)
+            try:
+                proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                proc.kill()         # its nodes get SIGTERM from the kernel (PDEATHSIG)
+                proc.wait()
+        done.set()
+        stats.close()
     wall = time.perf_counter() - t0
-    done.set()
-    stats.close()
     if proc.returncode != 0:
         raise RuntimeError(f'ROS mission failed ({proc.returncode}):\n{text}')
     start = found[0] if found else float('nan')
@@ -264,141 +270,6 @@ def answered_ahead(world_log):
         found = re.search(r'(\d+) turns in [0-9.]+ s wall \((\d+) of them answered ahead',
                           f.read())
     return (int(found[1]), int(found[2])) if found else (0, 0)
-
-
-def pong():
-    """Answer every /bench/ping with a 300 B /bench/pong until killed (the other process)."""
-    import rclpy
-    from std_msgs.msg import String
-
-    from booby_inspection import ros_protocol as rp
-    from booby_inspection.nodes.runtime import make_executor
-    rclpy.init()
-    node = rclpy.create_node('bench_pong')
-    pub = node.create_publisher(String, '/bench/pong', rp.qos('ordered'))
-    answer = String(data='x' * 300)
-    node.create_subscription(String, '/bench/ping', lambda msg: pub.publish(answer),
-                             rp.qos('ordered'))
-    executor = make_executor()
-    executor.add_node(node)
-    while rclpy.ok():
-        executor.spin_once(timeout_sec=0.2)
-
-
-def ping(n=3000, warmup=200):
-    """Ping /bench/ping, wait for each /bench/pong; print the mean round trip (s)."""
-    import rclpy
-    from std_msgs.msg import String
-
-    from booby_inspection import ros_protocol as rp
-    from booby_inspection.nodes.runtime import make_executor
-    rclpy.init()
-    node = rclpy.create_node('bench_ping')
-    pub = node.create_publisher(String, '/bench/ping', rp.qos('ordered'))
-    got = [0]
-    node.create_subscription(String, '/bench/pong', lambda msg: got.__setitem__(
-        0, got[0] + 1), rp.qos('ordered'))
-    executor = make_executor()
-    executor.add_node(node)
-    message = String(data='x' * 1000)
-    deadline = time.monotonic() + 30
-    while (pub.get_subscription_count() < 1 or got[0] == 0) and time.monotonic() < deadline:
-        pub.publish(message)
-        executor.spin_once(timeout_sec=0.1)
-    t0 = None
-    for i in range(warmup + n):
-        if i == warmup:
-            t0 = time.perf_counter()
-        k = got[0]
-        pub.publish(message)
-        while got[0] == k:
-            executor.spin_once(timeout_sec=0.2)
-    print((time.perf_counter() - t0) / n)
-
-
-def helper_env(domain_id):
-    """Environment of the floor measurements' helper processes: their own domain, UDP loopback."""
-    from booby_inspection.commands.uav_groups import discovery_env
-    return discovery_env(dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
-                              FASTDDS_BUILTIN_TRANSPORTS=os.environ.get(
-                                  'FASTDDS_BUILTIN_TRANSPORTS', 'UDPv4')), shm=False)
-
-
-def round_trip_s(domain_id):
-    """Return the mean wall s of one bare rclpy ping-pong between two processes (blocks)."""
-    env = helper_env(domain_id)
-    other = subprocess.Popen([sys.executable, __file__, '--pong'], env=env)
-    try:
-        out = subprocess.run([sys.executable, __file__, '--ping'], env=env, check=True,
-                             capture_output=True, text=True, timeout=120).stdout
-        return float(out.split()[-1])
-    finally:
-        other.kill()
-        other.wait()
-
-
-def sink():
-    """Count every /bench/fan message until killed; print the count on SIGTERM (a reader)."""
-    import signal
-
-    import rclpy
-    from std_msgs.msg import String
-
-    from booby_inspection import ros_protocol as rp
-    from booby_inspection.nodes.runtime import make_executor
-    rclpy.init()
-    node = rclpy.create_node('bench_sink')
-    got = [0]
-    node.create_subscription(String, '/bench/fan', lambda msg: got.__setitem__(0, got[0] + 1),
-                             rp.qos('ordered'))
-    stop = []
-    signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
-    executor = make_executor()
-    executor.add_node(node)
-    while not stop:
-        executor.spin_once(timeout_sec=0.1)
-    print(got[0], flush=True)
-
-
-def delivery_cpu_s(domain_id, readers, n=1500, period=0.002):
-    """
-    Return the CPU s one reader process spends per message it receives (blocks ~10 s).
-
-    ``readers`` processes subscribe to one topic (the mission's ``ordered`` QoS and the
-    nodes' executor); this process publishes ``n`` 1 KB messages, one per ``period`` s,
-    and reads the readers' CPU time (/proc) before and after. The replicas of a
-    mission pay this for every log message they get, besides applying its entries.
-    """
-    import rclpy
-    from std_msgs.msg import String
-
-    from booby_inspection import ros_protocol as rp
-    env = helper_env(domain_id)
-    procs = [subprocess.Popen([sys.executable, __file__, '--sink'], env=env,
-                              stdout=subprocess.PIPE, text=True) for _ in range(readers)]
-    context = rclpy.Context()
-    try:
-        rclpy.init(context=context, domain_id=domain_id)   # this process's env untouched
-        node = rclpy.create_node('bench_fan', context=context)
-        pub = node.create_publisher(String, '/bench/fan', rp.qos('ordered'))
-        deadline = time.monotonic() + 60
-        while pub.get_subscription_count() < readers and time.monotonic() < deadline:
-            time.sleep(0.1)
-        time.sleep(1.0)     # the readers' start-up CPU settles
-        before = [cpu_s(p.pid) for p in procs]
-        message = String(data='x' * 1000)
-        for _ in range(n):
-            pub.publish(message)
-            time.sleep(period)
-        time.sleep(0.5)
-        after = [cpu_s(p.pid) for p in procs]
-        node.destroy_node()
-    finally:
-        context.try_shutdown()
-        for p in procs:
-            p.terminate()
-    got = sum(int((p.communicate(timeout=30)[0] or '0').split()[-1]) for p in procs)
-    return (sum(after) - sum(before)) / max(1, got)     # a sink has no timers
 
 
 def same(a, b):
@@ -423,7 +294,10 @@ def main(argv=None):
     parser.add_argument('--planner', default='booby', choices=('booby', 'minmax'),
                         help='the planner flown on both sides (default booby)')
     parser.add_argument('--seed', type=int, default=1)
-    parser.add_argument('--domain-id', type=int, default=90)
+    parser.add_argument('--domain-id', type=int, default=90, help="the mission's ROS_DOMAIN_ID")
+    parser.add_argument('--floor-domain-id', type=int, default=None, metavar='ID',
+                        help='the ROS_DOMAIN_ID of the floor measurements, one after the '
+                             'other (default: --domain-id + 1)')
     parser.add_argument('--json', default=None, help='also write the figures to this file')
     parser.add_argument('--node-param', action='append', default=[], metavar='NODE:NAME:=VALUE',
                         help='passed to the mission runner (A/B runs: world:log_period:=0.2)')
@@ -433,18 +307,9 @@ def main(argv=None):
                         help="the runner's --uav-processes (default: the runner's default)")
     parser.add_argument('--no-floor', action='store_true',
                         help='one in-process run each side, no rclpy floors (quicker A/B runs)')
-    parser.add_argument('--pong', action='store_true', help=argparse.SUPPRESS)
-    parser.add_argument('--ping', action='store_true', help=argparse.SUPPRESS)
     parser.add_argument('--png', help='also draw the figures to this PNG (plot_ros_mission.py)')
-    parser.add_argument('--sink', action='store_true', help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    if args.pong:
-        return pong()
-    if args.sink:
-        return sink()
-    if args.ping:
-        return ping()
     rows = []
     cores = os.cpu_count() or 1
     fleets = tempfile.TemporaryDirectory()
@@ -454,8 +319,10 @@ def main(argv=None):
         # up to 3x within an hour); the ratio uses their median
         runs = [in_process(uavs, args.severity, args.seed, fleet, args.planner)
                 for _ in range(1 if args.no_floor else 3)]
-        rtt = float('nan') if args.no_floor else round_trip_s(args.domain_id + 1)
-        per_msg = float('nan') if args.no_floor else delivery_cpu_s(args.domain_id + 2, uavs)
+        floor_domain = args.domain_id + 1 if args.floor_domain_id is None else \
+            args.floor_domain_id
+        rtt = float('nan') if args.no_floor else round_trip_s(floor_domain)
+        per_msg = float('nan') if args.no_floor else delivery_cpu_s(floor_domain, uavs)
         with tempfile.TemporaryDirectory() as out:
             res, wall_ros, stats, start, (turns, ahead) = ros_mission(
                 uavs, args.severity, args.seed, args.domain_id, out, args.node_param, fleet,
@@ -466,13 +333,15 @@ def main(argv=None):
         peak, cpu = stats.peak_mib, stats.cpu_by_role
         phase = stats.cpu_in_last(res.wall_time)
         n_procs = len(stats.role)       # the runner and every child it started
+        trips = turns - ahead if turns else ref.decisions
         rows.append({'uavs': uavs, 'cells': ref.n_cells, 'decisions': ref.decisions,
                      'in_process_s': wall_in, 'ros_total_s': wall_ros, 'start_up_s': start,
                      'ros_mission_s': res.wall_time, 'ratio_total': wall_ros / wall_in,
                      'ratio_mission': res.wall_time / wall_in, 'peak_tree_mib': peak,
                      'processes': n_procs, 'same_result': same(res, ref),
-                     'round_trip_s': rtt, 'floor_s': rtt * ref.decisions,
-                     'ratio_floor': rtt * ref.decisions / wall_in,
+                     'round_trip_s': rtt, 'round_trips': trips, 'floor_s': rtt * trips,
+                     'ratio_floor': rtt * trips / wall_in,
+                     'mission_over_floor': res.wall_time / (rtt * trips),
                      'cpu_s_by_role': cpu, 'cpu_s': sum(cpu.values()),
                      'mission_cpu_s_by_role': phase, 'reader_cpu_s_per_message': per_msg,
                      'cpu_utilisation': sum(cpu.values()) / (wall_ros * cores),
@@ -485,8 +354,9 @@ def main(argv=None):
         print(f'U={uavs:3d}: in-process {wall_in:6.2f} s | ROS total {wall_ros:6.1f} s '
               f'({r["ratio_total"]:5.1f}x), start-up {start:5.1f} s, mission phase '
               f'{res.wall_time:6.1f} s ({r["ratio_mission"]:5.1f}x, {ref.decisions} decisions)'
-              f' | transport floor {1e6 * rtt:.0f} us per round trip = {r["floor_s"]:.1f} s '
-              f'({r["ratio_floor"]:.1f}x) | peak memory of the tree {peak:7.0f} MiB '
+              f' | transport floor {1e6 * rtt:.0f} us per round trip x {trips} = '
+              f'{r["floor_s"]:.1f} s ({r["ratio_floor"]:.1f}x in-process; the mission phase '
+              f'is {r["mission_over_floor"]:.1f}x it) | peak memory of the tree {peak:7.0f} MiB '
               f'({n_procs} processes) | same result: {r["same_result"]}, same metrics: '
               f'{r["same_metrics"]}', flush=True)
         print(f'       turns: {turns}, of them {ahead} answered ahead with a process '

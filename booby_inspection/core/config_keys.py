@@ -5,7 +5,7 @@ A key no node and no planner reads is almost always a typo (``uav: 4`` for
 ``uavs: 4``) that would otherwise be silently ignored, by the CLI and by rclpy
 alike; it is an error, with the closest known name suggested. The known names are
 the parameter registry's (:mod:`.param_registry`: the nodes', the planners' and the
-mission's); test/test_config_keys.py checks them against what nodes and planners
+mission's); test/ros/test_config_keys.py checks them against what nodes and planners
 declare.
 """
 

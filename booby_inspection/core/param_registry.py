@@ -8,7 +8,7 @@ read-only), their ``--help``, the config key check (:func:`known_keys`, the "did
 mean" error), what ``mission --node-param`` accepts, the ``mission`` options whose
 defaults are a node's (``--turn-timeout`` ...), the planners' parameter defaults
 (``aco.*``, ``pso.*``, ``minmax.*``), the README's Configuration table and the node
-table of docs/ros_interfaces.md (``scripts/param_tables``; test/test_param_registry.py
+table of docs/ros_interfaces.md (``scripts/param_tables``; test/ros/test_param_registry.py
 checks both files hold what it writes).
 
 **Adding a parameter is one entry** in :data:`PARAMS`: e.g. a world parameter

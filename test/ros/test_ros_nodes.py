@@ -123,6 +123,7 @@ def central_and_verdicts(ros_context):
     central.destroy_node()
 
 
+@pytest.mark.serial     # answers ahead are taken only if the process is quick enough
 @pytest.mark.parametrize('name, uavs, shared', [('tiny', 2, False), ('small', 4, False),
                                                 ('small', 4, True), ('small', 4, 'refused')])
 def test_in_process_nodes_reproduce_the_simulator(ros_context, tmp_path, name, uavs, shared):
@@ -369,7 +370,7 @@ print(sorted({m.split('.')[0] for m in sys.modules} & {'scipy', 'sklearn', 'matp
 """
 
 
-def test_a_uav_process_imports_neither_scipy_nor_scikit_learn(repo_root):
+def test_a_uav_process_imports_neither_scipy_nor_scikit_learn(repo_root, ros_domain_id):
     # 16 of a mission's 20 processes are uav nodes: scipy alone cost each ~0.4 s to import
     import subprocess
     import sys
