@@ -77,7 +77,7 @@ setup(
             'mcap>=1.1',                # an independent reader of the recorded bags
             'mcap-ros2-support>=0.5',
             'websockets>=12',           # a Foxglove WebSocket client for the live-view test
-            'mypy>=1.11',            # the type check of test/unit/test_types.py
+            'mypy>=1.11,<3',         # the type check of test/unit/test_types.py
             'types-PyYAML>=6.0,<7',     # yaml's types, for that check
         ],
         # `booby-inspection replay --out mission.mp4`: an ffmpeg binary from PyPI.
