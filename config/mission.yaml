@@ -22,6 +22,17 @@
     fitness_w_defects: 2.0             # Eq. 8 w1
     fitness_w_cost: 1.0                # Eq. 8 w2
     planner: booby                     # the ROS mission's planner: booby | minmax (`run` takes --planner)
+    # Separation and airspace (docs/core.md "Separation"); defaults: Crazyswarm2's ellipsoid check.
+    separation: true                   # deconflict the flights (false: fly as if alone, still measured)
+    separation_radius_xy: 0.125        # m, the UAV ellipsoid's horizontal radius
+    separation_radius_z: 0.375         # m, its vertical radius (downwash)
+    separation_threshold: 1.97         # conflict below this distance scaled by the radii
+    separation_time_margin: 0.5        # s a leg's airspace stays held after it is passed
+    separation_reserve: 20.0           # s of hover kept in the battery for holds and climbs
+    inspection_altitude: 1.0           # m, hover and cruise altitude under the pipes
+    airspace_floor: 0.0                # m, the floor (the pads are on it)
+    airspace_ceiling: 2.5              # m, highest altitude allowed (crossing layers)
+    pad_spacing: 0.5                   # m between simulated pads around the depot cell
     # Baseline planners (paper section 5.1, Tables 4 and 5); see docs/planners.md.
     aco:
       alpha: 1.0                       # pheromone exponent

@@ -25,3 +25,10 @@ def battery_for(pipe_map, depot, factor, rate=5.8):
     """Return a capacity (J): ``factor`` round trips to the farthest cell at ``rate`` J/m."""
     far = np.hypot(*(pipe_map.xy - pipe_map.cell_to_xy(*depot)).T).max()
     return factor * 2 * far * rate + 1e-6
+
+
+# The paper's flight model: every UAV takes off, swaps and lands at the depot cell itself and
+# flies as if alone (no separation). Tests whose numbers are worked by hand in it, or whose
+# batteries are too small to hold for the airspace (1.5 round trips), fly it; the deconflicted
+# model has its own tests (test_separation*.py).
+PAPER = {'separation': False, 'pad_spacing': 0.0}

@@ -6,14 +6,18 @@ import numpy as np
 
 
 def replay_energy(result, pipe_map, energy_model):
-    """Re-fly every tour's waypoints; return the lowest battery level (J) ever reached."""
+    """Re-fly every tour's legs; return the lowest battery level (J) ever reached."""
     depot_xy = pipe_map.cell_to_xy(*result.depot)
     lowest = energy_model.capacity
-    for tour in result.tours:
-        here = depot_xy
+    for u, tour in enumerate(result.tours):
+        pad = np.asarray(result.pads[u]) if result.pads else depot_xy
+        if tour.legs:
+            lowest = min(lowest, _replay_legs(tour, pad, pipe_map, energy_model))
+            continue
+        here = pad
         level = energy_model.capacity
         for cell in tour.waypoints:
-            goal = depot_xy if cell < 0 else pipe_map.xy[cell]
+            goal = pad if cell < 0 else pipe_map.xy[cell]
             level -= energy_model.energy(math.dist(here, goal))
             lowest = min(lowest, level)
             if cell < 0:
@@ -22,9 +26,36 @@ def replay_energy(result, pipe_map, energy_model):
                 level -= energy_model.rate * energy_model.dwell
                 lowest = min(lowest, level)
                 # After any arrival the UAV must still be able to get home.
-                back = energy_model.energy(math.dist(goal, depot_xy))
+                back = energy_model.energy(math.dist(goal, pad))
                 lowest = min(lowest, level - back)
             here = goal
+    return lowest
+
+
+def _replay_legs(tour, pad, pipe_map, em):
+    """Re-fly one tour's legs from its pad: geometry, plus the hovering and climbs recorded."""
+    here, level, lowest = pad, em.capacity, em.capacity
+    for cell, via, distance, hover, up, down in tour.legs:
+        goal = pad if cell < 0 else pipe_map.xy[cell]
+        flat = math.dist(here, pad) + math.dist(pad, goal) if via else math.dist(here, goal)
+        assert math.isclose(distance, flat + up + down, rel_tol=1e-9, abs_tol=1e-6), \
+            'a leg is not the straight flight (with its climbs) it says it is'
+        assert hover >= 0 and up >= 0 and down >= 0
+        level -= hover
+        if via:
+            level -= em.energy(math.dist(here, pad) + up)
+            lowest = min(lowest, level)
+            level = em.capacity - em.energy(math.dist(pad, goal) + down)
+        else:
+            level -= em.energy(flat + down)
+        lowest = min(lowest, level)
+        if cell < 0:
+            level = em.capacity        # landed on its pad: a relaunch takes a fresh battery
+        else:
+            level -= em.rate * em.dwell
+            # After any arrival the UAV must still be able to get home.
+            lowest = min(lowest, level, level - em.energy(math.dist(goal, pad)))
+        here = goal
     return lowest
 
 

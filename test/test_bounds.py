@@ -12,7 +12,7 @@ from booby_inspection.core.planners.opportunistic import OpportunisticPolicy
 from booby_inspection.core.planners.registry import make_planner
 from booby_inspection.core.simulator import run_mission
 from hypothesis import given, settings, strategies as st
-from maps_for_tests import line_map
+from maps_for_tests import line_map, PAPER
 import numpy as np
 import pytest
 
@@ -128,13 +128,32 @@ def test_minmax_missions_with_planned_swaps_respect_every_bound(
     pipe_map, depot = line_map(seed, height=12, width=12, lines=3)
     far = np.hypot(*(pipe_map.xy - pipe_map.cell_to_xy(*depot)).T).max()
     capacity = factor * 5.8 * (2 * far + dwell) + reserve
+    # batteries of 1.05 round trips leave nothing to hold for the airspace: the paper's model
     cfg = MissionConfig(uavs=uavs, seed=seed, battery_capacity=capacity,
-                        battery_reserve=reserve, dwell_time=dwell)
+                        battery_reserve=reserve, dwell_time=dwell, **PAPER)
     policy = make_planner('minmax')
     result = run_mission(pipe_map, depot, [0], policy, cfg)
     ratios = result.bound_ratios()
     for key in ('total_distance', 'makespan', 'mean_inspection_time', 'old_total_distance',
                 'old_makespan', 'total_distance_held_karp', 'total_distance_trips'):
+        assert ratios[key] >= 1.0 - 1e-9, key
+
+
+@settings(max_examples=12, deadline=None)
+@given(seed=st.integers(0, 10_000), uavs=st.integers(1, 8),
+       planner=st.sampled_from(['minmax', 'booby', 'ota']), factor=st.sampled_from([2.0, 3.0]))
+def test_bounds_hold_from_the_pads_of_a_deconflicted_fleet(seed, uavs, planner, factor):
+    # One pad per UAV around the depot, some nearer to a cell than the depot: the bounds
+    # take every depot distance pad_offset shorter, so they still bound the flown mission.
+    pipe_map, depot = line_map(seed, height=12, width=12, lines=3)
+    far = np.hypot(*(pipe_map.xy - pipe_map.cell_to_xy(*depot)).T).max()
+    cfg = MissionConfig(uavs=uavs, seed=seed,       # + the 20 s separation_reserve
+                        battery_capacity=factor * 5.8 * 2 * far + 5.8 * 20.0)
+    result = run_mission(pipe_map, depot, [0], make_planner(planner), cfg)
+    assert result.separation['conflicts'] == 0
+    ratios = result.bound_ratios()
+    for key in ('total_distance', 'makespan', 'mean_inspection_time',
+                'total_distance_held_karp', 'total_distance_trips'):
         assert ratios[key] >= 1.0 - 1e-9, key
 
 

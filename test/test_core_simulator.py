@@ -10,7 +10,7 @@ from booby_inspection.core.result import MissionResult
 from booby_inspection.core.simulator import run_mission, SimulationStuck
 from booby_inspection.core.world import World, WorldRuleError
 from hypothesis import given, settings, strategies as st
-from maps_for_tests import battery_for, line_map
+from maps_for_tests import battery_for, line_map, PAPER
 from mission_checks import assert_mission_invariants
 import numpy as np
 import pytest
@@ -28,7 +28,7 @@ def test_hand_worked_ota_two_uavs_on_a_line():
     # -> c3; UAV0 at 1.5 -> c4; UAV1 at 2.0 waits; UAV0 at 2.5 ends the mission.
     pipe_map = line_of_five()
     result = run_mission(pipe_map, (0, 0), [2, 3], OpportunisticPolicy(),
-                         MissionConfig(uavs=2))
+                         MissionConfig(uavs=2, **PAPER))
     a, b = result.tours
     assert a.cells == [0, 2, 4] and a.times == pytest.approx([0.5, 1.5, 2.5])
     assert b.cells == [1, 3] and b.times == pytest.approx([1.0, 2.0])
@@ -49,7 +49,7 @@ def test_battery_swap_trip_is_flown_and_counted():
     # 5.8 J/m). Plan: 0, 1, ..., 10 = 2.5 m out, then 5 m along: a swap is needed.
     grid = np.ones((1, 11), dtype=bool)
     pipe_map = PipeMap(grid, resolution=0.5)
-    cfg = MissionConfig(uavs=1, battery_capacity=5.8 * 6.0)
+    cfg = MissionConfig(uavs=1, battery_capacity=5.8 * 6.0, **PAPER)
     result = run_mission(pipe_map, (0, 5), [], PlanPolicy([list(range(11))]), cfg)
     tour = result.tours[0]
     assert tour.swaps >= 1 and -1 in tour.waypoints
@@ -59,7 +59,7 @@ def test_battery_swap_trip_is_flown_and_counted():
 
 def test_out_of_range_cell_is_a_clear_error():
     pipe_map = line_of_five()
-    cfg = MissionConfig(uavs=1, battery_capacity=5.8 * 2.0)
+    cfg = MissionConfig(uavs=1, battery_capacity=5.8 * 2.0, **PAPER)
     with pytest.raises(ConfigError, match='out of battery range'):
         run_mission(pipe_map, (0, 0), [], OpportunisticPolicy(), cfg)
 
@@ -106,7 +106,7 @@ def test_ota_invariants_on_random_maps(seed, uavs, battery):
     rng = np.random.default_rng(seed)
     defects = rng.choice(pipe_map.n_cells, size=min(6, pipe_map.n_cells), replace=False)
     cfg = MissionConfig(uavs=uavs, battery_capacity=battery_for(pipe_map, depot, battery),
-                        seed=seed)
+                        seed=seed, **PAPER)
     result = run_mission(pipe_map, depot, defects, OpportunisticPolicy(), cfg)
     assert_mission_invariants(result, pipe_map, defects, EnergyModel.from_config(cfg))
 

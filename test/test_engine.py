@@ -14,7 +14,7 @@ from booby_inspection.core.policy import FINISH, LOST, WAIT
 from booby_inspection.core.simulator import planner_rng, run_mission
 from booby_inspection.core.world import WorldRuleError
 from hypothesis import given, settings, strategies as st
-from maps_for_tests import battery_for, line_map
+from maps_for_tests import battery_for, line_map, PAPER
 from mission_checks import assert_mission_invariants
 import numpy as np
 import pytest
@@ -27,7 +27,8 @@ def line_of_five():
 
 
 def engine_on_line(uavs=2, **kwargs):
-    return MissionEngine(line_of_five(), (0, 0), [2, 3], MissionConfig(uavs=uavs), **kwargs)
+    return MissionEngine(line_of_five(), (0, 0), [2, 3], MissionConfig(uavs=uavs, **PAPER),
+                         **kwargs)
 
 
 def test_every_uav_decides_at_t0_in_index_order_then_the_earliest_arrival():
@@ -128,7 +129,7 @@ def test_waiting_uavs_are_asked_again_in_index_order():
 
 
 def test_mission_over_lists_the_flights_home_and_stays_over():
-    engine = MissionEngine(line_of_five(), (0, 0), [], MissionConfig(uavs=1))
+    engine = MissionEngine(line_of_five(), (0, 0), [], MissionConfig(uavs=1, **PAPER))
     for cell in range(5):
         engine.step()
         engine.decide(0, cell)
@@ -294,7 +295,8 @@ def test_reports_at_the_nominal_times_give_the_simulated_mission(planner):
        wait_p=st.floats(0.0, 0.5))
 def test_any_valid_choices_keep_the_world_rules(seed, uavs, battery, wait_p):
     pipe_map, depot = line_map(seed)
-    cfg = MissionConfig(uavs=uavs, battery_capacity=battery_for(pipe_map, depot, battery))
+    cfg = MissionConfig(uavs=uavs, battery_capacity=battery_for(pipe_map, depot, battery),
+                        **PAPER)
     rng = np.random.default_rng(seed)
     defects = rng.choice(pipe_map.n_cells, size=min(5, pipe_map.n_cells), replace=False)
     engine = MissionEngine(pipe_map, depot, defects, cfg)
@@ -315,7 +317,8 @@ def test_any_valid_choices_keep_the_world_rules(seed, uavs, battery, wait_p):
 
 def test_the_simulator_is_the_engine_with_a_policy():
     pipe_map = line_of_five()
-    result = run_mission(pipe_map, (0, 0), [2, 3], OpportunisticPolicy(), MissionConfig(uavs=2))
+    result = run_mission(pipe_map, (0, 0), [2, 3], OpportunisticPolicy(),
+                         MissionConfig(uavs=2, **PAPER))
     engine = engine_on_line()
     policy = OpportunisticPolicy()
     policy.reset(engine.context(planner_rng(1)))

@@ -7,7 +7,7 @@ from booby_inspection.core.planners.registry import make_planner
 from booby_inspection.core.policy import LOST as LOST_DECISION
 from booby_inspection.core.simulator import run_mission
 from hypothesis import given, settings, strategies as st
-from maps_for_tests import battery_for, line_map
+from maps_for_tests import battery_for, line_map, PAPER
 from mission_checks import assert_mission_invariants
 import numpy as np
 import pytest
@@ -33,7 +33,7 @@ def test_survivors_inspect_everything_exactly_once(seed, uavs, planner, delay, d
     horizon = pipe_map.n_cells * pipe_map.resolution / uavs * 1.5
     failures = _schedule(rng, uavs, losses, horizon)
     cfg = MissionConfig(uavs=uavs, seed=seed, zones_k=3, loss_detection_delay=delay,
-                        battery_capacity=battery_for(pipe_map, depot, 1.5))
+                        battery_capacity=battery_for(pipe_map, depot, 1.5), **PAPER)
     result = run_mission(pipe_map, depot, defects, make_planner(planner, FAST), cfg,
                          failures=failures)
     assert_mission_invariants(result, pipe_map, defects, EnergyModel.from_config(cfg))

@@ -153,9 +153,14 @@ def inspection_time_bound(back: np.ndarray, cell_size: float, n_uavs: int, speed
 
 
 def network_bounds(xy: np.ndarray, depot_xy, cell_size: float, n_uavs: int,
-                   energy_model) -> Dict[str, float]:
+                   energy_model, pad_offset: float = 0.0) -> Dict[str, float]:
     """
     All lower bounds of a mission (cached per network, depot, fleet and energy model).
+
+    :param pad_offset: m from the depot to the farthest pad (each UAV starts, swaps and
+        lands at its own pad): every depot-to-cell distance is taken ``pad_offset``
+        shorter and the Held-Karp bound ``min(U, N) * pad_offset`` lower, so the bounds
+        hold from any pad (docs/bounds.md "Pads").
 
     :returns: dict with ``total_distance_held_karp``, ``total_distance_trips`` (m),
         ``total_distance`` (m, their max), ``makespan`` (s) and
@@ -165,14 +170,15 @@ def network_bounds(xy: np.ndarray, depot_xy, cell_size: float, n_uavs: int,
     xy = np.asarray(xy, dtype=float).reshape(-1, 2)
     depot_xy = np.asarray(depot_xy, dtype=float).reshape(2)
     em = energy_model
+    rho = max(0.0, float(pad_offset))
     key = (hashlib.sha1(xy.tobytes()).hexdigest(), tuple(depot_xy), float(cell_size),
-           int(n_uavs), em.speed, em.rate, em.capacity, em.reserve, em.dwell)
+           int(n_uavs), em.speed, em.rate, em.capacity, em.reserve, em.dwell, rho)
     if key in _CACHE:
         _CACHE.move_to_end(key)
         return dict(_CACHE[key])
-    back = np.hypot(xy[:, 0] - depot_xy[0], xy[:, 1] - depot_xy[1])
+    back = np.maximum(0.0, np.hypot(xy[:, 0] - depot_xy[0], xy[:, 1] - depot_xy[1]) - rho)
     n, u = xy.shape[0], max(1, int(n_uavs))
-    hk = held_karp_bound(xy, depot_xy, u)
+    hk = max(0.0, held_karp_bound(xy, depot_xy, u) - min(u, n) * rho)
     trips = battery_trip_bound(back, cell_size, u, (em.capacity - em.reserve) * em.speed
                                / em.rate, em.dwell * em.speed)
     total = max(hk, trips, max(0, n - u) * cell_size)

@@ -151,6 +151,17 @@ class MissionConfig:
     leave_threshold: float = 0.3         # uninspected fraction below which a primary may leave
     fitness_w_defects: float = 2.0       # Eq. 8 weight of D_num
     fitness_w_cost: float = 1.0          # Eq. 8 weight of Cost (m)
+    # Separation and airspace (core/separation.py, docs/core.md "Separation"): one block.
+    separation: bool = True              # deconflict the flights (False: measure only)
+    separation_radius_xy: float = 0.125  # m, ellipsoid's horizontal radius (Crazyswarm2)
+    separation_radius_z: float = 0.375   # m, ellipsoid's vertical radius (Crazyswarm2)
+    separation_threshold: float = 1.97   # conflict below this scaled distance (Crazyswarm2)
+    separation_time_margin: float = 0.5  # s a leg's volume is held past its nominal arrival
+    separation_reserve: float = 20.0     # s of hover the battery rule keeps for holds, climbs
+    inspection_altitude: float = 1.0     # m, hover and cruise altitude, under the pipes
+    airspace_floor: float = 0.0          # m, the floor (the pads are on it)
+    airspace_ceiling: float = 2.5        # m, highest altitude allowed (crossing layers)
+    pad_spacing: float = 0.5             # m between simulated pads; 0: all at the depot
 
     def validate(self):
         """Raise ConfigError on impossible values; return self."""
@@ -172,6 +183,18 @@ class MissionConfig:
             (0 <= self.temp_request_threshold <= 1, 'temp_request_threshold must be in [0, 1]'),
             (0 <= self.leave_threshold <= 1, 'leave_threshold must be in [0, 1]'),
             (len(tuple(self.depot)) == 2, 'depot must be [row, col]'),
+            (0 < self.separation_radius_xy <= 10 and 0 < self.separation_radius_z <= 10,
+             'separation_radius_xy and separation_radius_z must be in (0, 10] m'),
+            (0 < self.separation_threshold <= 10, 'separation_threshold must be in (0, 10]'),
+            (0 <= self.separation_time_margin <= 60,
+             'separation_time_margin must be in [0, 60] s'),
+            (0 <= self.separation_reserve <= 600, 'separation_reserve must be in [0, 600] s'),
+            (self.airspace_floor < self.inspection_altitude <= self.airspace_ceiling,
+             'the airspace needs airspace_floor < inspection_altitude <= airspace_ceiling (m)'),
+            (self.pad_spacing >= self.separation_threshold * self.separation_radius_xy or (
+                self.pad_spacing == 0 and not self.separation),
+             'pad_spacing must be at least separation_threshold x separation_radius_xy (m), '
+             "or 0 (every UAV at the depot, the paper's model) with separation false"),
         ]
         for ok, message in checks:
             if not ok:

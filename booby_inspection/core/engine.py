@@ -31,21 +31,30 @@ Flights come from a :class:`~.flights.FlightModel`: simulated (arrival known whe
 the leg starts) or reported from outside with :meth:`MissionEngine.report_arrival`
 and checked. The battery rule of :mod:`.energy` plans every leg in both.
 
+Each UAV takes off, swaps batteries and lands at its own pad (:mod:`.pads`); the
+airspace (:mod:`.airspace`) holds every leg's swept volume, so a committed leg may
+leave later than its decision (``t_depart``, hovering in place meanwhile, that energy
+charged) or cross at a higher layer: no two airborne UAVs come inside each other's
+ellipsoid (:mod:`.separation`; ``separation: false`` turns it off).
+
 ``step`` with simulated flights and no horizon takes about 10 us per event.
 """
 
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import heapq
 import math
 from typing import Callable, Iterable, List, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
+from .airspace import Airspace
 from .energy import EnergyModel
 from .flights import FlightModel, Leg, SimulatedFlights
+from .pads import check_pads, mission_pads
 from .policy import FINISH, FleetView, LOST, MissionContext, WAIT
 from .record import MissionRecord
+from .separation import SeparationModel
 from .world import World, WorldRuleError
 
 
@@ -130,6 +139,8 @@ class MissionEngine:
         (default ``config.loss_detection_delay``).
     :param loss_source: optional callable(now) -> UAV indices found lost at ``now``
         (s, the time of the last event), polled before every event (must be cheap).
+    :param pads: (U, 2) pad positions (m), e.g. a fleet file's ``initial_position``
+        (:func:`~.pads.fleet_pads`); default :func:`~.pads.layout_pads` around the depot.
 
     """
 
@@ -138,7 +149,8 @@ class MissionEngine:
                  flights: Optional[FlightModel] = None,
                  failures: Optional[Mapping[int, float]] = None,
                  loss_detection_delay: Optional[float] = None,
-                 loss_source: Optional[Callable[[float], Iterable[int]]] = None):
+                 loss_source: Optional[Callable[[float], Iterable[int]]] = None,
+                 pads: Optional[Sequence[Sequence[float]]] = None):
         self.map = pipe_map
         self.config = config
         self.depot = (int(depot[0]), int(depot[1]))
@@ -157,7 +169,17 @@ class MissionEngine:
         self.energy_model = em = EnergyModel.from_config(config)
         self.fleet = FleetView(pipe_map, self.depot, n)
         self.flights = flights or SimulatedFlights()
-        self.record = MissionRecord(pipe_map, self.depot, em, self.names)
+        self.separation = sep = SeparationModel.from_config(config)
+        self.pad_xy = (np.asarray(pads, dtype=float).reshape(n, 2) if pads is not None else
+                       mission_pads(pipe_map, self.depot_xy, n, config))
+        if sep.enabled:
+            check_pads(self.pad_xy, sep.clearance_xy, pipe_map.xy, self.names)
+        self.airspace = Airspace(sep, n)
+        # the battery rule keeps what the airspace may cost on the way to a pad (holds,
+        # climbs): separation_reserve s of flight
+        self._rule = em if not sep.enabled else replace(
+            em, reserve=em.reserve + em.rate * sep.reserve_s)
+        self.record = MissionRecord(pipe_map, self.depot, em, self.names, self.pad_xy, sep)
         self.loss_detection_delay = float(
             config.loss_detection_delay if loss_detection_delay is None
             else loss_detection_delay)
@@ -352,27 +374,58 @@ class MissionEngine:
             return None if self.done[uav] else self._finish(uav, now)
         return self._fly(uav, choice, now, plan)
 
+    def _here(self, uav):
+        """Return (x, y) m of ``uav``: its cell, or its pad."""
+        c = self.fleet.cell[uav]
+        return self.pad_xy[uav] if c < 0 else self.map.xy[c]
+
     def _plan(self, uav, cell, swap=False):
-        """Return (via depot, distance m, J left) of a flight to ``cell``; changes nothing."""
+        """
+        Return the flight to ``cell`` (changes nothing).
+
+        ``(via pad, distance m, J left, path, t_depart s, J hovered, s paused on the pad,
+        the pad's path index)``: the battery rule with the airspace's hold (hovering in
+        place, charged; on the pad, free) and climbs (flown, charged).
+        """
         if cell >= self._n_cells:
             raise WorldRuleError(f'UAV {uav} chose cell {cell}, which is off the map')
         if not self.world.is_free(cell):
             self.world.reserve(cell, uav)     # raises, saying why
-        em = self.energy_model
-        goal = self.map.xy[cell]
-        # a landed UAV re-tasked (after a loss) leaves from the depot with a fresh battery
+        em, rule = self.energy_model, self._rule
+        goal, here, pad = self.map.xy[cell], self._here(uav), self.pad_xy[uav]
+        landed = self.done[uav] or self.fleet.cell[uav] < 0   # on its pad: no hover drain
+        start = max(self.clock, self.home_at[uav]) if self.done[uav] else self.clock
+        # a landed UAV re-tasked (after a loss) leaves from its pad with a fresh battery
+        left = em.capacity if self.done[uav] else self.energy[uav]
         swap = bool(swap) and not self.done[uav] and self.fleet.cell[uav] >= 0
-        via_depot, dist = em.plan_move(self.fleet.xy(uav), goal, self.depot_xy,
-                                       em.capacity if self.done[uav] else self.energy[uav],
-                                       swap)
+        via_depot, dist = rule.plan_move(here, goal, pad, left, swap)
+        pause, pause_at = 0.0, -1
+        if not via_depot:
+            path, leave = self.airspace.plan(uav, [here, goal], start, em.speed)
+            hover = 0.0 if landed else em.rate * (leave - start)
+            climb = float(np.abs(np.diff(path[:, 2])).sum())
+            energy = left - hover - em.energy(dist + climb)
+            back = em.energy(float(np.hypot(*(goal - pad)))) + rule.reserve + em.rate * em.dwell
+            if (hover or climb) and energy + 1e-9 < back:
+                # the hold or the climb would break the battery rule: swap at the pad first
+                via_depot = True
+                dist = float(np.hypot(*(here - pad)) + np.hypot(*(goal - pad)))
         if via_depot:
-            energy = em.capacity - em.energy(float(np.hypot(*(goal - self.depot_xy))))
-        else:
-            energy = (em.capacity if self.done[uav] else self.energy[uav]) - em.energy(dist)
+            path, leave, pause, pause_at = self.airspace.plan_via(uav, here, pad, goal, start,
+                                                                  em.speed)
+            hover = 0.0 if landed else em.rate * (leave - start)
+            up = float(np.abs(np.diff(path[:pause_at + 1, 2])).sum())
+            climb = float(np.abs(np.diff(path[:, 2])).sum())
+            out = float(np.hypot(*(here - pad)))
+            if left - hover - em.energy(out + up) < -1e-6:
+                raise WorldRuleError(f'UAV {uav} battery would run empty holding for the '
+                                     f'airspace ({hover:.1f} J hovered): raise '
+                                     'separation_reserve')
+            energy = em.capacity - em.energy(float(np.hypot(*(goal - pad))) + climb - up)
         energy -= em.rate * em.dwell
         if energy < -1e-6:
             raise WorldRuleError(f'UAV {uav} battery below zero ({energy:.3f} J)')
-        return via_depot, dist, energy
+        return via_depot, dist + climb, energy, path, leave, hover, pause, pause_at
 
     def record_status(self, uav: int, status: Optional[Sequence]) -> None:
         """Record ``uav``'s (role, zone) now (after a LossDetected step); None: no roles."""
@@ -419,14 +472,17 @@ class MissionEngine:
     # -- events --------------------------------------------------------------
     def _fly(self, uav, cell, now, plan):
         em = self.energy_model
-        via_depot, dist, energy = plan      # planned by _plan() with the battery rule
+        via_depot, dist, energy, path, leave, hover, pause, pause_at = plan    # _plan()
         relaunch = self.done[uav]
         if relaunch:
             self.done[uav] = False
-            now = max(now, self.home_at[uav])
         self.energy[uav] = energy
-        leg = Leg(uav, cell, dist, em.energy(dist) + em.rate * em.dwell, now,
-                  now + em.flight_time(dist) + em.dwell, energy, via_depot, relaunch)
+        t_arrive = leave + em.flight_time(dist) + pause + em.dwell
+        leg = Leg(uav, cell, dist, em.energy(dist) + em.rate * em.dwell + hover, leave,
+                  t_arrive, energy, via_depot, relaunch, path=_points(path), hover=hover,
+                  pause=pause, pause_at=pause_at)
+        self.airspace.commit(uav, path, self.clock, leave, em.speed, pause=pause,
+                             pause_at=pause_at)
         self.record.flew(uav, leg)
         self.target[uav] = cell
         self.fleet.cell[uav] = cell     # in flight: known by where it is going
@@ -439,12 +495,23 @@ class MissionEngine:
         return leg
 
     def _finish(self, uav, now):
-        dist = float(np.hypot(*(self.fleet.xy(uav) - self.depot_xy)))
-        self.home_at[uav] = now + self.energy_model.flight_time(dist)
+        em = self.energy_model
+        here, pad = self._here(uav), self.pad_xy[uav]
+        path, leave = self.airspace.plan(uav, [here, pad], now, em.speed, home=True)
+        dist = float(np.hypot(*(here - pad))) + float(np.abs(np.diff(path[:, 2])).sum())
+        hover = 0.0 if self.fleet.cell[uav] < 0 else em.rate * (leave - now)
+        self.home_at[uav] = leave + em.flight_time(dist)
+        self.airspace.commit(uav, path, now, leave, em.speed, home=True)
         self.fleet.cell[uav] = -1
         self.done[uav] = True
         self.waiting.discard(uav)
-        leg = Leg(uav, -1, dist, 0.0, now, self.home_at[uav], self.energy[uav], home=True)
+        self.energy[uav] -= hover + em.energy(dist)     # what is left on landing
+        if self.energy[uav] < -1e-6:
+            raise WorldRuleError(f'UAV {uav} battery would run empty on its way home holding '
+                                 f'for the airspace ({hover:.1f} J hovered): raise '
+                                 'separation_reserve')
+        leg = Leg(uav, -1, dist, 0.0, leave, self.home_at[uav], self.energy[uav], home=True,
+                  path=_points(path), hover=hover)
         self.record.flew(uav, leg)
         self.legs[uav] = leg
         return leg
@@ -455,6 +522,7 @@ class MissionEngine:
         self.done[uav] = True
         self.waiting.discard(uav)
         self._in_flight.discard(uav)
+        self.airspace.clear(uav)        # it no longer flies
         leg = self.legs[uav]
         unflown = 0.0
         if self.target[uav] >= 0 and leg.t_arrive > leg.t_depart:
@@ -491,3 +559,8 @@ class MissionEngine:
             raise SimulationStuck(f'{left} cells left, UAVs {sorted(self.waiting)} wait and '
                                   'none flies')
         raise SimulationStuck(f'every UAV finished with {left} cells uninspected')
+
+
+def _points(path):
+    """Return a 3-D path as a tuple of (x, y, z) float triples (m)."""
+    return tuple((float(x), float(y), float(z)) for x, y, z in path)

@@ -41,6 +41,12 @@ class Leg:
     :ivar via_depot: the leg goes through the depot for a battery swap.
     :ivar relaunch: a landed UAV takes off again for it (re-tasked after a loss).
     :ivar home: the final flight back to the depot (not counted in the tour).
+    :ivar path: the 3-D polyline flown (x, y, z) m, from the start through the swap pad
+        to the target (the UAV's pad for the flight home), at constant speed from
+        ``t_depart``; empty in logs older than it.
+    :ivar hover: J spent hovering in place before ``t_depart`` (holding for the airspace).
+    :ivar pause: s landed on the pad (at ``path[pause_at]``) before the second half of a
+        swap leg leaves (holding for the airspace on the ground); ``t_arrive`` counts it.
 
     """
 
@@ -54,6 +60,10 @@ class Leg:
     via_depot: bool = False
     relaunch: bool = False
     home: bool = False
+    path: tuple = ()
+    hover: float = 0.0
+    pause: float = 0.0
+    pause_at: int = -1
 
 
 class FlightModel(ABC):

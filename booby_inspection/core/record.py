@@ -16,6 +16,8 @@ from .bounds import network_bounds
 from .energy import EnergyModel
 from .flights import Leg
 from .result import MissionResult, UavTour
+from .separation import SeparationModel
+from .separation_check import separation_summary, Track
 
 
 class MissionRecord:
@@ -26,11 +28,15 @@ class MissionRecord:
     :param depot: grid (row, col) of the depot.
     :param energy_model: the EnergyModel (for the energy of relaunches and losses).
     :param uav_names: the fleet's names, in index order.
+    :param pads: (U, 2) pads (m), for the bounds (None: at the depot).
+    :param separation: the SeparationModel the flights are measured with (None: the
+        default); legs with a ``path`` are tracked for it.
 
     """
 
     def __init__(self, pipe_map, depot: Sequence[int], energy_model: EnergyModel,
-                 uav_names: Sequence[str]):
+                 uav_names: Sequence[str], pads=None,
+                 separation: Optional[SeparationModel] = None):
         self.map = pipe_map
         self.depot = (int(depot[0]), int(depot[1]))
         self.depot_xy = pipe_map.cell_to_xy(*self.depot)
@@ -40,6 +46,11 @@ class MissionRecord:
         self.makespan = 0.0           # s, the last inspection
         self.decisions = 0            # decisions taken (a lost UAV's unanswered turn too)
         self._status: List[Optional[Tuple[str, int]]] = [None] * len(self.tours)
+        self.separation = separation or SeparationModel()
+        self.pads = [] if pads is None else np.asarray(pads, dtype=float).reshape(-1, 2).tolist()
+        self.pad_offset = float(np.max(np.hypot(*(np.asarray(self.pads).reshape(-1, 2)
+                                                  - self.depot_xy).T), initial=0.0))
+        self.tracks = [Track() for _ in self.tours]
 
     def arrived(self, uav: int, cell: int, time: float, defect: bool) -> None:
         """Record that ``uav`` inspected ``cell`` at ``time`` (s) and whether it held a defect."""
@@ -53,6 +64,14 @@ class MissionRecord:
     def flew(self, uav: int, leg: Leg) -> None:
         """Record a committed leg: its distance and energy, swap trips, a relaunch, the return."""
         tour = self.tours[uav]
+        z = [p[2] for p in leg.path]
+        up = float(np.abs(np.diff(z[:leg.pause_at + 1])).sum()) if leg.via_depot and z else 0.0
+        climb = float(np.abs(np.diff(z)).sum()) if z else 0.0
+        tour.legs.append([int(leg.cell), bool(leg.via_depot), float(leg.distance),
+                          float(leg.hover), up, climb - up])
+        if leg.path:
+            self.tracks[uav].leg(leg.t_depart, leg.path, self.energy_model.speed,
+                                 leg.t_arrive, leg.home, leg.pause, leg.pause_at)
         if leg.home:
             tour.return_distance = float(leg.distance)
             return
@@ -76,6 +95,7 @@ class MissionRecord:
         if tour.lost_at is not None:
             return
         tour.lost_at = float(time)
+        self.tracks[uav].stop(float(time))
         if unflown:
             tour.distance -= unflown
             tour.energy -= self.energy_model.energy(unflown)
@@ -121,4 +141,7 @@ class MissionRecord:
             decisions=self.decisions, wall_time=float(wall_time),
             makespan=float(self.makespan), config=config.as_dict(),
             network_bounds=network_bounds(self.map.xy, self.depot_xy, self.map.resolution,
-                                          len(self.tours), self.energy_model))
+                                          len(self.tours), self.energy_model,
+                                          pad_offset=self.pad_offset),
+            separation=separation_summary(self.tracks, self.separation,
+                                          [t.name for t in self.tours]), pads=self.pads)

@@ -126,7 +126,12 @@ class MissionReplica:
             self.team = BoobyTeam(self.ctx, zoning, BoobyParams.from_config(config),
                                   assignment, self.deciders)
         names = list(uav_names) if uav_names else [f'cf{i + 1}' for i in range(self.n)]
-        self.record = MissionRecord(pipe_map, depot, energy, names) if record else None
+        self.record = None
+        if record:
+            from .pads import mission_pads
+            from .separation import SeparationModel
+            self.record = MissionRecord(pipe_map, depot, energy, names, mission_pads(
+                pipe_map, self.ctx.depot_xy, self.n, config), SeparationModel.from_config(config))
         self.decide_s = 0.0             # s, the UAVs' own decision time (decision entries)
         self.last_turn = (-1, -1)       # (seq, uav) of the last turn entry
         self.turn_time = 0.0            # s, its time

@@ -13,6 +13,11 @@ seconds (s), metres (m), joules (J). Metrics (paper section 5.2):
   (thread CPU clock; NaN where not measured) and ``wall_time`` the whole run;
 - ``avg_energy``: total consumed energy over the tours / U.
 
+Beside them, the separation flown (``separation``, :mod:`.separation_check`): the
+closest approach of two airborne UAVs (``closest_approach``, m, and
+``closest_fraction``, as a fraction of the ellipsoid's threshold: below 1 is a
+conflict) and the number of ``conflicts`` (0 when deconflicted), per pair when not 0.
+
 Lower bounds, so a reader sees how far a plan is from the physical limit
 (proofs in docs/bounds.md; ``network_bounds`` holds those computed from the
 network by :func:`~.bounds.network_bounds`):
@@ -60,6 +65,10 @@ class UavTour:
     return_distance: float = 0.0                     # m, final flight back to the depot
     roles: list = field(default_factory=list)        # [time s, role, zone] on each change
     lost_at: Optional[float] = None                  # s, when the UAV was lost (None: never)
+    # every committed leg, the flight home included: [cell (-1: home), via pad, distance m,
+    # J hovered before leaving, m climbed and descended to the pad, m after it (all of a
+    # leg without a swap)]: the airspace's share
+    legs: list = field(default_factory=list)
 
 
 @dataclass
@@ -86,6 +95,10 @@ class MissionResult:
     schema: int = SCHEMA_VERSION
     network_bounds: dict = field(default_factory=dict)   # bounds.network_bounds(): m, s
     planner_cpu_time: float = float('nan')   # s, planner's own CPU time (thread clock)
+    # the flown separation (core/separation_check.py): closest_m, closest_fraction,
+    # conflicts, pairs in conflict; empty in results older than it
+    separation: dict = field(default_factory=dict)
+    pads: list = field(default_factory=list)     # [x, y] m of each UAV's pad
 
     # -- metrics -------------------------------------------------------------
     @property
@@ -115,6 +128,9 @@ class MissionResult:
             'return_distance': float(sum(t.return_distance for t in self.tours)),
             'mean_decision_us': 1e6 * self.decision_time / max(1, self.decisions),
             'mean_inspection_time': float(np.mean(inspected)) if inspected else float('nan'),
+            'closest_approach': _nan_if_none(self.separation.get('closest_m')),
+            'closest_fraction': _nan_if_none(self.separation.get('closest_fraction')),
+            'conflicts': int(self.separation.get('conflicts', 0)),
         }
 
     def bounds(self) -> Dict[str, float]:

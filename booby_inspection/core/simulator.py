@@ -47,18 +47,19 @@ class Simulator:
         ``now`` (s), polled before every event (runtime-detected losses; must be
         cheap). A UAV it names is lost at ``now`` exactly as a failure-schedule entry
         ``{uav: now}``; so is a UAV whose ``policy.decide`` returns ``LOST``.
+    :param pads: (U, 2) pads (m); default: laid out around the depot (:mod:`.pads`).
 
     """
 
     def __init__(self, pipe_map, depot, defect_cells, policy, config, n_uavs=None,
                  uav_names=None, severity='', failures=None, loss_detection_delay=None,
-                 loss_source=None):
+                 loss_source=None, pads=None):
         self.policy = policy
         self.severity = severity
         self.engine = MissionEngine(pipe_map, depot, defect_cells, config, n_uavs=n_uavs,
                                     uav_names=uav_names, failures=failures,
                                     loss_detection_delay=loss_detection_delay,
-                                    loss_source=loss_source)
+                                    loss_source=loss_source, pads=pads)
 
     def run(self, progress=None) -> MissionResult:
         """

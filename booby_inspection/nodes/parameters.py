@@ -32,6 +32,18 @@ PARAM_TEXT = {
     'leave_threshold': 'uninspected fraction below which a primary may leave',
     'fitness_w_defects': 'Eq. 8 weight of defects found',
     'fitness_w_cost': 'Eq. 8 weight of distance cost (per m)',
+    # separation and airspace (docs/core.md "Separation")
+    'separation': 'deconflict the flights (false: fly as if alone; separation still measured)',
+    'separation_radius_xy': "UAV ellipsoid's horizontal radius (m)",
+    'separation_radius_z': "UAV ellipsoid's vertical radius (m)",
+    'separation_threshold': 'conflict below this distance scaled by the radii',
+    'separation_time_margin': "s a leg's volume stays reserved after its nominal arrival",
+    'separation_reserve': 's of hover kept in the battery for holds and climbs on the way home',
+    'inspection_altitude': 'hover and cruise altitude under the pipes (m)',
+    'airspace_floor': 'lowest altitude of the airspace, the pads (m)',
+    'airspace_ceiling': 'highest altitude a UAV may reach (m)',
+    'pad_spacing': 'distance between the pads of a simulated fleet (m); 0: all at the depot '
+                   "(the paper's model, only with separation false)",
 }
 
 
