@@ -33,4 +33,27 @@ def metrics_table(result):
                  '(not in the tour metrics)')
     lines.append(f'{"decisions":<30}{result.decisions:>14d}  '
                  f'({m["mean_decision_us"]:.1f} us each)')
+    lines += separation_lines(result)
     return '\n'.join(lines)
+
+
+def separation_lines(result):
+    """Return the lines on the separation flown: closest approach, conflicts, pairs."""
+    sep = result.separation
+    if not sep:
+        return []
+    state = 'on' if sep.get('enabled', True) else 'OFF (flown as if alone)'
+    closest = sep.get('closest_m')
+    if closest is None or closest != closest:
+        lines = [f'{"closest approach":<30}{"-":>14}  m     (never two UAVs in the air)']
+    else:
+        lines = [f'{"closest approach":<30}{closest:>14.3f}  m     '
+                 f'({sep["closest_fraction"]:.2f} of the ellipsoid; separation {state})']
+    lines.append(f'{"separation conflicts":<30}{int(sep.get("conflicts", 0)):>14d}')
+    for pair in sep.get('pairs', [])[:10]:
+        lines.append(f'  {pair["a"]} - {pair["b"]}: {pair["conflicts"]} conflict(s), closest '
+                     f'{pair["closest_m"]:.3f} m ({pair["closest_fraction"]:.2f}) at '
+                     f'{pair["time"]:.1f} s')
+    if len(sep.get('pairs', [])) > 10:
+        lines.append(f'  ... {len(sep["pairs"]) - 10} more pairs (result.json: separation)')
+    return lines

@@ -21,10 +21,15 @@ def line_map(seed, height=24, width=24, lines=5):
     return PipeMap(grid, resolution=0.5, name=f'lines{seed}'), (main, width // 2)
 
 
-def battery_for(pipe_map, depot, factor, rate=5.8):
-    """Return a capacity (J): ``factor`` round trips to the farthest cell at ``rate`` J/m."""
+def battery_for(pipe_map, depot, factor, rate=5.8, reserve_s=20.0):
+    """
+    Return a capacity (J): ``factor`` round trips to the farthest cell at ``rate`` J/m.
+
+    Plus ``reserve_s`` s of flight: what the battery rule keeps for the airspace
+    (``separation_reserve``, 20 s by default; 0 for the paper's model, :data:`PAPER`).
+    """
     far = np.hypot(*(pipe_map.xy - pipe_map.cell_to_xy(*depot)).T).max()
-    return factor * 2 * far * rate + 1e-6
+    return factor * 2 * far * rate + reserve_s * rate + 1e-6
 
 
 # The paper's flight model: every UAV takes off, swaps and lands at the depot cell itself and

@@ -105,8 +105,8 @@ def test_ota_invariants_on_random_maps(seed, uavs, battery):
     pipe_map, depot = line_map(seed)
     rng = np.random.default_rng(seed)
     defects = rng.choice(pipe_map.n_cells, size=min(6, pipe_map.n_cells), replace=False)
-    cfg = MissionConfig(uavs=uavs, battery_capacity=battery_for(pipe_map, depot, battery),
-                        seed=seed, **PAPER)
+    cfg = MissionConfig(uavs=uavs, seed=seed, **PAPER,
+                        battery_capacity=battery_for(pipe_map, depot, battery, reserve_s=0.0))
     result = run_mission(pipe_map, depot, defects, OpportunisticPolicy(), cfg)
     assert_mission_invariants(result, pipe_map, defects, EnergyModel.from_config(cfg))
 

@@ -295,8 +295,8 @@ def test_reports_at_the_nominal_times_give_the_simulated_mission(planner):
        wait_p=st.floats(0.0, 0.5))
 def test_any_valid_choices_keep_the_world_rules(seed, uavs, battery, wait_p):
     pipe_map, depot = line_map(seed)
-    cfg = MissionConfig(uavs=uavs, battery_capacity=battery_for(pipe_map, depot, battery),
-                        **PAPER)
+    cfg = MissionConfig(uavs=uavs, **PAPER,
+                        battery_capacity=battery_for(pipe_map, depot, battery, reserve_s=0.0))
     rng = np.random.default_rng(seed)
     defects = rng.choice(pipe_map.n_cells, size=min(5, pipe_map.n_cells), replace=False)
     engine = MissionEngine(pipe_map, depot, defects, cfg)

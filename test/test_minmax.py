@@ -24,7 +24,7 @@ import pytest
 
 def _setup(seed, factor=1.5):
     pipe_map, depot = line_map(seed)
-    em = EnergyModel(capacity=battery_for(pipe_map, depot, factor))
+    em = EnergyModel(capacity=battery_for(pipe_map, depot, factor, reserve_s=0.0))
     return pipe_map, depot, pipe_map.cell_to_xy(*depot), em
 
 

@@ -22,7 +22,7 @@ def _mission(seed, uavs, planner, losses, separation=True):
     lost = rng.choice(uavs, size=losses, replace=False)
     failures = {int(u): float(rng.uniform(0, horizon)) for u in lost}
     cfg = MissionConfig(uavs=uavs, seed=seed, zones_k=3, separation=separation,
-                        battery_capacity=battery_for(pipe_map, depot, 3.0) + 5.8 * 20.0)
+                        battery_capacity=battery_for(pipe_map, depot, 3.0))
     result = run_mission(pipe_map, depot, defects, make_planner(planner, FAST), cfg,
                          failures=failures)
     return result, pipe_map, defects, EnergyModel.from_config(cfg)

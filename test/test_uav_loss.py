@@ -33,7 +33,7 @@ def test_survivors_inspect_everything_exactly_once(seed, uavs, planner, delay, d
     horizon = pipe_map.n_cells * pipe_map.resolution / uavs * 1.5
     failures = _schedule(rng, uavs, losses, horizon)
     cfg = MissionConfig(uavs=uavs, seed=seed, zones_k=3, loss_detection_delay=delay,
-                        battery_capacity=battery_for(pipe_map, depot, 1.5), **PAPER)
+                        battery_capacity=battery_for(pipe_map, depot, 1.5, reserve_s=0.0), **PAPER)
     result = run_mission(pipe_map, depot, defects, make_planner(planner, FAST), cfg,
                          failures=failures)
     assert_mission_invariants(result, pipe_map, defects, EnergyModel.from_config(cfg))

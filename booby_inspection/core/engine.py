@@ -41,7 +41,7 @@ ellipsoid (:mod:`.separation`; ``separation: false`` turns it off).
 """
 
 from collections import deque
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 import heapq
 import math
 from typing import Callable, Iterable, List, Mapping, Optional, Sequence, Union
@@ -54,7 +54,7 @@ from .flights import FlightModel, Leg, SimulatedFlights
 from .pads import check_pads, mission_pads
 from .policy import FINISH, FleetView, LOST, MissionContext, WAIT
 from .record import MissionRecord
-from .separation import SeparationModel
+from .separation import planning_energy, SeparationModel
 from .world import World, WorldRuleError
 
 
@@ -176,9 +176,10 @@ class MissionEngine:
             check_pads(self.pad_xy, sep.clearance_xy, pipe_map.xy, self.names)
         self.airspace = Airspace(sep, n)
         # the battery rule keeps what the airspace may cost on the way to a pad (holds,
-        # climbs): separation_reserve s of flight
-        self._rule = em if not sep.enabled else replace(
-            em, reserve=em.reserve + em.rate * sep.reserve_s)
+        # climbs): separation_reserve s of flight; the planners plan with it
+        self._rule = planning_energy(config)
+        self._planning = planning_energy(config, float(np.max(np.hypot(
+            *(self.pad_xy - self.depot_xy).T))))
         self.record = MissionRecord(pipe_map, self.depot, em, self.names, self.pad_xy, sep)
         self.loss_detection_delay = float(
             config.loss_detection_delay if loss_detection_delay is None
@@ -211,7 +212,7 @@ class MissionEngine:
     def context(self, rng: np.random.Generator) -> MissionContext:
         """Return what a planner may know of this mission (``rng``: the planner's stream)."""
         return MissionContext(map=self.map, world=self.world, depot=self.depot,
-                              depot_xy=self.depot_xy, energy=self.energy_model, n_uavs=self.n,
+                              depot_xy=self.depot_xy, energy=self._planning, n_uavs=self.n,
                               rng=rng, config=self.config, fleet=self.fleet)
 
     @property

@@ -55,17 +55,29 @@ def leg_dict(leg: Optional[Leg], names: Sequence[str], pipe_map, depot_xy: Seque
     Return the ``flight`` field of a decision for ``leg`` (None: no leg).
 
     Besides the leg (distance m, energy J, times s, battery J) it names the UAV and
-    gives the goal's (x, y) in m (the depot for the flight home) and the battery
-    capacity (J), for the UAV's flight backend and telemetry.
+    gives the goal's (x, y) in m (the UAV's pad for the flight home) and the battery
+    capacity (J), for the UAV's flight backend and telemetry. The airspace's share: the
+    3-D ``path`` ([x, y, z] m: start, swap pad, goal; a crossing layer climbs and
+    descends at its ends), the J ``hover``-ed holding before ``t_depart``, and ``pause``
+    s landed on the pad at ``path[pause_at]`` (a swap leg's second half waiting); a
+    flight backend leaves at ``t_depart`` (mission clock), flies ``path``, and leaves the
+    pad ``pause`` s after landing on it.
     """
     if leg is None:
         return None
-    x, y = (float(v) for v in (pipe_map.xy[leg.cell] if leg.cell >= 0 else depot_xy))
+    if leg.cell >= 0:
+        x, y = (float(v) for v in pipe_map.xy[leg.cell])
+    elif leg.path:
+        x, y = float(leg.path[-1][0]), float(leg.path[-1][1])    # its pad
+    else:
+        x, y = (float(v) for v in depot_xy)
     return {'uav': names[leg.uav], 'cell': int(leg.cell), 'leg_distance': float(leg.distance),
             'leg_energy': float(leg.energy), 't_depart': float(leg.t_depart),
             't_arrive': float(leg.t_arrive), 'battery': float(leg.battery),
             'capacity': float(capacity), 'via_depot': bool(leg.via_depot),
-            'relaunch': bool(leg.relaunch), 'return': bool(leg.home), 'x': x, 'y': y}
+            'relaunch': bool(leg.relaunch), 'return': bool(leg.home), 'x': x, 'y': y,
+            'path': [[float(v) for v in p] for p in leg.path], 'hover': float(leg.hover),
+            'pause': float(leg.pause), 'pause_at': int(leg.pause_at)}
 
 
 def leg_from_dict(uav: int, data: dict) -> Leg:
@@ -73,7 +85,10 @@ def leg_from_dict(uav: int, data: dict) -> Leg:
     return Leg(int(uav), int(data['cell']), float(data['leg_distance']),
                float(data['leg_energy']), float(data['t_depart']), float(data['t_arrive']),
                float(data['battery']), bool(data.get('via_depot')), bool(data.get('relaunch')),
-               bool(data.get('return')))
+               bool(data.get('return')),
+               path=tuple(tuple(float(v) for v in p) for p in data.get('path') or ()),
+               hover=float(data.get('hover', 0.0)), pause=float(data.get('pause', 0.0)),
+               pause_at=int(data.get('pause_at', -1)))
 
 
 def turn_entry(uav: int, name: str, t: float, arrival: Optional[Arrival]) -> Entry:

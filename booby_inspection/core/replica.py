@@ -28,6 +28,7 @@ from .plan_team import PlanTeam
 from .planners.booby import BoobyParams, BoobyTeam
 from .policy import FINISH, FleetView, MissionContext
 from .record import MissionRecord
+from .separation import planning_energy, SeparationModel
 from .simulator import planner_rng
 from .world import World
 
@@ -46,11 +47,15 @@ def mission_context(pipe_map, config, n_uavs: int) -> MissionContext:
     A fresh world and fleet (nothing inspected, every UAV at the depot); the rng is the
     planner's stream of ``config.seed`` (:func:`~.simulator.planner_rng`).
     """
+    from .pads import mission_pads
     depot = (int(config.depot[0]), int(config.depot[1]))
+    depot_xy = pipe_map.cell_to_xy(*depot)
+    offset = float(np.max(np.hypot(*(mission_pads(pipe_map, depot_xy, int(n_uavs), config)
+                                     - depot_xy).T)))
     return MissionContext(map=pipe_map, world=World(pipe_map, np.zeros(pipe_map.n_cells,
                                                                        dtype=bool)),
                           depot=depot, depot_xy=pipe_map.cell_to_xy(*depot),
-                          energy=EnergyModel.from_config(config), n_uavs=int(n_uavs),
+                          energy=planning_energy(config, offset), n_uavs=int(n_uavs),
                           rng=planner_rng(config.seed), config=config,
                           fleet=FleetView(pipe_map, depot, int(n_uavs)))
 
@@ -113,8 +118,7 @@ class MissionReplica:
         self.config = config
         self.n = int(n_uavs)
         self.ctx = mission_context(pipe_map, config, self.n)
-        self.world, self.fleet, energy, depot = (self.ctx.world, self.ctx.fleet,
-                                                 self.ctx.energy, self.ctx.depot)
+        self.world, self.fleet, depot = self.ctx.world, self.ctx.fleet, self.ctx.depot
         self.deciders = frozenset(int(u) for u in deciders)
         self.clock = 0.0                # s, the time of the last entry that has one
         self.team = None
@@ -127,11 +131,11 @@ class MissionReplica:
                                   assignment, self.deciders)
         names = list(uav_names) if uav_names else [f'cf{i + 1}' for i in range(self.n)]
         self.record = None
-        if record:
+        if record:      # flown energy, the pads and the separation as the engine's record
             from .pads import mission_pads
-            from .separation import SeparationModel
-            self.record = MissionRecord(pipe_map, depot, energy, names, mission_pads(
-                pipe_map, self.ctx.depot_xy, self.n, config), SeparationModel.from_config(config))
+            pads = mission_pads(pipe_map, self.ctx.depot_xy, self.n, config)
+            self.record = MissionRecord(pipe_map, depot, EnergyModel.from_config(config), names,
+                                        pads, SeparationModel.from_config(config))
         self.decide_s = 0.0             # s, the UAVs' own decision time (decision entries)
         self.last_turn = (-1, -1)       # (seq, uav) of the last turn entry
         self.turn_time = 0.0            # s, its time

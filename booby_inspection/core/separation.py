@@ -17,11 +17,12 @@ exact smallest distance between segments in the scaled space, :func:`closest_app
 that of two points moving linearly over one interval (closed form), both vectorised.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 
 import numpy as np
 
+from .energy import EnergyModel
 from .errors import ConfigError
 
 
@@ -112,6 +113,24 @@ class SeparationModel:
     def scale(self, points) -> np.ndarray:
         """Return 3-D points (..., 3) in m scaled by the radii (the unit of ``threshold``)."""
         return np.asarray(points, dtype=float) / self.radii
+
+
+def planning_energy(config, pad_offset: float = 0.0) -> EnergyModel:
+    """
+    Return the EnergyModel of the battery rule of a MissionConfig.
+
+    With the separation on, its ``reserve`` also keeps ``separation_reserve`` s of flight
+    for the airspace's holds and climbs on the way to a pad (the flown energy is
+    :meth:`EnergyModel.from_config`'s; the lower bounds use that one). With
+    ``pad_offset`` (m, depot to the farthest pad) it is the planners' model: they count
+    from the depot, a trip from and to a pad is at most ``2 * pad_offset`` m longer, so
+    their reserve keeps that too and a trip they plan the engine's rule flies as planned.
+    """
+    em = EnergyModel.from_config(config)
+    extra = em.energy(2.0 * float(pad_offset))
+    if config.separation:
+        extra += em.rate * float(config.separation_reserve)
+    return replace(em, reserve=em.reserve + extra) if extra else em
 
 
 def segment_distances(a0, a1, b0, b1) -> np.ndarray:

@@ -20,10 +20,12 @@ from ..core.result import METRIC_NAMES
 SEVERITY_ORDER = ('simple', 'average', 'advanced')
 PLANNER_ORDER = ('booby', 'aco', 'pso', 'ota', 'random')
 RATIO_COLUMNS = ('ratio_total_distance', 'ratio_makespan', 'ratio_mean_detection_time')
+# the separation flown (MissionResult.separation): m, fraction of the ellipsoid, count
+SEPARATION_COLUMNS = ('closest_approach', 'closest_fraction', 'conflicts')
 COLUMNS = (('planner', 'uavs', 'severity', 'run', 'seed') + METRIC_NAMES + RATIO_COLUMNS
            + ('running_wall_time', 'makespan', 'wall_time', 'defects_found', 'defects_total',
               'battery_swaps', 'warmup_time', 'warmup_cpu_time', 'mission_cpu_time', 'code',
-              'map', 'n_cells', 'key'))
+              'map', 'n_cells', 'key') + SEPARATION_COLUMNS)
 
 
 def record_row(record):
@@ -41,6 +43,8 @@ def record_row(record):
         row[name] = ratios.get(name[len('ratio_'):])
     row['map'] = record.get('map')
     row['n_cells'] = record.get('n_cells')
+    for name in SEPARATION_COLUMNS:     # None in records older than the separation
+        row[name] = metrics.get(name)
     return row
 
 

@@ -154,6 +154,7 @@ def report_markdown(table, claims, table7_md, manifest, figures=True):
     lines += ['', '## Table 7: maximum tour length, booby versus OTA', '', table7_md.rstrip(),
               '', '## Means over runs', '']
     lines += _means_table(table)
+    lines += _separation_table(table)
     if figures:
         lines += ['', '## Figures 12-16', '',
                   'x = number of UAVs, y = metric on a log2 scale, one panel per severity, one '
@@ -178,6 +179,28 @@ def _first(rows, key):
 
 def _cell(text):
     return str(text).replace('|', '\\|').replace('\n', ' ')
+
+
+def _separation_table(table):
+    """Return markdown lines: the closest approach and the conflicts of every cell."""
+    out = ['**separation** (closest approach of two airborne UAVs, m, over the runs; '
+           'conflicts: times two came inside each other\'s ellipsoid, summed)', '',
+           '| severity | U | ' + ' | '.join(table.planners) + ' |',
+           '|---|---:|' + '---:|' * len(table.planners)]
+    for s in table.severities:
+        for u in table.uavs:
+            cells = []
+            for p in table.planners:
+                closest = table.values(p, s, u, 'closest_approach')
+                conflicts = table.values(p, s, u, 'conflicts')
+                if not table.runs(p, s, u) or not (closest.size or conflicts.size):
+                    cells.append('')
+                    continue
+                low = f'{closest.min():.3f} m' if closest.size else '-'
+                cells.append(f'{low}, {int(conflicts.sum())} conflicts')
+            out.append(f'| {s} | {u} | ' + ' | '.join(cells) + ' |')
+    out.append('')
+    return out
 
 
 def _means_table(table):
