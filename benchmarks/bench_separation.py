@@ -61,7 +61,7 @@ def main(argv=None):
     ap.add_argument('--uavs', nargs='+', type=int, default=[8, 16, 64])
     ap.add_argument('--severity', default='advanced')
     ap.add_argument('--seed', type=int, default=1)
-    ap.add_argument('--map', default=None, help='nav2 map YAML (default: the config\'s)')
+    ap.add_argument('--map', default=None, help="nav2 map YAML (default: the config's)")
     args = ap.parse_args(argv)
     head = (f'{"planner":<7} {"U":>3} {"sep":<4} {"closest m":>9} {"frac":>5} {"confl":>5} '
             f'{"makespan s":>10} {"":>8} {"distance m":>10} {"":>8} {"mean det s":>10} '

@@ -1,5 +1,7 @@
 """Turns answered ahead by one replica per process (no ROS): the in-process mission still."""
 
+import dataclasses
+
 from booby_inspection.core.config import MissionConfig
 from booby_inspection.core.engine import MissionEngine, MissionOver, Turn
 from booby_inspection.core.mission_log import MissionLog
@@ -10,7 +12,7 @@ from booby_inspection.core.replica import MissionReplica
 from booby_inspection.core.simulator import run_mission
 from booby_inspection.core.zoning import make_zones
 from hypothesis import given, settings, strategies as st
-from maps_for_tests import battery_for, line_map
+from maps_for_tests import battery_for, line_map, PAPER
 import numpy as np
 import pytest
 from test_replica import board_state, GoesSilent, same_mission
@@ -128,6 +130,8 @@ def test_answers_ahead_give_the_in_process_mission(seed, uavs, size, k):
 def test_a_large_fleet_answers_most_sweep_turns_ahead():
     """Eight UAVs in two processes: many turns are answered ahead, the mission unchanged."""
     pipe_map, cfg, defects = mission(18, 8, k=2)
+    # the paper's model: its WAITs, some undone, are this test's case (deconflicted, none is)
+    cfg = dataclasses.replace(cfg, **PAPER)
     ref = run_mission(pipe_map, cfg.depot, defects, BoobyPolicy(), cfg)
     world, _, taken, _ = fly_grouped(pipe_map, cfg, defects, 4)
     same_mission(world, ref)

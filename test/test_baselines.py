@@ -11,7 +11,7 @@ from booby_inspection.core.planners.registry import make_planner, PLANNERS
 from booby_inspection.core.policy import PlanPolicy
 from booby_inspection.core.simulator import run_mission
 from hypothesis import given, HealthCheck, settings, strategies as st
-from maps_for_tests import battery_for, line_map
+from maps_for_tests import battery_for, line_map, PAPER
 from mission_checks import assert_mission_invariants
 import numpy as np
 import pytest
@@ -22,8 +22,9 @@ FAST = {'aco.max_iterations': 12, 'aco.patience': 4, 'pso.max_iterations': 12,
 
 def _mission(seed, uavs, factor):
     pipe_map, depot = line_map(seed)
-    cfg = MissionConfig(uavs=uavs, seed=seed,
-                        battery_capacity=battery_for(pipe_map, depot, factor))
+    # the plans' own lengths are counted from the depot: the paper's model flies them as is
+    cfg = MissionConfig(uavs=uavs, seed=seed, **PAPER,
+                        battery_capacity=battery_for(pipe_map, depot, factor, reserve_s=0.0))
     rng = np.random.default_rng(seed)
     defects = rng.choice(pipe_map.n_cells, size=min(5, pipe_map.n_cells), replace=False)
     return pipe_map, depot, defects, cfg

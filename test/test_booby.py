@@ -10,7 +10,7 @@ from booby_inspection.core.planners.booby_rules import (
 from booby_inspection.core.simulator import run_mission
 from booby_inspection.core.zoning import best_k, make_zones, score_k
 from hypothesis import given, settings, strategies as st
-from maps_for_tests import battery_for, line_map
+from maps_for_tests import battery_for, line_map, PAPER
 from mission_checks import assert_mission_invariants
 import numpy as np
 import pytest
@@ -201,7 +201,7 @@ def test_hand_worked_single_primary_on_a_line():
     pipe_map = PipeMap(grid, resolution=0.5)
     seed = 3
     f = int(agent_rng(seed, 0).integers(5))
-    cfg = MissionConfig(uavs=1, seed=seed, zones_k=1)
+    cfg = MissionConfig(uavs=1, seed=seed, zones_k=1, **PAPER)     # worked by hand from the depot
     result = run_mission(pipe_map, (0, 0), [], BoobyPolicy(), cfg)
     expected = list(range(f, 5)) + list(range(f - 1, -1, -1))
     assert result.tours[0].cells == expected

@@ -16,7 +16,7 @@ from booby_inspection.core.planners.trip_split import (piece_plan, piece_time,
                                                        split_trip_pieces, TourCosts)
 from booby_inspection.core.simulator import planner_rng, run_mission
 from hypothesis import given, settings, strategies as st
-from maps_for_tests import battery_for, line_map
+from maps_for_tests import battery_for, line_map, PAPER
 from mission_checks import assert_mission_invariants
 import numpy as np
 import pytest
@@ -148,8 +148,10 @@ def test_piece_plan_flies_closed_trips_densest_first_and_the_open_one_last():
 def test_minmax_mission_flies_its_plan_exactly_once(uavs, dwell, reserve):
     pipe_map, depot = line_map(11)
     defects = [0, 7, 20]
-    cfg = MissionConfig(uavs=uavs, seed=2, dwell_time=dwell, battery_reserve=reserve,
-                        battery_capacity=battery_for(pipe_map, depot, 1.3) + reserve
+    # the plan is counted from the depot: the paper's model flies it leg for leg
+    cfg = MissionConfig(uavs=uavs, seed=2, dwell_time=dwell, battery_reserve=reserve, **PAPER,
+                        battery_capacity=battery_for(pipe_map, depot, 1.3, reserve_s=0.0)
+                        + reserve
                         + 5.8 * dwell * 40)
     policy = make_planner('minmax')
     result = run_mission(pipe_map, depot, defects, policy, cfg)
@@ -183,7 +185,8 @@ def test_search_around_a_defect_takes_its_own_neighbours_first():
 
 def _planned(seed=3, uavs=2, factor=1.2, params=None):
     pipe_map, depot = line_map(seed)
-    cfg = MissionConfig(uavs=uavs, seed=1, battery_capacity=battery_for(pipe_map, depot, factor))
+    cfg = MissionConfig(uavs=uavs, seed=1, **PAPER,     # swaps as counted from the depot
+                        battery_capacity=battery_for(pipe_map, depot, factor, reserve_s=0.0))
     engine = MissionEngine(pipe_map, depot, [], cfg)
     policy = make_planner('minmax', params)
     policy.reset(engine.context(planner_rng(cfg.seed)))

@@ -27,7 +27,7 @@ def test_segment_distance_matches_a_sampled_reference(a0, a1, b0, b1):
     exact = float(segment_distances(a0, a1, b0, b1))
     sampled = _sampled_segments(a0, a1, b0, b1)
     step = (np.linalg.norm(np.subtract(a1, a0)) + np.linalg.norm(np.subtract(b1, b0))) / 400
-    assert exact <= sampled + 1e-9               # never more than a sampled pair
+    assert exact <= sampled + 1e-6    # never more than a sampled pair (segments < 1e-6 m: points)
     assert exact >= sampled - step - 1e-9        # and the sampling is within one step
 
 

@@ -14,7 +14,7 @@ import hashlib
 from booby_inspection.core.config import MissionConfig
 from booby_inspection.core.planners.registry import make_planner
 from booby_inspection.core.simulator import run_mission
-from maps_for_tests import battery_for, line_map
+from maps_for_tests import battery_for, line_map, PAPER
 import pytest
 
 _METRICS = ('mean_detection_time', 'total_distance', 'max_tour_length', 'avg_energy',
@@ -38,7 +38,9 @@ PINNED = {     # (planner, loss at s or None): sha256[:16] at ad15f6a
 def _digest(name, lost_at):
     """Fly ``name`` (UAV 1 lost at ``lost_at`` s, or never) and hash its record."""
     pipe_map, depot = line_map(6)
-    cfg = MissionConfig(uavs=3, seed=5, battery_capacity=battery_for(pipe_map, depot, 1.2))
+    # pinned before pads and separation: the paper's model, as then
+    cfg = MissionConfig(uavs=3, seed=5, **PAPER,
+                        battery_capacity=battery_for(pipe_map, depot, 1.2, reserve_s=0.0))
     failures = None if lost_at is None else {1: lost_at}
     r = run_mission(pipe_map, depot, [4, 30, 61], make_planner(name), cfg, failures=failures)
     tours = [(t.cells, [round(x, 6) for x in t.times], t.waypoints, round(t.distance, 6),

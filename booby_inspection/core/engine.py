@@ -177,7 +177,7 @@ class MissionEngine:
         self.airspace = Airspace(sep, n)
         # the battery rule keeps what the airspace may cost on the way to a pad (holds,
         # climbs): separation_reserve s of flight; the planners plan with it
-        self._rule = planning_energy(config)
+        self._rule = planning_energy(config, share=0.5)
         self._planning = planning_energy(config, float(np.max(np.hypot(
             *(self.pad_xy - self.depot_xy).T))))
         self.record = MissionRecord(pipe_map, self.depot, em, self.names, self.pad_xy, sep)

@@ -115,21 +115,23 @@ class SeparationModel:
         return np.asarray(points, dtype=float) / self.radii
 
 
-def planning_energy(config, pad_offset: float = 0.0) -> EnergyModel:
+def planning_energy(config, pad_offset: float = 0.0, share: float = 1.0) -> EnergyModel:
     """
-    Return the EnergyModel of the battery rule of a MissionConfig.
+    Return the EnergyModel of a battery rule of a MissionConfig.
 
-    With the separation on, its ``reserve`` also keeps ``separation_reserve`` s of flight
-    for the airspace's holds and climbs on the way to a pad (the flown energy is
-    :meth:`EnergyModel.from_config`'s; the lower bounds use that one). With
-    ``pad_offset`` (m, depot to the farthest pad) it is the planners' model: they count
-    from the depot, a trip from and to a pad is at most ``2 * pad_offset`` m longer, so
-    their reserve keeps that too and a trip they plan the engine's rule flies as planned.
+    With the separation on, its ``reserve`` also keeps ``share`` x ``separation_reserve``
+    s of flight for the airspace's holds and climbs (the flown energy is
+    :meth:`EnergyModel.from_config`'s; the lower bounds use that one). The engine's rule
+    keeps half (``share`` 0.5) for the way to a pad; the planners' model keeps all of it
+    and, with ``pad_offset`` (m, depot to the farthest pad), ``2 * pad_offset`` m more
+    (they count from the depot, a trip from and to a pad is at most that longer): the
+    other half absorbs the holds and climbs on the way, so a trip a planner plans the
+    engine's rule flies as planned.
     """
     em = EnergyModel.from_config(config)
     extra = em.energy(2.0 * float(pad_offset))
     if config.separation:
-        extra += em.rate * float(config.separation_reserve)
+        extra += share * em.rate * float(config.separation_reserve)
     return replace(em, reserve=em.reserve + extra) if extra else em
 
 

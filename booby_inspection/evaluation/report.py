@@ -184,7 +184,7 @@ def _cell(text):
 def _separation_table(table):
     """Return markdown lines: the closest approach and the conflicts of every cell."""
     out = ['**separation** (closest approach of two airborne UAVs, m, over the runs; '
-           'conflicts: times two came inside each other\'s ellipsoid, summed)', '',
+           "conflicts: times two came inside each other's ellipsoid, summed)", '',
            '| severity | U | ' + ' | '.join(table.planners) + ' |',
            '|---|---:|' + '---:|' * len(table.planners)]
     for s in table.severities:
