@@ -71,7 +71,10 @@ def test_airspace_limits_are_checked():
         SeparationModel(altitude=3.0, ceiling=2.5)
     with pytest.raises(ConfigError):
         SeparationModel(pad_spacing=0.1)
-    assert SeparationModel(ceiling=1.2).layers == 1
+    with pytest.raises(ConfigError, match='crossing layer'):
+        SeparationModel(ceiling=1.2)          # one layer: a hover on a leg's line blocks it
+    assert SeparationModel(ceiling=1.2, enabled=False).layers == 1
+    assert SeparationModel(ceiling=1.8).layers == 2
 
 
 def test_pads_are_apart_and_off_the_cells():
@@ -125,7 +128,12 @@ def test_airspace_holds_or_lifts_a_crossing_leg():
     mine = _track((0.0, path, False))
     other = _track(*flown)
     assert separation_summary([mine, other], m)['conflicts'] == 0
-    single = Airspace(SeparationModel(ceiling=1.0), 2)      # one layer: it must wait
-    single.commit(0, path, 0.0, 0.0, 1.0)
-    _, wait = single.plan(1, [(0, -5), (0, 5)], 0.0, 1.0)
-    assert wait > 0.0
+    two = Airspace(SeparationModel(ceiling=1.8), 3)           # two layers, both taken
+    two.commit(0, two.path([(-5, 0), (5, 0)], 0), 0.0, 0.0, 1.0)
+    two.commit(2, two.path([(-5, 1.0), (5, -1.0)], 1), 0.0, 0.0, 1.0)
+    crossing, wait = two.plan(1, [(0, -5), (0, 5)], 0.0, 1.0)
+    assert wait > 0.0                                         # it must wait for them
+    flown = [_track((0.0, two.path([(-5, 0), (5, 0)], 0), False)),
+             _track((0.0, two.path([(-5, 1.0), (5, -1.0)], 1), False)),
+             _track((wait, crossing, False))]
+    assert separation_summary(flown, SeparationModel())['conflicts'] == 0

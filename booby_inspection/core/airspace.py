@@ -16,7 +16,8 @@ start, cruises straight and descends at its end, so it passes over hover points 
 are at layer 0, a layer gap below). A held path is released at a known time, and a
 leg's own climb and descent lie over its own start and target, which no other UAV's
 hover point is near (cells and pads are farther apart than the clearance): so with two
-or more layers every leg finds a departure time, and no UAV waits for another forever.
+or more layers (the model requires them) every leg finds a departure time, and no UAV
+waits for another forever; with one, a hover point on a leg's line would block it.
 The departure is decided when the leg is committed, so a driver knows it at once.
 """
 

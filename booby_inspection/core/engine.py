@@ -50,6 +50,7 @@ import numpy as np
 
 from .airspace import Airspace
 from .energy import EnergyModel
+from .flight_plan import plan_flight
 from .flights import FlightModel, Leg, SimulatedFlights
 from .pads import check_pads, mission_pads
 from .policy import FINISH, FleetView, LOST, MissionContext, WAIT
@@ -392,41 +393,13 @@ class MissionEngine:
             raise WorldRuleError(f'UAV {uav} chose cell {cell}, which is off the map')
         if not self.world.is_free(cell):
             self.world.reserve(cell, uav)     # raises, saying why
-        em, rule = self.energy_model, self._rule
-        goal, here, pad = self.map.xy[cell], self._here(uav), self.pad_xy[uav]
         landed = self.done[uav] or self.fleet.cell[uav] < 0   # on its pad: no hover drain
         start = max(self.clock, self.home_at[uav]) if self.done[uav] else self.clock
         # a landed UAV re-tasked (after a loss) leaves from its pad with a fresh battery
-        left = em.capacity if self.done[uav] else self.energy[uav]
+        left = self.energy_model.capacity if self.done[uav] else self.energy[uav]
         swap = bool(swap) and not self.done[uav] and self.fleet.cell[uav] >= 0
-        via_depot, dist = rule.plan_move(here, goal, pad, left, swap)
-        pause, pause_at = 0.0, -1
-        if not via_depot:
-            path, leave = self.airspace.plan(uav, [here, goal], start, em.speed)
-            hover = 0.0 if landed else em.rate * (leave - start)
-            climb = float(np.abs(np.diff(path[:, 2])).sum())
-            energy = left - hover - em.energy(dist + climb)
-            back = em.energy(float(np.hypot(*(goal - pad)))) + rule.reserve + em.rate * em.dwell
-            if (hover or climb) and energy + 1e-9 < back:
-                # the hold or the climb would break the battery rule: swap at the pad first
-                via_depot = True
-                dist = float(np.hypot(*(here - pad)) + np.hypot(*(goal - pad)))
-        if via_depot:
-            path, leave, pause, pause_at = self.airspace.plan_via(uav, here, pad, goal, start,
-                                                                  em.speed)
-            hover = 0.0 if landed else em.rate * (leave - start)
-            up = float(np.abs(np.diff(path[:pause_at + 1, 2])).sum())
-            climb = float(np.abs(np.diff(path[:, 2])).sum())
-            out = float(np.hypot(*(here - pad)))
-            if left - hover - em.energy(out + up) < -1e-6:
-                raise WorldRuleError(f'UAV {uav} battery would run empty holding for the '
-                                     f'airspace ({hover:.1f} J hovered): raise '
-                                     'separation_reserve')
-            energy = em.capacity - em.energy(float(np.hypot(*(goal - pad))) + climb - up)
-        energy -= em.rate * em.dwell
-        if energy < -1e-6:
-            raise WorldRuleError(f'UAV {uav} battery below zero ({energy:.3f} J)')
-        return via_depot, dist + climb, energy, path, leave, hover, pause, pause_at
+        return plan_flight(self.energy_model, self._rule, self.airspace, uav, self._here(uav),
+                           self.pad_xy[uav], self.map.xy[cell], start, left, landed, swap)
 
     def record_status(self, uav: int, status: Optional[Sequence]) -> None:
         """Record ``uav``'s (role, zone) now (after a LossDetected step); None: no roles."""

@@ -38,8 +38,7 @@ def layout_pads(depot_xy: Sequence[float], n_uavs: int, spacing: float,
         gx, gy = np.meshgrid(k, k)
         offsets = np.stack([gx.ravel(), gy.ravel()], axis=1) * float(spacing)
         if cell_xy is not None and len(cell_xy) and clearance > 0:
-            from scipy.spatial import cKDTree
-            near, _ = cKDTree(np.asarray(cell_xy, dtype=float)).query(depot + offsets)
+            near, _ = _nearest(depot + offsets, cell_xy, clearance)
             offsets = offsets[near >= clearance]
         if len(offsets) >= n:
             break
@@ -74,14 +73,32 @@ def check_pads(pads: np.ndarray, clearance: float, cell_xy: Optional[np.ndarray]
             raise ConfigError(f'pads of {names[i]} and {names[j]} are {gap.min():.3f} m apart, '
                               f'closer than the separation clearance {clearance:.3f} m')
     if cell_xy is not None and len(cell_xy):
-        from scipy.spatial import cKDTree
-        near, idx = cKDTree(np.asarray(cell_xy, dtype=float)).query(pads)
+        near, idx = _nearest(pads, cell_xy, clearance)
         bad = np.flatnonzero(near < clearance)
         if bad.size:
             i = int(bad[0])
             raise ConfigError(f'pad of {names[i]} at ({pads[i][0]:.3f}, {pads[i][1]:.3f}) m is '
                               f'{near[i]:.3f} m from network cell {int(idx[i])}, closer than the '
                               f'separation clearance {clearance:.3f} m')
+
+
+def _nearest(points, cell_xy, within):
+    """
+    Return the distance (m) to, and the index of, the nearest cell of each point.
+
+    Only cells closer than ``within`` count (farther: inf, -1). numpy only (a uav process
+    loads no scipy); O(points x the cells in their bounding box).
+    """
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    cells = np.asarray(cell_xy, dtype=float).reshape(-1, 2)
+    lo, hi = points.min(axis=0) - within, points.max(axis=0) + within
+    idx = np.flatnonzero(np.all((cells >= lo) & (cells <= hi), axis=1))
+    if not idx.size:
+        return np.full(len(points), np.inf), np.full(len(points), -1)
+    d = np.hypot(*(points[:, None, :] - cells[idx][None]).transpose(2, 0, 1))
+    k = d.argmin(axis=1)
+    best = d[np.arange(len(points)), k]
+    return np.where(best < within, best, np.inf), np.where(best < within, idx[k], -1)
 
 
 def fleet_pads(path: str, names: Sequence[str]) -> np.ndarray:

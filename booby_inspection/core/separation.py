@@ -68,6 +68,10 @@ class SeparationModel:
         if not self.floor < self.altitude <= self.ceiling:
             raise ConfigError(f'airspace needs floor < altitude <= ceiling, got '
                               f'{self.floor:g} / {self.altitude:g} / {self.ceiling:g} m')
+        if self.enabled and self.layers < 2:
+            raise ConfigError(f'airspace_ceiling {self.ceiling:g} m leaves no crossing layer '
+                              f'above the inspection altitude {self.altitude:g} m: the separation '
+                              f'needs one (ceiling >= {self.layer_z(1):.2f} m)')
         if not self.reserve_s >= 0:
             raise ConfigError('separation_reserve must be >= 0 s')
         if not self.time_margin >= 0:
