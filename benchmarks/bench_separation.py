@@ -9,7 +9,8 @@ default). Printed per pair: the closest approach of two airborne UAVs (m, and as
 fraction of the ellipsoid), the conflicts, the makespan, the total distance and the
 mean detection time, with their change, and the time per decision of the planner and
 of the engine (the engine's: the whole run minus the planner's time and the flown
-separation check, per decision; the check is given apart). Timings are wall clock:
+separation check, per decision, the lower bounds computed before; the check is given
+apart). Timings are wall clock:
 on a shared machine compare the two columns of one run, not runs of different days.
 
 Usage: python benchmarks/bench_separation.py [--planners booby minmax] [--uavs 8 16 64]
@@ -35,6 +36,7 @@ def fly(planner, uavs, severity, seed, map_path, separation):
     setup = load_mission(config)
     sim = Simulator(setup.map, setup.depot, setup.scenario.defects, make_planner(planner, flat),
                     config, severity=config.severity)
+    sim.engine.result(planner)      # the lower bounds, cached: not in the engine's time
     result = sim.run()
     t0 = time.perf_counter()
     sim.engine.result(planner)                  # the same result again: the check's time
