@@ -142,6 +142,14 @@ class _MissionMethods:
             raise ConfigError('battery_reserve must be in [0, battery_capacity)')
         if len(tuple(self.depot)) != 2:
             raise ConfigError('depot must be [row, col]')
+        if not self.airspace_floor < self.inspection_altitude <= self.airspace_ceiling:
+            raise ConfigError('the airspace needs airspace_floor < inspection_altitude <= '
+                              'airspace_ceiling (m)')
+        if not (self.pad_spacing >= self.separation_threshold * self.separation_radius_xy
+                or (self.pad_spacing == 0 and not self.separation)):
+            raise ConfigError('pad_spacing must be at least separation_threshold x '
+                              "separation_radius_xy (m), or 0 (every UAV at the depot, the "
+                              "paper's model) with separation false")
         return self
 
     @classmethod

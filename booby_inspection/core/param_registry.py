@@ -110,8 +110,9 @@ PARAMS: Tuple[Param, ...] = (
     # -- the mission (config/mission.yaml, every node and the CLI) ------------------------
     _mission('map', 'maps/sprinkler_floor.yaml', 'nav2 map YAML; relative paths: current '
              'folder, then the package share'),
-    _mission('depot', (-1, -1), 'take-off cell [row, col], shared by all UAVs; [-1, -1] uses '
-             "the map YAML's own depot key (the bundled maps carry their riser)"),
+    _mission('depot', (-1, -1), 'the depot cell [row, col], around which every UAV has its '
+             "own pad (pad_spacing); [-1, -1] uses the map YAML's own depot key (the bundled "
+             'maps carry their riser)'),
     _mission('uavs', 8, 'fleet size U (the first U robots of the fleet file)', lo=1),
     _mission('severity', 'advanced', 'defect preset of scenarios_file (simple, average, '
              'advanced: paper Table 3)'),
@@ -136,6 +137,30 @@ PARAMS: Tuple[Param, ...] = (
              'its zone', lo=0.0, hi=1.0),
     _mission('fitness_w_defects', 2.0, 'Eq. 8 weight of the defects found', lo=0.0),
     _mission('fitness_w_cost', 1.0, 'Eq. 8 weight of the distance cost (per m)', lo=0.0),
+    # -- separation and airspace (core/separation.py, docs/core.md "Separation") ----------
+    _mission('separation', True, 'deconflict the flights; false flies as if alone, from the '
+             'same pads (the separation is still measured: closest approach, conflicts)'),
+    _mission('separation_radius_xy', 0.125, "a UAV's ellipsoid, horizontal radius "
+             "(Crazyswarm2's check_ellipsoid_collisions radii)", lo=0.0, above=True, hi=10.0,
+             unit='m'),
+    _mission('separation_radius_z', 0.375, "a UAV's ellipsoid, vertical radius (Crazyswarm2)",
+             lo=0.0, above=True, hi=10.0, unit='m'),
+    _mission('separation_threshold', 1.97, "two UAVs conflict below this distance scaled by "
+             "the radii (Crazyswarm2's threshold): 0.246 m side by side, 0.739 m one above "
+             'the other', lo=0.0, above=True, hi=10.0),
+    _mission('separation_time_margin', 0.5, "time a leg's airspace stays held after the UAV "
+             'passed it (how late a robot may be)', lo=0.0, hi=60.0, unit='s'),
+    _mission('separation_reserve', 20.0, 'flight time the battery rule keeps for the '
+             "airspace's holds and climbs", lo=0.0, hi=600.0, unit='s'),
+    _mission('inspection_altitude', 1.0, 'hover and cruise altitude, under the pipes',
+             lo=0.0, unit='m'),
+    _mission('airspace_floor', 0.0, 'the floor (the pads are on it)', unit='m'),
+    _mission('airspace_ceiling', 2.5, 'the highest altitude allowed; crossing layers '
+             '(separation_threshold x separation_radius_z apart) fit between the inspection '
+             'altitude and the ceiling', unit='m'),
+    _mission('pad_spacing', 0.5, 'distance between the pads laid out around the depot cell, '
+             "one per UAV; 0 (only with separation false): all at the depot, the paper's model",
+             lo=0.0, unit='m'),
     # -- shared by several nodes -----------------------------------------------------------
     Param('planner', 'booby', 'the planner the fleet flies: booby or minmax (central_control '
           'plans once and publishes /booby/plan; mission --planner); the nodes fly no other',
