@@ -148,7 +148,7 @@ class _MissionMethods:
         if not (self.pad_spacing >= self.separation_threshold * self.separation_radius_xy
                 or (self.pad_spacing == 0 and not self.separation)):
             raise ConfigError('pad_spacing must be at least separation_threshold x '
-                              "separation_radius_xy (m), or 0 (every UAV at the depot, the "
+                              'separation_radius_xy (m), or 0 (every UAV at the depot, the '
                               "paper's model) with separation false")
         return self
 

@@ -16,11 +16,12 @@ import math
 from typing import List, Optional, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import ConfigError
 
 
-def layout_pads(depot_xy: Sequence[float], n_uavs: int, spacing: float,
+def layout_pads(depot_xy: ArrayLike, n_uavs: int, spacing: float,
                 cell_xy: Optional[np.ndarray] = None, clearance: float = 0.0) -> np.ndarray:
     """
     Return (U, 2) pad positions (m) around ``depot_xy``, nearest first (see the module).
@@ -49,7 +50,7 @@ def layout_pads(depot_xy: Sequence[float], n_uavs: int, spacing: float,
     return depot + offsets[order[:n]]
 
 
-def mission_pads(pipe_map, depot_xy: Sequence[float], n_uavs: int, config) -> np.ndarray:
+def mission_pads(pipe_map, depot_xy: ArrayLike, n_uavs: int, config) -> np.ndarray:
     """Return the simulated fleet's (U, 2) pads (m) of a MissionConfig (:func:`layout_pads`)."""
     from .separation import SeparationModel
     sep = SeparationModel.from_config(config)

@@ -145,7 +145,7 @@ PARAMS: Tuple[Param, ...] = (
              unit='m'),
     _mission('separation_radius_z', 0.375, "a UAV's ellipsoid, vertical radius (Crazyswarm2)",
              lo=0.0, above=True, hi=10.0, unit='m'),
-    _mission('separation_threshold', 1.97, "two UAVs conflict below this distance scaled by "
+    _mission('separation_threshold', 1.97, 'two UAVs conflict below this distance scaled by '
              "the radii (Crazyswarm2's threshold): 0.246 m side by side, 0.739 m one above "
              'the other', lo=0.0, above=True, hi=10.0),
     _mission('separation_time_margin', 0.5, "time a leg's airspace stays held after the UAV "

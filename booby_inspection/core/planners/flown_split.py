@@ -14,7 +14,7 @@ from typing import List, Optional, Sequence, Tuple, TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .plan_tools import flight_profile
+from .plan_tools import flight_profile, plan_lengths, split_balanced
 from ..arrays import FloatArray, IntArray
 
 if TYPE_CHECKING:       # annotations only
@@ -100,7 +100,8 @@ def split_flown(order: ArrayLike, xy: FloatArray, depot_xy: ArrayLike,
     :param tolerance: relative precision of the bisection on the longest piece.
     :param reverse: a piece may also be flown backwards (from its far end), when that
         lets it take more cells within the bound.
-    :returns: list of ``n_parts`` int arrays (pieces may be empty).
+    :returns: list of ``n_parts`` int arrays (pieces may be empty); never longer (flown) than
+        :func:`~.plan_tools.split_balanced`'s cut of the same tour.
     """
     cells = np.asarray(order, dtype=np.int64)
     if cells.size == 0 or n_parts <= 1:
@@ -118,7 +119,14 @@ def split_flown(order: ArrayLike, xy: FloatArray, depot_xy: ArrayLike,
         else:
             hi, best = mid, cuts
     pieces = np.split(cells, [stop for stop, _ in best[:-1]])
-    return [p[::-1].copy() if flip else p for p, (_, flip) in zip(pieces, best)]
+    flown = [p[::-1].copy() if flip else p for p, (_, flip) in zip(pieces, best)]
+    # The bisection's greedy assumes a piece's flown length grows with its cells, which
+    # battery swaps can break by a few metres: keep the length split where it flies shorter.
+    by_length = split_balanced(cells, xy, depot_xy, n_parts)
+    if (plan_lengths(by_length, xy, depot_xy, energy_model).max()
+            < plan_lengths(flown, xy, depot_xy, energy_model).max()):
+        return [np.asarray(p, dtype=np.int64) for p in by_length]
+    return flown
 
 
 def rebalance(plans: Sequence[ArrayLike], xy: FloatArray, depot_xy: ArrayLike,
