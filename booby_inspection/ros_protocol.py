@@ -46,6 +46,9 @@ TOPIC_LOG_REQUEST = NS + '/log_request'    # log readers -> world: replay from a
 TOPIC_CLOCK = '/clock'
 TOPIC_DIAGNOSTICS = '/diagnostics'
 FRAME = 'world'
+TOPIC_TF = '/tf'                           # tf2_msgs/TFMessage: world -> each robot
+TOPIC_TF_STATIC = '/tf_static'             # tf2_msgs/TFMessage: world -> map
+FRAME_MAP = 'map'                          # the nav2 map's frame, identity under world
 # Each node's last log line: the messages it published per topic (recording/audit.py).
 PUBLISHED_PREFIX = 'published per topic: '
 

@@ -17,6 +17,14 @@ reporting and answering) or freezes it (it stops obeying) that many s after its 
 ``trace_file`` writes every robot's pose and energy at each pose publication (CSV), so a
 test can check what the mission recorded against what the robots did.
 
+Like Crazyswarm2's server it publishes ``/tf`` world -> ``<cf>`` of every reporting robot
+at the pose rate. Robots that touch crash (``crashes``, on by default): two airborne
+robots inside each other's ellipsoid (``separation_radii``, ``separation_threshold``:
+Crazyswarm2's ``check_ellipsoid_collisions``, :mod:`..core.pose_separation`), checked
+along each physics step, both fall to the floor and are gone as a dropped robot (no
+pose, no status, no service answers); the server logs ``crash: ...`` with both names,
+positions and the time, and ``crashes: N`` when it ends.
+
 Needs the crazyflie_interfaces types (``scripts/build_interfaces``, or Crazyswarm2's own).
 """
 
@@ -27,9 +35,13 @@ from rclpy.node import Node
 
 from .robot import Robot, RobotParams
 from ..core import battery as lipo
+from ..core.pose_separation import colliding_pairs
 from ..nodes.parameters import (declare_fleet, declare_mission_config, declare_params,
-                                load_mission_map, Param)
+                                load_mission_map, Param, SEPARATION)
 from ..nodes.runtime import run_node, steady_clock
+from ..nodes.tf_frames import tf_available, tf_publisher, transforms
+
+CRASH_PREFIX = 'crash: '        # the log line of a crash (tests and benchmarks count them)
 
 PARAMS = (
     Param('max_speed', 2.0, 'horizontal speed limit of the robots (m/s)', lo=0.01),
@@ -43,7 +55,9 @@ PARAMS = (
           "('' = none)"),
     Param('drain', '', 'NAME:FACTOR, comma-separated: the battery of that robot drains FACTOR '
           'times faster than energy_rate (empty: none)'),
-)
+    Param('crashes', True, 'two airborne robots closer than separation_threshold both fall '
+          'and are gone (false: they fly through each other)', read_only=True),
+) + SEPARATION
 
 
 def parse_drain(spec, names):
@@ -113,13 +127,15 @@ class CrazyflieServer(Node):
                     ('arm', Arm, self._notify), ('emergency', Empty, self._emergency)):
                 self.robot_services[name].append(self.create_service(
                     srv, f'/{name}/{kind}', lambda req, res, n=name, h=handler: h(n, req, res)))
+        self.tf_pub = tf_publisher(self) if tf_available() else None    # world -> <cf>
+        self.crashes = []           # (a, b, wall s) of every crash
         self.create_service(Land, '/all/land', self._land_all)
         self.create_service(Empty, '/all/emergency', self._emergency_all)   # last: ready
         self.trace = open(p.trace_file, 'w', encoding='utf-8') if p.trace_file else None
         if self.trace:
             self.trace.write('t,robot,x,y,z,energy\n')
         steady = steady_clock()
-        self._t_step = time.monotonic()
+        self._t_step = self._t_start = time.monotonic()
         self.create_timer(1.0 / p.physics_rate, self.step, clock=steady)
         self.create_timer(1.0 / p.pose_rate, self.publish_poses, clock=steady)
         self.create_timer(1.0 / p.status_rate, self.publish_status, clock=steady)
@@ -172,11 +188,38 @@ class CrazyflieServer(Node):
         """Physics timer: advance every robot by the wall time since the last step."""
         now = time.monotonic()
         dt, self._t_step = now - self._t_step, now
+        before = {name: (r.x, r.y, r.z) for name, r in self.robots.items() if not r.dropped}
         for name, robot in self.robots.items():
             fault = self.faults.get(name)
             if fault and name in self.took_off and now - self.took_off[name] >= fault[1]:
                 self._inject(name, fault[0])
             robot.step(dt)
+        if self.p.crashes:
+            after = {name: (self.robots[name].x, self.robots[name].y, self.robots[name].z)
+                     for name in before}
+            for a, b, scaled in colliding_pairs(before, after, self.p.separation_radii,
+                                                self.p.separation_threshold):
+                if not (self.robots[a].dropped or self.robots[b].dropped):
+                    self._crash(a, b, scaled, now)
+
+    def _crash(self, a, b, scaled, now):
+        """Robots ``a`` and ``b`` touched: log it, both fall and are gone."""
+        where = ' and '.join(f'{n} at ({r.x:.3f}, {r.y:.3f}, {r.z:.3f}) m' for n, r in
+                             ((n, self.robots[n]) for n in (a, b)))
+        self.crashes.append((a, b, time.time()))
+        self.get_logger().error(
+            f'{CRASH_PREFIX}{where}, {now - self._t_start:.2f} s after the server started '
+            f'(wall {time.time():.3f}), scaled distance {scaled:.2f} < '
+            f'{self.p.separation_threshold:g}: both fall')
+        for name in (a, b):
+            self.robots[name].stop()
+            self._drop(name)
+
+    def _drop(self, name):
+        self.robots[name].dropped = True
+        for srv in self.robot_services[name]:     # it answers nothing any more
+            self.destroy_service(srv)
+        self.robot_services[name] = []
 
     def _inject(self, name, kind):
         robot = self.robots[name]
@@ -184,20 +227,19 @@ class CrazyflieServer(Node):
         if kind == 'freeze':
             robot.frozen = True
         else:
-            robot.dropped = True
-            for srv in self.robot_services[name]:     # it answers nothing any more
-                self.destroy_service(srv)
-            self.robot_services[name] = []
+            self._drop(name)
         self.get_logger().warning(f'{name}: {kind} (test fault) at ({robot.x:.2f}, '
                                   f'{robot.y:.2f}, {robot.z:.2f})')
 
     def publish_poses(self):
-        """Pose timer: /<cf>/pose of every robot that still reports (and the trace)."""
+        """Pose timer: /<cf>/pose and /tf of every robot that still reports (and the trace)."""
         stamp = self.get_clock().now().to_msg()
         wall = time.time()
+        frames = []
         for name, robot in self.robots.items():
             if robot.dropped:
                 continue
+            frames.append((name, robot.x, robot.y, robot.z))
             msg = PoseStamped()
             msg.header.frame_id = 'world'
             msg.header.stamp = stamp
@@ -208,6 +250,8 @@ class CrazyflieServer(Node):
             if self.trace:
                 self.trace.write(f'{wall:.4f},{name},{robot.x:.4f},{robot.y:.4f},'
                                  f'{robot.z:.4f},{robot.energy:.3f}\n')
+        if self.tf_pub is not None and frames:
+            self.tf_pub.publish(transforms(stamp, frames))
 
     def publish_status(self):
         """Status timer: /<cf>/status (battery voltage, pm_state, flying) of every robot."""
@@ -228,7 +272,8 @@ class CrazyflieServer(Node):
             self.status_pubs[name].publish(msg)
 
     def destroy_node(self):
-        """Close the trace, then destroy the node."""
+        """Log the crashes, close the trace, then destroy the node."""
+        self.get_logger().info(f'crashes: {len(self.crashes)}')
         if self.trace:
             self.trace.close()
             self.trace = None

@@ -91,7 +91,11 @@ class RecorderNode(Node):
         self._subs = {}
         self._skipped = set()       # discovered topics of a type that cannot be recorded
         for topic, (msgtype, kind) in mt.mission_topics(names).items():
-            self.subscribe(topic, msgtype, kind)
+            try:
+                self.subscribe(topic, msgtype, kind)
+            except ImportError as exc:      # /tf without the tf2_msgs types built
+                self._skipped.add(topic)
+                self.get_logger().warning(f'not recording {topic} ({msgtype}): {exc}')
         self.create_timer(p.discovery_period, self.discover, clock=steady_clock())
         where = [f'bag {s.path}' for s in self.sinks if hasattr(s, 'path')] + \
             [f'Foxglove ws://127.0.0.1:{s.port}' for s in self.sinks if hasattr(s, 'port')]

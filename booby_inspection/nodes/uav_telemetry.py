@@ -6,6 +6,7 @@ Arrivals are noted on the decision path and published by steady one-shot timers 
 ``/<uav>/pose`` (the latest arrival, best effort, ``pose_period`` s after the first
 arrival since the last pose, so at most every ``pose_period`` s; not
 published when the robot's own server publishes that topic, as Crazyswarm2 does),
+with ``/tf`` world -> ``<uav>`` at the same pose (docs/crazyswarm.md "tf frames"),
 ``/<uav>/path`` (every arrival in order, latched, 1 s after it grew, so at most once
 a second),
 ``/<uav>/battery`` (the backend's state of charge) and ``/booby/<uav>/status``
@@ -17,6 +18,7 @@ from std_msgs.msg import String
 
 from .conversions import battery_message, pose_message
 from .runtime import steady_clock
+from .tf_frames import tf_available, tf_publisher, transforms
 from .. import ros_protocol as rp
 
 PATH_PERIOD = 1.0       # wall s from a grown path (or a due battery) to its message
@@ -42,6 +44,8 @@ class UavTelemetry:
         self.status_pub = node.create_publisher(String, f'{rp.NS}/{name}/status', latched)
         self.pose_pub = node.create_publisher(type(pose_message(0, 0, 0, 0)), f'/{name}/pose',
                                               tele) if publish_pose else None
+        # /tf world -> this UAV with each pose (tf_frames; only with the tf2_msgs types)
+        self.tf_pub = tf_publisher(node) if publish_pose and tf_available() else None
         self.battery_pub = node.create_publisher(type(battery_message(1.0, 0)),
                                                  f'/{name}/battery', tele)
         self.path_pub = node.create_publisher(Path, f'/{name}/path', latched)
@@ -74,7 +78,12 @@ class UavTelemetry:
         """Publish /<uav>/pose at the latest arrival, if there was one since (one-shot timer)."""
         self.pose_timer.cancel()
         if self.pose_due and self.pose_pub is not None:
-            self.pose_pub.publish(self._pose(*self.track[-1]))
+            pose = self._pose(*self.track[-1])
+            self.pose_pub.publish(pose)
+            if self.tf_pub is not None:
+                at = pose.pose.position
+                self.tf_pub.publish(transforms(pose.header.stamp,
+                                               [(self.name, at.x, at.y, at.z)]))
         self.pose_due = False
 
     def publish_path(self):

@@ -10,6 +10,7 @@ from visualization_msgs.msg import MarkerArray
 from .conversions import (clock_message, coverage_values, detection_data, grid_message,
                           markers_message, summary_data)
 from .runtime import wait_acked
+from .tf_frames import publish_static_map_frame
 from .. import ros_protocol as rp
 
 
@@ -49,6 +50,7 @@ class WorldDisplay:
                                              rp.TOPIC_COVERAGE, rp.qos('latched'))
         self.marker_pub = node.create_publisher(MarkerArray, rp.TOPIC_MARKERS, rp.qos('latched'))
         self.summary_pub = node.create_publisher(String, rp.TOPIC_SUMMARY, rp.qos('latched'))
+        self.map_frame_pub = publish_static_map_frame(node)     # /tf_static world -> map
         self.found_cells = []
         self.n_arrivals = 0
         self._t_progress = time.monotonic()

@@ -18,6 +18,7 @@ BATTERY = 'sensor_msgs/msg/BatteryState'
 MARKERS = 'visualization_msgs/msg/MarkerArray'
 DIAGNOSTICS = 'diagnostic_msgs/msg/DiagnosticArray'
 CLOCK = 'rosgraph_msgs/msg/Clock'
+TF = 'tf2_msgs/msg/TFMessage'
 
 # topic -> (type, QoS class of its publishers: ros_protocol.qos kinds, 'default' = depth 10)
 _GLOBAL = {
@@ -36,6 +37,8 @@ _GLOBAL = {
     rp.TOPIC_METRICS: (STRING, 'latched'),
     rp.TOPIC_LOG_REQUEST: (STRING, 'ordered'),
     rp.TOPIC_DIAGNOSTICS: (DIAGNOSTICS, 'default'),
+    rp.TOPIC_TF: (TF, 'ordered'),               # tf2's QoS: reliable, volatile, 100
+    rp.TOPIC_TF_STATIC: (TF, 'latched'),
 }
 
 
