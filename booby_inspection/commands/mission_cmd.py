@@ -432,6 +432,10 @@ def run(args):
     from ..core.result import MissionResult
     result = MissionResult.from_json(result_path)
     print(format_summary(result, wall))
+    from ..core.pose_separation import format_separation, read_separation
+    separation = read_separation(result_path)   # a real-time mission's, from the poses
+    if separation is not None:
+        print(format_separation(separation))
     print(f'[mission] result: {result_path}')
     if not args.no_png:
         png = os.path.join(out, 'mission.png')

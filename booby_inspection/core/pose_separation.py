@@ -23,6 +23,7 @@ m, s.
 
 from dataclasses import asdict, dataclass
 import itertools
+import json
 from typing import Dict, List, Mapping, Sequence, Tuple
 
 import numpy as np
@@ -30,6 +31,8 @@ import numpy as np
 CRAZYSWARM2_RADII = (0.125, 0.125, 0.375)    # m, x y z (crazyswarm scripts, see above)
 CRAZYSWARM2_THRESHOLD = 1.97                 # scaled distance (crazyflie_py util.py)
 AIRBORNE_Z = 0.05                            # m: lower than this a robot is on the ground
+# Where a real-time mission's result file carries it: result.json "metrics" -> this key.
+RESULT_KEY = 'separation_from_poses'
 
 
 def _radii(radii: Sequence[float]) -> np.ndarray:
@@ -160,3 +163,20 @@ def trace_separation(traces: Mapping[str, Tuple[Sequence[float], Sequence[Sequen
         'robots': len(series),
         'samples': int(sum(len(t) for t, _ in series.values())),
     }
+
+
+def format_separation(sep: Mapping[str, object]) -> str:
+    """Return one summary line of a :func:`trace_separation` dict."""
+    if sep.get('closest_m') is None:
+        return 'separation from poses: no two robots were airborne together'
+    pairs = ', '.join(f'{k} {v["conflicts"]}' for k, v in sorted(sep['pairs'].items()))
+    return (f'separation from poses: closest {sep["closest_m"]:.3f} m '
+            f'({"-".join(sep["closest_pair"])} {sep["closest_scaled"]:.2f} radii, '
+            f'{sep["closest_fraction"]:.2f} x the {sep["threshold"]:g} threshold), '
+            f'{sep["conflicts"]} conflicts' + (f' ({pairs})' if pairs else ''))
+
+
+def read_separation(result_path: str):
+    """Return the separation from poses of a result file (None: it has none); blocks on I/O."""
+    with open(result_path, encoding='utf-8') as f:
+        return json.load(f).get('metrics', {}).get(RESULT_KEY)

@@ -8,7 +8,8 @@ committed by the decisions with the UAVs' own decision times, losses, the flight
 home), so it builds the :class:`~booby_inspection.core.result.MissionResult` with
 the in-process code. It publishes the paper's five metrics and the bound ratios on
 ``/booby/metrics`` (latched JSON; a progress report every 0.5 s, then the final one)
-and writes the result file. At the end it checks its record against the world's
+and writes the result file (in a real-time mission with the separation measured from the
+robots' poses, :mod:`.pose_watch`). At the end it checks its record against the world's
 authoritative summary; a difference is logged and counted in /diagnostics.
 
 Everything it records comes from the ordered log (``/booby/detections`` is only
@@ -29,15 +30,19 @@ from .diagnostics import check_zones_message, Diagnostics, guarded
 from .latched import LatchedSamples
 from .log_reader import LogReader
 from .parameters import (declare_fleet, declare_mission_config, declare_params, EXIT_ON_END,
-                         load_mission_map, Param, PLANNER, RETRY_PERIOD)
+                         FLIGHT_BACKEND, is_real_time, load_mission_map, Param, PLANNER,
+                         RETRY_PERIOD, SEPARATION)
+from .pose_watch import add_to_result_file, PoseWatch
 from .runtime import run_node, steady_clock
 from .. import ros_protocol as rp
+from ..core.pose_separation import format_separation
 from ..core.published_plan import check_ros_planner, has_roles
 from ..core.replica import MissionReplica, ReplicaError
 from ..core.result import MissionResult
 
 PARAMS = (Param('result_file', 'booby_result.json', "result JSON written at the end ('' = none)",
-                read_only=True), EXIT_ON_END, RETRY_PERIOD, PLANNER)
+                read_only=True), EXIT_ON_END, RETRY_PERIOD, PLANNER,
+          FLIGHT_BACKEND) + SEPARATION
 
 
 class MetricsNode(Node):
@@ -63,6 +68,9 @@ class MetricsNode(Node):
         self.n = int(self.config.uavs)
         self.names = list(uav_names) if uav_names else declare_fleet(self, self.n)
         self.diag = Diagnostics(self, 'metrics')
+        # real time: the separation measured from the robots' own poses (nodes/pose_watch.py)
+        self.poses = PoseWatch(self, self.names, p.separation_radii, p.separation_threshold) \
+            if is_real_time(p.flight_backend) else None
         self.replica = MissionReplica(self.map, self.config, self.n, uav_names=self.names,
                                       record=True, roles=has_roles(self.planner))
         self.reader = LogReader(self.diag, self.n, self.map.n_cells, name='metrics')
@@ -196,6 +204,10 @@ class MetricsNode(Node):
             folder = os.path.dirname(os.path.abspath(self.result_file))
             os.makedirs(folder, exist_ok=True)
             result.to_json(self.result_file)
+            if self.poses is not None:
+                separation = self.poses.separation()
+                add_to_result_file(self.result_file, separation)
+                self.get_logger().info(format_separation(separation))
         self.publish(final=True)
         self.diag.publish()
         self.get_logger().info(
