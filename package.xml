@@ -21,6 +21,7 @@
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
+  <exec_depend>tf2_msgs</exec_depend>
   <!-- The Crazyswarm2 backend and the stand-in crazyflie_server also need crazyflie_interfaces
        (Crazyswarm2's, or interfaces/crazyflie_interfaces); simulated missions do not. -->
   <exec_depend>ament_index_python</exec_depend>

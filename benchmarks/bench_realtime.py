@@ -4,11 +4,13 @@ Benchmark the real-time mission: the Crazyswarm2 backend against the stand-in se
 
 Runs ``booby-inspection mission --backend crazyswarm`` R times (default 3) on the small map
 with U robots of the stand-in crazyflie_server, and prints per run the wall time, the mission
-time and the defects found, then, pooled over every UAV and run, the real-time mission's
+time, the defects found, the stand-in's crashes and the separation measured from the
+robots' poses, then, pooled over every UAV and run, the real-time mission's
 extra latency per decision: the time from a uav node's arrival report to the next go_to it
 sends (median, 90th and 99th percentile, max), as each uav node logs it.
 
-Usage: ``python benchmarks/bench_realtime.py [--runs 3] [--uavs 4] [--speed 2.0]``.
+Usage: ``python benchmarks/bench_realtime.py [--runs 3] [--uavs 4] [--speed 2.0]
+[--no-crashes]``.
 Needs the crazyflie_interfaces types (``scripts/build_interfaces``). Blocks for minutes.
 """
 
@@ -21,6 +23,9 @@ import subprocess
 import sys
 import tempfile
 import time
+
+from booby_inspection.core.pose_separation import format_separation, RESULT_KEY
+from booby_inspection.crazyflie_standin.server import CRASH_PREFIX
 
 
 def percentile(values, q):
@@ -36,7 +41,8 @@ def run_once(args, out, domain_id):
            '--severity', 'simple', '--seed', str(args.seed), '--out', out, '--quiet',
            '--no-png', '--domain-id', str(domain_id),
            '--node-param', f'all:speed:={args.speed}',
-           '--node-param', f'crazyflie_server:max_speed:={max(2.0, args.speed)}']
+           '--node-param', f'crazyflie_server:max_speed:={max(2.0, args.speed)}',
+           '--node-param', f'crazyflie_server:crashes:={str(not args.no_crashes).lower()}']
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     t0 = time.monotonic()
     proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
@@ -51,6 +57,8 @@ def run_once(args, out, domain_id):
             match = re.search(r'every leg \(ms\): ([0-9. ]+)', f.read())
         if match:
             latencies += [float(v) for v in match.group(1).split()]
+    with open(os.path.join(out, 'logs', 'crazyflie_server.log'), encoding='utf-8') as f:
+        result['crashes'] = sum(CRASH_PREFIX in line for line in f)
     return wall, result, latencies
 
 
@@ -62,6 +70,8 @@ def main(argv=None):
     parser.add_argument('--speed', type=float, default=2.0, help='mission speed, m/s (default 2)')
     parser.add_argument('--seed', type=int, default=1, help='mission seed (default 1)')
     parser.add_argument('--domain-id', type=int, default=95, help='ROS_DOMAIN_ID (default 95)')
+    parser.add_argument('--no-crashes', action='store_true',
+                        help='the stand-in lets robots that touch fly on (crashes:=false)')
     args = parser.parse_args(argv)
     pooled = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -72,7 +82,10 @@ def main(argv=None):
             found = sum(1 for d in result['defects'] if d['time'] is not None)
             print(f'run {i + 1}: {wall:.1f} s wall, mission {result["makespan"]:.1f} s, '
                   f'{result["decisions"]} decisions, {found}/{len(result["defects"])} defects, '
-                  f'{len(latencies)} legs timed', flush=True)
+                  f'{len(latencies)} legs timed, {result["crashes"]} crashes', flush=True)
+            separation = result.get('metrics', {}).get(RESULT_KEY)
+            if separation is not None:
+                print(f'  {format_separation(separation)}', flush=True)
     if not pooled:
         print('no latencies were logged')
         return 1

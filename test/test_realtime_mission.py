@@ -31,6 +31,11 @@ pytest.importorskip('crazyflie_interfaces', reason='build it: scripts/build_inte
 
 SPEED = 4.0         # m/s, the mission's and the robots' top speed
 TOLERANCE = 0.1     # m, arrival_tolerance (config/crazyswarm.yaml)
+# Until the mission deconflicts its airspace (issue 26: a pad per robot, reserved legs) its
+# robots share the depot and cross, and the stand-in crashes robots that touch: these tests
+# check other things, so their robots fly through each other, as before the crash model.
+# test_realtime_separation checks the separation with crashes on (red until then).
+NO_CRASHES = ('--node-param', 'crazyflie_server:crashes:=false')
 
 
 def read_trace(path):
@@ -79,7 +84,8 @@ def fly_real_time(ros_domain_id, tmp_path, repo_root, *server_params, fleet=()):
                      '--severity', 'simple', '--no-png', '--timeout', '150',
                      '--node-param', f'all:speed:={SPEED}',
                      '--node-param', f'crazyflie_server:max_speed:={SPEED}',
-                     '--node-param', f'crazyflie_server:trace_file:={trace_file}', *extra)
+                     '--node-param', f'crazyflie_server:trace_file:={trace_file}',
+                     *NO_CRASHES, *extra)
     t0 = time.monotonic()
     proc = subprocess.run(cmd, cwd=repo_root, capture_output=True, text=True, timeout=240)
     wall = time.monotonic() - t0
@@ -158,7 +164,7 @@ def test_an_aborted_mission_lands_every_robot(ros_domain_id, tmp_path, repo_root
     cmd = runner_cmd(ros_domain_id, tmp_path, '--backend', 'crazyswarm', '--map',
                      'maps/small_floor.yaml', '--depot', '30', '26', '--uavs', '3',
                      '--severity', 'simple', '--no-png', '--node-param', 'all:speed:=1.0',
-                     '--node-param', f'crazyflie_server:trace_file:={trace_file}')
+                     '--node-param', f'crazyflie_server:trace_file:={trace_file}', *NO_CRASHES)
     proc = subprocess.Popen(cmd, cwd=repo_root, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
     try:
@@ -212,7 +218,7 @@ def test_a_killed_uav_process_gets_its_robot_landed(ros_domain_id, tmp_path, rep
     cmd = runner_cmd(ros_domain_id, tmp_path, '--backend', 'crazyswarm', '--map',
                      'maps/small_floor.yaml', '--uavs', '3', '--severity', 'simple', '--no-png',
                      '--uav-processes', str(processes), '--node-param', 'all:speed:=2.0',
-                     '--node-param', f'crazyflie_server:trace_file:={trace_file}')
+                     '--node-param', f'crazyflie_server:trace_file:={trace_file}', *NO_CRASHES)
     victims, needle = ((['cf2'], 'uav_name:=cf2 ') if processes == 3 else
                        (['cf1', 'cf2'], 'uav_names:=[cf1,cf2] '))
     proc = subprocess.Popen(cmd, cwd=repo_root, stdout=subprocess.PIPE,

@@ -99,6 +99,12 @@ def test_the_foxglove_layout_shows_mission_topics(repo_root):
     shown = set(found['ThreeDee']['config']['topics'])
     assert {'/booby/zone_map', '/booby/coverage', '/booby/detection_markers', '/cf1/path',
             '/cf8/pose'} <= shown
+    # it follows tf: the world frame fixed and shown, the map frame and every robot's
+    config = found['ThreeDee']['config']
+    assert config['followTf'] == config['fixedFrame'] == 'world'
+    assert {f'frame:{f}' for f in ['world', 'map'] + [f'cf{i}' for i in range(1, 9)]} == \
+        {k for k, v in config['transforms'].items() if v['visible']}
+    assert config['scene']['transforms']['visible'] and '/tf' in mt.mission_topics([])
     plotted = {s['value'].rsplit('.', 1)[0] for p in panels(layout['content'])
                if p['panelType'] == 'Plot' for s in p['config']['paths']}
     known = mt.mission_topics([f'cf{i}' for i in range(1, 9)])

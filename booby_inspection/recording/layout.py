@@ -2,10 +2,12 @@
 The Foxglove layout of a mission (``config/foxglove_layout.json``), built with foxglove-sdk.
 
 A 3D panel (frame ``world``: the zone map and the coverage grid as maps, each UAV's
-path and pose, the detection markers), a plot of each UAV's battery fraction, a plot of
-the defects found over time (a user script turns the JSON of ``/booby/detections`` into
-numbers on ``/studio_script/detections``), the detections and final metrics as raw
-messages, and the diagnostics. ``python -m booby_inspection.recording.layout [U] [OUT]``
+path and pose, the detection markers; it follows tf, ``/tf`` and ``/tf_static``,
+showing the ``map`` frame and each robot's frame with its name), a plot of each UAV's
+battery fraction, a plot of the defects found over time (a user script turns the JSON
+of ``/booby/detections`` into numbers on ``/studio_script/detections``), the detections
+and final metrics as raw messages, and the diagnostics.
+``python -m booby_inspection.recording.layout [U] [OUT]``
 writes it for a fleet of U (default 8). No ROS import.
 """
 
@@ -53,8 +55,13 @@ def make_layout(names: Sequence[str]):
         battery.append(fl.PlotSeries(value=f'/{name}/battery.percentage', label=name,
                                      color=colour, enabled=True,
                                      timestamp_method='receiveTime'))
+    frames = {f'frame:{frame}': fl.BaseRendererLayerSettingsTransform(visible=True)
+              for frame in (rp.FRAME, rp.FRAME_MAP, *names)}
     scene = fl.ThreeDeePanel(title='mission', config=fl.ThreeDeeConfig(
-        follow_tf=rp.FRAME, topics=topics,
+        follow_tf=rp.FRAME, fixed_frame=rp.FRAME, follow_mode='follow-none', topics=topics,
+        transforms=frames, scene=fl.BaseRendererSceneSettings(
+            transforms=fl.BaseRendererTransforms(visible=True, show_label=True,
+                                                 label_size=0.4, axis_size=0.4)),
         camera_state=fl.ThreeDeeCameraState(perspective=False, distance=70.0, phi=0.0,
                                             theta_offset=0.0)))
     plots = [

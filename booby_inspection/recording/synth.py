@@ -2,8 +2,9 @@
 The bag of an in-process mission: the ROS mission's topics rebuilt from a MissionResult.
 
 ``run --record DIR`` flies no ROS nodes, so this synthesises what they would have
-published, stamped with the mission's sim time (ns): ``/clock`` and ``/<uav>/pose`` at
-every arrival, ``/<uav>/path`` (every 60 sim s when it grew, and at the end),
+published, stamped with the mission's sim time (ns): ``/clock``, ``/<uav>/pose`` and its
+``/tf`` at every arrival (``/tf_static`` world -> map at 0, when the tf2_msgs types are
+installed), ``/<uav>/path`` (every 60 sim s when it grew, and at the end),
 ``/booby/<uav>/status`` at each role change, ``/booby/detections`` at each defect found,
 ``/booby/coverage`` with ``/booby/detection_markers`` every ~2 % of the cells and at
 the end, ``/booby/zone_map`` (when the planner zones the map), and the final
@@ -35,9 +36,15 @@ def mission_events(pipe_map, result, zoning=None) -> List[Tuple[float, str, obje
     from nav_msgs.msg import Path
     from std_msgs.msg import String
     from ..nodes.conversions import (clock_message, detection_data, grid_message,
-                                     markers_message, metrics_data, pose_message, summary_data)
+                                     markers_message, metrics_data, pose_message, stamp,
+                                     summary_data)
+    from ..nodes.tf_frames import tf_available, transforms
     names = [tour.name for tour in result.tours]
     events = []
+    tf = tf_available()
+    if tf:
+        events.append((0.0, rp.TOPIC_TF_STATIC, transforms(stamp(0.0),
+                                                           [(rp.FRAME_MAP, 0.0, 0.0, 0.0)])))
     if zoning is not None:
         events.append((0.0, rp.TOPIC_ZONE_MAP, grid_message(pipe_map, zoning.labels)))
     arrivals = sorted((t, u, c) for u, tour in enumerate(result.tours)
@@ -55,6 +62,9 @@ def mission_events(pipe_map, result, zoning=None) -> List[Tuple[float, str, obje
         x, y = pipe_map.xy[cell]
         pose = pose_message(x, y, ALTITUDE, t, rp.FRAME)
         events.append((t, f'/{name}/pose', pose))
+        if tf:
+            events.append((t, rp.TOPIC_TF, transforms(pose.header.stamp,
+                                                      [(name, x, y, ALTITUDE)])))
         paths[name].poses.append(pose)
         if t >= path_due[name]:
             path_due[name] = t + PATH_PERIOD
