@@ -97,6 +97,15 @@ def test_recorded_bag_holds_every_published_message_and_foxglove_serves_it(
     assert json.loads(last['/booby/world_summary'].data)['type'] == 'summary'
     for name in ('cf1', 'cf2', 'cf3', 'cf4'):
         assert json.loads(last[f'/booby/{name}/status'].data)['role'] == 'done'
+    # tf: world -> map once (static), and world -> each UAV with each of its poses
+    static = last['/tf_static'].transforms
+    assert [(t.header.frame_id, t.child_frame_id) for t in static] == [('world', 'map')]
+    assert recorded['/tf'] == sum(recorded[f'/cf{i}/pose'] for i in range(1, 5)) > 0
+    frames = [t for topic, _, msg in read_messages(str(bag), None) if topic == '/tf'
+              for t in msg.transforms]
+    assert {t.child_frame_id for t in frames} == {'cf1', 'cf2', 'cf3', 'cf4'}
+    assert all(t.header.frame_id == 'world' and t.transform.translation.z == 1.0
+               for t in frames)
     # an independent reader (the mcap library, as Foxglove reads it) decodes the file
     from mcap.reader import make_reader
     from mcap_ros2.decoder import DecoderFactory
