@@ -9,6 +9,7 @@ metrics node from ``/<cf>/pose`` (result.json ``metrics`` -> ``separation_from_p
 """
 
 import json
+import math
 import subprocess
 import time
 
@@ -23,6 +24,15 @@ pytest.importorskip('crazyflie_interfaces', reason='build it: scripts/build_inte
 
 SPEED = 4.0         # m/s, the mission's and the robots' top speed
 UAVS = 8
+
+
+def positions(trace, first=-math.inf, last=math.inf):
+    """Return {robot: (times, [(x, y, z)])} of the server's trace between two wall times (s)."""
+    out = {}
+    for name, (times, states) in trace.items():
+        keep = [i for i, t in enumerate(times) if first <= t <= last]
+        out[name] = ([times[i] for i in keep], [states[i][:3] for i in keep])
+    return out
 
 
 def test_eight_robots_fly_a_real_time_mission_without_a_crash(ros_domain_id, tmp_path,
@@ -41,8 +51,7 @@ def test_eight_robots_fly_a_real_time_mission_without_a_crash(ros_domain_id, tmp
     crashes = [line for line in logs.get('crazyflie_server', '').splitlines()
                if CRASH_PREFIX in line]
     trace = read_trace(trace_file)
-    measured = trace_separation({name: (times, [s[:3] for s in states])
-                                 for name, (times, states) in trace.items()})
+    measured = trace_separation(positions(trace))
     print(f'{UAVS} robots, real time: {wall:.1f} s wall, {len(crashes)} crashes; server '
           f'trace: {format_separation(measured)}')
     assert len(trace) == UAVS
@@ -58,4 +67,9 @@ def test_eight_robots_fly_a_real_time_mission_without_a_crash(ros_domain_id, tmp
     assert from_poses['source'] == '/<cf>/pose' and from_poses['robots'] == UAVS
     assert from_poses['conflicts'] == 0
     assert from_poses['closest_scaled'] >= CRAZYSWARM2_THRESHOLD
+    # ... and it is what the robots did: over the same span the server's trace agrees
+    window = trace_separation(positions(trace, *from_poses['span_s']))
+    print('server trace over the same span:', format_separation(window))
+    assert abs(from_poses['closest_m'] - window['closest_m']) <= 0.05
+    assert from_poses['samples'] >= 0.8 * window['samples']
     assert 'separation from poses: closest' in proc.stdout

@@ -133,7 +133,8 @@ def trace_separation(traces: Mapping[str, Tuple[Sequence[float], Sequence[Sequen
         ``closest_scaled`` (least scaled distance), ``closest_fraction`` (that / the
         threshold: 1 = the ellipsoids touch the threshold, below 1 a conflict),
         ``closest_pair``, ``conflicts`` (over all pairs), ``pairs`` ({"a-b": PairSeparation
-        dict} of the pairs in conflict), ``radii_m``, ``threshold``, ``robots``, ``samples``.
+        dict} of the pairs in conflict), ``radii_m``, ``threshold``, ``robots``, ``samples``,
+        ``span_s`` (the first and last sample time, s; None without samples).
         ``closest_*`` are None when no two robots were airborne together.
     """
     r = _radii(radii)
@@ -162,6 +163,8 @@ def trace_separation(traces: Mapping[str, Tuple[Sequence[float], Sequence[Sequen
         'threshold': float(threshold),
         'robots': len(series),
         'samples': int(sum(len(t) for t, _ in series.values())),
+        'span_s': [float(min(t[0] for t, _ in series.values())),
+                   float(max(t[-1] for t, _ in series.values()))] if series else None,
     }
 
 
