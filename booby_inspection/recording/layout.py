@@ -98,17 +98,26 @@ def layout_json(names: Sequence[str]) -> str:
     return make_layout(names).to_json() + '\n'
 
 
-def main(argv=None):
-    """Write the layout for ``U`` UAVs (``cf1..cfU``) to ``OUT`` (default: stdout)."""
+def write_for_fleet(text_for, argv=None):
+    """
+    Write ``text_for(names)`` for ``[U] [OUT]`` of ``argv``: UAVs ``cf1..cfU`` (8), to OUT.
+
+    Without OUT it goes to stdout; blocks on file I/O. Returns 0 (an exit status).
+    """
     argv = list(sys.argv[1:] if argv is None else argv)
     uavs = int(argv[0]) if argv else 8
-    text = layout_json([f'cf{i + 1}' for i in range(uavs)])
+    text = text_for([f'cf{i + 1}' for i in range(uavs)])
     if len(argv) > 1:
         with open(argv[1], 'w', encoding='utf-8') as f:
             f.write(text)
     else:
         sys.stdout.write(text)
     return 0
+
+
+def main(argv=None):
+    """Write the layout for ``U`` UAVs (``cf1..cfU``) to ``OUT`` (default: stdout)."""
+    return write_for_fleet(layout_json, argv)
 
 
 if __name__ == '__main__':

@@ -16,7 +16,7 @@ from typing import Dict, List, Sequence
 import yaml
 
 from . import topics as mt
-from .layout import COLOURS
+from .layout import COLOURS, write_for_fleet
 from .. import ros_protocol as rp
 
 # RViz2 display class -> the message type it shows
@@ -107,14 +107,7 @@ def rviz_text(names: Sequence[str]) -> str:
 
 def main(argv=None):
     """Write the config for ``U`` UAVs (``cf1..cfU``) to ``OUT`` (default: stdout)."""
-    argv = list(sys.argv[1:] if argv is None else argv)
-    text = rviz_text([f'cf{i + 1}' for i in range(int(argv[0]) if argv else 8)])
-    if len(argv) > 1:
-        with open(argv[1], 'w', encoding='utf-8') as f:
-            f.write(text)
-    else:
-        sys.stdout.write(text)
-    return 0
+    return write_for_fleet(rviz_text, argv)
 
 
 if __name__ == '__main__':
