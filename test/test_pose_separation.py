@@ -1,8 +1,11 @@
 """core.pose_separation: Crazyswarm2's ellipsoid rule over steps and time-stamped traces."""
 
+from types import SimpleNamespace
+
+from booby_inspection.core.config import MissionConfig
 from booby_inspection.core.pose_separation import (colliding_pairs, CRAZYSWARM2_RADII,
-                                                   CRAZYSWARM2_THRESHOLD, segment_minimum,
-                                                   trace_separation)
+                                                   CRAZYSWARM2_THRESHOLD, mission_rule,
+                                                   segment_minimum, trace_separation)
 import numpy as np
 import pytest
 
@@ -48,3 +51,12 @@ def test_trace_separation_counts_conflicts_per_pair_and_the_closest_approach():
     assert alone['closest_scaled'] == pytest.approx(4.0)
     assert alone['closest_fraction'] == pytest.approx(4.0 / 1.97)
     assert trace_separation({'a': still, 'g': ground})['closest_m'] is None
+
+
+def test_the_rule_is_the_missions_where_its_config_has_one():
+    assert mission_rule(object()) == ((0.125, 0.125, 0.375), 1.97)     # no rule of its own
+    defaults = MissionConfig()
+    assert mission_rule(defaults) == ((0.125, 0.125, 0.375), 1.97)     # the core's, if any
+    cfg = SimpleNamespace(separation_radius_xy=0.2, separation_radius_z=0.5,
+                          separation_threshold=1.5)
+    assert mission_rule(cfg) == ((0.2, 0.2, 0.5), 1.5)

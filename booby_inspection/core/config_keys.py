@@ -31,7 +31,7 @@ NODE_KEYS = frozenset({
     'exit_at_claim',
     'bag', 'foxglove_port', 'discovery_period', 'drain_time', 'drain_limit',
     'planner',
-    'crashes', 'separation_radii', 'separation_threshold',     # the separation rule
+    'crashes',
 })
 # The planners' parameters (AcoParams, PsoParams, MinmaxParams fields; central_control
 # declares the minmax ones, it plans minmax over ROS).

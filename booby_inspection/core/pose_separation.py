@@ -35,6 +35,19 @@ AIRBORNE_Z = 0.05                            # m: lower than this a robot is on 
 RESULT_KEY = 'separation_from_poses'
 
 
+def mission_rule(config) -> Tuple[Tuple[float, float, float], float]:
+    """
+    Return (radii (x, y, z) m, threshold) of a mission's separation rule.
+
+    The mission config's ``separation_radius_xy``, ``separation_radius_z`` and
+    ``separation_threshold`` (the core's separation model) where it has them, else
+    Crazyswarm2's (:data:`CRAZYSWARM2_RADII`, :data:`CRAZYSWARM2_THRESHOLD`).
+    """
+    rxy = float(getattr(config, 'separation_radius_xy', CRAZYSWARM2_RADII[0]))
+    rz = float(getattr(config, 'separation_radius_z', CRAZYSWARM2_RADII[2]))
+    return (rxy, rxy, rz), float(getattr(config, 'separation_threshold', CRAZYSWARM2_THRESHOLD))
+
+
 def _radii(radii: Sequence[float]) -> np.ndarray:
     out = np.asarray(radii, dtype=float).reshape(3)
     if not np.all(out > 0):

@@ -19,8 +19,8 @@ test can check what the mission recorded against what the robots did.
 
 Like Crazyswarm2's server it publishes ``/tf`` world -> ``<cf>`` of every reporting robot
 at the pose rate. Robots that touch crash (``crashes``, on by default): two airborne
-robots inside each other's ellipsoid (``separation_radii``, ``separation_threshold``:
-Crazyswarm2's ``check_ellipsoid_collisions``, :mod:`..core.pose_separation`), checked
+robots inside each other's ellipsoid (the mission's separation rule, by default
+Crazyswarm2's ``check_ellipsoid_collisions``: :mod:`..core.pose_separation`), checked
 along each physics step, both fall to the floor and are gone as a dropped robot (no
 pose, no status, no service answers); the server logs ``crash: ...`` with both names,
 positions and the time, and ``crashes: N`` when it ends.
@@ -35,9 +35,9 @@ from rclpy.node import Node
 
 from .robot import Robot, RobotParams
 from ..core import battery as lipo
-from ..core.pose_separation import colliding_pairs
+from ..core.pose_separation import colliding_pairs, mission_rule
 from ..nodes.parameters import (declare_fleet, declare_mission_config, declare_params,
-                                load_mission_map, Param, SEPARATION)
+                                load_mission_map, Param)
 from ..nodes.runtime import run_node, steady_clock
 from ..nodes.tf_frames import tf_available, tf_publisher, transforms
 
@@ -57,7 +57,7 @@ PARAMS = (
           'times faster than energy_rate (empty: none)'),
     Param('crashes', True, 'two airborne robots closer than separation_threshold both fall '
           'and are gone (false: they fly through each other)', read_only=True),
-) + SEPARATION
+)
 
 
 def parse_drain(spec, names):
@@ -129,6 +129,7 @@ class CrazyflieServer(Node):
                     srv, f'/{name}/{kind}', lambda req, res, n=name, h=handler: h(n, req, res)))
         self.tf_pub = tf_publisher(self) if tf_available() else None    # world -> <cf>
         self.crashes = []           # (a, b, wall s) of every crash
+        self.radii, self.threshold = mission_rule(self.config)
         self.create_service(Land, '/all/land', self._land_all)
         self.create_service(Empty, '/all/emergency', self._emergency_all)   # last: ready
         self.trace = open(p.trace_file, 'w', encoding='utf-8') if p.trace_file else None
@@ -197,8 +198,7 @@ class CrazyflieServer(Node):
         if self.p.crashes:
             after = {name: (self.robots[name].x, self.robots[name].y, self.robots[name].z)
                      for name in before}
-            for a, b, scaled in colliding_pairs(before, after, self.p.separation_radii,
-                                                self.p.separation_threshold):
+            for a, b, scaled in colliding_pairs(before, after, self.radii, self.threshold):
                 if not (self.robots[a].dropped or self.robots[b].dropped):
                     self._crash(a, b, scaled, now)
 
@@ -209,8 +209,8 @@ class CrazyflieServer(Node):
         self.crashes.append((a, b, time.time()))
         self.get_logger().error(
             f'{CRASH_PREFIX}{where}, {now - self._t_start:.2f} s after the server started '
-            f'(wall {time.time():.3f}), scaled distance {scaled:.2f} < '
-            f'{self.p.separation_threshold:g}: both fall')
+            f'(wall {time.time():.3f}), scaled distance {scaled:.2f} < {self.threshold:g}: '
+            'both fall')
         for name in (a, b):
             self.robots[name].stop()
             self._drop(name)

@@ -31,18 +31,18 @@ from .latched import LatchedSamples
 from .log_reader import LogReader
 from .parameters import (declare_fleet, declare_mission_config, declare_params, EXIT_ON_END,
                          FLIGHT_BACKEND, is_real_time, load_mission_map, Param, PLANNER,
-                         RETRY_PERIOD, SEPARATION)
+                         RETRY_PERIOD)
 from .pose_watch import add_to_result_file, PoseWatch
 from .runtime import run_node, steady_clock
 from .. import ros_protocol as rp
-from ..core.pose_separation import format_separation
+from ..core.pose_separation import format_separation, mission_rule
 from ..core.published_plan import check_ros_planner, has_roles
 from ..core.replica import MissionReplica, ReplicaError
 from ..core.result import MissionResult
 
 PARAMS = (Param('result_file', 'booby_result.json', "result JSON written at the end ('' = none)",
                 read_only=True), EXIT_ON_END, RETRY_PERIOD, PLANNER,
-          FLIGHT_BACKEND) + SEPARATION
+          FLIGHT_BACKEND)
 
 
 class MetricsNode(Node):
@@ -69,7 +69,7 @@ class MetricsNode(Node):
         self.names = list(uav_names) if uav_names else declare_fleet(self, self.n)
         self.diag = Diagnostics(self, 'metrics')
         # real time: the separation measured from the robots' own poses (nodes/pose_watch.py)
-        self.poses = PoseWatch(self, self.names, p.separation_radii, p.separation_threshold) \
+        self.poses = PoseWatch(self, self.names, *mission_rule(self.config)) \
             if is_real_time(p.flight_backend) else None
         self.replica = MissionReplica(self.map, self.config, self.n, uav_names=self.names,
                                       record=True, roles=has_roles(self.planner))

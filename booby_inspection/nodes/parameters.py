@@ -10,7 +10,6 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 
 from .. import ros_protocol as rp
 from ..core.config import MissionConfig, resolve_path
-from ..core.pose_separation import CRAZYSWARM2_RADII, CRAZYSWARM2_THRESHOLD
 
 # What each mission parameter means (units); the defaults are MissionConfig's own.
 PARAM_TEXT = {
@@ -109,16 +108,6 @@ def is_real_time(flight_backend):
 
 ARRIVAL_TOLERANCE = Param('arrival_tolerance', 0.1, 'crazyswarm: a reported pose this close to '
                           "a leg's goal is its arrival (m)", lo=0.001, read_only=True)
-# The separation rule (core/pose_separation.py: Crazyswarm2's ellipsoid check): the stand-in
-# server crashes robots by it, a real-time mission's metrics node measures it from the poses.
-SEPARATION_RADII = Param('separation_radii', list(CRAZYSWARM2_RADII),
-                         "x, y, z radii of each robot's ellipsoid (m; Crazyswarm2's "
-                         'collision-avoidance demo and tests)', read_only=True)
-SEPARATION_THRESHOLD = Param('separation_threshold', CRAZYSWARM2_THRESHOLD,
-                             'two airborne robots closer than this scaled distance (each axis '
-                             "/ its radius) conflict (Crazyswarm2's check_ellipsoid_collisions)",
-                             lo=0.0, read_only=True)
-SEPARATION = (SEPARATION_RADII, SEPARATION_THRESHOLD)
 PLANNER = Param('planner', 'booby', 'the planner the fleet flies: booby, or minmax '
                 '(central_control plans once and publishes /booby/plan); the nodes fly no '
                 'other', read_only=True)
