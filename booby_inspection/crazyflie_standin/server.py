@@ -55,8 +55,9 @@ PARAMS = (
           "('' = none)"),
     Param('drain', '', 'NAME:FACTOR, comma-separated: the battery of that robot drains FACTOR '
           'times faster than energy_rate (empty: none)'),
-    Param('crashes', True, 'two airborne robots closer than separation_threshold both fall '
-          'and are gone (false: they fly through each other)', read_only=True),
+    Param('crashes', True, "two airborne robots inside each other's ellipsoid (the mission's "
+          "separation rule, by default Crazyswarm2's) both fall and are gone (false: they fly "
+          'through each other)', read_only=True),
 )
 
 
