@@ -77,7 +77,7 @@ def test_recorded_bag_holds_every_published_message_and_foxglove_serves_it(
         lines.append(line)
         if 'Foxglove live view: ' in line:
             url = line.split('Foxglove live view: ')[1].split()[0]
-            client = FoxgloveClient(url, ['/cf1/pose', '/booby/coverage'])
+            client = FoxgloveClient(url, ['/cf1/pose', '/booby/coverage', '/tf'])
         assert time.monotonic() < deadline, ''.join(lines)
     assert proc.wait(timeout=30) == 0, ''.join(lines)
     out = ''.join(lines)
@@ -119,6 +119,9 @@ def test_recorded_bag_holds_every_published_message_and_foxglove_serves_it(
     poses = [_decode(s, d) for s, d in client.received['/cf1/pose']]
     assert poses and all(p.header.frame_id == 'world' for p in poses)
     assert len(poses) == recorded['/cf1/pose']
+    frames = [t for s, d in client.received['/tf'] for t in _decode(s, d).transforms]
+    assert len(client.received['/tf']) == recorded['/tf'] and {'cf1', 'cf4'} <= \
+        {t.child_frame_id for t in frames}
     grids = [_decode(s, d) for s, d in client.received['/booby/coverage']]
     assert grids and sum(1 for v in grids[-1].data if v == 100) == 195
     assert os.path.getsize(bag / 'bag.mcap') > 10000
