@@ -196,8 +196,17 @@ class MissionLog:
     def flight(self, leg: Optional[Leg]) -> Optional[dict]:
         """Return the ``flight`` field of ``leg`` (see :func:`leg_dict`)."""
         engine = self.engine
-        return leg_dict(leg, engine.names, engine.map, engine.depot_xy,
-                        engine.energy_model.capacity)
+        out = leg_dict(leg, engine.names, engine.map, engine.depot_xy,
+                       engine.energy_model.capacity)
+        if out is not None and self.epoch is not None:
+            # real time: the wall clock of the departure, and the path the airspace gave the
+            # leg (an engine with one), for the robot to fly as planned
+            out['epoch_depart'] = self.epoch + out['t_depart']
+            path = getattr(leg, 'path', ())
+            if path:
+                out['path'] = [[float(v) for v in p] for p in path]
+                out['pause'], out['pause_at'] = float(leg.pause), int(leg.pause_at)
+        return out
 
     def decide(self, uav: int, target: int, ops: List[list], status: Optional[Sequence],
                decide_s: float, swap: bool = False) -> Entry:

@@ -8,8 +8,9 @@ every robot of the fleet (the first ``uavs`` enabled robots of ``fleet_file``) i
 ``/all/land`` and ``/all/emergency`` (advertised last: the "server ready" signal), and
 publishes ``/<cf>/pose`` (geometry_msgs/PoseStamped, frame ``world``) and
 ``/<cf>/status`` (crazyflie_interfaces/Status: battery voltage, pm_state, flying bits).
-The robots (:mod:`.robot`) fly in real time at a finite speed from the mission's depot,
-drain their batteries and recharge on landing at the depot.
+The robots (:mod:`.robot`) fly in real time at a finite speed from their pads (the core's
+pads by the mission's depot, :func:`~..nodes.parameters.robot_pads`), drain their
+batteries and recharge on landing on their pads.
 
 ``faults`` (e.g. ``cf2:drop@8,cf3:freeze@12``) drops a robot (link loss: it stops
 reporting and answering) or freezes it (it stops obeying) that many s after its take-off;
@@ -37,7 +38,7 @@ from .robot import Robot, RobotParams
 from ..core import battery as lipo
 from ..core.pose_separation import colliding_pairs, mission_rule
 from ..nodes.parameters import (declare_fleet, declare_mission_config, declare_params,
-                                load_mission_map, Param)
+                                load_mission_map, Param, robot_pads)
 from ..nodes.runtime import run_node, steady_clock
 from ..nodes.tf_frames import tf_available, tf_publisher, transforms
 
@@ -110,7 +111,8 @@ class CrazyflieServer(Node):
         params = RobotParams(max_speed=p.max_speed, climb_speed=p.climb_speed,
                              capacity=self.config.battery_capacity,
                              energy_rate=self.config.energy_rate)
-        self.robots = {name: Robot(name, home, params) for name in self.names}
+        pads = robot_pads(self.config, pipe_map, self.names)    # each robot on its own pad
+        self.robots = {name: Robot(name, pads[name], params) for name in self.names}
         self.faults = parse_faults(p.faults, self.names)
         for name, factor in parse_drain(p.drain, self.names).items():
             self.robots[name].drain = factor
@@ -141,8 +143,9 @@ class CrazyflieServer(Node):
         self.create_timer(1.0 / p.physics_rate, self.step, clock=steady)
         self.create_timer(1.0 / p.pose_rate, self.publish_poses, clock=steady)
         self.create_timer(1.0 / p.status_rate, self.publish_status, clock=steady)
-        self.get_logger().info(f'crazyflie_server (stand-in): {len(self.names)} robots at '
-                               f'({home[0]:.2f}, {home[1]:.2f}) m, up to {p.max_speed:g} m/s')
+        self.get_logger().info(f'crazyflie_server (stand-in): {len(self.names)} robots on their '
+                               f'pads by the depot ({home[0]:.2f}, {home[1]:.2f}) m, up to '
+                               f'{p.max_speed:g} m/s')
 
     # -- services --------------------------------------------------------------
     @staticmethod

@@ -103,6 +103,7 @@ class CrazyswarmBackend(FlightBackend):
         self.steps = []             # what is left of the current leg: ('go_to', goal) ...
         self.deadline = None        # wall time by which the current go_to must arrive
         self.arrivals = 0
+        self._wait_end = 0.0        # wall s the current hold of a leg ends
         node.create_subscription(PoseStamped, f'/{name}/pose', self._on_pose,
                                  qos_profile_sensor_data)
         node.create_subscription(Status, f'/{name}/status', self._on_status,
@@ -149,6 +150,25 @@ class CrazyswarmBackend(FlightBackend):
         self._start(self._up(z) + [('go_to', (hx, hy, float(z))), ('land', None),
                                    ('take_off', float(z)), ('go_to', (float(x), float(y),
                                                                       float(z)))])
+
+    def fly_path(self, flight):
+        """
+        Fly a leg along the airspace's path (``flight``: a decision's, non-blocking).
+
+        ``path``: the (x, y, z) m points from the start (through the pad of a swap) to the
+        goal; it leaves at ``epoch_depart`` (wall s: holding in place, or on its pad, until
+        then), lands on the pad at ``path[pause_at]`` and stays ``pause`` s before it goes
+        on, and lands at the end of a ``return`` (the flight home).
+        """
+        points = [tuple(float(v) for v in p) for p in flight['path']]
+        wait = ('wait_until', float(flight.get('epoch_depart', 0.0)))
+        steps = [wait] + self._up(points[0][2])         # a robot on the pad waits there
+        for i, point in enumerate(points[1:], 1):
+            steps.append(('go_to', point))
+            if i == int(flight.get('pause_at', -1)):
+                steps += [('land', None), ('wait_for', float(flight.get('pause', 0.0))),
+                          ('take_off', point[2])]
+        self._start(steps + ([('land', None)] if flight.get('return') else []))
 
     def _up(self, z):
         """Return the take-off step a leg needs first if the robot is on the ground."""
@@ -255,6 +275,11 @@ class CrazyswarmBackend(FlightBackend):
         s = self.settings
         st = self._state
         duration = s.takeoff_duration
+        if kind in ('wait_until', 'wait_for'):      # hold: no command
+            self._wait_end = arg if kind == 'wait_until' else time.time() + arg
+            self.deadline = time.monotonic() + max(0.0, self._wait_end - time.time()) + \
+                s.timeout_margin
+            return
         if kind == 'go_to':
             x, y, z = arg
             duration = max(MIN_DURATION, math.dist((st.x, st.y, st.z), arg) / s.speed)
@@ -273,6 +298,8 @@ class CrazyswarmBackend(FlightBackend):
         self.deadline = time.monotonic() + s.timeout_factor * duration + s.timeout_margin
 
     def _done(self, kind, arg, st):
+        if kind in ('wait_until', 'wait_for'):
+            return time.time() >= self._wait_end
         if kind == 'go_to':
             return math.dist((st.x, st.y, st.z), arg) <= self.settings.tolerance
         if kind == 'land':          # on the ground, motors idle (if /status says: else pose)

@@ -46,7 +46,7 @@ from .faults import declare_faults, faulty, TurnFaults
 from .latched import LatchedSamples
 from .parameters import (ARRIVAL_TOLERANCE, declare, declare_fleet, declare_mission_config,
                          declare_params, EXIT_ON_END, FLIGHT_BACKEND, is_real_time,
-                         load_mission_map, Param)
+                         load_mission_map, Param, robot_pads)
 from .process_log import ProcessLog, Wake
 from .runtime import run_node, steady_clock, wait_acked
 from .uav_flight import make_backend
@@ -132,6 +132,8 @@ class UavNode(Node):
         self.depot_xy = self.map.cell_to_xy(*self.config.depot)
         self.energy = EnergyModel.from_config(self.config)
         self.realtime = is_real_time(p.flight_backend)
+        if self.realtime:           # its robot stands, swaps and lands on its own pad
+            self.depot_xy = robot_pads(self.config, self.map, self.names)[self.name]
         self.flight = None           # the real-time flight duties (crazyswarm), if any
         self.backend = (backend_factory or make_backend)(self)
         self.telemetry = UavTelemetry(self, self.name, self.altitude, p.pose_period,
@@ -332,7 +334,9 @@ class UavNode(Node):
             return
         self.backend.report(flight)
         self.telemetry.flight(flight)       # /<uav>/battery is due
-        if flight['return']:
+        if self.realtime and flight.get('path'):    # the airspace's path, departure, pause
+            self.backend.fly_path(flight)
+        elif flight['return']:
             self.backend.return_home(self.depot_xy, self.altitude)
         elif flight['via_depot']:
             self.backend.fly_via_depot(float(flight['x']), float(flight['y']), self.altitude)
