@@ -12,7 +12,7 @@ pytest.importorskip('crazyflie_interfaces', reason='build it: scripts/build_inte
 pytest.importorskip('tf2_msgs', reason='build it: scripts/build_interfaces')
 
 
-def head_on(ros_context, crashes):
+def head_on(ros_context, crashes, trace_file=''):
     """
     Fly cf1 and cf2 head-on at 1 m, cf3 parked on the pad under their meeting point.
 
@@ -25,7 +25,8 @@ def head_on(ros_context, crashes):
     cfg, pipe_map, _, names = mission('small', 3)
     server = CrazyflieServer(config=cfg, pipe_map=pipe_map, names=names, context=ros_context,
                              parameter_overrides=[Parameter('max_speed', value=4.0),
-                                                  Parameter('crashes', value=crashes)])
+                                                  Parameter('crashes', value=crashes),
+                                                  Parameter('trace_file', value=trace_file)])
     watcher = rclpy.create_node('watcher', context=ros_context)
     poses, frames = {n: [] for n in names}, []
     for name in names:
@@ -49,8 +50,10 @@ def head_on(ros_context, crashes):
     return server, executor, poses, frames
 
 
-def test_two_robots_that_touch_both_fall_and_are_gone(ros_context):
-    server, executor, poses, frames = head_on(ros_context, True)
+def test_two_robots_that_touch_both_fall_and_are_gone(ros_context, tmp_path):
+    from booby_inspection.core.pose_separation import trace_separation
+    from test_realtime_mission import read_trace
+    server, executor, poses, frames = head_on(ros_context, True, str(tmp_path / 'trace.csv'))
     assert spin_until(executor, lambda: server.crashes, 3), 'they flew through each other'
     t_crash = time.monotonic()
     spin_until(executor, lambda: False, 0.5)
@@ -65,6 +68,10 @@ def test_two_robots_that_touch_both_fall_and_are_gone(ros_context):
     assert not server.robots['cf3'].dropped and poses['cf3'][-1] > t_crash + 0.3
     assert frames[-1][1] == {'cf3'}
     server.destroy_node()
+    # the trace has them where they met: the separation from it shows the conflict
+    trace = read_trace(tmp_path / 'trace.csv')
+    measured = trace_separation({n: (t, [s[:3] for s in st]) for n, (t, st) in trace.items()})
+    assert measured['conflicts'] == 1 and list(measured['pairs']) == ['cf1-cf2']
 
 
 def test_without_crashes_they_fly_through_each_other(ros_context):

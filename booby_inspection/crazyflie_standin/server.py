@@ -15,8 +15,9 @@ batteries and recharge on landing on their pads.
 ``faults`` (e.g. ``cf2:drop@8,cf3:freeze@12``) drops a robot (link loss: it stops
 reporting and answering) or freezes it (it stops obeying) that many s after its take-off;
 ``drain`` (e.g. ``cf2:40``) makes a robot's battery empty that many times faster.
-``trace_file`` writes every robot's pose and energy at each pose publication (CSV), so a
-test can check what the mission recorded against what the robots did.
+``trace_file`` writes every robot's pose and energy at each pose publication (CSV), and
+both robots' at a crash, so a test can check what the mission recorded against what the
+robots did.
 
 Like Crazyswarm2's server it publishes ``/tf`` world -> ``<cf>`` of every reporting robot
 at the pose rate. Robots that touch crash (``crashes``, on by default): two airborne
@@ -216,6 +217,7 @@ class CrazyflieServer(Node):
             f'(wall {time.time():.3f}), scaled distance {scaled:.2f} < {self.threshold:g}: '
             'both fall')
         for name in (a, b):
+            self._trace_line(time.time(), name, self.robots[name])   # where they met
             self.robots[name].stop()
             self._drop(name)
 
@@ -251,11 +253,14 @@ class CrazyflieServer(Node):
                 robot.x, robot.y, robot.z
             msg.pose.orientation.w = 1.0
             self.pose_pubs[name].publish(msg)
-            if self.trace:
-                self.trace.write(f'{wall:.4f},{name},{robot.x:.4f},{robot.y:.4f},'
-                                 f'{robot.z:.4f},{robot.energy:.3f}\n')
+            self._trace_line(wall, name, robot)
         if self.tf_pub is not None and frames:
             self.tf_pub.publish(transforms(stamp, frames))
+
+    def _trace_line(self, wall, name, robot):
+        if self.trace:
+            self.trace.write(f'{wall:.4f},{name},{robot.x:.4f},{robot.y:.4f},{robot.z:.4f},'
+                             f'{robot.energy:.3f}\n')
 
     def publish_status(self):
         """Status timer: /<cf>/status (battery voltage, pm_state, flying) of every robot."""
