@@ -18,7 +18,10 @@ same state. Entries are plain JSON-ready dicts:
   for a planner without roles, minmax), its own decision time ``decide_s`` (s),
   ``swap`` (a planned battery swap at the depot before the target,
   :meth:`~.policy.Policy.swap_first`; absent in logs older than it: false) and the
-  ``flight`` it committed to (a leg, or null).
+  ``flight`` it committed to (a leg, or null). In real time the flight also has
+  ``epoch_depart`` (the wall clock of ``t_depart``, s) and, from an engine whose
+  airspace plans paths, ``path`` ([x, y, z] m from the start through a swap pad to the
+  goal), ``pause`` (s on the pad) and ``pause_at`` (the pad's index in ``path``).
 - ``gone``: UAV ``uav`` never answered its turn (lost at ``t``).
 - ``lost``: at ``t`` the fleet learns that ``uav`` was lost at ``lost_at`` with
   ``unflown`` m of its leg not flown; ``released`` is the cell it held, or -1.
