@@ -19,9 +19,7 @@ same state. Entries are plain JSON-ready dicts:
   ``swap`` (a planned battery swap at the depot before the target,
   :meth:`~.policy.Policy.swap_first`; absent in logs older than it: false) and the
   ``flight`` it committed to (a leg, or null). In real time the flight also has
-  ``epoch_depart`` (the wall clock of ``t_depart``, s) and, from an engine whose
-  airspace plans paths, ``path`` ([x, y, z] m from the start through a swap pad to the
-  goal), ``pause`` (s on the pad) and ``pause_at`` (the pad's index in ``path``).
+  ``epoch_depart``, the wall clock of ``t_depart`` (s), for the robot to leave on time.
 - ``gone``: UAV ``uav`` never answered its turn (lost at ``t``).
 - ``lost``: at ``t`` the fleet learns that ``uav`` was lost at ``lost_at`` with
   ``unflown`` m of its leg not flown; ``released`` is the cell it held, or -1.
@@ -202,13 +200,7 @@ class MissionLog:
         out = leg_dict(leg, engine.names, engine.map, engine.depot_xy,
                        engine.energy_model.capacity)
         if out is not None and self.epoch is not None:
-            # real time: the wall clock of the departure, and the path the airspace gave the
-            # leg (an engine with one), for the robot to fly as planned
-            out['epoch_depart'] = self.epoch + out['t_depart']
-            path = getattr(leg, 'path', ())
-            if path:
-                out['path'] = [[float(v) for v in p] for p in path]
-                out['pause'], out['pause_at'] = float(leg.pause), int(leg.pause_at)
+            out['epoch_depart'] = self.epoch + out['t_depart']  # real time: its wall clock
         return out
 
     def decide(self, uav: int, target: int, ops: List[list], status: Optional[Sequence],
