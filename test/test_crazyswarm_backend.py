@@ -89,6 +89,37 @@ def test_the_backend_flies_the_stand_in_robot_and_reports_its_arrival(server_and
     assert cf1.shutdown() == 'landed' and not robot.airborne
 
 
+def test_a_planned_path_waits_for_its_departure_then_climbs_crosses_and_lands_on_the_pad(
+        server_and_backends):
+    # a leg as the engine's airspace plans it: leave at epoch_depart, climb a layer at the
+    # start, cruise, descend at the goal; then a swap leg that pauses on the pad
+    server, backends, events, executor, home = server_and_backends
+    cf1, robot = backends['cf1'], server.robots['cf1']
+    assert spin_until(executor, cf1.ready, 10)
+    x, y = home
+    depart = time.time() + 1.5
+    path = [[x, y, 1.0], [x, y, 1.7], [x + 2.0, y, 1.7], [x + 2.0, y, 1.0]]
+    cf1.fly_path({'path': path, 'epoch_depart': depart, 'return': False})
+    assert spin_until(executor, lambda: robot.airborne, 3)
+    assert time.time() >= depart - 0.05, 'it left the pad before its departure'
+    highest = []
+    assert spin_until(executor, lambda: highest.append(robot.z) or events, 10), 'no arrival'
+    assert events.pop()[:2] == ('arrived', 'cf1') and max(highest) >= 1.65   # the layer
+    assert math.dist((robot.x, robot.y, robot.z), path[-1]) <= SETTINGS.tolerance
+    robot.energy = 0.5 * robot.params.capacity
+    swap = [[x + 2.0, y, 1.0], [x, y, 1.0], [x - 1.0, y, 1.0]]
+    cf1.fly_path({'path': swap, 'epoch_depart': 0.0, 'pause_at': 1, 'pause': 1.0,
+                  'return': False})
+    down = []           # monotonic s of the moments it stood on the pad
+    assert spin_until(executor, lambda: (robot.airborne or down.append(time.monotonic()),
+                                         events)[1], 15), 'no arrival after the pad'
+    assert events.pop()[:2] == ('arrived', 'cf1') and robot.energy > 0.95 * robot.params.capacity
+    assert down and down[-1] - down[0] >= 0.95, 'it did not stay its pause on the pad'
+    cf1.fly_path({'path': [[x - 1.0, y, 1.0], [x, y, 1.0]], 'return': True})   # home
+    assert spin_until(executor, cf1.idle, 10) and not robot.airborne
+    assert math.dist((robot.x, robot.y), home) <= 0.05
+
+
 def test_a_dropped_robot_misses_its_deadline_and_the_backend_says_so(server_and_backends):
     server, backends, events, executor, home = server_and_backends
     cf2 = backends['cf2']
