@@ -33,9 +33,9 @@ def server_and_backends(ros_context, tmp_path):
                                  Parameter('trace_file', value=str(tmp_path / 'trace.csv'))])
     host = rclpy.create_node('backends', context=ros_context)
     events = []
-    home = pipe_map.cell_to_xy(*cfg.depot)
+    home = server.robots['cf1'].home        # cf1's pad (the depot without the core's pads)
     backends = {name: CrazyswarmBackend(
-        host, name, home, cfg.battery_capacity, SETTINGS,
+        host, name, server.robots[name].home, cfg.battery_capacity, SETTINGS,
         lambda x, y, z, t, n=name: events.append(('arrived', n, x, y, z)),
         lambda reason, n=name: events.append(('failed', n, reason))) for name in names}
     executor = make_executor(ros_context)

@@ -20,6 +20,7 @@ import time
 from booby_inspection.core.config import MissionConfig
 from booby_inspection.core.energy import EnergyModel
 from booby_inspection.core.result import MissionResult
+from booby_inspection.nodes.parameters import robot_pads
 from mission_checks import assert_mission_invariants
 import numpy as np
 import pytest
@@ -150,7 +151,7 @@ def test_a_robot_whose_battery_drains_fast_goes_home_and_lands(ros_domain_id, tm
     lost = {t.name: t.lost_at for t in result.tours}
     assert lost['cf2'] is not None and all(lost[n] is None for n in ('cf1', 'cf3', 'cf4'))
     times, states = trace['cf2']
-    home = pipe_map.cell_to_xy(*cfg.depot)
+    home = robot_pads(cfg, pipe_map, names)['cf2']
     assert min(state[3] for state in states) > cfg.battery_reserve, 'cf2 ran empty'
     x, y, z, _ = states[-1]
     assert z == 0.0 and math.dist((x, y), home) <= 0.3, 'cf2 did not land on its pad'
@@ -196,8 +197,9 @@ def test_battery_swaps_in_real_time_and_the_guard_lets_them_happen(
     assert all(t.lost_at is None for t in result.tours), [t.lost_at for t in result.tours]
     assert sum(t.swaps for t in result.tours) >= 2
     assert not any('measured battery' in text for text in logs.values())
-    home = pipe_map.cell_to_xy(*cfg.depot)
+    pads = robot_pads(cfg, pipe_map, names)
     for name, (times, states) in trace.items():
+        home = pads[name]
         # the reserve (100 J) absorbs what the plan does not count (take-offs, landings,
         # hovering while it waits): the robots keep the guard's 50 J margin and more
         lowest = min(state[3] for state in states)
