@@ -18,7 +18,8 @@ same state. Entries are plain JSON-ready dicts:
   for a planner without roles, minmax), its own decision time ``decide_s`` (s),
   ``swap`` (a planned battery swap at the depot before the target,
   :meth:`~.policy.Policy.swap_first`; absent in logs older than it: false) and the
-  ``flight`` it committed to (a leg, or null).
+  ``flight`` it committed to (a leg, or null). In real time the flight also has
+  ``epoch_depart``, the wall clock of ``t_depart`` (s), for the robot to leave on time.
 - ``gone``: UAV ``uav`` never answered its turn (lost at ``t``).
 - ``lost``: at ``t`` the fleet learns that ``uav`` was lost at ``lost_at`` with
   ``unflown`` m of its leg not flown; ``released`` is the cell it held, or -1.
@@ -220,8 +221,11 @@ class MissionLog:
     def flight(self, leg: Optional[Leg]) -> Optional[dict]:
         """Return the ``flight`` field of ``leg`` (see :func:`leg_dict`)."""
         engine = self.engine
-        return leg_dict(leg, engine.names, engine.map, engine.depot_xy,
-                        engine.energy_model.capacity)
+        out = leg_dict(leg, engine.names, engine.map, engine.depot_xy,
+                       engine.energy_model.capacity)
+        if out is not None and self.epoch is not None:
+            out['epoch_depart'] = self.epoch + out['t_depart']  # real time: its wall clock
+        return out
 
     def decide(self, uav: int, target: int, ops: Sequence[Sequence[Any]],
                status: Optional[Sequence[Any]], decide_s: float, swap: bool = False) -> Entry:

@@ -175,7 +175,8 @@ PARAMS: Tuple[Param, ...] = (
           ('world', 'central_control', 'metrics', 'uav')),
     Param('flight_backend', 'sim', 'sim: the world simulates every flight (sim time); '
           'crazyswarm: each uav flies its robot through crazyflie_server and reports its '
-          'arrivals (real time, use_sim_time false)', ('world', 'uav'), read_only=True),
+          'arrivals (real time, use_sim_time false; metrics then also measures the robots\' '
+          'separation from their /<cf>/pose)', ('world', 'uav', 'metrics'), read_only=True),
     Param('arrival_tolerance', 0.1, "crazyswarm: a reported pose this close to a leg's goal is "
           'its arrival', ('world', 'uav'), lo=0.001, unit='m', read_only=True),
     Param('retry_period', 1.0, 'wall s a log gap may last before a replay is requested',
@@ -280,6 +281,9 @@ PARAMS: Tuple[Param, ...] = (
           "('' = none)", ('crazyflie_server',)),
     Param('drain', '', 'NAME:FACTOR, comma-separated: the battery of that robot drains FACTOR '
           'times faster than energy_rate (empty: none)', ('crazyflie_server',)),
+    Param('crashes', True, "two airborne robots inside each other's ellipsoid (the mission's "
+          "separation rule, Crazyswarm2's by default) both fall and are gone (false: they fly "
+          'through each other)', ('crazyflie_server',), read_only=True),
     # -- recorder --------------------------------------------------------------------------
     Param('bag', '', "bag folder to write (rosbag2, MCAP storage; must not exist; '' = none)",
           ('recorder',), read_only=True),

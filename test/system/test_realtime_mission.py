@@ -20,6 +20,7 @@ import time
 from booby_inspection.core.config import MissionConfig
 from booby_inspection.core.energy import EnergyModel
 from booby_inspection.core.result import MissionResult
+from booby_inspection.nodes.parameters import robot_pads
 from mission_checks import assert_mission_invariants
 import numpy as np
 import pytest
@@ -31,6 +32,11 @@ pytest.importorskip('crazyflie_interfaces', reason='build it: scripts/build_inte
 
 SPEED = 4.0         # m/s, the mission's and the robots' top speed
 TOLERANCE = 0.1     # m, arrival_tolerance (config/crazyswarm.yaml)
+# Until the mission deconflicts its airspace (issue 26: a pad per robot, reserved legs) its
+# robots share the depot and cross, and the stand-in crashes robots that touch: these tests
+# check other things, so their robots fly through each other, as before the crash model.
+# test_realtime_separation checks the separation with crashes on (red until then).
+NO_CRASHES = ('--node-param', 'crazyflie_server:crashes:=false')
 
 
 def read_trace(path):
@@ -79,7 +85,8 @@ def fly_real_time(ros_domain_id, tmp_path, repo_root, *server_params, fleet=()):
                      '--severity', 'simple', '--no-png', '--timeout', '150',
                      '--node-param', f'all:speed:={SPEED}',
                      '--node-param', f'crazyflie_server:max_speed:={SPEED}',
-                     '--node-param', f'crazyflie_server:trace_file:={trace_file}', *extra)
+                     '--node-param', f'crazyflie_server:trace_file:={trace_file}',
+                     *NO_CRASHES, *extra)
     t0 = time.monotonic()
     proc = subprocess.run(cmd, cwd=repo_root, capture_output=True, text=True, timeout=240)
     wall = time.monotonic() - t0
@@ -144,7 +151,7 @@ def test_a_robot_whose_battery_drains_fast_goes_home_and_lands(ros_domain_id, tm
     lost = {t.name: t.lost_at for t in result.tours}
     assert lost['cf2'] is not None and all(lost[n] is None for n in ('cf1', 'cf3', 'cf4'))
     times, states = trace['cf2']
-    home = pipe_map.cell_to_xy(*cfg.depot)
+    home = robot_pads(cfg, pipe_map, names)['cf2']
     assert min(state[3] for state in states) > cfg.battery_reserve, 'cf2 ran empty'
     x, y, z, _ = states[-1]
     assert z == 0.0 and math.dist((x, y), home) <= 0.3, 'cf2 did not land on its pad'
@@ -158,7 +165,7 @@ def test_an_aborted_mission_lands_every_robot(ros_domain_id, tmp_path, repo_root
     cmd = runner_cmd(ros_domain_id, tmp_path, '--backend', 'crazyswarm', '--map',
                      'maps/small_floor.yaml', '--depot', '30', '26', '--uavs', '3',
                      '--severity', 'simple', '--no-png', '--node-param', 'all:speed:=1.0',
-                     '--node-param', f'crazyflie_server:trace_file:={trace_file}')
+                     '--node-param', f'crazyflie_server:trace_file:={trace_file}', *NO_CRASHES)
     proc = subprocess.Popen(cmd, cwd=repo_root, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
     try:
@@ -190,8 +197,9 @@ def test_battery_swaps_in_real_time_and_the_guard_lets_them_happen(
     assert all(t.lost_at is None for t in result.tours), [t.lost_at for t in result.tours]
     assert sum(t.swaps for t in result.tours) >= 2
     assert not any('measured battery' in text for text in logs.values())
-    home = pipe_map.cell_to_xy(*cfg.depot)
+    pads = robot_pads(cfg, pipe_map, names)
     for name, (times, states) in trace.items():
+        home = pads[name]
         # the reserve (100 J) absorbs what the plan does not count (take-offs, landings,
         # hovering while it waits): the robots keep the guard's 50 J margin and more
         lowest = min(state[3] for state in states)
@@ -212,7 +220,7 @@ def test_a_killed_uav_process_gets_its_robot_landed(ros_domain_id, tmp_path, rep
     cmd = runner_cmd(ros_domain_id, tmp_path, '--backend', 'crazyswarm', '--map',
                      'maps/small_floor.yaml', '--uavs', '3', '--severity', 'simple', '--no-png',
                      '--uav-processes', str(processes), '--node-param', 'all:speed:=2.0',
-                     '--node-param', f'crazyflie_server:trace_file:={trace_file}')
+                     '--node-param', f'crazyflie_server:trace_file:={trace_file}', *NO_CRASHES)
     victims, needle = ((['cf2'], 'uav_name:=cf2 ') if processes == 3 else
                        (['cf1', 'cf2'], 'uav_names:=[cf1,cf2] '))
     proc = subprocess.Popen(cmd, cwd=repo_root, stdout=subprocess.PIPE,
