@@ -175,7 +175,7 @@ PARAMS: Tuple[Param, ...] = (
           ('world', 'central_control', 'metrics', 'uav')),
     Param('flight_backend', 'sim', 'sim: the world simulates every flight (sim time); '
           'crazyswarm: each uav flies its robot through crazyflie_server and reports its '
-          'arrivals (real time, use_sim_time false; metrics then also measures the robots\' '
+          "arrivals (real time, use_sim_time false; metrics then also measures the robots' "
           'separation from their /<cf>/pose)', ('world', 'uav', 'metrics'), read_only=True),
     Param('arrival_tolerance', 0.1, "crazyswarm: a reported pose this close to a leg's goal is "
           'its arrival', ('world', 'uav'), lo=0.001, unit='m', read_only=True),
