@@ -1,5 +1,6 @@
 """Issue 8 over ROS: UAV loss, a metrics restart, world death, message faults, foreign nodes."""
 
+import dataclasses
 import os
 import random
 import re
@@ -9,8 +10,10 @@ import time
 
 from booby_inspection.core.energy import EnergyModel
 from booby_inspection.core.planners.booby import BoobyPolicy
+from booby_inspection.core.policy import WAIT
 from booby_inspection.core.result import MissionResult
 from booby_inspection.core.simulator import Simulator
+from maps_for_tests import PAPER
 from mission_checks import assert_mission_invariants
 import pytest
 from test_ros_mission import _alive, _children, fault_runner_cmd, runner_cmd
@@ -109,28 +112,71 @@ def test_deterministic_loss_equals_the_in_process_mission(ros_domain_id, tmp_pat
     assert 'rejected' not in (tmp_path / 'logs' / 'metrics.log').read_text()
 
 
-def test_a_member_whose_turns_its_mates_answer_ahead_is_not_needed(ros_domain_id, tmp_path):
-    """
-    cf4's turns 46..57 (its last) are answered ahead by its mates: a fault due there never comes.
+def paper_config(repo_root):
+    """Return the text of config/mission.yaml with the paper's airspace (:data:`PAPER`)."""
+    text = (repo_root / 'config' / 'mission.yaml').read_text()
+    for key, value in PAPER.items():
+        text, n = re.subn(rf'^(\s+{key}:) \S+', rf'\g<1> {str(value).lower()}', text,
+                          flags=re.M)
+        assert n == 1, key
+    return text
 
-    The four UAVs in one process: after its 45th turn cf4 only waits, and its mates answer
-    each of its WAITs ahead with theirs (core/ahead.py), so a member hung or gone from then
-    on is found only at a turn it must answer itself (docs/robustness.md), here none: the
-    mission is the fault-free one, decision for decision, and cf4 is not lost.
+
+def _waits_from(cfg, pipe_map, defects, names, uav):
     """
+    Return (turns, N): ``uav``'s turns in the in-process mission, and N (1-based).
+
+    Every turn from N - 1 on is a WAIT: the first of them is its own arrival's (it answers
+    it itself), those from N on are asked while it waits (its mates may answer them).
+    """
+    policy = BoobyPolicy()
+    choices = []
+    decide = policy.decide
+
+    def counting(who, *args, **kwargs):
+        choice = decide(who, *args, **kwargs)
+        if who == uav:
+            choices.append(choice)
+        return choice
+    policy.decide = counting
+    Simulator(pipe_map, cfg.depot, defects, policy, cfg, n_uavs=len(names), uav_names=names,
+              severity=cfg.severity).run()
+    return len(choices), max(i for i, c in enumerate(choices) if c != WAIT) + 3
+
+
+def test_a_member_whose_turns_its_mates_answer_ahead_is_not_needed(ros_domain_id, tmp_path,
+                                                                  repo_root):
+    """
+    cf4's last turns, all WAITs, are answered ahead by its mates: a fault due there never comes.
+
+    The four UAVs in one process: after its last flight cf4 only waits (turns N.. of the
+    in-process mission), and its mates answer each of its WAITs ahead with theirs
+    (core/ahead.py), so a member hung or gone from then on is found only at a turn it must
+    answer itself (docs/robustness.md), here none: the mission is the fault-free one,
+    decision for decision, and cf4 is not lost.
+    """
+    # the paper's airspace (no separation, every UAV at the depot): its waiting UAVs wait
+    # on, and their WAITs come in runs that mates answer ahead; deconflicted missions of
+    # this map have no such tail (the rule is the same, test_ahead.py covers it without ROS)
     cfg, pipe_map, defects, names = mission('small', 4, seed=2)
-    proc = subprocess.run(fault_runner_cmd(ros_domain_id, tmp_path, *SMALL,
+    cfg = dataclasses.replace(cfg, **PAPER)
+    config = tmp_path / 'paper.yaml'
+    config.write_text(paper_config(repo_root))
+    total, first_wait = _waits_from(cfg, pipe_map, defects, names, 3)
+    assert total - first_wait >= 5      # the instance still has such a tail of WAITs
+    proc = subprocess.run(fault_runner_cmd(ros_domain_id, tmp_path, *SMALL, '--config',
+                                           str(config),
                                            '--heartbeat-timeout', '1', '--uav-processes', '1',
-                                           '--fault=uav_cf4:exit_at_decision:=46'),
+                                           f'--fault=uav_cf4:exit_at_decision:={first_wait}'),
                           capture_output=True, text=True, timeout=150)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert 'UAVs lost: none' in (tmp_path / 'logs' / 'world.log').read_text()
     uav_log = (tmp_path / 'logs' / 'uavs_1.log').read_text()
     found = re.search(r'cf4: (\d+) turns, (\d+) answered ahead by its mates; the fault due '
-                      r'at its turn 46 never came', uav_log)
+                      rf'at its turn {first_wait} never came', uav_log)
     assert found, uav_log[-3000:]
     turns, ahead = int(found.group(1)), int(found.group(2))
-    assert turns >= 46 and ahead >= turns - 45
+    assert turns == total and ahead >= turns - first_wait + 1
     assert_same_mission(MissionResult.from_json(str(tmp_path / 'result.json')),
                         reference(cfg, pipe_map, defects, names))
 

@@ -32,7 +32,8 @@ def runner_cmd(domain_id, out, *extra):
 
 def fault_runner_cmd(domain_id, out, *extra):
     """Return the command line of the runner with test faults (test/fault_mission.py)."""
-    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), 'fault_mission.py')
+    script = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                          'fault_mission.py')
     return [sys.executable, script, '--domain-id', str(domain_id), '--out', str(out),
             '--quiet', *extra]
 
