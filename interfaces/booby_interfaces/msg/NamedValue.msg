@@ -1,0 +1,3 @@
+# One named number (a metric, a bound, a ratio).
+string name
+float64 value              # NaN: not defined
