@@ -1,11 +1,12 @@
 """
 The mission's ROS 2 wire protocol: topic names, QoS profiles and the JSON payload schema.
 
-Coordination messages have no standard ROS type, so they travel as small JSON
-objects in ``std_msgs/String`` under the ``/booby`` namespace (never on
-Crazyswarm2's names). Every payload carries ``v`` (:data:`VERSION`) and ``type``;
-:func:`decode` checks both and the fields of the type, and raises
-:class:`ProtocolError` (one-line message) on anything else. See
+Coordination messages travel under the ``/booby`` namespace (never on Crazyswarm2's
+names), as the types of the topic table (``protocol/topics.py``): booby_interfaces
+messages (``nodes/codec.py`` turns them into the payload dicts checked here), or, for
+the topics still typed ``std_msgs/String``, small JSON objects. Every payload carries
+``v`` (:data:`VERSION`) and ``type``; :func:`decode` checks both and the fields of the
+type, and raises :class:`ProtocolError` (one-line message) on anything else. See
 ``docs/ros_interfaces.md`` for the full list and the determinism protocol.
 
 This module is import-light: rclpy is imported only by :func:`qos`.
@@ -20,6 +21,7 @@ import numpy as np
 
 from .core.planners.booby_board import claims_zone, plain_wait  # noqa: F401 - protocol
 from .core.zoning import zoning_from_labels as _zoning_from_labels
+from .protocol import topics as tt
 
 try:    # 3-5x faster JSON where installed (pip installs it); the standard library otherwise
     import orjson
@@ -27,24 +29,24 @@ except ImportError:     # pragma: no cover - a ROS install without python3-orjso
     orjson = None
 
 VERSION = 1
-NS = '/booby'
+NS = tt.NS
 
-# Topic names (absolute). Per-UAV telemetry follows the Crazyswarm2 layout /<uav>/...
-TOPIC_ZONE_MAP = NS + '/zone_map'          # nav_msgs/OccupancyGrid, value = zone id
-TOPIC_ZONES = NS + '/zones'                # zone table (JSON)
-TOPIC_ROLES = NS + '/roles'                # initial assignment + role table (JSON)
-TOPIC_PLAN = NS + '/plan'                  # central_control's plan (minmax; JSON)
-TOPIC_READY = NS + '/ready'                # node readiness (JSON)
-TOPIC_LOG = NS + '/log'                    # the totally ordered mission log (JSON)
-TOPIC_VERDICTS = NS + '/claim_verdicts'    # central_control -> world (JSON)
-TOPIC_DETECTIONS = NS + '/detections'      # world -> all (JSON)
-TOPIC_COVERAGE = NS + '/coverage'          # nav_msgs/OccupancyGrid, 100 = inspected
-TOPIC_MARKERS = NS + '/detection_markers'  # visualization_msgs/MarkerArray of found defects
-TOPIC_SUMMARY = NS + '/world_summary'      # world -> metrics: the authoritative record
-TOPIC_METRICS = NS + '/metrics'            # metrics -> all (JSON)
-TOPIC_LOG_REQUEST = NS + '/log_request'    # log readers -> world: replay from a seq (JSON)
-TOPIC_CLOCK = '/clock'
-TOPIC_DIAGNOSTICS = '/diagnostics'
+# Topic names (absolute), from the topic table (protocol/topics.py: types, QoS, owners).
+TOPIC_ZONE_MAP = tt.name('zone_map')
+TOPIC_ZONES = tt.name('zones')
+TOPIC_ROLES = tt.name('roles')
+TOPIC_PLAN = tt.name('plan')
+TOPIC_READY = tt.name('ready')
+TOPIC_LOG = tt.name('log')
+TOPIC_VERDICTS = tt.name('verdicts')
+TOPIC_DETECTIONS = tt.name('detections')
+TOPIC_COVERAGE = tt.name('coverage')
+TOPIC_MARKERS = tt.name('markers')
+TOPIC_SUMMARY = tt.name('summary')
+TOPIC_METRICS = tt.name('metrics')
+TOPIC_LOG_REQUEST = tt.name('log_request')
+TOPIC_CLOCK = tt.name('clock')
+TOPIC_DIAGNOSTICS = tt.name('diagnostics')
 FRAME = 'world'
 # Each node's last log line: the messages it published per topic (recording/audit.py).
 PUBLISHED_PREFIX = 'published per topic: '
@@ -52,29 +54,29 @@ PUBLISHED_PREFIX = 'published per topic: '
 
 def turn_topic(uav_name):
     """Return ``/booby/<uav>/turn``, the topic of a UAV's log entries up to its turn."""
-    return f'{NS}/{uav_name}/turn'
+    return tt.name('turn', uav_name)
 
 
 # What a UAV says travels on topics of its own, so the topic names the sender: under
 # SROS2 each UAV may publish only on its own (a payload naming another UAV is refused).
 def decision_topic(uav_name):
     """Return ``/booby/<uav>/decision``: uav -> world, its answers to its turns (JSON)."""
-    return f'{NS}/{uav_name}/decision'
+    return tt.name('decision', uav_name)
 
 
 def claim_topic(uav_name):
     """Return ``/booby/<uav>/claim``: uav -> central_control, decisions claiming a zone."""
-    return f'{NS}/{uav_name}/claim'
+    return tt.name('claim', uav_name)
 
 
 def arrival_topic(uav_name):
     """Return ``/booby/<uav>/arrival``: uav -> world, its robot's arrivals (real time, JSON)."""
-    return f'{NS}/{uav_name}/arrival'
+    return tt.name('arrival', uav_name)
 
 
 def heartbeat_topic(uav_name):
     """Return ``/booby/<uav>/heartbeat``: uav -> world, liveness (JSON)."""
-    return f'{NS}/{uav_name}/heartbeat'
+    return tt.name('heartbeat', uav_name)
 
 
 ROLES = ('primary', 'secondary', 'temporary', 'idle', 'done', 'none')
@@ -114,12 +116,17 @@ def _plain(obj):
 
 def encode(kind, **fields):
     """JSON text of a ``kind`` payload (adds ``v`` and ``type``; numpy values become plain)."""
+    encode_check(kind, fields)
+    return dumps(dict(v=VERSION, type=kind, **fields))
+
+
+def encode_check(kind, fields):
+    """Raise ValueError unless ``fields`` has every field of a ``kind`` payload (a bug)."""
     if kind not in _REQUIRED:
         raise ValueError(f'unknown payload type {kind!r}')
     missing = [f for f in _REQUIRED[kind] if f not in fields]
     if missing:
         raise ValueError(f'{kind} payload lacks {", ".join(missing)}')
-    return dumps(dict(v=VERSION, type=kind, **fields))
 
 
 def encode_entry(entry):

@@ -10,6 +10,7 @@ from booby_inspection.core.map_io import load_map
 from booby_inspection.core.planners.booby import BoobyPolicy
 from booby_inspection.core.result import MissionResult, TIMING_METRICS
 from booby_inspection.core.simulator import Simulator
+from booby_inspection.nodes import codec
 from booby_inspection.nodes.central_control import CentralControlNode
 from booby_inspection.nodes.diagnostics import Diagnostics
 from booby_inspection.nodes.metrics import MetricsNode
@@ -113,8 +114,9 @@ def central_and_verdicts(ros_context):
                                  context=ros_context)
     verdicts = []
     probe = rclpy.create_node('probe', context=ros_context)
-    probe.create_subscription(String, rp.TOPIC_VERDICTS, lambda m: verdicts.append(
-        json.loads(m.data)), rp.qos('ordered'))
+    probe.create_subscription(codec.topic_class('verdicts'), rp.TOPIC_VERDICTS,
+                              lambda m: verdicts.append(codec.decode(m, 'verdict')),
+                              rp.qos('ordered'))
     executor = make_executor(ros_context)
     executor.add_node(central)
     executor.add_node(probe)
@@ -185,7 +187,13 @@ def decision(uav, turn, target, ops=(), status=('primary', 0), **extra):
     fields = {'uav': uav, 'turn': turn, 'target': target, 'ops': list(ops),
               'status': list(status), 'decide_s': 1e-5}
     fields.update(extra)
-    return String(data=rp.encode('decision', **fields))
+    return codec.message('decision', **fields)
+
+
+def other_version(msg):
+    """Return ``msg`` as a payload of another protocol version (refused as malformed)."""
+    msg.v = rp.VERSION + 1
+    return msg
 
 
 def test_world_rejects_bad_decisions(started_world):
@@ -199,8 +207,8 @@ def test_world_rejects_bad_decisions(started_world):
                               & (world.engine.world.reserved_by < 0))[0])
     assert seq == 4 and held in (0, 5) and world.diag.rejected == 0
     cases = [       # (payload, the UAV whose topic it came on, the reason)
-        (String(data='{oops'), me, 'malformed'),
-        (String(data=json.dumps({'v': 2, 'type': 'decision'})), me, 'malformed'),
+        (other_version(decision(names[me], seq, free)), me, 'malformed'),
+        (decision(names[me], seq, free, ops=[['inspected', me]]), me, 'invalid'),  # no UAV op
         (decision('cf9', seq, free), me, 'impersonation'),         # no such UAV
         (decision(names[other], seq, free), me, 'impersonation'),  # another's name
         (decision(names[other], seq, free), other, 'duplicate'),   # not its turn
@@ -219,8 +227,8 @@ def test_world_rejects_bad_decisions(started_world):
     claim = decision(names[me], seq, free, ops=[['role', me, 'primary', 2]])
     world.intake.on_decision(claim, me)
     assert world.candidate is not None and world.open[:2] == (seq, me)  # awaits a verdict
-    world.intake.on_verdict(String(data=rp.encode('verdict', turn=seq, uav=names[me], ok=False,
-                                                  reason='zone 2 has a primary')))
+    world.intake.on_verdict(codec.message('verdict', turn=seq, uav=names[me], ok=False,
+                                          reason='zone 2 has a primary'))
     assert world.open[:2] == (seq, me) and world.diag.counts['claim'] == 1
     world.intake.on_decision(decision(names[me], seq, free), me)
     accepted = world.mission.entries[seq + 1]
@@ -250,7 +258,7 @@ def test_central_control_arbitrates_claims(central_and_verdicts):
         {'seq': 1, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}])))
     central.on_decision(decision(names[other], 1, 1,
                                  ops=[['role', other, 'primary', free[0]]]), other)
-    central.on_decision(String(data='garbage'), other)
+    central.on_decision(other_version(decision(names[other], 1, 1)), other)
     central.on_decision(decision('cf77', 1, 1, ops=[['role', 0, 'primary', 0]]), 0)
     central.on_decision(decision(names[other], 0, 1,       # stale turn
                                  ops=[['role', other, 'primary', free[0]]]), other)

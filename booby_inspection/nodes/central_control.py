@@ -25,6 +25,7 @@ import time
 from rclpy.node import Node
 from std_msgs.msg import String
 
+from . import codec
 from .conversions import grid_message
 from .diagnostics import check_sender, Diagnostics, guarded, Watchdog
 from .faults import crash_at_first_claim, declare_faults, faulty
@@ -105,24 +106,24 @@ class CentralControlNode(Node):
         self.zones_pub = self.create_publisher(String, rp.TOPIC_ZONES, latched)
         self.roles_pub = self.create_publisher(String, rp.TOPIC_ROLES, latched)
         self.plan_pub = self.create_publisher(String, rp.TOPIC_PLAN, latched)
-        self.ready_pub = self.create_publisher(String, rp.TOPIC_READY, latched)
+        self.ready_pub = self.create_publisher(codec.topic_class('ready'), rp.TOPIC_READY, latched)
         self.verdict_pub = faulty(self, self.create_publisher(
-            String, rp.TOPIC_VERDICTS, rp.qos('ordered')), faults, 'verdicts')
-        self.request_pub = self.create_publisher(String, rp.TOPIC_LOG_REQUEST,
+            codec.topic_class('verdicts'), rp.TOPIC_VERDICTS, rp.qos('ordered')), faults,
+            'verdicts')
+        self.request_pub = self.create_publisher(codec.topic_class('log_request'), rp.TOPIC_LOG_REQUEST,
                                                  rp.qos('ordered', depth=100))
         self.t_heard = time.monotonic()
         self.latched = LatchedSamples(self)     # again until the log begins
         self.create_subscription(String, rp.TOPIC_LOG, self.on_log, rp.qos('ordered'))
         for u, name in enumerate(self.names):     # each UAV claims on a topic of its own
-            self.create_subscription(String, rp.claim_topic(name),
+            self.create_subscription(codec.topic_class('claim'), rp.claim_topic(name),
                                      lambda msg, u=u: self.on_decision(msg, u),
                                      rp.qos('ordered'))
         if self.plan is not None:   # before the zone table that names it
             self.latched.publish(self.plan_pub, String(data=rp.encode('plan', **self.plan)))
         self.publish_zones()
         self.publish_roles()
-        self.latched.publish(self.ready_pub, String(data=rp.encode('ready',
-                                                                   node='central_control')))
+        self.latched.publish(self.ready_pub, codec.message('ready', node='central_control'))
         steady = steady_clock()
         self.diag_timer = self.create_timer(1.0, self.diag.publish, clock=steady)
         self.watchdog = Watchdog(self, 1.0)     # logs the stack of a stuck callback
@@ -173,7 +174,7 @@ class CentralControlNode(Node):
         waiting = self.reader.gap or any(t >= self.reader.next_seq for t in self.claims) or idle
         request = self.reader.replay_request(waiting and not self.finished, self.retry_period)
         if request is not None:
-            self.request_pub.publish(String(data=request))
+            self.request_pub.publish(request)
 
     @guarded(rp.TOPIC_LOG)
     def on_log(self, msg):
@@ -217,7 +218,7 @@ class CentralControlNode(Node):
     def on_decision(self, msg, uav):
         """Queue the zone claims (if any) of UAV ``uav``'s decision (its own topic)."""
         try:
-            data = rp.decode(msg.data, 'decision')
+            data = codec.decode(msg, 'decision')
             if not check_sender(self.diag, data, self.names[uav], 'claim'):
                 return
             rp.check_decision(data, uav, self.map.n_cells, self.zoning.k)
@@ -253,8 +254,8 @@ class CentralControlNode(Node):
             self.claims_judged += 1
             if reason:
                 self.diag.reject('claim', f'claim of {data["uav"]} at turn {turn}: {reason}')
-            self.verdict_pub.publish(String(data=rp.encode(
-                'verdict', turn=turn, uav=data['uav'], ok=not reason, reason=reason)))
+            self.verdict_pub.publish(codec.message(
+                'verdict', turn=turn, uav=data['uav'], ok=not reason, reason=reason))
 
 
 def main(args=None):

@@ -102,17 +102,17 @@ def battery_message(fraction, t, frame='world'):
     return msg
 
 
-def detection_data(pipe_map, uav: str, uav_index: int, cell: int, t: float, found: int,
-                   total: int) -> str:
+def detection_message(pipe_map, uav: str, uav_index: int, cell: int, t: float, found: int,
+                      total: int):
     """
-    Return the ``/booby/detections`` JSON of a defect found at ``cell`` at ``t`` sim s.
+    Return the ``/booby/detections`` message of a defect found at ``cell`` at ``t`` sim s.
 
     :param found: defects found so far, this one included; ``total``: defects hidden.
     """
-    from .. import ros_protocol as rp
+    from .codec import message
     row, col = (int(v) for v in pipe_map.cells[cell])
     x, y = (float(v) for v in pipe_map.xy[cell])
-    return rp.encode('detection', uav=uav, uav_index=int(uav_index), cell=int(cell), row=row,
+    return message('detection', uav=uav, uav_index=int(uav_index), cell=int(cell), row=row,
                      col=col, x=x, y=y, t=float(t), found=int(found), total=int(total))
 
 
@@ -123,16 +123,16 @@ def summary_data(result) -> str:
                      decision_s=result.decision_time, planning_s=result.planning_time)
 
 
-def metrics_data(result, final: bool, result_file: str = '', rejected: int = 0) -> str:
+def metrics_message(result, final: bool, result_file: str = '', rejected: int = 0):
     """
-    Return the ``/booby/metrics`` JSON of ``result`` (NaN and inf become null).
+    Return the ``/booby/metrics`` message of ``result`` (NaN: not defined).
 
     :param final: the mission is over; ``result_file``: where the result was written
         ('' = nowhere); ``rejected``: inputs the metrics node rejected.
     """
-    from .. import ros_protocol as rp
+    from .codec import message
     from ..core.result import strict_json
-    return rp.encode('metrics', final=bool(final), metrics=strict_json(result.metrics()),
+    return message('metrics', final=bool(final), metrics=strict_json(result.metrics()),
                      bounds=strict_json(result.bounds()),
                      bound_ratios=strict_json(result.bound_ratios()),
                      defects_found=len(result.defects), result_file=result_file,

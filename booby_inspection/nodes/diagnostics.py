@@ -12,6 +12,7 @@ import itertools
 import threading
 import time
 
+from . import codec
 from .. import ros_protocol as rp
 
 HANDLER_ERROR = 'handler_error'     # the reason under which handler exceptions are counted
@@ -72,13 +73,13 @@ class Diagnostics:
 
     def decode(self, msg, kind, what):
         """
-        Return the checked payload of a std_msgs/String ``msg``, or None if it was rejected.
+        Return the checked payload of message ``msg``, or None if it was rejected.
 
         A payload that is not a valid ``kind`` (see :func:`ros_protocol.decode`) is
         rejected as ``malformed`` with ``what`` (the topic) in the log line.
         """
         try:
-            return rp.decode(msg.data, kind)
+            return codec.decode(msg, kind)
         except rp.ProtocolError as exc:
             self.reject('malformed', f'{what}: {exc}')
             return None

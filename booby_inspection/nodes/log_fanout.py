@@ -16,6 +16,7 @@ import time
 
 from std_msgs.msg import String
 
+from . import codec
 from .diagnostics import guarded
 from .faults import faulty
 from .. import ros_protocol as rp
@@ -46,7 +47,8 @@ class LogFanout:
         self.log_cursor = 0                # entries published on /booby/log
         self._t_log = 0.0
         self.node = node
-        node.create_subscription(String, rp.TOPIC_LOG_REQUEST, self.on_log_request,
+        node.create_subscription(codec.topic_class('log_request'), rp.TOPIC_LOG_REQUEST,
+                                 self.on_log_request,
                                  rp.qos('ordered', depth=100))
 
     @property
@@ -121,7 +123,7 @@ class LogFanout:
     def on_log_request(self, msg):
         """Replay the published log from a seq on /booby/log (a reader missed entries)."""
         try:
-            data = rp.decode(msg.data, 'log_request')
+            data = codec.decode(msg, 'log_request')
             start = rp._int(data['from'], 'from')
             if start < 0:
                 raise rp.ProtocolError(f'from {start} < 0')

@@ -2,6 +2,7 @@
 
 import time
 
+from . import codec
 from .. import ros_protocol as rp
 
 
@@ -101,4 +102,4 @@ class LogReader:
         if now - self.t_progress < patience or now - self._t_request < patience:
             return None
         self._t_request = now
-        return rp.encode('log_request', node=self.name, **{'from': self.next_seq})
+        return codec.message('log_request', node=self.name, **{'from': self.next_seq})

@@ -24,7 +24,8 @@ import time
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from .conversions import metrics_data
+from . import codec
+from .conversions import metrics_message
 from .diagnostics import check_zones_message, Diagnostics, guarded
 from .latched import LatchedSamples
 from .log_reader import LogReader
@@ -78,12 +79,14 @@ class MetricsNode(Node):
         self.world_wall = None       # s the world took from start to end (its end entry)
         self.t_summary = None
 
-        self.metrics_pub = self.create_publisher(String, rp.TOPIC_METRICS, rp.qos('latched'))
-        self.ready_pub = self.create_publisher(String, rp.TOPIC_READY, rp.qos('latched'))
-        self.request_pub = self.create_publisher(String, rp.TOPIC_LOG_REQUEST,
+        self.metrics_pub = self.create_publisher(codec.topic_class('metrics'), rp.TOPIC_METRICS,
+                                                 rp.qos('latched'))
+        self.ready_pub = self.create_publisher(codec.topic_class('ready'), rp.TOPIC_READY,
+                                               rp.qos('latched'))
+        self.request_pub = self.create_publisher(codec.topic_class('log_request'), rp.TOPIC_LOG_REQUEST,
                                                  rp.qos('ordered', depth=100))
         self.create_subscription(String, rp.TOPIC_LOG, self.on_log, rp.qos('ordered'))
-        self.create_subscription(String, rp.TOPIC_DETECTIONS, self.on_detection,
+        self.create_subscription(codec.topic_class('detections'), rp.TOPIC_DETECTIONS, self.on_detection,
                                  rp.qos('ordered'))
         self.create_subscription(String, rp.TOPIC_SUMMARY, self.on_summary, rp.qos('latched'))
         self.create_subscription(String, rp.TOPIC_ZONES, self.on_zones,
@@ -102,7 +105,7 @@ class MetricsNode(Node):
         if request is not None:
             self.get_logger().info(f'asking the world to replay the log from '
                                    f'{self.reader.next_seq}')
-            self.request_pub.publish(String(data=request))
+            self.request_pub.publish(request)
 
     # -- inputs --------------------------------------------------------------
     @guarded(rp.TOPIC_ZONES)
@@ -120,8 +123,8 @@ class MetricsNode(Node):
         if self.zones is not None and first:
             self.planning_s = float(self.zones['planning_s'])
             self.reader.zone_k = self.zones['zoning'].k
-            self.latched.publish(self.ready_pub, String(data=rp.encode(
-                'ready', node='metrics', checksum=self.zones['checksum'])))
+            self.latched.publish(self.ready_pub, codec.message(
+                'ready', node='metrics', checksum=self.zones['checksum']))
 
     @guarded(rp.TOPIC_LOG)
     def on_log(self, msg):
@@ -208,8 +211,8 @@ class MetricsNode(Node):
     def publish(self, final=False):
         """Publish the metrics (latched JSON): progress, or the final ones (non-blocking)."""
         result = self.result if final else self.build_result()
-        self.metrics_pub.publish(String(data=metrics_data(
-            result, final, self.result_file or '', self.diag.rejected)))
+        self.metrics_pub.publish(metrics_message(
+            result, final, self.result_file or '', self.diag.rejected))
 
     def tick(self):
         """Steady 0.5 s timer: a progress report while the mission runs."""

@@ -40,6 +40,7 @@ import threading
 
 from std_msgs.msg import String
 
+from . import codec
 from .diagnostics import check_plan_message, check_zones_message, guarded
 from .log_reader import LogReader
 from .runtime import steady_clock
@@ -104,7 +105,7 @@ class ProcessLog:
         self.log_sub = host.create_subscription(String, rp.TOPIC_LOG, self.on_log,
                                                 rp.qos('ordered'))
         self.turn_subs = {}
-        self.request_pub = host.create_publisher(String, rp.TOPIC_LOG_REQUEST,
+        self.request_pub = host.create_publisher(codec.topic_class('log_request'), rp.TOPIC_LOG_REQUEST,
                                                  rp.qos('ordered', depth=100))
         host.create_timer(PATIENCE / 2, self.check_gap, clock=steady_clock())
 
@@ -234,7 +235,7 @@ class ProcessLog:
             return
         request = self.reader.replay_request(self.reader.gap, PATIENCE)
         if request is not None:
-            self.request_pub.publish(String(data=request))
+            self.request_pub.publish(request)
 
     def pump(self):
         """Apply the entries that are next in order, up to a member's turn (host thread)."""

@@ -4,6 +4,7 @@ import time
 
 from std_msgs.msg import String
 
+from . import codec
 from .diagnostics import check_zones_message, guarded
 from .. import ros_protocol as rp
 
@@ -45,7 +46,7 @@ class StartGate:
         self.suspect = {}            # UAV name -> zone checksums of readies not matching
         self._t_created = time.monotonic()
         self._t_ready = None
-        node.create_subscription(String, rp.TOPIC_READY, self.on_ready,
+        node.create_subscription(codec.topic_class('ready'), rp.TOPIC_READY, self.on_ready,
                                  rp.qos('latched', depth=max(100, 4 * len(node.names))))
         node.create_subscription(String, rp.TOPIC_ZONES, self.on_zones,
                                  rp.qos('latched', depth=rp.LATCHED_READER_DEPTH))

@@ -39,8 +39,8 @@ from collections import deque
 import time
 
 from rclpy.node import Node
-from std_msgs.msg import String
 
+from . import codec
 from .diagnostics import Diagnostics, guarded, Watchdog
 from .faults import declare_faults, faulty, TurnFaults
 from .latched import LatchedSamples
@@ -149,12 +149,14 @@ class UavNode(Node):
 
         latched, tele = rp.qos('latched'), rp.qos('telemetry')
         self.decision_pub = faulty(self, self.create_publisher(
-            String, rp.decision_topic(self.name), rp.qos('ordered')), faults,
+            codec.topic_class('decision'), rp.decision_topic(self.name), rp.qos('ordered')), faults,
             f'decisions {self.name}')
         self.claim_pub = faulty(self, self.create_publisher(
-            String, rp.claim_topic(self.name), rp.qos('ordered')), faults, f'claims {self.name}')
-        self.beat_pub = self.create_publisher(String, rp.heartbeat_topic(self.name), tele)
-        self.ready_pub = self.create_publisher(String, rp.TOPIC_READY, latched)
+            codec.topic_class('claim'), rp.claim_topic(self.name), rp.qos('ordered')), faults,
+            f'claims {self.name}')
+        self.beat_pub = self.create_publisher(codec.topic_class('heartbeat'),
+                                              rp.heartbeat_topic(self.name), tele)
+        self.ready_pub = self.create_publisher(codec.topic_class('ready'), rp.TOPIC_READY, latched)
         self.latched = LatchedSamples(self)     # its ready again until the log begins
         self.inbox = deque()         # the process log's events for this UAV, in order
         self.wake = Wake(self, self.on_inbox)
@@ -186,9 +188,8 @@ class UavNode(Node):
         if self.silent:
             return
         self.n_beats += 1
-        self.beat_pub.publish(String(data=rp.encode('heartbeat', uav=self.name,
-                                                    n=self.n_beats, seq=self.log.next_seq,
-                                                    log=self.log.name)))
+        self.beat_pub.publish(codec.message('heartbeat', uav=self.name, n=self.n_beats,
+                                            seq=self.log.next_seq, log=self.log.name))
 
     @property
     def zones(self):
@@ -276,8 +277,8 @@ class UavNode(Node):
         self.ready_sent = True
         plan = self.log.plan
         plan = {'plan': plan['checksum']} if plan else {}
-        self.latched.publish(self.ready_pub, String(data=rp.encode(
-            'ready', node='uav', uav=self.name, checksum=self.zones['checksum'], **plan)))
+        self.latched.publish(self.ready_pub, codec.message(
+            'ready', node='uav', uav=self.name, checksum=self.zones['checksum'], **plan))
 
     # -- the log -------------------------------------------------------------
     def apply(self, entry):
@@ -312,7 +313,7 @@ class UavNode(Node):
         fields = decision.fields()
         if ahead:           # the mates asked next, answered with this turn (one message)
             fields['ahead'] = [dict(d.fields(), uav=self.names[d.uav]) for d in ahead]
-        msg = String(data=rp.encode('decision', uav=self.name, **fields))
+        msg = codec.message('decision', uav=self.name, **fields)
         sent = [(self.decision_pub, msg)]
         if rp.claims_zone(decision.ops):
             sent.append((self.claim_pub, msg))     # central_control arbitrates zone claims

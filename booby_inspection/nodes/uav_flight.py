@@ -21,8 +21,8 @@ real (:class:`~.crazyswarm_backend.CrazyswarmBackend`) and :class:`RealTimeFligh
 
 import time
 
-from std_msgs.msg import String
 
+from . import codec
 from .flight_backend import SimFlightBackend
 from .runtime import steady_clock
 from .. import ros_protocol as rp
@@ -55,7 +55,8 @@ class RealTimeFlight:
 
     def __init__(self, node):
         self.node = node
-        self.pub = node.create_publisher(String, rp.arrival_topic(node.name), rp.qos('ordered'))
+        self.pub = node.create_publisher(codec.topic_class('arrival'), rp.arrival_topic(node.name),
+                                        rp.qos('ordered'))
         self.leg_cell = -1           # the cell of the leg being flown
         self.report = None           # the arrival report the world has not shown yet
         self.t_reported = None       # wall time of the last report
@@ -93,8 +94,8 @@ class RealTimeFlight:
         node = self.node
         if self.leg_cell < 0 or node.silent:
             return
-        self.report = String(data=rp.encode('arrival', uav=node.name, cell=self.leg_cell,
-                                            wall=float(wall), x=x, y=y, z=z))
+        self.report = codec.message('arrival', uav=node.name, cell=self.leg_cell,
+                                    wall=float(wall), x=x, y=y, z=z)
         self.leg_cell = -1
         self.t_reported = time.monotonic()
         self.pub.publish(self.report)

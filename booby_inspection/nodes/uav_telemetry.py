@@ -13,11 +13,12 @@ a second),
 """
 
 from nav_msgs.msg import Path
-from std_msgs.msg import String
 
+from . import codec
 from .conversions import battery_message, pose_message
 from .runtime import steady_clock
 from .. import ros_protocol as rp
+from ..protocol import topics as tt
 
 PATH_PERIOD = 1.0       # wall s from a grown path (or a due battery) to its message
 
@@ -39,7 +40,8 @@ class UavTelemetry:
         self.name = name
         self.altitude = float(altitude)
         latched, tele = rp.qos('latched'), rp.qos('telemetry')
-        self.status_pub = node.create_publisher(String, f'{rp.NS}/{name}/status', latched)
+        self.status_pub = node.create_publisher(codec.topic_class('status'),
+                                               tt.name('status', name), latched)
         self.pose_pub = node.create_publisher(type(pose_message(0, 0, 0, 0)), f'/{name}/pose',
                                               tele) if publish_pose else None
         self.battery_pub = node.create_publisher(type(battery_message(1.0, 0)),
@@ -107,8 +109,8 @@ class UavTelemetry:
         status = (role, int(zone), mode)
         if status != self.last_status:
             self.last_status = status
-            self.status_pub.publish(String(data=rp.encode(
-                'uav_status', uav=self.name, role=status[0], zone=status[1], mode=status[2])))
+            self.status_pub.publish(codec.message(
+                'uav_status', uav=self.name, role=status[0], zone=status[1], mode=status[2]))
 
 
 def _arm(timer):

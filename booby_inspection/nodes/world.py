@@ -30,6 +30,7 @@ import numpy as np
 from rclpy.node import Node
 from std_msgs.msg import String
 
+from . import codec
 from .diagnostics import Diagnostics, guarded
 from .faults import declare_faults
 from .log_fanout import LogFanout
@@ -132,7 +133,8 @@ class WorldNode(Node):
                                     p.coverage_every, publish_clock=not self.realtime)
         self.intake = FleetIntake(self, arrivals=self.realtime)
         self.verdict_sub = self.intake.verdict_sub
-        self.create_subscription(String, rp.TOPIC_METRICS, self.on_metrics, rp.qos('latched'))
+        self.create_subscription(codec.topic_class('metrics'), rp.TOPIC_METRICS, self.on_metrics,
+                                 rp.qos('latched'))
 
         self.metrics_final = False
         self.started = None          # wall time of the start (monotonic)

@@ -7,7 +7,8 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
-from .conversions import (clock_message, coverage_values, detection_data, grid_message,
+from . import codec
+from .conversions import (clock_message, coverage_values, detection_message, grid_message,
                           markers_message, summary_data)
 from .runtime import wait_acked
 from .. import ros_protocol as rp
@@ -44,7 +45,8 @@ class WorldDisplay:
         self.coverage_every = int(coverage_every)
         self.clock_pub = node.create_publisher(Clock, rp.TOPIC_CLOCK, rp.qos('clock')) \
             if publish_clock else None
-        self.det_pub = node.create_publisher(String, rp.TOPIC_DETECTIONS, rp.qos('ordered'))
+        self.det_pub = node.create_publisher(codec.topic_class('detections'), rp.TOPIC_DETECTIONS,
+                                             rp.qos('ordered'))
         self.cov_pub = node.create_publisher(type(grid_message(self.map, [0])),
                                              rp.TOPIC_COVERAGE, rp.qos('latched'))
         self.marker_pub = node.create_publisher(MarkerArray, rp.TOPIC_MARKERS, rp.qos('latched'))
@@ -72,9 +74,9 @@ class WorldDisplay:
         if arrival['defect']:
             cell = int(arrival['cell'])
             self.found_cells.append(cell)
-            self.det_pub.publish(String(data=detection_data(
+            self.det_pub.publish(detection_message(
                 self.map, self.names[arrival['uav']], arrival['uav'], cell, t,
-                len(self.found_cells), self.n_defects)))
+                len(self.found_cells), self.n_defects))
         if self.n_arrivals % self.coverage_every == 0:
             self.coverage(world)
         wall = time.monotonic()

@@ -14,8 +14,7 @@ against the leg. Everything else is rejected and counted in /diagnostics.
 
 import time
 
-from std_msgs.msg import String
-
+from . import codec
 from .diagnostics import check_sender, guarded
 from .. import ros_protocol as rp
 from ..core.flights import FlightReportError
@@ -38,17 +37,18 @@ class FleetIntake:
         self.last_report = {}           # uav -> (cell, wall) of its last accepted report
         self.ahead = {}                 # turn seq -> (uav, payload): answers ahead held
         for u, name in enumerate(world.names):
-            world.create_subscription(String, rp.decision_topic(name),
+            world.create_subscription(codec.topic_class('decision'), rp.decision_topic(name),
                                       lambda msg, u=u: self.on_decision(msg, u),
                                       rp.qos('ordered'))
-            world.create_subscription(String, rp.heartbeat_topic(name),
+            world.create_subscription(codec.topic_class('heartbeat'), rp.heartbeat_topic(name),
                                       lambda msg, u=u: self.on_heartbeat(msg, u),
                                       rp.qos('telemetry', depth=50))
             if arrivals:
-                world.create_subscription(String, rp.arrival_topic(name),
+                world.create_subscription(codec.topic_class('arrival'), rp.arrival_topic(name),
                                           lambda msg, u=u: self.on_arrival(msg, u),
                                           rp.qos('ordered'))
-        self.verdict_sub = world.create_subscription(String, rp.TOPIC_VERDICTS, self.on_verdict,
+        self.verdict_sub = world.create_subscription(codec.topic_class('verdicts'),
+                                                     rp.TOPIC_VERDICTS, self.on_verdict,
                                                      rp.qos('ordered'))
 
     @property

@@ -53,7 +53,7 @@ def numbers(bag):
     found = {}
     for topic, _, msg in read_messages(bag, None):
         if topic.endswith('/heartbeat'):
-            found.setdefault((topic, topic), []).append(json.loads(msg.data)['n'])
+            found.setdefault((topic, topic), []).append(int(msg.n))
         elif topic == '/diagnostics':
             values = {v.key: v.value for v in msg.status[0].values}
             found.setdefault((topic, msg.status[0].hardware_id), []).append(

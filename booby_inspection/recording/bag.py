@@ -8,18 +8,51 @@ and :func:`read_messages` read a bag back. No ROS import.
 """
 
 import os
+import sys
 from typing import Dict, Iterator, Optional, Tuple
 
 from .. import ros_protocol as rp
 from ..core.errors import ConfigError
 
 TYPESTORE = 'ROS2_JAZZY'
+INTERFACES = 'booby_interfaces'
 
 
 def typestore():
-    """Return the rosbags type store of ROS 2 Jazzy (every type the mission publishes)."""
-    from rosbags.typesys import get_typestore, Stores
-    return get_typestore(getattr(Stores, TYPESTORE))
+    """
+    Return a rosbags type store of every type the mission publishes (blocks on file I/O).
+
+    ROS 2 Jazzy's types, and booby_interfaces' registered from their ``.msg`` files
+    (:func:`interface_folder`).
+    """
+    from rosbags.typesys import get_types_from_msg, get_typestore, Stores
+    store = get_typestore(getattr(Stores, TYPESTORE))
+    folder = interface_folder()
+    types = {}
+    for name in sorted(os.listdir(folder)):
+        if name.endswith('.msg'):
+            with open(os.path.join(folder, name), encoding='utf-8') as f:
+                types.update(get_types_from_msg(f.read(), f'{INTERFACES}/msg/{name[:-4]}'))
+    store.register(types)
+    return store
+
+
+def interface_folder() -> str:
+    """
+    Return the folder of booby_interfaces' ``.msg`` files.
+
+    The source tree's (``interfaces/booby_interfaces/msg``), else the installed
+    package's (``share/booby_interfaces/msg`` of the Python prefix or of an ament
+    prefix on ``AMENT_PREFIX_PATH``). ConfigError if there is none.
+    """
+    here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    prefixes = [sys.prefix] + os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep)
+    for folder in [os.path.join(here, 'interfaces', INTERFACES, 'msg')] + \
+            [os.path.join(p, 'share', INTERFACES, 'msg') for p in prefixes if p]:
+        if os.path.isdir(folder):
+            return folder
+    raise ConfigError(f'the {INTERFACES} message definitions are not installed '
+                      '(scripts/build_interfaces, or colcon build on a ROS machine)')
 
 
 def offered_qos(kind: str):

@@ -34,8 +34,10 @@ def mission_events(pipe_map, result, zoning=None) -> List[Tuple[float, str, obje
     """
     from nav_msgs.msg import Path
     from std_msgs.msg import String
-    from ..nodes.conversions import (clock_message, detection_data, grid_message,
-                                     markers_message, metrics_data, pose_message, summary_data)
+    from ..nodes.codec import message
+    from ..nodes.conversions import (clock_message, detection_message, grid_message,
+                                     markers_message, metrics_message, pose_message,
+                                     summary_data)
     names = [tour.name for tour in result.tours]
     events = []
     if zoning is not None:
@@ -64,8 +66,8 @@ def mission_events(pipe_map, result, zoning=None) -> List[Tuple[float, str, obje
             td, dcell, duav = defects[k]
             k += 1
             found.append(dcell)
-            events.append((td, rp.TOPIC_DETECTIONS, String(data=detection_data(
-                pipe_map, names[duav], duav, dcell, td, len(found), len(defects)))))
+            events.append((td, rp.TOPIC_DETECTIONS, detection_message(
+                pipe_map, names[duav], duav, dcell, td, len(found), len(defects))))
         if (i + 1) % every == 0 or i == len(arrivals) - 1:
             events.append((t, rp.TOPIC_COVERAGE, grid_message(pipe_map, inspected)))
             events.append((t, rp.TOPIC_MARKERS, markers_message(pipe_map, found)))
@@ -75,9 +77,9 @@ def mission_events(pipe_map, result, zoning=None) -> List[Tuple[float, str, obje
             events.append((end, f'/{name}/path', _path_copy(paths[name], paths[name].poses[-1])))
     for tour in result.tours:
         for t, role, zone in tour.roles:
-            events.append((float(t), f'{rp.NS}/{tour.name}/status', String(data=rp.encode(
-                'uav_status', uav=tour.name, role=role, zone=int(zone), mode='default'))))
-    events.append((end, rp.TOPIC_METRICS, String(data=metrics_data(result, final=True))))
+            events.append((float(t), f'{rp.NS}/{tour.name}/status', message(
+                'uav_status', uav=tour.name, role=role, zone=int(zone), mode='default')))
+    events.append((end, rp.TOPIC_METRICS, metrics_message(result, final=True)))
     events.append((end, rp.TOPIC_SUMMARY, String(data=summary_data(result))))
     order = sorted(range(len(events)), key=lambda j: (events[j][0], j))
     return [events[j] for j in order]

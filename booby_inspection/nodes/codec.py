@@ -1,0 +1,208 @@
+"""
+Coordination messages <-> the plain payload dicts the protocol checks (protocol version 1).
+
+Every topic's type comes from the topic table (``protocol/topics.py``). A topic typed
+``booby_interfaces/msg/*`` travels as that message; :func:`message` builds it from the
+payload's fields and :func:`decode` turns a received one back into the same dict a
+JSON payload decodes to (``v``, ``type`` and the fields; optional fields absent when
+unset), so the checks of ``ros_protocol`` run on plain data. A topic still typed
+``std_msgs/msg/String`` carries the JSON payload of ``ros_protocol.encode``.
+"""
+
+import importlib
+import math
+from typing import Any, Callable, Dict
+
+from std_msgs.msg import String
+
+from .. import ros_protocol as rp
+from ..protocol import topics as tt
+
+# payload kind -> the topic (table key) whose type carries it
+KIND_TOPIC = {'zones': 'zones', 'roles': 'roles', 'plan': 'plan', 'ready': 'ready',
+              'log': 'log', 'decision': 'decision', 'verdict': 'verdicts',
+              'detection': 'detections', 'summary': 'summary', 'metrics': 'metrics',
+              'uav_status': 'status', 'heartbeat': 'heartbeat', 'log_request': 'log_request',
+              'arrival': 'arrival'}
+
+
+def msg_class(msgtype: str):
+    """Return the rclpy class of message type ``pkg/msg/Type`` (imports its package)."""
+    package, _, name = msgtype.split('/')
+    return getattr(importlib.import_module(f'{package}.msg'), name)
+
+
+def topic_class(key: str):
+    """Return the rclpy class of topic ``key`` of the topic table."""
+    return msg_class(tt.msg_type(key))
+
+
+def typed(kind: str) -> bool:
+    """Whether payload ``kind`` travels as a booby_interfaces message (else JSON text)."""
+    return tt.msg_type(KIND_TOPIC[kind]) != tt.STRING
+
+
+def message(kind: str, **fields):
+    """Return the message of a ``kind`` payload with ``fields`` (as ``ros_protocol.encode``)."""
+    if not typed(kind):
+        return String(data=rp.encode(kind, **fields))
+    rp.encode_check(kind, fields)
+    msg = _ENCODE[kind](topic_class(KIND_TOPIC[kind]), fields)
+    msg.v = rp.VERSION
+    return msg
+
+
+def decode(msg, kind: str) -> Dict[str, Any]:
+    """
+    Return the payload dict of a received ``kind`` message; ProtocolError if it is not one.
+
+    Non-blocking. Checks the version and the fields every ``kind`` payload has
+    (``ros_protocol.check_fields``); the semantic checks are the receiver's.
+    """
+    if not typed(kind):
+        if not isinstance(msg, String):
+            raise rp.ProtocolError(f'a {type(msg).__name__} message is not a {kind} payload')
+        return rp.decode(msg.data, kind)
+    if not isinstance(msg, topic_class(KIND_TOPIC[kind])):
+        raise rp.ProtocolError(f'a {type(msg).__name__} message is not a {kind} payload')
+    if msg.v != rp.VERSION:
+        raise rp.ProtocolError(f'payload version {msg.v}, expected {rp.VERSION}')
+    data = _DECODE[kind](msg)
+    data['v'], data['type'] = rp.VERSION, kind
+    return rp.check_fields(data, kind)
+
+
+# -- board ops and answers ----------------------------------------------------------
+def op_message(cls, op) -> Any:
+    """Return the Op message of a board op list (``['role', uav, role, zone]``, ...)."""
+    name, args = op[0], op[1:]
+    if name == 'role':
+        return cls(name=name, uav=int(args[0]), role=str(args[1]), zone=int(args[2]))
+    if name == 'post':
+        return cls(name=name, kind=str(args[0]), uav=int(args[1]), zone=int(args[2]))
+    if name == 'take':
+        return cls(name=name, request_id=int(args[0]), uav=int(args[1]))
+    return cls(name=name, uav=int(args[0]))
+
+
+def op_list(op) -> list:
+    """Return the board op list of an Op message (the inverse of :func:`op_message`)."""
+    if op.name == 'role':
+        return ['role', op.uav, op.role, op.zone]
+    if op.name == 'post':
+        return ['post', op.kind, op.uav, op.zone]
+    if op.name == 'take':
+        return ['take', op.request_id, op.uav]
+    return [op.name, op.uav]
+
+
+def _answer(fields):
+    from booby_interfaces.msg import Answer, Op, Status
+    status = fields.get('status')
+    return Answer(uav=fields['uav'], turn=int(fields['turn']), target=int(fields['target']),
+                  ops=[op_message(Op, op) for op in fields['ops']],
+                  status=[] if status is None else [Status(role=str(status[0]),
+                                                           zone=int(status[1]))],
+                  decide_s=float(fields['decide_s']), swap=bool(fields.get('swap', False)))
+
+
+def _answer_dict(a):
+    status = a.status[0] if a.status else None
+    return {'uav': a.uav, 'turn': a.turn, 'target': a.target,
+            'ops': [op_list(op) for op in a.ops],
+            'status': None if status is None else [status.role, status.zone],
+            'decide_s': a.decide_s, 'swap': a.swap}
+
+
+def _decision(cls, f):
+    msg = cls(answer=_answer(f))
+    msg.ahead = [_answer(item) for item in f.get('ahead') or []]
+    return msg
+
+
+def _decision_dict(msg):
+    data = _answer_dict(msg.answer)
+    if msg.ahead:
+        data['ahead'] = [dict(_answer_dict(a), v=rp.VERSION, type='decision')
+                         for a in msg.ahead]
+    return data
+
+
+# -- the small payloads -------------------------------------------------------------
+def _nan(value):
+    return float('nan') if value is None else float(value)
+
+
+def _none(value):
+    return None if math.isnan(value) else value
+
+
+def _named(cls, values):
+    return [cls(name=str(k), value=_nan(v)) for k, v in (values or {}).items()]
+
+
+def _metrics(cls, f):
+    from booby_interfaces.msg import NamedValue
+    return cls(final=bool(f['final']), metrics=_named(NamedValue, f['metrics']),
+               bounds=_named(NamedValue, f.get('bounds')),
+               bound_ratios=_named(NamedValue, f.get('bound_ratios')),
+               defects_found=int(f.get('defects_found', 0)),
+               result_file=str(f.get('result_file', '')), rejected=int(f.get('rejected', 0)))
+
+
+def _metrics_dict(m):
+    return {'final': m.final, 'metrics': {v.name: _none(v.value) for v in m.metrics},
+            'bounds': {v.name: _none(v.value) for v in m.bounds},
+            'bound_ratios': {v.name: _none(v.value) for v in m.bound_ratios},
+            'defects_found': m.defects_found, 'result_file': m.result_file,
+            'rejected': m.rejected}
+
+
+def _ready(cls, f):
+    return cls(node=f['node'], uav=f.get('uav', ''), checksum=f.get('checksum', ''),
+               plan=f.get('plan', ''))
+
+
+def _ready_dict(m):
+    data = {'node': m.node}
+    data.update({k: getattr(m, k) for k in ('uav', 'checksum', 'plan') if getattr(m, k)})
+    return data
+
+
+def _heartbeat(cls, f):
+    seq = f.get('seq')
+    return cls(uav=f['uav'], n=int(f['n']), seq=-1 if seq is None else int(seq),
+               log=str(f.get('log') or ''))
+
+
+def _heartbeat_dict(m):
+    return {'uav': m.uav, 'n': m.n, 'seq': None if m.seq < 0 else m.seq, 'log': m.log or None}
+
+
+def _fields(names):
+    """Return the (encode, decode) pair of a message whose fields are the payload's."""
+    def encode(cls, f):
+        types = cls.get_fields_and_field_types()
+        return cls(**{k: _CAST.get(types[k], int)(f[k]) for k in names})
+
+    def to_dict(m):
+        return {k: getattr(m, k) for k in names}
+    return encode, to_dict
+
+
+_CAST = {'double': float, 'float': float, 'boolean': bool, 'string': str}
+_PLAIN = {
+    'verdict': ('turn', 'uav', 'ok', 'reason'),
+    'arrival': ('uav', 'cell', 'wall', 'x', 'y', 'z'),
+    'detection': ('uav', 'uav_index', 'cell', 'row', 'col', 'x', 'y', 't', 'found', 'total'),
+    'uav_status': ('uav', 'role', 'zone', 'mode'),
+}
+_ENCODE: Dict[str, Callable] = {'decision': _decision, 'metrics': _metrics, 'ready': _ready,
+                                'heartbeat': _heartbeat,
+                                'log_request': lambda cls, f: cls(node=f['node'],
+                                                                  from_seq=int(f['from']))}
+_DECODE: Dict[str, Callable] = {'decision': _decision_dict, 'metrics': _metrics_dict,
+                                'ready': _ready_dict, 'heartbeat': _heartbeat_dict,
+                                'log_request': lambda m: {'node': m.node, 'from': m.from_seq}}
+for _kind, _names in _PLAIN.items():
+    _ENCODE[_kind], _DECODE[_kind] = _fields(_names)
