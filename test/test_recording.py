@@ -5,6 +5,7 @@ import re
 
 from booby_inspection.cli import main
 from booby_inspection.core.result import MissionResult
+from booby_inspection.nodes import codec
 from booby_inspection.recording import topics as mt
 from booby_inspection.recording.bag import bag_counts, BagWriter, read_messages, typestore
 import numpy as np
@@ -145,10 +146,10 @@ def test_recorder_gets_latched_samples_sent_before_it_and_best_effort_telemetry(
     from booby_inspection.nodes.conversions import pose_message
     from booby_inspection.nodes.recorder import RecorderNode
     from rclpy.executors import SingleThreadedExecutor
-    from std_msgs.msg import String
     talker = rclpy.create_node('talker', context=ros_context)
-    status = talker.create_publisher(String, '/booby/cf1/status', rp.qos('latched'))
-    status.publish(String(data='before the recorder'))
+    status = talker.create_publisher(codec.topic_class('status'), '/booby/cf1/status',
+                                     rp.qos('latched'))
+    status.publish(codec.message('uav_status', uav='cf1', role='idle', zone=-1, mode='default'))
     pose = talker.create_publisher(type(pose_message(0, 0, 0, 0)), '/cf1/pose',
                                    rp.qos('telemetry'))
     writer = BagWriter(str(tmp_path / 'b'))

@@ -2,12 +2,11 @@
 
 import time
 
-from booby_inspection import ros_protocol as rp
+from booby_inspection.nodes import codec
 from booby_inspection.nodes.uav import UavNode
 from booby_inspection.nodes.world import WorldNode
 import numpy as np
 import pytest
-from std_msgs.msg import String
 from test_ros_nodes import mission
 
 pytestmark = pytest.mark.ros
@@ -25,7 +24,7 @@ def decision(uav, turn, target, ops=(), status=IDLE, **extra):
 
 def send(world, uav, fields):
     """Deliver ``fields`` on UAV ``uav``'s decision topic."""
-    world.intake.on_decision(String(data=rp.encode('decision', **fields)), uav)
+    world.intake.on_decision(codec.message('decision', **fields), uav)
 
 
 def free_cell(world):

@@ -9,6 +9,7 @@ from booby_inspection.core.planners.minmax import MinmaxPolicy
 from booby_inspection.core.published_plan import plan_checksum
 from booby_inspection.core.result import MissionResult
 from booby_inspection.core.simulator import Simulator
+from booby_inspection.nodes import codec
 from booby_inspection.nodes.central_control import CentralControlNode
 from booby_inspection.nodes.metrics import MetricsNode
 from booby_inspection.nodes.runtime import make_executor
@@ -191,13 +192,13 @@ def test_the_world_refuses_decisions_that_do_not_fit_its_planner(ros_context, pl
         for fields in bad:
             payload = dict({'uav': names[me], 'turn': seq, 'target': 0, 'ops': [],
                             'status': None, 'decide_s': 0.0}, **fields)
-            world.intake.on_decision(String(data=rp.encode('decision', **payload)), me)
+            world.intake.on_decision(codec.message('decision', **payload), me)
         assert world.diag.counts.get('invalid') == len(bad), world.diag.counts
         assert world.open[:2] == (seq, me)
         ok = {'status': None} if planner == 'minmax' else {'status': ['idle', -1]}
-        world.intake.on_decision(String(data=rp.encode(
+        world.intake.on_decision(codec.message(
             'decision', uav=names[me], turn=seq, target=0, ops=[], decide_s=0.0, swap=True,
-            **ok)), me)
+            **ok), me)
         assert world.mission.entries[seq + 1]['swap'] is True     # the planned swap is taken
     finally:
         world.destroy_node()

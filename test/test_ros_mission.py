@@ -1,6 +1,5 @@
 """The multi-process ROS 2 mission over DDS: determinism, a user's subscriber, shutdown."""
 
-import json
 import os
 import signal
 import subprocess
@@ -9,6 +8,7 @@ import threading
 import time
 
 from booby_inspection.core.result import MissionResult
+from booby_inspection.nodes import codec
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid, Path
@@ -17,7 +17,6 @@ import pytest
 import rclpy
 import rclpy.executors
 from rclpy.qos import qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile
-from std_msgs.msg import String
 from test_ros_nodes import assert_same_mission, mission, reference
 from visualization_msgs.msg import MarkerArray
 
@@ -49,16 +48,18 @@ class UserWatcher:
                 lambda msg, name=name: self.paths.__setitem__(name, msg), latched)
         self.node.create_subscription(OccupancyGrid, '/booby/coverage',
                                       self.coverage.append, latched)
-        self.node.create_subscription(String, '/booby/detections',
-                                      lambda msg: self.detections.append(json.loads(msg.data)),
-                                      100)
+        self.node.create_subscription(
+            codec.topic_class('detections'), '/booby/detections',
+            lambda msg: self.detections.append(codec.decode(msg, 'detection')), 100)
         self.node.create_subscription(DiagnosticArray, '/diagnostics',
                                       self.diagnostics.append, 100)
         self.markers = []
         self.node.create_subscription(MarkerArray, '/booby/detection_markers',
                                       self.markers.append, latched)
-        self.vandal = self.node.create_publisher(String, '/booby/cf1/decision', 100)
-        self.vandal_claims = self.node.create_publisher(String, '/booby/cf1/claim', 100)
+        self.vandal = self.node.create_publisher(codec.topic_class('decision'),
+                                                 '/booby/cf1/decision', 100)
+        self.vandal_claims = self.node.create_publisher(codec.topic_class('claim'),
+                                                        '/booby/cf1/claim', 100)
         self.executor = rclpy.executors.SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
         self.stop = threading.Event()
@@ -70,16 +71,17 @@ class UserWatcher:
             self.executor.spin_once(timeout_sec=0.05)
 
     def send_bad_input(self):
-        """Malformed, wrong-version, unknown-UAV and impossible decisions and claims."""
-        bad = ['{not json', json.dumps({'v': 7, 'type': 'decision'}),
-               json.dumps({'v': 1, 'type': 'decision', 'uav': 'cf99', 'turn': 0, 'target': 1,
-                           'ops': [], 'status': ['idle', -1], 'decide_s': 0.0}),
-               json.dumps({'v': 1, 'type': 'decision', 'uav': 'cf1', 'turn': 10 ** 9,
-                           'target': 10 ** 6, 'ops': [], 'status': ['idle', -1],
-                           'decide_s': 0.0})]
-        for text in bad:
-            self.vandal.publish(String(data=text))
-            self.vandal_claims.publish(String(data=text))
+        """Wrong-version, unknown-UAV and impossible decisions and claims."""
+        fields = {'uav': 'cf1', 'turn': 0, 'target': 1, 'ops': [], 'status': ['idle', -1],
+                  'decide_s': 0.0}
+        wrong_version = codec.message('decision', **fields)
+        wrong_version.v = 7
+        bad = [wrong_version, codec.message('decision', **dict(fields, uav='cf99')),
+               codec.message('decision', **dict(fields, turn=10 ** 9, target=10 ** 6)),
+               codec.message('decision', **dict(fields, decide_s=float('nan')))]
+        for msg in bad:
+            self.vandal.publish(msg)
+            self.vandal_claims.publish(msg)
 
     def close(self):
         self.stop.set()

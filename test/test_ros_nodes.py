@@ -1,6 +1,5 @@
 """Node logic with real rclpy nodes in one process (injected dependencies, deadlines)."""
 
-import json
 import time
 
 from booby_inspection import ros_protocol as rp

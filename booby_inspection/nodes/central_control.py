@@ -110,7 +110,8 @@ class CentralControlNode(Node):
         self.verdict_pub = faulty(self, self.create_publisher(
             codec.topic_class('verdicts'), rp.TOPIC_VERDICTS, rp.qos('ordered')), faults,
             'verdicts')
-        self.request_pub = self.create_publisher(codec.topic_class('log_request'), rp.TOPIC_LOG_REQUEST,
+        self.request_pub = self.create_publisher(codec.topic_class('log_request'),
+                                                 rp.TOPIC_LOG_REQUEST,
                                                  rp.qos('ordered', depth=100))
         self.t_heard = time.monotonic()
         self.latched = LatchedSamples(self)     # again until the log begins

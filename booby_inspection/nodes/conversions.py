@@ -113,7 +113,7 @@ def detection_message(pipe_map, uav: str, uav_index: int, cell: int, t: float, f
     row, col = (int(v) for v in pipe_map.cells[cell])
     x, y = (float(v) for v in pipe_map.xy[cell])
     return message('detection', uav=uav, uav_index=int(uav_index), cell=int(cell), row=row,
-                     col=col, x=x, y=y, t=float(t), found=int(found), total=int(total))
+                   col=col, x=x, y=y, t=float(t), found=int(found), total=int(total))
 
 
 def summary_data(result) -> str:
@@ -133,7 +133,7 @@ def metrics_message(result, final: bool, result_file: str = '', rejected: int = 
     from .codec import message
     from ..core.result import strict_json
     return message('metrics', final=bool(final), metrics=strict_json(result.metrics()),
-                     bounds=strict_json(result.bounds()),
-                     bound_ratios=strict_json(result.bound_ratios()),
-                     defects_found=len(result.defects), result_file=result_file,
-                     rejected=int(rejected))
+                   bounds=strict_json(result.bounds()),
+                   bound_ratios=strict_json(result.bound_ratios()),
+                   defects_found=len(result.defects), result_file=result_file,
+                   rejected=int(rejected))

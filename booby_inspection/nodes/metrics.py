@@ -83,10 +83,12 @@ class MetricsNode(Node):
                                                  rp.qos('latched'))
         self.ready_pub = self.create_publisher(codec.topic_class('ready'), rp.TOPIC_READY,
                                                rp.qos('latched'))
-        self.request_pub = self.create_publisher(codec.topic_class('log_request'), rp.TOPIC_LOG_REQUEST,
+        self.request_pub = self.create_publisher(codec.topic_class('log_request'),
+                                                 rp.TOPIC_LOG_REQUEST,
                                                  rp.qos('ordered', depth=100))
         self.create_subscription(String, rp.TOPIC_LOG, self.on_log, rp.qos('ordered'))
-        self.create_subscription(codec.topic_class('detections'), rp.TOPIC_DETECTIONS, self.on_detection,
+        self.create_subscription(codec.topic_class('detections'), rp.TOPIC_DETECTIONS,
+                                 self.on_detection,
                                  rp.qos('ordered'))
         self.create_subscription(String, rp.TOPIC_SUMMARY, self.on_summary, rp.qos('latched'))
         self.create_subscription(String, rp.TOPIC_ZONES, self.on_zones,

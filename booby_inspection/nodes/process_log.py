@@ -105,7 +105,8 @@ class ProcessLog:
         self.log_sub = host.create_subscription(String, rp.TOPIC_LOG, self.on_log,
                                                 rp.qos('ordered'))
         self.turn_subs = {}
-        self.request_pub = host.create_publisher(codec.topic_class('log_request'), rp.TOPIC_LOG_REQUEST,
+        self.request_pub = host.create_publisher(codec.topic_class('log_request'),
+                                                 rp.TOPIC_LOG_REQUEST,
                                                  rp.qos('ordered', depth=100))
         host.create_timer(PATIENCE / 2, self.check_gap, clock=steady_clock())
 

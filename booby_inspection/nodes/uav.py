@@ -149,8 +149,8 @@ class UavNode(Node):
 
         latched, tele = rp.qos('latched'), rp.qos('telemetry')
         self.decision_pub = faulty(self, self.create_publisher(
-            codec.topic_class('decision'), rp.decision_topic(self.name), rp.qos('ordered')), faults,
-            f'decisions {self.name}')
+            codec.topic_class('decision'), rp.decision_topic(self.name), rp.qos('ordered')),
+            faults, f'decisions {self.name}')
         self.claim_pub = faulty(self, self.create_publisher(
             codec.topic_class('claim'), rp.claim_topic(self.name), rp.qos('ordered')), faults,
             f'claims {self.name}')

@@ -55,8 +55,8 @@ class RealTimeFlight:
 
     def __init__(self, node):
         self.node = node
-        self.pub = node.create_publisher(codec.topic_class('arrival'), rp.arrival_topic(node.name),
-                                        rp.qos('ordered'))
+        self.pub = node.create_publisher(codec.topic_class('arrival'),
+                                         rp.arrival_topic(node.name), rp.qos('ordered'))
         self.leg_cell = -1           # the cell of the leg being flown
         self.report = None           # the arrival report the world has not shown yet
         self.t_reported = None       # wall time of the last report

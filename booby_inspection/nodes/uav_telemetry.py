@@ -41,7 +41,7 @@ class UavTelemetry:
         self.altitude = float(altitude)
         latched, tele = rp.qos('latched'), rp.qos('telemetry')
         self.status_pub = node.create_publisher(codec.topic_class('status'),
-                                               tt.name('status', name), latched)
+                                                tt.name('status', name), latched)
         self.pose_pub = node.create_publisher(type(pose_message(0, 0, 0, 0)), f'/{name}/pose',
                                               tele) if publish_pose else None
         self.battery_pub = node.create_publisher(type(battery_message(1.0, 0)),

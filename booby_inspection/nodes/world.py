@@ -28,7 +28,6 @@ import time
 
 import numpy as np
 from rclpy.node import Node
-from std_msgs.msg import String
 
 from . import codec
 from .diagnostics import Diagnostics, guarded

@@ -34,7 +34,7 @@ class Topic:
 
     :param key: short name used in code (``'decision'``).
     :param name: the absolute topic name; ``{uav}`` stands for a UAV's name.
-    :param type: the message type, ``pkg/msg/Type``.
+    :param msgtype: the message type, ``pkg/msg/Type``.
     :param qos: the QoS class of its publishers.
     :param owner: who publishes it.
     :param carries: what it carries, for users.
@@ -43,7 +43,7 @@ class Topic:
 
     key: str
     name: str
-    type: str
+    msgtype: str
     qos: str
     owner: str
     carries: str
@@ -87,7 +87,7 @@ TABLE: Tuple[Topic, ...] = (
     Topic('diagnostics', '/diagnostics', DIAGNOSTICS, 'default', 'every node',
           'rejected inputs per reason'),
     Topic('turn', NS + '/{uav}/turn', STRING, 'ordered', 'world',
-          "the log entries a UAV has not had yet, on its turn"),
+          'the log entries a UAV has not had yet, on its turn'),
     Topic('decision', NS + '/{uav}/decision', PKG + 'Decision', 'ordered', 'uav',
           'its answer to its turn, with answers ahead'),
     Topic('claim', NS + '/{uav}/claim', PKG + 'Decision', 'ordered', 'uav',
@@ -118,27 +118,27 @@ def name(key: str, uav: str = '') -> str:
 
 def msg_type(key: str) -> str:
     """Return the message type (``pkg/msg/Type``) of topic ``key``."""
-    return BY_KEY[key].type
+    return BY_KEY[key].msgtype
 
 
 def mission_topics(names: Iterable[str]) -> Dict[str, Tuple[str, str]]:
     """Return every topic of a mission flown by UAVs ``names``: topic -> (type, QoS class)."""
-    out = {t.name: (t.type, t.qos) for t in TABLE if not t.per_uav}
+    out = {t.name: (t.msgtype, t.qos) for t in TABLE if not t.per_uav}
     for uav in names:
-        out.update({t.of(uav): (t.type, t.qos) for t in TABLE if t.per_uav})
+        out.update({t.of(uav): (t.msgtype, t.qos) for t in TABLE if t.per_uav})
     return out
 
 
 def uav_topics(uav: str) -> Dict[str, Tuple[str, str]]:
     """Return the topics of UAV ``uav``: topic -> (type, QoS class)."""
-    return {t.of(uav): (t.type, t.qos) for t in TABLE if t.per_uav}
+    return {t.of(uav): (t.msgtype, t.qos) for t in TABLE if t.per_uav}
 
 
 def global_topics() -> Dict[str, Tuple[str, str]]:
     """Return the topics that are not per UAV: topic -> (type, QoS class)."""
-    return {t.name: (t.type, t.qos) for t in TABLE if not t.per_uav}
+    return {t.name: (t.msgtype, t.qos) for t in TABLE if not t.per_uav}
 
 
 def custom_types() -> Tuple[str, ...]:
     """Return the project's own message types the table names (booby_interfaces)."""
-    return tuple(sorted({t.type for t in TABLE if t.type.startswith(PKG)}))
+    return tuple(sorted({t.msgtype for t in TABLE if t.msgtype.startswith(PKG)}))

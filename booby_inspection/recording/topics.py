@@ -1,7 +1,8 @@
 """
 The mission's recorded topics: names, rosbag2 types and the QoS class of their publishers.
 
-The list is the topic table's (``protocol/topics.py``). Per-UAV topics follow from the fleet's names;
+The list is the topic table's (``protocol/topics.py``). Per-UAV topics follow from the
+fleet's names;
 :func:`mission_topics` gives every topic a mission with those UAVs can publish (some,
 like ``/booby/<uav>/arrival``, only in a real-time mission). Pure: no ROS import.
 """
