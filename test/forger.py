@@ -12,6 +12,7 @@ import signal
 import sys
 
 from booby_inspection import ros_protocol as rp
+from booby_inspection.nodes import codec
 import rclpy
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
@@ -41,7 +42,7 @@ class Forger:
     def __init__(self, node, map_name, n_cells, roles):
         latched = rp.qos('latched')
         self.zones = node.create_publisher(String, rp.TOPIC_ZONES, latched)
-        self.ready = node.create_publisher(String, rp.TOPIC_READY, latched)
+        self.ready = node.create_publisher(codec.topic_class('ready'), rp.TOPIC_READY, latched)
         self.roles_pub = node.create_publisher(String, rp.TOPIC_ROLES, latched)
         self.roles = String(data=roles)
         self.map_name, self.n_cells = map_name, n_cells
@@ -56,8 +57,7 @@ class Forger:
         for i in range(30):
             self.zones.publish(String(data=malformed_zones(self.n_cells, self.ticks + i)))
         self.roles_pub.publish(self.roles)
-        self.ready.publish(String(data=rp.encode('ready', node='uav', uav='cf1',
-                                                 checksum='f' * 16)))
+        self.ready.publish(codec.message('ready', node='uav', uav='cf1', checksum='f' * 16))
         if self.log_seen:
             self.zones.publish(String(data=forged_zones(self.map_name, self.n_cells)))
 

@@ -59,7 +59,7 @@ def test_run_record_writes_the_mission_topics_and_replay_draws_it(tmp_path, caps
     assert stamps == sorted(stamps) and stamps[-1] == round(result.makespan * 1e9)
     assert sum(1 for v in last['/booby/coverage'].data if v == 100) == result.n_cells
     assert len(last['/booby/detection_markers'].markers[0].points) == 30
-    assert json.loads(last['/booby/metrics'].data)['final'] is True
+    assert last['/booby/metrics'].final is True and last['/booby/metrics'].v == 1
     for tour in result.tours:                   # the last path has every arrival
         xy = [(p.pose.position.x, p.pose.position.y) for p in last[f'/{tour.name}/path'].poses]
         assert len(xy) == len(tour.cells)
@@ -69,6 +69,10 @@ def test_run_record_writes_the_mission_topics_and_replay_draws_it(tmp_path, caps
     with open(bag / 'bag.mcap', 'rb') as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         poses = [m for _, _, _, m in reader.iter_decoded_messages(topics=['/cf1/pose'])]
+    with open(bag / 'bag.mcap', 'rb') as f:      # a booby_interfaces type: its schema is in
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        found = [m for _, _, _, m in reader.iter_decoded_messages(topics=['/booby/detections'])]
+    assert [d.found for d in found] == list(range(1, len(result.defects) + 1))
     assert len(poses) == len(result.tours[0].cells)
     # replay from the bag: a GIF, and a frame showing coverage part-way
     gif, still = tmp_path / 'm.gif', tmp_path / 'f.png'

@@ -92,11 +92,11 @@ def test_recorded_bag_holds_every_published_message_and_foxglove_serves_it(
     last = {}        # the last sample of every latched topic is the mission's final state
     for topic, _, msg in read_messages(str(bag), None):
         last[topic] = msg
-    assert json.loads(last['/booby/metrics'].data)['final'] is True
+    assert last['/booby/metrics'].final is True
     assert len(last['/booby/detection_markers'].markers[0].points) == 30
     assert json.loads(last['/booby/world_summary'].data)['type'] == 'summary'
     for name in ('cf1', 'cf2', 'cf3', 'cf4'):
-        assert json.loads(last[f'/booby/{name}/status'].data)['role'] == 'done'
+        assert last[f'/booby/{name}/status'].role == 'done'
     # an independent reader (the mcap library, as Foxglove reads it) decodes the file
     from mcap.reader import make_reader
     from mcap_ros2.decoder import DecoderFactory

@@ -73,12 +73,11 @@ def test_the_world_takes_an_answer_ahead_at_its_turn(sweep_world):
     (-1, [decision('cf3', 12, -1)], 'invalid'),              # not its turn's seq
     (-1, [decision('cf3', 10, 'FREE')], 'invalid'),          # not a WAIT
     (-1, [decision('cf3', 10, -1, ops=[['role', 2, 'primary', 3]])], 'invalid'),   # a claim
-    (-1, [decision('cf3', 10, -1, ahead=[])], 'invalid'),    # nested
+    (-1, [decision('cf3', 10, -1, swap=True)], 'invalid'),   # a swap without a cell
     (-1, [decision('cf3', 10, -1), decision('cf1', 12, -1)], 'invalid'),   # more than then
     ('FREE', [decision('cf3', 10, -1)], 'invalid'),          # the sender did not WAIT
-    (-1, [{'uav': 'cf3', 'turn': 10}], 'invalid'),           # fields missing
-    (-1, [dict(decision('cf3', 10, -1), uav=['cf3'])], 'invalid'),     # a name not a string
-    (-1, ['cf3'], 'invalid'),                                # not an object
+    (-1, [decision('cf3', 10, -1, decide_s=float('nan'))], 'invalid'),  # no decision time
+    (-1, [decision('cf3', 10, -1, status=['boss', 0])], 'invalid'),      # no such role
 ])
 def test_the_world_asks_a_uav_whose_answer_ahead_it_cannot_take(sweep_world, own, ahead, reason):
     world = sweep_world

@@ -9,6 +9,7 @@ from booby_inspection import ros_protocol as rp
 from booby_inspection.core.planners.booby import initial_assignment
 from booby_inspection.core.result import MissionResult
 from booby_inspection.core.zoning import make_zones
+from booby_inspection.nodes import codec
 from booby_inspection.nodes.metrics import MetricsNode
 from forger import FORGED_PLANNING_S, forged_zones, Forger
 import pytest
@@ -58,7 +59,7 @@ def test_metrics_says_ready_only_with_a_zone_table_and_names_it(ros_context):
     metrics = MetricsNode(cfg, pipe_map, names, result_file='', context=ros_context)
     try:
         def readies():
-            return [rp.decode(msg.data, 'ready') for pub, msg in metrics.latched.samples.items()
+            return [codec.decode(msg, 'ready') for pub, msg in metrics.latched.samples.items()
                     if pub is metrics.ready_pub]
         assert readies() == []
         table = forged_zones(pipe_map.name, pipe_map.n_cells)

@@ -179,7 +179,7 @@ def test_multiprocess_minmax_mission_equals_in_process(ros_domain_id, tmp_path, 
 
 @pytest.mark.parametrize('planner, bad', [
     ('minmax', [{'ops': [['withdraw', 0]]}, {'status': ['idle', -1]}]),
-    ('booby', [{'status': ['idle', -1], 'swap': 1}, {}])])     # {}: a null status
+    ('booby', [{'status': ['idle', -1], 'swap': True, 'target': -1}, {}])])  # {}: null status
 def test_the_world_refuses_decisions_that_do_not_fit_its_planner(ros_context, planner, bad):
     cfg, pipe_map, defects, names = mission('small', 2)
     world = WorldNode(config=cfg, pipe_map=pipe_map, defect_cells=defects, uav_names=names,

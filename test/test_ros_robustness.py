@@ -5,6 +5,7 @@ import json
 import string
 
 from booby_inspection import ros_protocol as rp
+from booby_inspection.nodes import codec
 from booby_inspection.nodes.central_control import CentralControlNode
 from booby_inspection.nodes.metrics import MetricsNode
 from booby_inspection.nodes.runtime import make_executor
@@ -17,6 +18,7 @@ from rclpy.parameter import Parameter
 from std_msgs.msg import String
 from test_ros_nodes import (assert_same_mission, fleet_nodes, mission,  # noqa: F401
                             reference, spin_until)
+import typed_fuzz
 
 pytestmark = pytest.mark.ros
 
@@ -69,10 +71,11 @@ def test_a_foreign_nodes_decisions_and_claims_are_refused(ros_context):
     ref = reference(cfg, pipe_map, defects, names)
     intruder = rclpy.create_node('intruder', context=ros_context)
     # it publishes on cf1's own topics (no SROS2 here to stop it) and on one of its own
-    pubs = [intruder.create_publisher(String, topic, rp.qos('ordered'))
+    pubs = [intruder.create_publisher(codec.topic_class('decision'), topic, rp.qos('ordered'))
             for topic in (rp.decision_topic('cf1'), rp.claim_topic('cf1'),
                           rp.decision_topic('intruder'))]
-    beat = intruder.create_publisher(String, rp.heartbeat_topic('cf1'), rp.qos('telemetry'))
+    beat = intruder.create_publisher(codec.topic_class('heartbeat'), rp.heartbeat_topic('cf1'),
+                                     rp.qos('telemetry'))
     turn = [0]
 
     def vandalise():
@@ -83,10 +86,10 @@ def test_a_foreign_nodes_decisions_and_claims_are_refused(ros_context):
             for target, ops in ((turn[0] % pipe_map.n_cells, []),                  # a cell
                                 (rp.WAIT, [['role', 0, 'primary', 1]]),             # a zone
                                 (rp.WAIT, [['post', 'join', 0, 1], ['take', 0, 0]])):  # requests
-                msg = String(data=rp.encode('decision', target=target, ops=ops, **fields))
+                msg = codec.message('decision', target=target, ops=ops, **fields)
                 for pub in pubs:
                     pub.publish(msg)
-        beat.publish(String(data=rp.encode('heartbeat', uav='intruder', n=1)))
+        beat.publish(codec.message('heartbeat', uav='intruder', n=1))
 
     intruder.create_timer(0.01, vandalise)
     world, metrics, nodes = fly(ros_context, cfg, pipe_map, defects, names,
@@ -185,6 +188,12 @@ CALLBACKS = {
     'central_control': ('on_log', 'on_decision'),
     'metrics': ('on_zones', 'on_log', 'on_detection', 'on_summary'),
 }
+# The payload kind of each callback whose topic is typed (booby_interfaces): it gets
+# hostile typed messages; the others get hostile JSON text.
+TYPED = {'gate.on_ready': 'ready', 'on_metrics': 'metrics', 'intake.on_decision': 'decision',
+         'intake.on_verdict': 'verdict', 'intake.on_heartbeat': 'heartbeat',
+         'intake.on_arrival': 'arrival', 'fanout.on_log_request': 'log_request',
+         'on_decision': 'decision', 'on_detection': 'detection'}
 # Called with the sender's index too (the UAV whose own topic the message came on).
 ON_OWN_TOPIC = ('intake.on_decision', 'intake.on_heartbeat', 'intake.on_arrival', 'on_decision',
                 'log.on_turn')
@@ -199,33 +208,43 @@ def test_every_callback_survives_hostile_input(fleet_nodes, node_name):  # noqa:
 
     @settings(max_examples=150, deadline=None,
               suppress_health_check=[HealthCheck.function_scoped_fixture])
-    @given(text=payloads, which=st.sampled_from(CALLBACKS[node_name]))
-    def check(text, which):
+    @given(data=st.data(), which=st.sampled_from(CALLBACKS[node_name]))
+    def check(data, which):
         before = node.diag.rejected
         sender = (0,) if which in ON_OWN_TOPIC else ()
         callback = functools.reduce(getattr, which.split('.'), node)
         errors = node.diag.handler_errors
-        callback(String(data=text), *sender)      # must not raise
-        assert node.diag.handler_errors == errors, (which, text, node.diag.last)  # no bug
+        kind = TYPED.get(which)
+        if kind is None or not codec.typed(kind):
+            text = data.draw(payloads)
+            msg = String(data=text)
+        else:
+            msg = data.draw(typed_fuzz.messages(codec.topic_class(codec.KIND_TOPIC[kind])))
+        callback(msg, *sender)      # must not raise
+        assert node.diag.handler_errors == errors, (which, msg, node.diag.last)  # no bug
         after = node.diag.rejected
         try:
-            data = rp.decode(text)
+            payload = codec.decode(msg, kind) if kind else rp.decode(text)
         except rp.ProtocolError:
-            assert after == before + 1, (which, text)    # rejected, logged and counted once
+            assert after == before + 1, (which, msg)    # rejected, logged and counted once
             return
-        entries = data.get('entries')
+        entries = payload.get('entries') or payload.get('ahead')
         n = len(entries) if isinstance(entries, list) else 0
         assert before <= after <= before + max(1, n + 1)
     check()
     assert not (node_name == 'world' and world.error)
 
 
-@pytest.mark.parametrize('payload', [{'type': 'ready', 'node': []},
-                                     {'type': 'ready', 'node': 'uav', 'uav': {'a': 1}}])
-def test_a_name_that_is_not_a_string_is_a_rejection_not_a_bug(fleet_nodes, payload):  # noqa: F811
-    """The fuzz test's first find: a list as a node name raised inside the start-up gate."""
+@pytest.mark.parametrize('fields, version, reason', [
+    ({'node': 'uav', 'uav': 'cf99'}, rp.VERSION, 'unknown_uav'),
+    ({'node': 'uav', 'uav': 'cf1'}, rp.VERSION + 1, 'malformed')])
+def test_a_ready_of_no_uav_or_version_is_a_rejection_not_a_bug(  # noqa: F811
+        fleet_nodes, fields, version, reason):
+    """The fuzz test's first find (then JSON: a list as a node name) raised inside the gate."""
     world = fleet_nodes['world']
-    before = world.diag.counts.get('malformed', 0)
-    world.gate.on_ready(String(data=json.dumps(dict(payload, v=rp.VERSION))))
+    before = world.diag.counts.get(reason, 0)
+    msg = codec.message('ready', **fields)
+    msg.v = version
+    world.gate.on_ready(msg)
     assert world.diag.handler_errors == 0
-    assert world.diag.counts.get('malformed', 0) == before + 1
+    assert world.diag.counts.get(reason, 0) == before + 1

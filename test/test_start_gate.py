@@ -4,6 +4,7 @@ from types import SimpleNamespace
 
 from booby_inspection import ros_protocol as rp
 from booby_inspection.core.zoning import make_zones
+from booby_inspection.nodes import codec
 from booby_inspection.nodes.diagnostics import Diagnostics
 from booby_inspection.nodes.startup import StartGate
 from forger import forged_zones
@@ -70,8 +71,8 @@ def gate_with_uavs_ready():
     gate.on_zones(String(data=table))
     checksum = rp.decode(table, 'zones')['checksum']
     for name in NAMES:
-        gate.on_ready(String(data=rp.encode('ready', node='uav', uav=name, checksum=checksum)))
-    gate.on_ready(String(data=rp.encode('ready', node='central_control')))
+        gate.on_ready(codec.message('ready', node='uav', uav=name, checksum=checksum))
+    gate.on_ready(codec.message('ready', node='central_control'))
     return gate, pipe_map, checksum
 
 
@@ -80,20 +81,20 @@ def test_metrics_counts_as_ready_only_with_central_controls_zone_table():
     assert gate.poll() is False                           # no ready from metrics yet
     foreign = rp.decode(forged_zones(pipe_map.name, pipe_map.n_cells), 'zones')['checksum']
     assert foreign != checksum
-    gate.on_ready(String(data=rp.encode('ready', node='metrics', checksum=foreign)))
+    gate.on_ready(codec.message('ready', node='metrics', checksum=foreign))
     assert gate.poll() is False                           # it holds a foreign table
     assert gate.node.diag.counts.get('invalid', 0) == 1
-    gate.on_ready(String(data=rp.encode('ready', node='metrics')))
+    gate.on_ready(codec.message('ready', node='metrics'))
     assert gate.poll() is False                           # nor one that names no table
-    gate.on_ready(String(data=rp.encode('ready', node='metrics', checksum=checksum)))
+    gate.on_ready(codec.message('ready', node='metrics', checksum=checksum))
     assert gate.poll() is True
-    gate.on_ready(String(data=rp.encode('ready', node='metrics', checksum=foreign)))
+    gate.on_ready(codec.message('ready', node='metrics', checksum=foreign))
     assert gate.poll() is True                            # a matching ready is not undone
 
 
 def test_a_start_that_times_out_names_a_metrics_node_with_another_table():
     gate, pipe_map, checksum = gate_with_uavs_ready()
     gate.start_timeout = 0.0
-    gate.on_ready(String(data=rp.encode('ready', node='metrics', checksum='0' * 16)))
+    gate.on_ready(codec.message('ready', node='metrics', checksum='0' * 16))
     why = gate.poll()
     assert isinstance(why, str) and 'metrics (its ready has another zone checksum' in why, why
