@@ -238,8 +238,8 @@ def test_every_callback_survives_hostile_input(fleet_nodes, node_name):  # noqa:
 @pytest.mark.parametrize('fields, version, reason', [
     ({'node': 'uav', 'uav': 'cf99'}, rp.VERSION, 'unknown_uav'),
     ({'node': 'uav', 'uav': 'cf1'}, rp.VERSION + 1, 'malformed')])
-def test_a_ready_of_no_uav_or_version_is_a_rejection_not_a_bug(  # noqa: F811
-        fleet_nodes, fields, version, reason):
+def test_a_ready_of_no_uav_or_version_is_a_rejection_not_a_bug(
+        fleet_nodes, fields, version, reason):  # noqa: F811
     """The fuzz test's first find (then JSON: a list as a node name) raised inside the gate."""
     world = fleet_nodes['world']
     before = world.diag.counts.get(reason, 0)
