@@ -167,15 +167,24 @@ def encode_log_chunks(encoded_entries, max_bytes=MAX_LOG_BYTES):
     lost fragment holds up everything behind it. An entry longer than ``max_bytes``
     travels alone.
     """
-    out, chunk, size = [], [], 0
-    for text in encoded_entries:
-        if chunk and size + len(text) > max_bytes:
-            out.append(encode_log(chunk))
-            chunk, size = [], 0
-        chunk.append(text)
-        size += len(text) + 1
-    if chunk:
-        out.append(encode_log(chunk))
+    return [encode_log(encoded_entries[part])
+            for part in chunks([len(t) for t in encoded_entries], max_bytes)]
+
+
+def chunks(sizes, max_bytes=MAX_LOG_BYTES):
+    """
+    Return slices that cut items of ``sizes`` (bytes) into runs of about ``max_bytes`` or less.
+
+    In order; an item longer than ``max_bytes`` makes a run alone.
+    """
+    out, start, total = [], 0, 0
+    for i, size in enumerate(sizes):
+        if i > start and total + size > max_bytes:
+            out.append(slice(start, i))
+            start, total = i, 0
+        total += size + 1
+    if start < len(sizes):
+        out.append(slice(start, len(sizes)))
     return out
 
 

@@ -17,6 +17,7 @@ from booby_inspection.nodes.process_log import ProcessLog
 from booby_inspection.nodes.runtime import make_executor, wait_acked
 from booby_inspection.nodes.uav import UavNode
 from booby_inspection.nodes.world import WorldNode
+from booby_interfaces.msg import LogEntry
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import pytest
@@ -249,20 +250,20 @@ def test_central_control_arbitrates_claims(central_and_verdicts):
     assert board.check_claim([('role', other, 'primary', free[0])]) == ''
     assert board.check_claim([('role', holder, 'primary', held[0])]) == ''
     # a turn for `other`, then its two claims: one valid, one on a held zone
-    central.on_log(String(data=rp.encode('log', entries=[
-        {'seq': 0, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}])))
+    central.on_log(codec.message('log', entries=[
+        {'seq': 0, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}]))
     central.on_decision(decision(names[other], 0, 1,
                                  ops=[['role', other, 'primary', held[0]]]), other)
-    central.on_log(String(data=rp.encode('log', entries=[
-        {'seq': 1, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}])))
+    central.on_log(codec.message('log', entries=[
+        {'seq': 1, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}]))
     central.on_decision(decision(names[other], 1, 1,
                                  ops=[['role', other, 'primary', free[0]]]), other)
     central.on_decision(other_version(decision(names[other], 1, 1)), other)
     central.on_decision(decision('cf77', 1, 1, ops=[['role', 0, 'primary', 0]]), 0)
     central.on_decision(decision(names[other], 0, 1,       # stale turn
                                  ops=[['role', other, 'primary', free[0]]]), other)
-    central.on_log(String(data=rp.encode('log', entries=[
-        {'seq': 1, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}])))
+    central.on_log(codec.message('log', entries=[
+        {'seq': 1, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}]))
     assert spin_until(executor, lambda: len(verdicts) >= 2, 10)
     assert [v['ok'] for v in verdicts] == [False, True]
     assert central.diag.counts == {'claim': 1, 'invalid': 1, 'impersonation': 1,
@@ -280,14 +281,14 @@ def test_uav_rejects_bad_log_input(ros_context):
     executor.add_node(uav)
     try:
         assert spin_until(executor, lambda: uav.replica is not None, 10)
-        uav.log.on_turn(String(data='{"v": 1, "type": "log"'), 0)
-        uav.log.on_turn(String(data=rp.encode('log', entries='nope')), 0)
-        uav.log.on_turn(String(data=rp.encode('log', entries=[{'kind': 'turn'}])), 0)
+        uav.log.on_turn(other_version(codec.message('log', entries=[])), 0)
+        uav.log.on_turn(codec.message('log', entries=[LogEntry(seq=0, kind='turn', uav=7)]), 0)
+        uav.log.on_turn(codec.message('log', entries=[LogEntry(seq=0, kind='arrived')]), 0)
         assert uav.diag.counts == {'malformed': 3}
-        uav.log.on_turn(String(data=rp.encode('log', entries=[
-            {'seq': 0, 'kind': 'turn', 'uav': 1, 't': 0.0, 'arrival': None}])), 0)
-        uav.log.on_turn(String(data=rp.encode('log', entries=[
-            {'seq': 0, 'kind': 'turn', 'uav': 1, 't': 0.0, 'arrival': None}])), 0)
+        uav.log.on_turn(codec.message('log', entries=[
+            {'seq': 0, 'kind': 'turn', 'uav': 1, 't': 0.0, 'arrival': None}]), 0)
+        uav.log.on_turn(codec.message('log', entries=[
+            {'seq': 0, 'kind': 'turn', 'uav': 1, 't': 0.0, 'arrival': None}]), 0)
         assert uav.diag.counts['duplicate'] == 1 and uav.log.reader.next_seq == 1
         assert not uav.finished
         with pytest.raises(Exception, match='not among'):
@@ -458,9 +459,9 @@ def test_central_control_judges_a_claim_even_after_an_entry_it_cannot_apply(
     central.on_decision(decision(names[other], 0, 1,
                                  ops=[['role', other, 'primary', free]]), other)
     # its turn entry carries an arrival at a cell nobody reserved: it cannot be applied
-    central.on_log(String(data=rp.encode('log', entries=[
+    central.on_log(codec.message('log', entries=[
         {'seq': 0, 'kind': 'turn', 'uav': other, 't': 0.0,
-         'arrival': {'uav': other, 'cell': 3, 'defect': False}}])))
+         'arrival': {'uav': other, 'cell': 3, 'defect': False}}]))
     assert central.diag.counts.get('violation') == 1
     assert spin_until(executor, lambda: verdicts, 10)
     assert verdicts[0]['turn'] == 0 and verdicts[0]['ok']

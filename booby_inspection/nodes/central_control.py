@@ -115,7 +115,8 @@ class CentralControlNode(Node):
                                                  rp.qos('ordered', depth=100))
         self.t_heard = time.monotonic()
         self.latched = LatchedSamples(self)     # again until the log begins
-        self.create_subscription(String, rp.TOPIC_LOG, self.on_log, rp.qos('ordered'))
+        self.create_subscription(codec.topic_class('log'), rp.TOPIC_LOG, self.on_log,
+                                 rp.qos('ordered'))
         for u, name in enumerate(self.names):     # each UAV claims on a topic of its own
             self.create_subscription(codec.topic_class('claim'), rp.claim_topic(name),
                                      lambda msg, u=u: self.on_decision(msg, u),

@@ -190,6 +190,17 @@ def _fields(names):
     return encode, to_dict
 
 
+def _log(cls, f):
+    from .log_codec import entry_message
+    return cls(entries=[e if not isinstance(e, dict) else entry_message(e)
+                        for e in f['entries']])
+
+
+def _log_dict(m):
+    from .log_codec import batch_dict
+    return batch_dict(m)
+
+
 _CAST = {'double': float, 'float': float, 'boolean': bool, 'string': str}
 _PLAIN = {
     'verdict': ('turn', 'uav', 'ok', 'reason'),
@@ -197,11 +208,11 @@ _PLAIN = {
     'detection': ('uav', 'uav_index', 'cell', 'row', 'col', 'x', 'y', 't', 'found', 'total'),
     'uav_status': ('uav', 'role', 'zone', 'mode'),
 }
-_ENCODE: Dict[str, Callable] = {'decision': _decision, 'metrics': _metrics, 'ready': _ready,
+_ENCODE: Dict[str, Callable] = {'log': _log, 'decision': _decision, 'metrics': _metrics, 'ready': _ready,
                                 'heartbeat': _heartbeat,
                                 'log_request': lambda cls, f: cls(node=f['node'],
                                                                   from_seq=int(f['from']))}
-_DECODE: Dict[str, Callable] = {'decision': _decision_dict, 'metrics': _metrics_dict,
+_DECODE: Dict[str, Callable] = {'log': _log_dict, 'decision': _decision_dict, 'metrics': _metrics_dict,
                                 'ready': _ready_dict, 'heartbeat': _heartbeat_dict,
                                 'log_request': lambda m: {'node': m.node, 'from': m.from_seq}}
 for _kind, _names in _PLAIN.items():

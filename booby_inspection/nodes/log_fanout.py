@@ -7,18 +7,17 @@ it); each UAV gets, on ``/booby/<uav>/turn``, the entries up to its own turn tha
 has not had when the turn is opened: a batch on /booby/log counts as had by every
 reachable UAV (its process reads /booby/log), so a turn message holds only the few
 entries since the last batch. Payloads stay below one UDP datagram
-(``rp.encode_log_chunks``). A reader that missed entries asks on
+(``rp.chunks``). A reader that missed entries asks on
 ``/booby/log_request`` for a replay from a seq; a UAV that does not answer its turn
 gets again what it has not acknowledged (:meth:`LogFanout.resend`).
 """
 
 import time
 
-from std_msgs.msg import String
-
 from . import codec
 from .diagnostics import guarded
 from .faults import faulty
+from .log_codec import batch, entry_message
 from .. import ros_protocol as rp
 
 
@@ -35,12 +34,13 @@ class LogFanout:
 
     def __init__(self, node, names, fault_spec, log_period):
         self.log_period = float(log_period)
-        self.log_pub = faulty(node, node.create_publisher(String, rp.TOPIC_LOG,
+        batch = codec.topic_class('log')
+        self.log_pub = faulty(node, node.create_publisher(batch, rp.TOPIC_LOG,
                                                           rp.qos('ordered')), fault_spec, 'log')
         self.turn_pubs = [faulty(node, node.create_publisher(
-            String, rp.turn_topic(name), rp.qos('ordered')), fault_spec, f'turn {name}')
+            batch, rp.turn_topic(name), rp.qos('ordered')), fault_spec, f'turn {name}')
             for name in names]
-        self.encoded = []                  # JSON text of every entry, by seq
+        self.encoded = []                  # (LogEntry message, JSON size) of every entry
         self.cursor = [0] * len(names)     # per UAV: entries sent to it (or to its process)
         self.process = [None] * len(names)  # per UAV: the process log it says it is in
         self.acked = [0] * len(names)      # per UAV: entries it surely applied
@@ -60,14 +60,14 @@ class LogFanout:
         """Return the number of entries."""
         return len(self.encoded)
 
-    def append(self, text):
-        """Add one log entry, encoded (``rp.encode_entry``; its ``seq`` is its index)."""
-        self.encoded.append(text)
+    def append(self, entry, text):
+        """Add one log entry (its ``seq`` is its index) and its JSON ``text`` (its size)."""
+        self.encoded.append((entry_message(entry), len(text)))
 
     @staticmethod
     def _publish(pub, encoded):
-        for text in rp.encode_log_chunks(encoded):
-            pub.publish(String(data=text))
+        for part in rp.chunks([size for _, size in encoded]):
+            pub.publish(batch([msg for msg, _ in encoded[part]]))
 
     def send_turn(self, uav):
         """
@@ -140,7 +140,7 @@ class LogFanout:
     def repeat_last(self):
         """Publish the last entry again on /booby/log (a lost end has no later one to show it)."""
         if self.encoded:
-            self.log_pub.publish(String(data=rp.encode_log(self.encoded[-1:])))
+            self._publish(self.log_pub, self.encoded[-1:])
 
     def behind(self, uavs):
         """Return those of ``uavs`` that have not acknowledged every entry."""

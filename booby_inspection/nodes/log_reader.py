@@ -38,7 +38,7 @@ class LogReader:
 
     def add(self, msg, what, count_dups=True):
         """
-        Decode a ``log`` payload (a std_msgs/String) and buffer its entries.
+        Decode a ``log`` payload (a LogBatch message) and buffer its entries.
 
         :param count_dups: count entries seen already as rejected input (not when they
             normally come on several topics).

@@ -86,7 +86,8 @@ class MetricsNode(Node):
         self.request_pub = self.create_publisher(codec.topic_class('log_request'),
                                                  rp.TOPIC_LOG_REQUEST,
                                                  rp.qos('ordered', depth=100))
-        self.create_subscription(String, rp.TOPIC_LOG, self.on_log, rp.qos('ordered'))
+        self.create_subscription(codec.topic_class('log'), rp.TOPIC_LOG, self.on_log,
+                                 rp.qos('ordered'))
         self.create_subscription(codec.topic_class('detections'), rp.TOPIC_DETECTIONS,
                                  self.on_detection,
                                  rp.qos('ordered'))

@@ -102,7 +102,7 @@ class ProcessLog:
         host.create_subscription(String, rp.TOPIC_ZONES, self.on_zones, deep)
         host.create_subscription(String, rp.TOPIC_ROLES, self.on_roles, deep)
         host.create_subscription(String, rp.TOPIC_PLAN, self.on_plan, deep)
-        self.log_sub = host.create_subscription(String, rp.TOPIC_LOG, self.on_log,
+        self.log_sub = host.create_subscription(codec.topic_class('log'), rp.TOPIC_LOG, self.on_log,
                                                 rp.qos('ordered'))
         self.turn_subs = {}
         self.request_pub = host.create_publisher(codec.topic_class('log_request'),
@@ -120,7 +120,8 @@ class ProcessLog:
                                     max_gap=MAX_GAP, name=self.host.get_name())
         self.members[member.me] = member
         self.turn_subs[member.me] = self.host.create_subscription(
-            String, rp.turn_topic(member.name), lambda msg, u=member.me: self.on_turn(msg, u),
+            codec.topic_class('turn'), rp.turn_topic(member.name),
+            lambda msg, u=member.me: self.on_turn(msg, u),
             rp.qos('ordered'))
 
     @property

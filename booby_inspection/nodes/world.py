@@ -284,7 +284,7 @@ class WorldNode(Node):
         texts = [rp.encode_entry(entry) for entry in new]      # encoded once, for both
         self.journal.entries(texts, first)          # on disk before it is published
         for entry, text in zip(new, texts):
-            self.fanout.append(text)
+            self.fanout.append(entry, text)
             if entry.get('arrival'):
                 self.display.arrived(entry['arrival'], entry['t'], self.engine.world)
 
