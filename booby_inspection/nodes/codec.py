@@ -208,11 +208,13 @@ _PLAIN = {
     'detection': ('uav', 'uav_index', 'cell', 'row', 'col', 'x', 'y', 't', 'found', 'total'),
     'uav_status': ('uav', 'role', 'zone', 'mode'),
 }
-_ENCODE: Dict[str, Callable] = {'log': _log, 'decision': _decision, 'metrics': _metrics, 'ready': _ready,
+_ENCODE: Dict[str, Callable] = {'log': _log, 'decision': _decision, 'metrics': _metrics,
+                                'ready': _ready,
                                 'heartbeat': _heartbeat,
                                 'log_request': lambda cls, f: cls(node=f['node'],
                                                                   from_seq=int(f['from']))}
-_DECODE: Dict[str, Callable] = {'log': _log_dict, 'decision': _decision_dict, 'metrics': _metrics_dict,
+_DECODE: Dict[str, Callable] = {'log': _log_dict, 'decision': _decision_dict,
+                                'metrics': _metrics_dict,
                                 'ready': _ready_dict, 'heartbeat': _heartbeat_dict,
                                 'log_request': lambda m: {'node': m.node, 'from': m.from_seq}}
 for _kind, _names in _PLAIN.items():

@@ -102,7 +102,8 @@ class ProcessLog:
         host.create_subscription(String, rp.TOPIC_ZONES, self.on_zones, deep)
         host.create_subscription(String, rp.TOPIC_ROLES, self.on_roles, deep)
         host.create_subscription(String, rp.TOPIC_PLAN, self.on_plan, deep)
-        self.log_sub = host.create_subscription(codec.topic_class('log'), rp.TOPIC_LOG, self.on_log,
+        self.log_sub = host.create_subscription(codec.topic_class('log'), rp.TOPIC_LOG,
+                                                self.on_log,
                                                 rp.qos('ordered'))
         self.turn_subs = {}
         self.request_pub = host.create_publisher(codec.topic_class('log_request'),
