@@ -21,6 +21,9 @@
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
+  <!-- The coordination messages: interfaces/booby_interfaces, built beside this package
+       (README, "On a machine with ROS 2 Jazzy installed"). -->
+  <exec_depend>booby_interfaces</exec_depend>
   <!-- The Crazyswarm2 backend and the stand-in crazyflie_server also need crazyflie_interfaces
        (Crazyswarm2's, or interfaces/crazyflie_interfaces); simulated missions do not. -->
   <exec_depend>ament_index_python</exec_depend>

@@ -19,6 +19,7 @@ import sys
 import pytest
 
 PACKAGE = 'booby_inspection'
+INTERFACES = 'booby_interfaces'
 REPO_ROOT = Path(__file__).resolve().parents[1]
 DATA_FOLDERS = ('config', 'maps')
 LAYOUTS = ('isolated', 'merged')
@@ -80,28 +81,49 @@ def _install_env(install_base):
     return env
 
 
-class Build:
-    """One colcon build of the package in a temporary workspace."""
+def _interfaces_env():
+    """Return the environment for building booby_interfaces, or skip without cmake."""
+    if shutil.which('cmake') is None:
+        pytest.skip('cmake is not installed (needed to build booby_interfaces)')
+    env = dict(os.environ)
+    for var in ('AMENT_PREFIX_PATH', 'CMAKE_PREFIX_PATH'):   # /opt/ros/jazzy sourced, or
+        env.setdefault(var, sys.prefix)                      # the venv of the ROS wheels
+    env['PATH'] = os.pathsep.join([str(Path(sys.executable).parent), env.get('PATH', '')])
+    return env
 
-    def __init__(self, workspace, layout):
+
+class Build:
+    """
+    One colcon build of the package in a temporary workspace.
+
+    With ``interfaces``, booby_interfaces too, the way README says: its folder inside the
+    clone given as a base path beside ``src`` (``interfaces/`` has a COLCON_IGNORE, and
+    colcon does not look inside a package's folder for more packages).
+    """
+
+    def __init__(self, workspace, layout, interfaces=False):
         self.workspace = workspace
         self.layout = layout
         self.install_base = workspace / 'install'
         source = workspace / 'src' / PACKAGE
         shutil.copytree(REPO_ROOT, source, ignore=_ignore)
+        extra = [str(source / 'interfaces' / INTERFACES)] if interfaces else []
         command = _colcon_command() + [
             '--log-base', str(workspace / 'log'),
             'build',
-            '--base-paths', str(workspace / 'src'),
+            '--base-paths', str(workspace / 'src')] + extra + [
             '--build-base', str(workspace / 'build'),
             '--install-base', str(self.install_base),
             '--executor', 'sequential',
             '--event-handlers', 'console_direct+',
-        ] + (['--merge-install'] if layout == 'merged' else [])
-        env = dict(os.environ, COLCON_HOME=str(workspace / 'colcon_home'))
+        ] + (['--merge-install'] if layout == 'merged' else []) + (
+            ['--cmake-args', '-DBUILD_TESTING=OFF', f'-DPython3_EXECUTABLE={sys.executable}']
+            if interfaces else [])
+        env = _interfaces_env() if interfaces else dict(os.environ)
+        env['COLCON_HOME'] = str(workspace / 'colcon_home')
         env.pop('COLCON_DEFAULTS_FILE', None)
         proc = subprocess.run(command, cwd=workspace, env=env, capture_output=True,
-                              text=True, timeout=300)
+                              text=True, timeout=900)
         self.output = f'$ {" ".join(command)}\n{proc.stdout}\n{proc.stderr}'
         assert proc.returncode == 0, f'colcon build failed:\n{self.output}'
         marker = self.install_base / '.colcon_install_layout'
@@ -126,10 +148,11 @@ def builds(tmp_path_factory):
     """Return a function layout -> Build, building each layout once per module."""
     done = {}
 
-    def get(layout):
-        if layout not in done:
-            done[layout] = Build(tmp_path_factory.mktemp(f'colcon_{layout}'), layout)
-        return done[layout]
+    def get(layout, interfaces=False):
+        if (layout, interfaces) not in done:
+            done[layout, interfaces] = Build(tmp_path_factory.mktemp(f'colcon_{layout}'),
+                                             layout, interfaces)
+        return done[layout, interfaces]
     return get
 
 
@@ -209,3 +232,28 @@ def test_executable_help(builds, exe):
     # A broken entry point (a module or function renamed in setup.py) is a failure.
     assert proc.returncode == 0, f'{exe} --help exited {proc.returncode}:\n' \
                                  f'{proc.stdout}{proc.stderr}'
+
+
+@pytest.mark.slow
+def test_booby_interfaces_builds_beside_the_package(builds):
+    """The recipe of README: one workspace, both packages; the types import, bags find them."""
+    build = builds('isolated', interfaces=True)
+    prefix = build.install_base / INTERFACES
+    marker = prefix / 'share' / 'ament_index' / 'resource_index' / 'packages' / INTERFACES
+    assert marker.is_file(), build.output
+    env = dict(build.env)       # the ROS wheels stay on the path, as /opt/ros/jazzy would
+    env['AMENT_PREFIX_PATH'] = os.pathsep.join(
+        [env.get('AMENT_PREFIX_PATH', ''), sys.prefix]).strip(os.pathsep)
+    code = ('import booby_interfaces.msg as m, booby_inspection.recording.bag as b; '
+            'print(m.__file__); print(b.interface_folder()); '
+            'print(b.message_definition(b.typestore(), "booby_interfaces/msg/Heartbeat"))')
+    proc = subprocess.run([sys.executable, '-c', code], cwd=build.workspace, env=env,
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stdout + proc.stderr + build.output[-3000:]
+    module, folder, definition = proc.stdout.split('\n', 2)
+    assert prefix.resolve() in Path(module).resolve().parents, module   # not the venv's
+    assert Path(folder).resolve() == (prefix / 'share' / INTERFACES / 'msg').resolve(), folder
+    assert 'uint64 n' in definition
+    order = build.output.find(f'Finished <<< {INTERFACES}'), build.output.find(
+        f'Finished <<< {PACKAGE}')
+    assert 0 <= order[0] < order[1], 'booby_interfaces must be built first (exec_depend)'

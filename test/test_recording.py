@@ -91,7 +91,7 @@ def test_run_record_writes_the_mission_topics_and_replay_draws_it(tmp_path, caps
 
 
 def test_the_foxglove_layout_shows_mission_topics(repo_root):
-    from booby_inspection.recording.layout import DETECTIONS_SCRIPT, layout_json
+    from booby_inspection.recording.layout import layout_json
     text = (repo_root / 'config' / 'foxglove_layout.json').read_text()
     assert text == layout_json([f'cf{i}' for i in range(1, 9)])    # the generated one
     layout = json.loads(text)
@@ -107,11 +107,13 @@ def test_the_foxglove_layout_shows_mission_topics(repo_root):
     plotted = {s['value'].rsplit('.', 1)[0] for p in panels(layout['content'])
                if p['panelType'] == 'Plot' for s in p['config']['paths']}
     known = mt.mission_topics([f'cf{i}' for i in range(1, 9)])
-    assert '/cf1/battery' in plotted and DETECTIONS_SCRIPT in plotted
-    assert (shown | plotted) - {DETECTIONS_SCRIPT} <= set(known)
-    script = layout['userScripts']['detections']['sourceCode']
-    assert '"/booby/detections"' in script and f'"{DETECTIONS_SCRIPT}"' in script
-    assert 'found: d.found' in script     # a field the detection payload has
+    assert '/cf1/battery' in plotted and '/booby/detections' in plotted
+    assert shown | plotted <= set(known)
+    fields = {s['value'].rsplit('.', 1)[1] for p in panels(layout['content'])
+              if p['panelType'] == 'Plot' for s in p['config']['paths']
+              if s['value'].startswith('/booby/detections.')}
+    from booby_interfaces.msg import Detection      # fields the message has
+    assert fields == {'found', 'total'} <= set(Detection.get_fields_and_field_types())
 
 
 def _result_file(tmp_path):

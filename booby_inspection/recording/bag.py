@@ -42,11 +42,12 @@ def interface_folder() -> str:
     Return the folder of booby_interfaces' ``.msg`` files.
 
     The source tree's (``interfaces/booby_interfaces/msg``), else the installed
-    package's (``share/booby_interfaces/msg`` of the Python prefix or of an ament
-    prefix on ``AMENT_PREFIX_PATH``). ConfigError if there is none.
+    package's (``share/booby_interfaces/msg`` of the first ament prefix on
+    ``AMENT_PREFIX_PATH`` that has it, else of the Python prefix: the venv that
+    ``scripts/build_interfaces`` built it into). ConfigError if there is none.
     """
     here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    prefixes = [sys.prefix] + os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep)
+    prefixes = os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) + [sys.prefix]
     for folder in [os.path.join(here, 'interfaces', INTERFACES, 'msg')] + \
             [os.path.join(p, 'share', INTERFACES, 'msg') for p in prefixes if p]:
         if os.path.isdir(folder):

@@ -3,9 +3,9 @@ The Foxglove layout of a mission (``config/foxglove_layout.json``), built with f
 
 A 3D panel (frame ``world``: the zone map and the coverage grid as maps, each UAV's
 path and pose, the detection markers), a plot of each UAV's battery fraction, a plot of
-the defects found over time (a user script turns the JSON of ``/booby/detections`` into
-numbers on ``/studio_script/detections``), the detections and final metrics as raw
-messages, and the diagnostics. ``python -m booby_inspection.recording.layout [U] [OUT]``
+the defects found over time (the ``found`` and ``total`` fields of the typed
+``/booby/detections``), the detections and final metrics as raw messages, and the
+diagnostics. ``python -m booby_inspection.recording.layout [U] [OUT]``
 writes it for a fleet of U (default 8). No ROS import.
 """
 
@@ -16,21 +16,6 @@ from .. import ros_protocol as rp
 
 COLOURS = ('#1f77b4', '#ff7f0e', '#2ca02c', '#d62728', '#9467bd', '#8c564b', '#e377c2',
            '#17becf', '#bcbd22', '#7f7f7f')
-DETECTIONS_SCRIPT = '/studio_script/detections'
-SCRIPT = f"""\
-// /booby/detections carries JSON in std_msgs/String: give the plots numbers.
-import {{ Input }} from "./types";
-
-export const inputs = ["{rp.TOPIC_DETECTIONS}"];
-export const output = "{DETECTIONS_SCRIPT}";
-
-type Output = {{ found: number; total: number; t: number; cell: number }};
-
-export default function script(event: Input<"{rp.TOPIC_DETECTIONS}">): Output {{
-  const d = JSON.parse(event.message.data);
-  return {{ found: d.found, total: d.total, t: d.t, cell: d.cell }};
-}}
-"""
 
 
 def make_layout(names: Sequence[str]):
@@ -62,9 +47,9 @@ def make_layout(names: Sequence[str]):
             paths=battery, show_legend=True, legend_display='floating', min_y_value=0.0,
             max_y_value=1.0, is_synced=True)),
         fl.PlotPanel(title='defects found', config=fl.PlotConfig(
-            paths=[fl.PlotSeries(value=f'{DETECTIONS_SCRIPT}.found', label='found',
+            paths=[fl.PlotSeries(value=f'{rp.TOPIC_DETECTIONS}.found', label='found',
                                  enabled=True, timestamp_method='receiveTime'),
-                   fl.PlotSeries(value=f'{DETECTIONS_SCRIPT}.total', label='hidden',
+                   fl.PlotSeries(value=f'{rp.TOPIC_DETECTIONS}.total', label='hidden',
                                  enabled=True, timestamp_method='receiveTime',
                                  line_style='dashed')],
             show_legend=True, legend_display='floating', is_synced=True)),
@@ -82,8 +67,7 @@ def make_layout(names: Sequence[str]):
         fl.SplitItem(content=text)])
     return fl.Layout(
         content=fl.SplitContainer(direction='row', items=[
-            fl.SplitItem(proportion=1.6, content=scene), fl.SplitItem(content=side)]),
-        user_scripts={'detections': fl.UserScript(name='detections', source_code=SCRIPT)})
+            fl.SplitItem(proportion=1.6, content=scene), fl.SplitItem(content=side)]))
 
 
 def layout_json(names: Sequence[str]) -> str:
