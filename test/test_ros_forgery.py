@@ -1,5 +1,6 @@
 """A foreign writer on the start-up topics: floods, forged readies, forged zone and role tables."""
 
+import json
 import signal
 import subprocess
 import sys
@@ -14,7 +15,6 @@ from booby_inspection.nodes.metrics import MetricsNode
 from forger import FORGED_PLANNING_S, forged_zones, Forger
 import pytest
 import rclpy
-from std_msgs.msg import String
 from test_ros_faults import SMALL
 from test_ros_mission import runner_cmd
 from test_ros_nodes import assert_same_mission, mission, reference
@@ -28,7 +28,7 @@ def forged_roles(cfg, pipe_map, names):
     zoning = make_zones(pipe_map, cfg.zones_k, cfg.seed, cfg.zones_n_init, cfg.zones_k_max)
     real = initial_assignment(zoning, len(names), cfg.seed)
     swapped = [[names[len(names) - 1 - u], r, int(z)] for u, r, z in real]   # names reversed
-    return rp.encode('roles', version=1, roles={}, assignment=swapped, primary_of=[])
+    return json.dumps({'version': 1, 'roles': {}, 'assignment': swapped, 'primary_of': []})
 
 
 def test_a_foreign_writer_cannot_stop_the_start_or_corrupt_the_record(ros_context):
@@ -63,9 +63,9 @@ def test_metrics_says_ready_only_with_a_zone_table_and_names_it(ros_context):
                     if pub is metrics.ready_pub]
         assert readies() == []
         table = forged_zones(pipe_map.name, pipe_map.n_cells)
-        metrics.on_zones(String(data=table))
+        metrics.on_zones(table)
         assert readies() == [{'v': rp.VERSION, 'type': 'ready', 'node': 'metrics',
-                              'checksum': rp.decode(table, 'zones')['checksum']}]
+                              'checksum': table.checksum}]
     finally:
         metrics.destroy_node()
 

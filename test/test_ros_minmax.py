@@ -110,7 +110,7 @@ def test_a_forged_or_invalid_plan_is_refused(ros_context):
     try:
         sent = {pub.topic_name: msg for pub, msg in central.latched.samples.items()}
         real = json.loads(sent[rp.TOPIC_PLAN].data)
-        zones = json.loads(sent[rp.TOPIC_ZONES].data)
+        zones = codec.decode(sent[rp.TOPIC_ZONES], 'zones')
         assert zones['planner'] == 'minmax' and zones['plan_checksum'] == real['checksum']
         forged = copy.deepcopy(real)        # valid and self-consistent, but not central's
         forged['plans'][0], forged['plans'][1] = forged['plans'][1], forged['plans'][0]

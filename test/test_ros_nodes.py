@@ -416,9 +416,9 @@ def test_a_second_or_malformed_zone_table_is_refused_by_every_node(fleet_nodes):
     labels = [int(v) for v in (np.arange(pipe_map.n_cells) % 2)]     # another valid table
     other = {'map': pipe_map.name, 'n_cells': pipe_map.n_cells, 'k': 2, 'labels': labels,
              'seed': 9, 'checksum': rp.labels_checksum(labels), 'planning_s': 0.5}
-    forged = [String(data=rp.encode('zones', **other)),
-              String(data=rp.encode('zones', **dict(other, k='2'))),
-              String(data=rp.encode('zones', **dict(other, planning_s=None)))]
+    forged = [codec.message('zones', **other),
+              codec.message('zones', **dict(other, k=3)),                # not its labels' k
+              codec.message('zones', **dict(other, planning_s=float('nan')))]
     for node, handler in ((uav, uav.log.on_zones), (world, world.gate.on_zones),
                           (metrics, metrics.on_zones)):
         for msg in forged:

@@ -190,7 +190,9 @@ CALLBACKS = {
 }
 # The payload kind of each callback whose topic is typed (booby_interfaces): it gets
 # hostile typed messages; the others get hostile JSON text.
-TYPED = {'gate.on_ready': 'ready', 'on_metrics': 'metrics', 'intake.on_decision': 'decision',
+TYPED = {'gate.on_zones': 'zones', 'log.on_zones': 'zones', 'on_zones': 'zones',
+         'log.on_roles': 'roles', 'log.on_turn': 'log', 'log.on_log': 'log', 'on_log': 'log',
+         'gate.on_ready': 'ready', 'on_metrics': 'metrics', 'intake.on_decision': 'decision',
          'intake.on_verdict': 'verdict', 'intake.on_heartbeat': 'heartbeat',
          'intake.on_arrival': 'arrival', 'fanout.on_log_request': 'log_request',
          'on_decision': 'decision', 'on_detection': 'detection'}

@@ -9,7 +9,6 @@ from booby_inspection.nodes.diagnostics import Diagnostics
 from booby_inspection.nodes.startup import StartGate
 from forger import forged_zones
 from maps_for_tests import line_map
-from std_msgs.msg import String
 
 NAMES = ['cf1', 'cf2']
 
@@ -56,10 +55,10 @@ class StandInNode:
 def central_table(pipe_map):
     """Return central_control's zone table for ``pipe_map`` (as it publishes it)."""
     z = make_zones(pipe_map, 4, 1, 2, 6)
-    return rp.encode('zones', map=pipe_map.name, n_cells=pipe_map.n_cells, k=z.k,
-                     labels=z.labels.tolist(), sizes=z.sizes.tolist(),
-                     centroids=z.centroids.tolist(), seed=1,
-                     checksum=rp.labels_checksum(z.labels), planning_s=0.1, uavs=NAMES)
+    return codec.message('zones', map=pipe_map.name, n_cells=pipe_map.n_cells, k=z.k,
+                         labels=z.labels.tolist(), sizes=z.sizes.tolist(),
+                         centroids=z.centroids.tolist(), seed=1,
+                         checksum=rp.labels_checksum(z.labels), planning_s=0.1, uavs=NAMES)
 
 
 def gate_with_uavs_ready():
@@ -68,8 +67,8 @@ def gate_with_uavs_ready():
     node = StandInNode(pipe_map)
     gate = StartGate(node, expect_metrics=True, start_delay=0.0, start_timeout=60.0)
     table = central_table(pipe_map)
-    gate.on_zones(String(data=table))
-    checksum = rp.decode(table, 'zones')['checksum']
+    gate.on_zones(table)
+    checksum = table.checksum
     for name in NAMES:
         gate.on_ready(codec.message('ready', node='uav', uav=name, checksum=checksum))
     gate.on_ready(codec.message('ready', node='central_control'))
@@ -79,7 +78,7 @@ def gate_with_uavs_ready():
 def test_metrics_counts_as_ready_only_with_central_controls_zone_table():
     gate, pipe_map, checksum = gate_with_uavs_ready()
     assert gate.poll() is False                           # no ready from metrics yet
-    foreign = rp.decode(forged_zones(pipe_map.name, pipe_map.n_cells), 'zones')['checksum']
+    foreign = forged_zones(pipe_map.name, pipe_map.n_cells).checksum
     assert foreign != checksum
     gate.on_ready(codec.message('ready', node='metrics', checksum=foreign))
     assert gate.poll() is False                           # it holds a foreign table

@@ -103,8 +103,8 @@ class CentralControlNode(Node):
         latched = rp.qos('latched')
         self.map_pub = self.create_publisher(type(grid_message(self.map, [0])),
                                              rp.TOPIC_ZONE_MAP, latched)
-        self.zones_pub = self.create_publisher(String, rp.TOPIC_ZONES, latched)
-        self.roles_pub = self.create_publisher(String, rp.TOPIC_ROLES, latched)
+        self.zones_pub = self.create_publisher(codec.topic_class('zones'), rp.TOPIC_ZONES, latched)
+        self.roles_pub = self.create_publisher(codec.topic_class('roles'), rp.TOPIC_ROLES, latched)
         self.plan_pub = self.create_publisher(String, rp.TOPIC_PLAN, latched)
         self.ready_pub = self.create_publisher(codec.topic_class('ready'), rp.TOPIC_READY, latched)
         self.verdict_pub = faulty(self, self.create_publisher(
@@ -147,12 +147,12 @@ class CentralControlNode(Node):
         self.map_pub.publish(grid_message(self.map, self.zoning.labels))
         z = self.zoning
         plan = {} if self.plan is None else {'plan_checksum': self.plan['checksum']}
-        self.latched.publish(self.zones_pub, String(data=rp.encode(
+        self.latched.publish(self.zones_pub, codec.message(
             'zones', map=self.map.name, n_cells=self.map.n_cells, k=z.k,
             labels=z.labels.tolist(), sizes=z.sizes.tolist(), centroids=z.centroids.tolist(),
             seed=int(self.config.seed), checksum=rp.labels_checksum(z.labels),
             assignment_checksum=rp.assignment_checksum(self.assignment_table()),
-            planning_s=self.planning_s, uavs=self.names, planner=self.planner, **plan)))
+            planning_s=self.planning_s, uavs=self.names, planner=self.planner, **plan))
 
     def assignment_table(self):
         """Return the initial assignment as published: [[name, role, zone], ...]."""
@@ -164,10 +164,10 @@ class CentralControlNode(Node):
         board = self.board      # None: a planner without roles (minmax)
         roles = {name: [board.role[i], int(board.zone_of_uav[i])] if board else
                  list(self.replica.status(i)) for i, name in enumerate(self.names)}
-        self.latched.publish(self.roles_pub, String(data=rp.encode(
+        self.latched.publish(self.roles_pub, codec.message(
             'roles', version=self.roles_version, roles=roles,
             assignment=self.assignment_table(),
-            primary_of=[int(p) for p in board.primary_of] if board else [])))
+            primary_of=[int(p) for p in board.primary_of] if board else []))
 
     # -- the log -------------------------------------------------------------
     def check_gap(self):

@@ -190,6 +190,43 @@ def _fields(names):
     return encode, to_dict
 
 
+def _zones(cls, f):
+    centroids = [float(v) for pair in f.get('centroids', []) for v in pair]
+    return cls(map=str(f['map']), n_cells=int(f['n_cells']), k=int(f['k']),
+               labels=[int(v) for v in f['labels']], sizes=[int(v) for v in f.get('sizes', [])],
+               centroids=centroids, seed=int(f['seed']), checksum=str(f['checksum']),
+               assignment_checksum=str(f.get('assignment_checksum', '')),
+               planning_s=float(f['planning_s']), uavs=[str(u) for u in f.get('uavs', [])],
+               planner=str(f.get('planner', '')), plan_checksum=str(f.get('plan_checksum', '')))
+
+
+def _zones_dict(m):
+    c = list(m.centroids)
+    data = {'map': m.map, 'n_cells': m.n_cells, 'k': m.k, 'labels': list(m.labels),
+            'sizes': list(m.sizes), 'centroids': [c[i:i + 2] for i in range(0, len(c), 2)],
+            'seed': m.seed, 'checksum': m.checksum, 'planning_s': m.planning_s,
+            'uavs': list(m.uavs)}
+    data.update({k: getattr(m, k) for k in ('assignment_checksum', 'planner', 'plan_checksum')
+                 if getattr(m, k)})
+    return data
+
+
+def _roles(cls, f):
+    from booby_interfaces.msg import RoleAssignment as Item
+    return cls(version=int(f['version']),
+               assignment=[Item(uav=str(n), role=str(r), zone=int(z))
+                           for n, r, z in f['assignment']],
+               roles=[Item(uav=str(n), role=str(rz[0]), zone=int(rz[1]))
+                      for n, rz in f['roles'].items()],
+               primary_of=[int(p) for p in f.get('primary_of', [])])
+
+
+def _roles_dict(m):
+    return {'version': m.version, 'assignment': [[a.uav, a.role, a.zone] for a in m.assignment],
+            'roles': {a.uav: [a.role, a.zone] for a in m.roles},
+            'primary_of': list(m.primary_of)}
+
+
 def _log(cls, f):
     from .log_codec import entry_message
     return cls(entries=[e if not isinstance(e, dict) else entry_message(e)
@@ -208,14 +245,13 @@ _PLAIN = {
     'detection': ('uav', 'uav_index', 'cell', 'row', 'col', 'x', 'y', 't', 'found', 'total'),
     'uav_status': ('uav', 'role', 'zone', 'mode'),
 }
-_ENCODE: Dict[str, Callable] = {'log': _log, 'decision': _decision, 'metrics': _metrics,
-                                'ready': _ready,
-                                'heartbeat': _heartbeat,
-                                'log_request': lambda cls, f: cls(node=f['node'],
-                                                                  from_seq=int(f['from']))}
-_DECODE: Dict[str, Callable] = {'log': _log_dict, 'decision': _decision_dict,
-                                'metrics': _metrics_dict,
-                                'ready': _ready_dict, 'heartbeat': _heartbeat_dict,
-                                'log_request': lambda m: {'node': m.node, 'from': m.from_seq}}
+_ENCODE: Dict[str, Callable] = {
+    'log': _log, 'zones': _zones, 'roles': _roles, 'decision': _decision, 'metrics': _metrics,
+    'ready': _ready, 'heartbeat': _heartbeat,
+    'log_request': lambda cls, f: cls(node=f['node'], from_seq=int(f['from']))}
+_DECODE: Dict[str, Callable] = {
+    'log': _log_dict, 'zones': _zones_dict, 'roles': _roles_dict, 'decision': _decision_dict,
+    'metrics': _metrics_dict, 'ready': _ready_dict, 'heartbeat': _heartbeat_dict,
+    'log_request': lambda m: {'node': m.node, 'from': m.from_seq}}
 for _kind, _names in _PLAIN.items():
     _ENCODE[_kind], _DECODE[_kind] = _fields(_names)

@@ -314,7 +314,7 @@ def check_zones_message(diag, msg, pipe_map, kept):
     or a valid one that differs from the table ``kept``, is rejected (counted in ``diag``).
     """
     try:
-        data = rp.decode(msg.data, 'zones')
+        data = codec.decode(msg, 'zones')
         zoning = rp.check_zones(data, pipe_map)
         if kept is not None and data['checksum'] != kept['checksum']:
             raise rp.ProtocolError('a second, different zone table')

@@ -92,7 +92,7 @@ class MetricsNode(Node):
                                  self.on_detection,
                                  rp.qos('ordered'))
         self.create_subscription(String, rp.TOPIC_SUMMARY, self.on_summary, rp.qos('latched'))
-        self.create_subscription(String, rp.TOPIC_ZONES, self.on_zones,
+        self.create_subscription(codec.topic_class('zones'), rp.TOPIC_ZONES, self.on_zones,
                                  rp.qos('latched', depth=rp.LATCHED_READER_DEPTH))
         self.latched = LatchedSamples(self)     # its ready (once it has the zones) again
         steady = steady_clock()

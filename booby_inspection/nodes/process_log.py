@@ -99,8 +99,8 @@ class ProcessLog:
         self.map = self.config = self.names = None
         self.resume = Wake(host, self.pump)
         deep = rp.qos('latched', depth=rp.LATCHED_READER_DEPTH)     # outlasts a burst
-        host.create_subscription(String, rp.TOPIC_ZONES, self.on_zones, deep)
-        host.create_subscription(String, rp.TOPIC_ROLES, self.on_roles, deep)
+        host.create_subscription(codec.topic_class('zones'), rp.TOPIC_ZONES, self.on_zones, deep)
+        host.create_subscription(codec.topic_class('roles'), rp.TOPIC_ROLES, self.on_roles, deep)
         host.create_subscription(String, rp.TOPIC_PLAN, self.on_plan, deep)
         self.log_sub = host.create_subscription(codec.topic_class('log'), rp.TOPIC_LOG,
                                                 self.on_log,
@@ -154,7 +154,7 @@ class ProcessLog:
     def on_roles(self, msg):
         """central_control's role table; the initial assignment builds the replica."""
         try:
-            data = rp.decode(msg.data, 'roles')
+            data = codec.decode(msg, 'roles')
         except rp.ProtocolError as exc:
             self.diag.reject('malformed', f'{rp.TOPIC_ROLES}: {exc}')
             return

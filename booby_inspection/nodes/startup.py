@@ -2,7 +2,6 @@
 
 import time
 
-from std_msgs.msg import String
 
 from . import codec
 from .diagnostics import check_zones_message, guarded
@@ -48,7 +47,7 @@ class StartGate:
         self._t_ready = None
         node.create_subscription(codec.topic_class('ready'), rp.TOPIC_READY, self.on_ready,
                                  rp.qos('latched', depth=max(100, 4 * len(node.names))))
-        node.create_subscription(String, rp.TOPIC_ZONES, self.on_zones,
+        node.create_subscription(codec.topic_class('zones'), rp.TOPIC_ZONES, self.on_zones,
                                  rp.qos('latched', depth=rp.LATCHED_READER_DEPTH))
 
     @property
