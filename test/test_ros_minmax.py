@@ -1,7 +1,6 @@
 """minmax flown by the ROS nodes: the same mission as in-process, a plan nobody can forge."""
 
 import copy
-import json
 import subprocess
 
 from booby_inspection import ros_protocol as rp
@@ -17,7 +16,6 @@ from booby_inspection.nodes.uav import UavNode
 from booby_inspection.nodes.world import WorldNode
 import pytest
 from rclpy.parameter import Parameter
-from std_msgs.msg import String
 from test_ros_mission import runner_cmd
 from test_ros_nodes import assert_same_mission, mission, spin_until
 from test_uav_loss import LoseAtDecision
@@ -109,7 +107,8 @@ def test_a_forged_or_invalid_plan_is_refused(ros_context):
     uav = UavNode(uav_name='cf1', **kw)
     try:
         sent = {pub.topic_name: msg for pub, msg in central.latched.samples.items()}
-        real = json.loads(sent[rp.TOPIC_PLAN].data)
+        real = codec.decode(sent[rp.TOPIC_PLAN], 'plan')
+        del real['v'], real['type']
         zones = codec.decode(sent[rp.TOPIC_ZONES], 'zones')
         assert zones['planner'] == 'minmax' and zones['plan_checksum'] == real['checksum']
         forged = copy.deepcopy(real)        # valid and self-consistent, but not central's
@@ -117,12 +116,14 @@ def test_a_forged_or_invalid_plan_is_refused(ros_context):
         forged['swaps'][0], forged['swaps'][1] = forged['swaps'][1], forged['swaps'][0]
         forged['checksum'] = plan_checksum(forged)
         bad = dict(real, plans=real['plans'][:1])
-        uav.log.on_plan(String(data=json.dumps(forged)))    # before the zone table: kept...
+        uav.log.on_plan(codec.message('plan', **forged))    # before the zone table: kept...
         uav.log.on_zones(sent[rp.TOPIC_ZONES])
         uav.log.on_roles(sent[rp.TOPIC_ROLES])
         assert uav.log.replica is None and uav.diag.counts.get('malformed') == 1  # ...then refused
-        for text in (json.dumps(bad), '{"v": 1, "type": "plan"}', json.dumps(forged)):
-            uav.log.on_plan(String(data=text))
+        params = codec.message('plan', **real)
+        params.params_json = '{"tours": '               # not JSON
+        for msg in (codec.message('plan', **bad), params, codec.message('plan', **forged)):
+            uav.log.on_plan(msg)
         assert uav.log.replica is None and uav.diag.counts['malformed'] == 4
         uav.log.on_plan(sent[rp.TOPIC_PLAN])
         assert uav.log.replica is not None and uav.log.replica.team.policy.plans == real['plans']

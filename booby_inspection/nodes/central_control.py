@@ -23,7 +23,6 @@ from dataclasses import fields
 import time
 
 from rclpy.node import Node
-from std_msgs.msg import String
 
 from . import codec
 from .conversions import grid_message
@@ -105,7 +104,7 @@ class CentralControlNode(Node):
                                              rp.TOPIC_ZONE_MAP, latched)
         self.zones_pub = self.create_publisher(codec.topic_class('zones'), rp.TOPIC_ZONES, latched)
         self.roles_pub = self.create_publisher(codec.topic_class('roles'), rp.TOPIC_ROLES, latched)
-        self.plan_pub = self.create_publisher(String, rp.TOPIC_PLAN, latched)
+        self.plan_pub = self.create_publisher(codec.topic_class('plan'), rp.TOPIC_PLAN, latched)
         self.ready_pub = self.create_publisher(codec.topic_class('ready'), rp.TOPIC_READY, latched)
         self.verdict_pub = faulty(self, self.create_publisher(
             codec.topic_class('verdicts'), rp.TOPIC_VERDICTS, rp.qos('ordered')), faults,
@@ -122,7 +121,7 @@ class CentralControlNode(Node):
                                      lambda msg, u=u: self.on_decision(msg, u),
                                      rp.qos('ordered'))
         if self.plan is not None:   # before the zone table that names it
-            self.latched.publish(self.plan_pub, String(data=rp.encode('plan', **self.plan)))
+            self.latched.publish(self.plan_pub, codec.message('plan', **self.plan))
         self.publish_zones()
         self.publish_roles()
         self.latched.publish(self.ready_pub, codec.message('ready', node='central_control'))

@@ -227,6 +227,23 @@ def _roles_dict(m):
             'primary_of': list(m.primary_of)}
 
 
+def _plan(cls, f):
+    from booby_interfaces.msg import PlanTour
+    return cls(planner=str(f['planner']), params_json=rp.dumps(f['params']),
+               plans=[PlanTour(cells=[int(c) for c in cells], swaps=[int(s) for s in swaps])
+                      for cells, swaps in zip(f['plans'], f['swaps'])],
+               checksum=str(f['checksum']))
+
+
+def _plan_dict(m):
+    try:
+        params = rp.loads(m.params_json)
+    except (TypeError, ValueError) as exc:
+        raise rp.ProtocolError(f'plan params are not JSON ({exc})') from None
+    return {'planner': m.planner, 'params': params, 'plans': [list(t.cells) for t in m.plans],
+            'swaps': [list(t.swaps) for t in m.plans], 'checksum': m.checksum}
+
+
 def _log(cls, f):
     from .log_codec import entry_message
     return cls(entries=[e if not isinstance(e, dict) else entry_message(e)
@@ -246,12 +263,13 @@ _PLAIN = {
     'uav_status': ('uav', 'role', 'zone', 'mode'),
 }
 _ENCODE: Dict[str, Callable] = {
-    'log': _log, 'zones': _zones, 'roles': _roles, 'decision': _decision, 'metrics': _metrics,
-    'ready': _ready, 'heartbeat': _heartbeat,
+    'log': _log, 'zones': _zones, 'roles': _roles, 'plan': _plan, 'decision': _decision,
+    'metrics': _metrics, 'ready': _ready, 'heartbeat': _heartbeat,
     'log_request': lambda cls, f: cls(node=f['node'], from_seq=int(f['from']))}
 _DECODE: Dict[str, Callable] = {
-    'log': _log_dict, 'zones': _zones_dict, 'roles': _roles_dict, 'decision': _decision_dict,
-    'metrics': _metrics_dict, 'ready': _ready_dict, 'heartbeat': _heartbeat_dict,
+    'log': _log_dict, 'zones': _zones_dict, 'roles': _roles_dict, 'plan': _plan_dict,
+    'decision': _decision_dict, 'metrics': _metrics_dict, 'ready': _ready_dict,
+    'heartbeat': _heartbeat_dict,
     'log_request': lambda m: {'node': m.node, 'from': m.from_seq}}
 for _kind, _names in _PLAIN.items():
     _ENCODE[_kind], _DECODE[_kind] = _fields(_names)

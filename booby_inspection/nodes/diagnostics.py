@@ -339,7 +339,7 @@ def check_plan_message(diag, msg, n_uavs, n_cells, kept, want=None):
     if kept is not None:
         return kept
     try:
-        data = rp.check_plan(rp.decode(msg.data, 'plan'), n_uavs, n_cells)
+        data = rp.check_plan(codec.decode(msg, 'plan'), n_uavs, n_cells)
         if want is not None and data['checksum'] != want:
             raise rp.ProtocolError('not the plan the zone table names (forged?)')
     except rp.ProtocolError as exc:

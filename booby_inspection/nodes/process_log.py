@@ -38,7 +38,6 @@ replica's lock) stalls the process's log, and with it the other UAVs of the proc
 from itertools import takewhile
 import threading
 
-from std_msgs.msg import String
 
 from . import codec
 from .diagnostics import check_plan_message, check_zones_message, guarded
@@ -101,7 +100,7 @@ class ProcessLog:
         deep = rp.qos('latched', depth=rp.LATCHED_READER_DEPTH)     # outlasts a burst
         host.create_subscription(codec.topic_class('zones'), rp.TOPIC_ZONES, self.on_zones, deep)
         host.create_subscription(codec.topic_class('roles'), rp.TOPIC_ROLES, self.on_roles, deep)
-        host.create_subscription(String, rp.TOPIC_PLAN, self.on_plan, deep)
+        host.create_subscription(codec.topic_class('plan'), rp.TOPIC_PLAN, self.on_plan, deep)
         self.log_sub = host.create_subscription(codec.topic_class('log'), rp.TOPIC_LOG,
                                                 self.on_log,
                                                 rp.qos('ordered'))

@@ -65,7 +65,7 @@ TABLE: Tuple[Topic, ...] = (
     Topic('zones', NS + '/zones', PKG + 'Zones', 'latched', 'central_control', 'the zone table'),
     Topic('roles', NS + '/roles', PKG + 'Roles', 'latched', 'central_control',
           'the initial assignment and the role table'),
-    Topic('plan', NS + '/plan', STRING, 'latched', 'central_control', 'the minmax plan'),
+    Topic('plan', NS + '/plan', PKG + 'Plan', 'latched', 'central_control', 'the minmax plan'),
     Topic('ready', NS + '/ready', PKG + 'Ready', 'latched',
           'central_control, uav, metrics', 'node readiness (the start gate)'),
     Topic('log', NS + '/log', PKG + 'LogBatch', 'ordered', 'world',
