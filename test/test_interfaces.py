@@ -39,6 +39,8 @@ PAYLOADS = {
               'roles': {'cf1': ['primary', 0], 'cf2': ['idle', -1]}, 'primary_of': [0, -1]},
     'plan': {'planner': 'minmax', 'params': {'tours': 2, 'tolerance': 0.001},
              'plans': [[0, 2], [1, 3]], 'swaps': [[1], []], 'checksum': 'ef' * 8},
+    'summary': {'result': {'planner': 'booby', 'tours': [], 'makespan': 12.5},
+                'decision_s': 0.25, 'planning_s': 1.5},
     'metrics': {'final': True, 'metrics': {'total_distance': 250.5,
                                            'mean_detection_time': None},
                 'bounds': {'total_distance': 200.0}, 'bound_ratios': {'total_distance': 1.25},

@@ -94,7 +94,7 @@ def test_recorded_bag_holds_every_published_message_and_foxglove_serves_it(
         last[topic] = msg
     assert last['/booby/metrics'].final is True
     assert len(last['/booby/detection_markers'].markers[0].points) == 30
-    assert json.loads(last['/booby/world_summary'].data)['type'] == 'summary'
+    assert json.loads(last['/booby/world_summary'].result_json)['n_cells'] == 195
     for name in ('cf1', 'cf2', 'cf3', 'cf4'):
         assert last[f'/booby/{name}/status'].role == 'done'
     # an independent reader (the mcap library, as Foxglove reads it) decodes the file

@@ -244,6 +244,19 @@ def _plan_dict(m):
             'swaps': [list(t.swaps) for t in m.plans], 'checksum': m.checksum}
 
 
+def _summary(cls, f):
+    return cls(result_json=rp.dumps(f['result']), decision_s=float(f['decision_s']),
+               planning_s=float(f['planning_s']))
+
+
+def _summary_dict(m):
+    try:
+        result = rp.loads(m.result_json)
+    except (TypeError, ValueError) as exc:
+        raise rp.ProtocolError(f'summary result is not JSON ({exc})') from None
+    return {'result': result, 'decision_s': m.decision_s, 'planning_s': m.planning_s}
+
+
 def _log(cls, f):
     from .log_codec import entry_message
     return cls(entries=[e if not isinstance(e, dict) else entry_message(e)
@@ -263,11 +276,12 @@ _PLAIN = {
     'uav_status': ('uav', 'role', 'zone', 'mode'),
 }
 _ENCODE: Dict[str, Callable] = {
-    'log': _log, 'zones': _zones, 'roles': _roles, 'plan': _plan, 'decision': _decision,
-    'metrics': _metrics, 'ready': _ready, 'heartbeat': _heartbeat,
+    'log': _log, 'zones': _zones, 'roles': _roles, 'plan': _plan, 'summary': _summary,
+    'decision': _decision, 'metrics': _metrics, 'ready': _ready, 'heartbeat': _heartbeat,
     'log_request': lambda cls, f: cls(node=f['node'], from_seq=int(f['from']))}
 _DECODE: Dict[str, Callable] = {
     'log': _log_dict, 'zones': _zones_dict, 'roles': _roles_dict, 'plan': _plan_dict,
+    'summary': _summary_dict,
     'decision': _decision_dict, 'metrics': _metrics_dict, 'ready': _ready_dict,
     'heartbeat': _heartbeat_dict,
     'log_request': lambda m: {'node': m.node, 'from': m.from_seq}}

@@ -116,11 +116,12 @@ def detection_message(pipe_map, uav: str, uav_index: int, cell: int, t: float, f
                    col=col, x=x, y=y, t=float(t), found=int(found), total=int(total))
 
 
-def summary_data(result) -> str:
-    """Return the ``/booby/world_summary`` JSON of a finished MissionResult."""
+def summary_message(result):
+    """Return the ``/booby/world_summary`` message of a finished MissionResult."""
+    from .codec import message
     from .. import ros_protocol as rp
-    return rp.encode('summary', result=rp.json_ready(result.to_dict()),
-                     decision_s=result.decision_time, planning_s=result.planning_time)
+    return message('summary', result=rp.json_ready(result.to_dict()),
+                   decision_s=result.decision_time, planning_s=result.planning_time)
 
 
 def metrics_message(result, final: bool, result_file: str = '', rejected: int = 0):

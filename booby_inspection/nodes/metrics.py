@@ -22,7 +22,6 @@ import os
 import time
 
 from rclpy.node import Node
-from std_msgs.msg import String
 
 from . import codec
 from .conversions import metrics_message
@@ -91,7 +90,8 @@ class MetricsNode(Node):
         self.create_subscription(codec.topic_class('detections'), rp.TOPIC_DETECTIONS,
                                  self.on_detection,
                                  rp.qos('ordered'))
-        self.create_subscription(String, rp.TOPIC_SUMMARY, self.on_summary, rp.qos('latched'))
+        self.create_subscription(codec.topic_class('summary'), rp.TOPIC_SUMMARY, self.on_summary,
+                                 rp.qos('latched'))
         self.create_subscription(codec.topic_class('zones'), rp.TOPIC_ZONES, self.on_zones,
                                  rp.qos('latched', depth=rp.LATCHED_READER_DEPTH))
         self.latched = LatchedSamples(self)     # its ready (once it has the zones) again

@@ -4,12 +4,11 @@ import math
 import time
 
 from rosgraph_msgs.msg import Clock
-from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
 from . import codec
 from .conversions import (clock_message, coverage_values, detection_message, grid_message,
-                          markers_message, summary_data)
+                          markers_message, summary_message)
 from .runtime import wait_acked
 from .. import ros_protocol as rp
 
@@ -50,7 +49,8 @@ class WorldDisplay:
         self.cov_pub = node.create_publisher(type(grid_message(self.map, [0])),
                                              rp.TOPIC_COVERAGE, rp.qos('latched'))
         self.marker_pub = node.create_publisher(MarkerArray, rp.TOPIC_MARKERS, rp.qos('latched'))
-        self.summary_pub = node.create_publisher(String, rp.TOPIC_SUMMARY, rp.qos('latched'))
+        self.summary_pub = node.create_publisher(codec.topic_class('summary'), rp.TOPIC_SUMMARY,
+                                                 rp.qos('latched'))
         self.found_cells = []
         self.n_arrivals = 0
         self._t_progress = time.monotonic()
@@ -100,7 +100,7 @@ class WorldDisplay:
             restarted world counts those since its restart: the journal does not say).
 
         """
-        self.summary_pub.publish(String(data=summary_data(result)))
+        self.summary_pub.publish(summary_message(result))
         lost = [f'{t.name} at {t.lost_at:.1f} s' for t in result.tours if t.lost_at is not None]
         per_turn = 1e3 / max(1, n_turns)
         self.logger.info(

@@ -78,7 +78,7 @@ TABLE: Tuple[Topic, ...] = (
           'cells inspected (100), not yet (0), no pipe (-1)'),
     Topic('markers', NS + '/detection_markers', MARKERS, 'latched', 'world',
           'the defects found, one SPHERE_LIST'),
-    Topic('summary', NS + '/world_summary', STRING, 'latched', 'world',
+    Topic('summary', NS + '/world_summary', PKG + 'Summary', 'latched', 'world',
           'the authoritative mission record'),
     Topic('metrics', NS + '/metrics', PKG + 'Metrics', 'latched', 'metrics',
           'the metrics and bound ratios'),

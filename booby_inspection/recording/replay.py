@@ -29,7 +29,7 @@ def load_result(path: str):
         if summary is None:
             raise ConfigError(f'{path}: the bag has no {rp.TOPIC_SUMMARY} message (the '
                               "mission's result); was it recorded to the end?")
-        return MissionResult.from_dict(rp.loads(summary.data)['result'])
+        return MissionResult.from_dict(rp.loads(summary.result_json))
     if not os.path.isfile(path):
         raise ConfigError(f'{path}: no such result file or bag folder')
     return MissionResult.from_json(path)

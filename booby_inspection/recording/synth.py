@@ -33,11 +33,10 @@ def mission_events(pipe_map, result, zoning=None) -> List[Tuple[float, str, obje
     :param zoning: the planner's Zoning, for ``/booby/zone_map`` (None: not published).
     """
     from nav_msgs.msg import Path
-    from std_msgs.msg import String
     from ..nodes.codec import message
     from ..nodes.conversions import (clock_message, detection_message, grid_message,
                                      markers_message, metrics_message, pose_message,
-                                     summary_data)
+                                     summary_message)
     names = [tour.name for tour in result.tours]
     events = []
     if zoning is not None:
@@ -80,7 +79,7 @@ def mission_events(pipe_map, result, zoning=None) -> List[Tuple[float, str, obje
             events.append((float(t), f'{rp.NS}/{tour.name}/status', message(
                 'uav_status', uav=tour.name, role=role, zone=int(zone), mode='default')))
     events.append((end, rp.TOPIC_METRICS, metrics_message(result, final=True)))
-    events.append((end, rp.TOPIC_SUMMARY, String(data=summary_data(result))))
+    events.append((end, rp.TOPIC_SUMMARY, summary_message(result)))
     order = sorted(range(len(events)), key=lambda j: (events[j][0], j))
     return [events[j] for j in order]
 
