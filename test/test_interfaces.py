@@ -53,8 +53,8 @@ def test_every_table_type_is_a_definition_and_every_definition_is_built():
     files = sorted(p.stem for p in MSG.glob('*.msg'))
     assert sorted(re.findall(r'"msg/(\w+)\.msg"', cmake)) == files
     assert {t.split('/')[-1] for t in tt.custom_types()} <= set(files)
-    for kind, key in codec.KIND_TOPIC.items():       # every payload has its topic
-        assert tt.topic(key).msgtype in (tt.STRING, tt.PKG + codec.topic_class(key).__name__)
+    for kind, key in codec.KIND_TOPIC.items():       # every payload has its typed topic
+        assert tt.topic(key).msgtype == tt.PKG + codec.topic_class(key).__name__
 
 
 def test_the_table_names_every_topic_once_with_a_known_qos():
@@ -68,7 +68,7 @@ def test_the_table_names_every_topic_once_with_a_known_qos():
 
 @pytest.mark.parametrize('kind', sorted(PAYLOADS))
 def test_a_payload_survives_the_wire_as_its_message(kind):
-    assert codec.typed(kind)
+    assert tt.msg_type(codec.KIND_TOPIC[kind]).startswith(tt.PKG)
     msg = codec.message(kind, **PAYLOADS[kind])
     assert msg.v == rp.VERSION
     back = codec.decode(deserialize_message(serialize_message(msg), type(msg)), kind)

@@ -190,15 +190,15 @@ def test_the_swap_and_null_status_fields_are_checked():
     base = {'uav': 'cf1', 'turn': 3, 'target': 5, 'ops': [], 'status': None, 'decide_s': 0.0}
     assert rp.check_decision(dict(base, swap=True), 0, 10, 0)['swap'] is True
     assert 'swap' not in rp.check_decision(dict(base), 0, 10, 0)      # absent: false
-    for bad, why in ((dict(base, swap=1), 'true or false'),
-                     (dict(base, swap=True, target=-2), 'needs a target cell'),
+    for bad, why in ((dict(base, swap=True, target=-2), 'needs a target cell'),   # (a bool:
+                     (dict(base, swap=True, target=-1), 'needs a target cell'),   # its type)
                      (dict(base, status=['boss', 0]), 'bad status')):
         with pytest.raises(rp.ProtocolError, match=why):
             rp.check_decision(bad, 0, 10, 0)
     entry = dict(base, kind='decision', seq=4, uav=0, flight=None)
     assert rp.check_entry(dict(entry, swap=True), 2, 10, 0)
-    with pytest.raises(rp.ProtocolError, match='true or false'):
-        rp.check_entry(dict(entry, swap='yes'), 2, 10, 0)
+    with pytest.raises(rp.ProtocolError, match='needs a target cell'):
+        rp.check_entry(dict(entry, swap=True, target=-1), 2, 10, 0)
     with pytest.raises(rp.ProtocolError, match='one per UAV'):
         rp.check_plan({'planner': 'minmax', 'params': {}, 'plans': [[0]], 'swaps': [[]],
                        'checksum': ''}, 2, 1)

@@ -1,6 +1,4 @@
-"""The mission's wire protocol: payload schema, op validation, zone tables, fleet file."""
-
-import json
+"""The protocol's checks on plain data, the journal's JSON, zone tables, fleet file, QoS."""
 
 from booby_inspection import ros_protocol as rp
 from booby_inspection.core.config import MissionConfig
@@ -23,46 +21,21 @@ def json_backend(request, monkeypatch):
     return request.param
 
 
-def test_encode_decode_round_trip(json_backend):
-    text = rp.encode('decision', uav='cf1', turn=3, target=7, ops=[['withdraw', 0]],
-                     status=['primary', 2], decide_s=np.float64(1e-4))
-    data = rp.decode(text, 'decision')
-    assert data['v'] == rp.VERSION and data['type'] == 'decision' and data['target'] == 7
-    assert data['decide_s'] == 1e-4 and data['ops'] == [['withdraw', 0]]
+def test_journal_entries_round_trip(json_backend):
     entry = {'kind': 'turn', 'uav': np.int64(2), 't': 0.1 + 0.2, 'arrival': None, 'seq': 5}
-    log = rp.decode(rp.encode_log([rp.encode_entry(entry)]), 'log')
-    assert log['entries'] == [{'kind': 'turn', 'uav': 2, 't': 0.1 + 0.2, 'arrival': None,
-                               'seq': 5}]              # floats round-trip exactly
-
-
-@pytest.mark.parametrize('text, words', [
-    ('{not json', 'malformed'),
-    ('[1, 2]', 'not a JSON object'),
-    (json.dumps({'v': 99, 'type': 'decision'}), 'version'),
-    (json.dumps({'v': rp.VERSION, 'type': 'bogus'}), 'unexpected payload type'),
-    (json.dumps({'v': rp.VERSION, 'type': 'decision', 'uav': 'cf1'}), 'lacks'),
-    (b'{"v": 1}', 'malformed'),                        # not a str
-])
-def test_decode_rejects_bad_payloads(text, words, json_backend):
-    with pytest.raises(rp.ProtocolError, match=words):
-        rp.decode(text, 'decision')
+    assert rp.loads(rp.encode_entry(entry)) == {'kind': 'turn', 'uav': 2, 't': 0.1 + 0.2,
+                                                'arrival': None, 'seq': 5}  # floats exact
+    with pytest.raises(TypeError):
+        rp.loads(b'{"v": 1}')
 
 
 def test_log_chunks_keep_order_and_size():
-    entries = [rp.encode_entry({'kind': 'turn', 'seq': i, 'pad': 'x' * (i % 700)})
-               for i in range(3000)]
-    chunks = rp.encode_log_chunks(entries, max_bytes=20000)
-    assert len(chunks) > 10 and all(len(c) <= 20000 + 100 for c in chunks)
-    seqs = [e['seq'] for c in chunks for e in rp.decode(c, 'log')['entries']]
-    assert seqs == list(range(3000))
-    big = rp.encode_entry({'kind': 'turn', 'seq': 0, 'pad': 'y' * 50000})
-    assert rp.encode_log_chunks([big], max_bytes=20000) == [rp.encode_log([big])]
-    assert rp.encode_log_chunks([]) == []
-
-
-def test_decode_rejects_wrong_type():
-    with pytest.raises(rp.ProtocolError, match='expected decision'):
-        rp.decode(rp.encode('ready', node='metrics'), 'decision')
+    sizes = [100 + i % 700 for i in range(3000)]
+    parts = rp.chunks(sizes, max_bytes=20000)
+    assert len(parts) > 10 and all(sum(sizes[p]) <= 20000 for p in parts)
+    assert [i for p in parts for i in range(len(sizes))[p]] == list(range(3000))
+    assert rp.chunks([50000], max_bytes=20000) == [slice(0, 1)]     # alone, not dropped
+    assert rp.chunks([]) == []
 
 
 def test_check_ops_accepts_own_ops_and_rejects_others():
@@ -70,8 +43,8 @@ def test_check_ops_accepts_own_ops_and_rejects_others():
     assert rp.check_ops(ops, 1, 7) == [tuple(op) for op in ops]
     for bad in ([['role', 2, 'primary', 3]], [['role', 1, 'primary', 9]],
                 [['role', 1, 'primary', -1]], [['role', 1, 'boss', 1]],
-                [['inspected', 5, True]], [['post', 'join', 1, 1.5]], [['take', -1, 1]],
-                'nope', [['withdraw']]):
+                [['inspected', 1]], [['post', 'join', 1, 7]], [['post', 'ask', 1, 1]],
+                [['take', -1, 1]], [['take', 0, 2]], [['withdraw', 0]]):
         with pytest.raises(rp.ProtocolError):
             rp.check_ops(bad, 1, 7)
 
@@ -80,7 +53,7 @@ def test_check_target():
     assert rp.check_target(rp.WAIT, 10) == rp.WAIT
     assert rp.check_target(rp.FINISH, 10) == rp.FINISH
     assert rp.check_target(9, 10) == 9
-    for bad in (10, -3, 2.0, True, '1'):
+    for bad in (10, -3, 2 ** 31 - 1):
         with pytest.raises(rp.ProtocolError):
             rp.check_target(bad, 10)
 
@@ -123,9 +96,9 @@ def test_qos_profiles():
     assert rp.qos('latched', depth=50).depth == 50
 
 
-def zones_payload(pipe_map, labels, **over):
-    data = {'map': pipe_map.name, 'n_cells': pipe_map.n_cells, 'k': int(max(labels)) + 1,
-            'labels': list(labels), 'seed': 1, 'checksum': rp.labels_checksum(labels),
+def zones_payload(pipe_map, zone_labels, **over):
+    data = {'map': pipe_map.name, 'n_cells': pipe_map.n_cells, 'k': int(max(zone_labels)) + 1,
+            'labels': list(zone_labels), 'seed': 1, 'checksum': rp.labels_checksum(zone_labels),
             'planning_s': 0.01}
     data.update(over)
     return data
@@ -135,8 +108,9 @@ def test_check_zones_refuses_tables_that_do_not_add_up(repo_root):
     pipe_map = load_map(str(repo_root / 'maps/tiny_floor.yaml'))
     labels = [i * 2 // pipe_map.n_cells for i in range(pipe_map.n_cells)]
     assert rp.check_zones(zones_payload(pipe_map, labels), pipe_map).k == 2
-    for over, words in (({'k': 1}, 'k = 1'), ({'k': 'two'}, 'k must be an integer'),
-                        ({'planning_s': 'x'}, 'planning_s'), ({'planning_s': -1.0}, 'range'),
+    for over, words in (({'k': 1}, 'k = 1'), ({'k': 3}, 'k = 3'),
+                        ({'planning_s': float('inf')}, 'planning_s'),
+                        ({'planning_s': -1.0}, 'range'), ({'labels': labels[:-1]}, 'zone'),
                         ({'checksum': '0' * 16}, 'checksum'), ({'n_cells': 3}, '3 cells')):
         with pytest.raises(rp.ProtocolError, match=words):
             rp.check_zones(zones_payload(pipe_map, labels, **over), pipe_map)
@@ -157,6 +131,6 @@ def test_check_assignment_needs_a_zone_for_each_primary_and_none_for_secondaries
 
 def test_decide_s_must_be_a_plausible_time():
     assert rp.check_decide_s(0.001) == 0.001
-    for bad in (-1.0, 1e300, float('nan'), '1'):
+    for bad in (-1.0, 1e300, float('nan'), float('inf')):
         with pytest.raises(rp.ProtocolError):
             rp.check_decide_s(bad)

@@ -1,21 +1,21 @@
 """Hostile input and message faults, with real rclpy nodes in one process."""
 
 import functools
-import json
-import string
 
 from booby_inspection import ros_protocol as rp
 from booby_inspection.nodes import codec
 from booby_inspection.nodes.central_control import CentralControlNode
+from booby_inspection.nodes.codec import op_list
+from booby_inspection.nodes.log_codec import entry_dict
 from booby_inspection.nodes.metrics import MetricsNode
 from booby_inspection.nodes.runtime import make_executor
 from booby_inspection.nodes.uav import UavNode
 from booby_inspection.nodes.world import WorldNode
+from booby_interfaces.msg import LogEntry, Op
 from hypothesis import given, HealthCheck, settings, strategies as st
 import pytest
 import rclpy
 from rclpy.parameter import Parameter
-from std_msgs.msg import String
 from test_ros_nodes import (assert_same_mission, fleet_nodes, mission,  # noqa: F401
                             reference, spin_until)
 import typed_fuzz
@@ -104,62 +104,25 @@ def test_a_foreign_nodes_decisions_and_claims_are_refused(ros_context):
     assert central.diag.counts.get('impersonation', 0) > 10, seen  # claims naming another UAV
 
 
-# -- fuzzing -------------------------------------------------------------------
-KINDS = sorted(rp._REQUIRED)
-scalars = st.one_of(st.none(), st.booleans(), st.integers(-2 ** 70, 2 ** 70),
-                    st.floats(allow_nan=True, allow_infinity=True),
-                    st.text(string.printable, max_size=12),
-                    st.sampled_from(['cf1', 'cf2', 'cf99', 'primary', 'lost', 'join']))
-json_values = st.recursive(scalars, lambda kids: st.one_of(
-    st.lists(kids, max_size=5), st.dictionaries(st.text(max_size=8), kids, max_size=5)),
-    max_leaves=25)
-
-
-@st.composite
-def envelopes(draw):
-    """Draw a JSON object that looks like a payload: version, type, fields, random values."""
-    kind = draw(st.sampled_from(KINDS))
-    fields = {f: draw(json_values) for f in rp._REQUIRED[kind]
-              if draw(st.integers(0, 9)) > 0}
-    if kind == 'log' and draw(st.booleans()):
-        fields['entries'] = draw(st.lists(st.fixed_dictionaries(
-            {'seq': st.integers(-3, 10 ** 7), 'kind': st.sampled_from(rp.ENTRY_KINDS)},
-            optional={'uav': json_values, 't': json_values, 'arrival': json_values,
-                      'target': json_values, 'ops': json_values, 'status': json_values,
-                      'turn': json_values, 'lost_at': json_values, 'unflown': json_values,
-                      'released': json_values, 'decide_s': json_values,
-                      'flight': json_values, 'lost': json_values}), max_size=4))
-    data = dict(v=draw(st.sampled_from([rp.VERSION, rp.VERSION, 0, 2, '1', None])),
-                type=kind, **fields)
-    return json.dumps(data)
-
-
-payloads = st.one_of(
-    st.text(max_size=60),
-    st.binary(max_size=60).map(lambda b: b.decode('latin-1')),
-    json_values.map(json.dumps),
-    envelopes())
-
-
+# -- fuzzing: typed messages with every field over its whole type (test/typed_fuzz.py) --
 @settings(max_examples=300, deadline=None)
-@given(text=payloads, kind=st.sampled_from(KINDS + [None]))
-def test_decode_raises_only_protocol_errors(text, kind):
+@given(data=st.data(), key=st.sampled_from(sorted(codec.KIND_TOPIC)))
+def test_decode_raises_only_protocol_errors(data, key):
+    msg = data.draw(typed_fuzz.messages(codec.topic_class(codec.KIND_TOPIC[key])))
     try:
-        data = rp.decode(text, kind)
+        payload = codec.decode(msg, key)
     except rp.ProtocolError:
+        assert msg.v != rp.VERSION or key in ('log', 'plan', 'summary'), msg
         return
-    assert isinstance(data, dict) and data['v'] == rp.VERSION
+    assert payload['v'] == rp.VERSION and payload['type'] == key
 
 
 @settings(max_examples=300, deadline=None)
-@given(entry=json_values | st.fixed_dictionaries(
-    {'seq': st.integers(-2, 50), 'kind': st.sampled_from(rp.ENTRY_KINDS)},
-    optional={k: json_values for k in ('uav', 't', 'arrival', 'target', 'ops', 'status',
-                                       'turn', 'lost_at', 'unflown', 'released',
-                                       'decide_s', 'flight', 'lost')}),
-       ops=json_values, target=json_values)
+@given(entry=typed_fuzz.messages(LogEntry), ops=st.lists(typed_fuzz.messages(Op), max_size=4),
+       target=typed_fuzz.scalar('int32'))
 def test_checkers_raise_only_protocol_errors(entry, ops, target):
-    for check in (lambda: rp.check_entry(entry, 4, 195, 7), lambda: rp.check_ops(ops, 1, 7),
+    for check in (lambda: rp.check_entry(entry_dict(entry), 4, 195, 7),
+                  lambda: rp.check_ops([op_list(op) for op in ops], 1, 7),
                   lambda: rp.check_target(target, 195), lambda: rp.check_cell(target, 195)):
         try:
             check()
@@ -171,7 +134,7 @@ def test_zone_tables_raise_only_protocol_errors():
     _, pipe_map, _, _ = mission('tiny', 2)
 
     @settings(max_examples=200, deadline=None)
-    @given(labels=json_values | st.lists(st.integers(-5, 2 ** 40), max_size=60))
+    @given(labels=st.lists(typed_fuzz.scalar('int32'), max_size=60))
     def check(labels):
         try:
             rp.zoning_from_labels(pipe_map, labels)
@@ -188,9 +151,9 @@ CALLBACKS = {
     'central_control': ('on_log', 'on_decision'),
     'metrics': ('on_zones', 'on_log', 'on_detection', 'on_summary'),
 }
-# The payload kind of each callback whose topic is typed (booby_interfaces): it gets
-# hostile typed messages; the others get hostile JSON text.
-TYPED = {'gate.on_zones': 'zones', 'log.on_zones': 'zones', 'on_zones': 'zones',
+# The payload kind of each callback: it gets hostile messages of its topic's type.
+TYPED = {'on_summary': 'summary', 'gate.on_zones': 'zones', 'log.on_zones': 'zones',
+         'on_zones': 'zones',
          'log.on_roles': 'roles', 'log.on_turn': 'log', 'log.on_log': 'log', 'on_log': 'log',
          'gate.on_ready': 'ready', 'on_metrics': 'metrics', 'intake.on_decision': 'decision',
          'intake.on_verdict': 'verdict', 'intake.on_heartbeat': 'heartbeat',
@@ -216,17 +179,13 @@ def test_every_callback_survives_hostile_input(fleet_nodes, node_name):  # noqa:
         sender = (0,) if which in ON_OWN_TOPIC else ()
         callback = functools.reduce(getattr, which.split('.'), node)
         errors = node.diag.handler_errors
-        kind = TYPED.get(which)
-        if kind is None or not codec.typed(kind):
-            text = data.draw(payloads)
-            msg = String(data=text)
-        else:
-            msg = data.draw(typed_fuzz.messages(codec.topic_class(codec.KIND_TOPIC[kind])))
+        kind = TYPED[which]
+        msg = data.draw(typed_fuzz.messages(codec.topic_class(codec.KIND_TOPIC[kind])))
         callback(msg, *sender)      # must not raise
         assert node.diag.handler_errors == errors, (which, msg, node.diag.last)  # no bug
         after = node.diag.rejected
         try:
-            payload = codec.decode(msg, kind) if kind else rp.decode(text)
+            payload = codec.decode(msg, kind)
         except rp.ProtocolError:
             assert after == before + 1, (which, msg)    # rejected, logged and counted once
             return

@@ -1,19 +1,16 @@
 """
 Coordination messages <-> the plain payload dicts the protocol checks (protocol version 1).
 
-Every topic's type comes from the topic table (``protocol/topics.py``). A topic typed
-``booby_interfaces/msg/*`` travels as that message; :func:`message` builds it from the
-payload's fields and :func:`decode` turns a received one back into the same dict a
-JSON payload decodes to (``v``, ``type`` and the fields; optional fields absent when
-unset), so the checks of ``ros_protocol`` run on plain data. A topic still typed
-``std_msgs/msg/String`` carries the JSON payload of ``ros_protocol.encode``.
+Every topic's type comes from the topic table (``protocol/topics.py``): the
+coordination topics are booby_interfaces messages. :func:`message` builds one from a
+payload's fields; :func:`decode` turns a received one back into the dict the checks of
+``protocol/checks.py`` take (``v``, ``type`` and the fields; optional fields absent when
+unset), so the rules stay testable without rclpy. Mission log entries: ``log_codec.py``.
 """
 
 import importlib
 import math
 from typing import Any, Callable, Dict
-
-from std_msgs.msg import String
 
 from .. import ros_protocol as rp
 from ..protocol import topics as tt
@@ -37,16 +34,8 @@ def topic_class(key: str):
     return msg_class(tt.msg_type(key))
 
 
-def typed(kind: str) -> bool:
-    """Whether payload ``kind`` travels as a booby_interfaces message (else JSON text)."""
-    return tt.msg_type(KIND_TOPIC[kind]) != tt.STRING
-
-
 def message(kind: str, **fields):
-    """Return the message of a ``kind`` payload with ``fields`` (as ``ros_protocol.encode``)."""
-    if not typed(kind):
-        return String(data=rp.encode(kind, **fields))
-    rp.encode_check(kind, fields)
+    """Return the message of a ``kind`` payload with ``fields`` (KeyError: a field is missing)."""
     msg = _ENCODE[kind](topic_class(KIND_TOPIC[kind]), fields)
     msg.v = rp.VERSION
     return msg
@@ -56,20 +45,16 @@ def decode(msg, kind: str) -> Dict[str, Any]:
     """
     Return the payload dict of a received ``kind`` message; ProtocolError if it is not one.
 
-    Non-blocking. Checks the version and the fields every ``kind`` payload has
-    (``ros_protocol.check_fields``); the semantic checks are the receiver's.
+    Non-blocking. Checks the version; the semantic checks are the receiver's
+    (``protocol/checks.py``).
     """
-    if not typed(kind):
-        if not isinstance(msg, String):
-            raise rp.ProtocolError(f'a {type(msg).__name__} message is not a {kind} payload')
-        return rp.decode(msg.data, kind)
     if not isinstance(msg, topic_class(KIND_TOPIC[kind])):
         raise rp.ProtocolError(f'a {type(msg).__name__} message is not a {kind} payload')
     if msg.v != rp.VERSION:
         raise rp.ProtocolError(f'payload version {msg.v}, expected {rp.VERSION}')
     data = _DECODE[kind](msg)
     data['v'], data['type'] = rp.VERSION, kind
-    return rp.check_fields(data, kind)
+    return data
 
 
 # -- board ops and answers ----------------------------------------------------------

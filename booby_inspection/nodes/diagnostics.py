@@ -75,7 +75,7 @@ class Diagnostics:
         """
         Return the checked payload of message ``msg``, or None if it was rejected.
 
-        A payload that is not a valid ``kind`` (see :func:`ros_protocol.decode`) is
+        A message that is not a ``kind`` payload of this version (see :func:`codec.decode`) is
         rejected as ``malformed`` with ``what`` (the topic) in the log line.
         """
         try:
@@ -310,7 +310,7 @@ def check_zones_message(diag, msg, pipe_map, kept):
     """
     Return the zone table to keep after ``msg`` on /booby/zones: the first valid one counts.
 
-    A payload that is not a valid table for ``pipe_map`` (:func:`ros_protocol.check_zones`),
+    A payload that is not a valid table for ``pipe_map`` (:func:`protocol.checks.check_zones`),
     or a valid one that differs from the table ``kept``, is rejected (counted in ``diag``).
     """
     try:
@@ -332,7 +332,7 @@ def check_plan_message(diag, msg, n_uavs, n_cells, kept, want=None):
     Return the plan to keep after ``msg`` on /booby/plan: the first valid one counts.
 
     Once a plan is kept, later samples (central_control repeats it) are not decoded.
-    A payload that is not a plan of this fleet and map (:func:`ros_protocol.check_plan`),
+    A payload that is not a plan of this fleet and map (:func:`protocol.checks.check_plan`),
     or whose checksum is not ``want`` (the zone table's ``plan_checksum``, if known), is
     rejected (counted in ``diag``).
     """

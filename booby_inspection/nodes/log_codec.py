@@ -6,7 +6,7 @@ Mission log entries (``core.mission_log`` dicts) <-> booby_interfaces/LogEntry m
 only, optional ones (``then``, ``epoch``, ``wall_s``) only when set, so a replica
 applies the same facts whether they came over DDS or from the journal (JSON lines).
 An entry of an unknown kind comes back as ``{seq, kind}`` alone, for
-``ros_protocol.check_entry`` to refuse; an end entry whose two lists of flights home
+``protocol.checks.check_entry`` to refuse; an end entry whose two lists of flights home
 differ in length is a ProtocolError.
 """
 

@@ -124,9 +124,7 @@ class LogFanout:
         """Replay the published log from a seq on /booby/log (a reader missed entries)."""
         try:
             data = codec.decode(msg, 'log_request')
-            start = rp._int(data['from'], 'from')
-            if start < 0:
-                raise rp.ProtocolError(f'from {start} < 0')
+            start = rp.check_log_request(data)
         except rp.ProtocolError as exc:
             self.diag.reject('malformed', f'log request: {exc}')
             return

@@ -156,7 +156,7 @@ class MetricsNode(Node):
         if data is None:
             return
         try:
-            cell = rp.check_cell(data['cell'], self.map.n_cells)
+            cell, t = rp.check_detection(data, self.map.n_cells)
         except rp.ProtocolError as exc:
             self.diag.reject('invalid', f'detection: {exc}')
             return
@@ -166,7 +166,7 @@ class MetricsNode(Node):
         if cell in self.heard:
             self.diag.reject('duplicate', f'second detection of cell {cell}')
             return
-        self.heard[cell] = (float(rp._num(data['t'], 't')), self.names.index(data['uav']))
+        self.heard[cell] = (t, self.names.index(data['uav']))
 
     @guarded(rp.TOPIC_SUMMARY)
     def on_summary(self, msg):

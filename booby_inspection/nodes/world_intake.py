@@ -131,12 +131,7 @@ class FleetIntake:
             return None
         item = held[1]
         name = self.world.names[uav]
-        try:
-            rp.check_fields(item, 'decision')
-        except rp.ProtocolError as exc:
-            self.diag.reject('invalid', f'answer ahead for {name} at turn {seq}: {exc}')
-            item = None
-        if item is None or not check_sender(self.diag, item, name, 'answer ahead'):
+        if not check_sender(self.diag, item, name, 'answer ahead'):
             self.ahead = {}
             return None
         if item.get('turn') != seq:
@@ -186,8 +181,7 @@ class FleetIntake:
             self.diag.reject('early', f'arrival of {data["uav"]} before the mission started')
             return
         try:
-            cell = rp.check_cell(data['cell'], world.map.n_cells)
-            wall, x, y = (float(rp._num(data[k], k)) for k in ('wall', 'x', 'y'))
+            cell, wall, x, y = rp.check_arrival(data, world.map.n_cells)
             if self.last_report.get(u) == (cell, wall):
                 self.diag.reject('duplicate', f'arrival of {data["uav"]} at {cell} again')
                 return

@@ -83,7 +83,7 @@ class BagWriter:
     :param path: the bag folder to create (it must not exist yet).
     :param topics: topic -> (type, QoS class) known in advance (more may be added).
     :param compress: zstd-compress the MCAP chunks (MCAP's own compression, which
-        Foxglove and rosbag2's MCAP storage read; the JSON payloads shrink ~10x).
+        Foxglove and rosbag2's MCAP storage read).
 
     """
 
