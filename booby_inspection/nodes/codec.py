@@ -220,12 +220,16 @@ def _plan(cls, f):
                checksum=str(f['checksum']))
 
 
-def _plan_dict(m):
+def _json(text, what):
+    """Return the parsed JSON ``text`` of a free-form field; ProtocolError if it is not JSON."""
     try:
-        params = rp.loads(m.params_json)
+        return rp.loads(text)
     except (TypeError, ValueError) as exc:
-        raise rp.ProtocolError(f'plan params are not JSON ({exc})') from None
-    return {'planner': m.planner, 'params': params, 'plans': [list(t.cells) for t in m.plans],
+        raise rp.ProtocolError(f'{what} is not JSON ({exc})') from None
+
+
+def _plan_dict(m):
+    return {'planner': m.planner, 'params': _json(m.params_json, 'plan params'), 'plans': [list(t.cells) for t in m.plans],
             'swaps': [list(t.swaps) for t in m.plans], 'checksum': m.checksum}
 
 
@@ -235,11 +239,7 @@ def _summary(cls, f):
 
 
 def _summary_dict(m):
-    try:
-        result = rp.loads(m.result_json)
-    except (TypeError, ValueError) as exc:
-        raise rp.ProtocolError(f'summary result is not JSON ({exc})') from None
-    return {'result': result, 'decision_s': m.decision_s, 'planning_s': m.planning_s}
+    return {'result': _json(m.result_json, 'summary result'), 'decision_s': m.decision_s, 'planning_s': m.planning_s}
 
 
 def _log(cls, f):
