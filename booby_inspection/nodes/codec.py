@@ -229,8 +229,9 @@ def _json(text, what):
 
 
 def _plan_dict(m):
-    return {'planner': m.planner, 'params': _json(m.params_json, 'plan params'), 'plans': [list(t.cells) for t in m.plans],
-            'swaps': [list(t.swaps) for t in m.plans], 'checksum': m.checksum}
+    return {'planner': m.planner, 'params': _json(m.params_json, 'plan params'),
+            'plans': [list(t.cells) for t in m.plans], 'swaps': [list(t.swaps) for t in m.plans],
+            'checksum': m.checksum}
 
 
 def _summary(cls, f):
@@ -239,7 +240,8 @@ def _summary(cls, f):
 
 
 def _summary_dict(m):
-    return {'result': _json(m.result_json, 'summary result'), 'decision_s': m.decision_s, 'planning_s': m.planning_s}
+    return {'result': _json(m.result_json, 'summary result'), 'decision_s': m.decision_s,
+            'planning_s': m.planning_s}
 
 
 def _log(cls, f):
