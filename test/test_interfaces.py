@@ -125,3 +125,14 @@ def test_hostile_field_values_are_refused_by_the_checks():
     assert rp.check_decision(codec.decode(codec.message('decision', **fields), 'decision'),
                              1, 195, 7)
     assert np.isnan(codec.message('metrics', **PAYLOADS['metrics']).metrics[1].value)
+
+
+def test_entries_naming_no_uav_or_cell_are_refused():
+    turn = {'seq': 0, 'kind': 'turn', 'uav': 1, 'name': 'cf2', 't': 1.0,
+            'arrival': {'uav': 1, 'cell': 4, 'defect': False}}
+    assert rp.check_entry(entry_dict(entry_message(turn)), 4, 195, 7)
+    for bad in ({'uav': -1}, {'uav': 4}, {'arrival': {'uav': -1, 'cell': 4, 'defect': False}},
+                {'arrival': {'uav': 1, 'cell': 195, 'defect': False}}, {'then': [0, 2, 3, 1]},
+                {'t': float('nan')}, {'t': -1.0}, {'kind': 'arrived'}):
+        with pytest.raises(rp.ProtocolError):
+            rp.check_entry(entry_dict(entry_message(dict(turn, **bad))), 4, 195, 7)
