@@ -22,8 +22,8 @@ zone table; every replica, its own included, flies that plan (no zone claims the
 import time
 
 from rclpy.node import Node
-from std_msgs.msg import String
 
+from . import codec
 from .conversions import grid_message
 from .diagnostics import check_sender, Diagnostics, guarded, Watchdog
 from .latched import LatchedSamples
@@ -88,26 +88,28 @@ class CentralControlNode(Node):
         latched = rp.qos('latched')
         self.map_pub = self.create_publisher(type(grid_message(self.map, [0])),
                                              rp.TOPIC_ZONE_MAP, latched)
-        self.zones_pub = self.create_publisher(String, rp.TOPIC_ZONES, latched)
-        self.roles_pub = self.create_publisher(String, rp.TOPIC_ROLES, latched)
-        self.plan_pub = self.create_publisher(String, rp.TOPIC_PLAN, latched)
-        self.ready_pub = self.create_publisher(String, rp.TOPIC_READY, latched)
-        self.verdict_pub = self.create_publisher(String, rp.TOPIC_VERDICTS, rp.qos('ordered'))
-        self.request_pub = self.create_publisher(String, rp.TOPIC_LOG_REQUEST,
+        self.zones_pub = self.create_publisher(codec.topic_class('zones'), rp.TOPIC_ZONES, latched)
+        self.roles_pub = self.create_publisher(codec.topic_class('roles'), rp.TOPIC_ROLES, latched)
+        self.plan_pub = self.create_publisher(codec.topic_class('plan'), rp.TOPIC_PLAN, latched)
+        self.ready_pub = self.create_publisher(codec.topic_class('ready'), rp.TOPIC_READY, latched)
+        self.verdict_pub = self.create_publisher(codec.topic_class('verdicts'), rp.TOPIC_VERDICTS,
+                                                 rp.qos('ordered'))
+        self.request_pub = self.create_publisher(codec.topic_class('log_request'),
+                                                 rp.TOPIC_LOG_REQUEST,
                                                  rp.qos('ordered', depth=100))
         self.t_heard = time.monotonic()
         self.latched = LatchedSamples(self)     # again until the log begins
-        self.create_subscription(String, rp.TOPIC_LOG, self.on_log, rp.qos('ordered'))
+        self.create_subscription(codec.topic_class('log'), rp.TOPIC_LOG, self.on_log,
+                                 rp.qos('ordered'))
         for u, name in enumerate(self.names):     # each UAV claims on a topic of its own
-            self.create_subscription(String, rp.claim_topic(name),
+            self.create_subscription(codec.topic_class('claim'), rp.claim_topic(name),
                                      lambda msg, u=u: self.on_decision(msg, u),
                                      rp.qos('ordered'))
         if self.plan is not None:   # before the zone table that names it
-            self.latched.publish(self.plan_pub, String(data=rp.encode('plan', **self.plan)))
+            self.latched.publish(self.plan_pub, codec.message('plan', **self.plan))
         self.publish_zones()
         self.publish_roles()
-        self.latched.publish(self.ready_pub, String(data=rp.encode('ready',
-                                                                   node='central_control')))
+        self.latched.publish(self.ready_pub, codec.message('ready', node='central_control'))
         steady = steady_clock()
         self.diag_timer = self.create_timer(1.0, self.diag.publish, clock=steady)
         self.watchdog = Watchdog(self, 1.0)     # logs the stack of a stuck callback
@@ -129,12 +131,12 @@ class CentralControlNode(Node):
         self.map_pub.publish(grid_message(self.map, self.zoning.labels))
         z = self.zoning
         plan = {} if self.plan is None else {'plan_checksum': self.plan['checksum']}
-        self.latched.publish(self.zones_pub, String(data=rp.encode(
+        self.latched.publish(self.zones_pub, codec.message(
             'zones', map=self.map.name, n_cells=self.map.n_cells, k=z.k,
             labels=z.labels.tolist(), sizes=z.sizes.tolist(), centroids=z.centroids.tolist(),
             seed=int(self.config.seed), checksum=rp.labels_checksum(z.labels),
             assignment_checksum=rp.assignment_checksum(self.assignment_table()),
-            planning_s=self.planning_s, uavs=self.names, planner=self.planner, **plan)))
+            planning_s=self.planning_s, uavs=self.names, planner=self.planner, **plan))
 
     def assignment_table(self):
         """Return the initial assignment as published: [[name, role, zone], ...]."""
@@ -146,10 +148,10 @@ class CentralControlNode(Node):
         board = self.board      # None: a planner without roles (minmax)
         roles = {name: [board.role[i], int(board.zone_of_uav[i])] if board else
                  list(self.replica.status(i)) for i, name in enumerate(self.names)}
-        self.latched.publish(self.roles_pub, String(data=rp.encode(
+        self.latched.publish(self.roles_pub, codec.message(
             'roles', version=self.roles_version, roles=roles,
             assignment=self.assignment_table(),
-            primary_of=[int(p) for p in board.primary_of] if board else [])))
+            primary_of=[int(p) for p in board.primary_of] if board else []))
 
     # -- the log -------------------------------------------------------------
     def check_gap(self):
@@ -158,7 +160,7 @@ class CentralControlNode(Node):
         waiting = self.reader.gap or any(t >= self.reader.next_seq for t in self.claims) or idle
         request = self.reader.replay_request(waiting and not self.finished, self.retry_period)
         if request is not None:
-            self.request_pub.publish(String(data=request))
+            self.request_pub.publish(request)
 
     @guarded(rp.TOPIC_LOG)
     def on_log(self, msg):
@@ -202,7 +204,7 @@ class CentralControlNode(Node):
     def on_decision(self, msg, uav):
         """Queue the zone claims (if any) of UAV ``uav``'s decision (its own topic)."""
         try:
-            data = rp.decode(msg.data, 'decision')
+            data = codec.decode(msg, 'decision')
             if not check_sender(self.diag, data, self.names[uav], 'claim'):
                 return
             rp.check_decision(data, uav, self.map.n_cells, self.zoning.k)
@@ -240,8 +242,8 @@ class CentralControlNode(Node):
             self.claims_judged += 1
             if reason:
                 self.diag.reject('claim', f'claim of {data["uav"]} at turn {turn}: {reason}')
-            self.verdict_pub.publish(String(data=rp.encode(
-                'verdict', turn=turn, uav=data['uav'], ok=not reason, reason=reason)))
+            self.verdict_pub.publish(codec.message(
+                'verdict', turn=turn, uav=data['uav'], ok=not reason, reason=reason))
 
 
 def main(args=None):

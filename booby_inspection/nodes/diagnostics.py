@@ -12,6 +12,7 @@ import itertools
 import threading
 import time
 
+from . import codec
 from .. import ros_protocol as rp
 
 HANDLER_ERROR = 'handler_error'     # the reason under which handler exceptions are counted
@@ -72,13 +73,13 @@ class Diagnostics:
 
     def decode(self, msg, kind, what):
         """
-        Return the checked payload of a std_msgs/String ``msg``, or None if it was rejected.
+        Return the checked payload of message ``msg``, or None if it was rejected.
 
-        A payload that is not a valid ``kind`` (see :func:`ros_protocol.decode`) is
+        A message that is not a ``kind`` payload of this version (see :func:`codec.decode`) is
         rejected as ``malformed`` with ``what`` (the topic) in the log line.
         """
         try:
-            return rp.decode(msg.data, kind)
+            return codec.decode(msg, kind)
         except rp.ProtocolError as exc:
             self.reject('malformed', f'{what}: {exc}')
             return None
@@ -309,11 +310,11 @@ def check_zones_message(diag, msg, pipe_map, kept):
     """
     Return the zone table to keep after ``msg`` on /booby/zones: the first valid one counts.
 
-    A payload that is not a valid table for ``pipe_map`` (:func:`ros_protocol.check_zones`),
+    A payload that is not a valid table for ``pipe_map`` (:func:`protocol.checks.check_zones`),
     or a valid one that differs from the table ``kept``, is rejected (counted in ``diag``).
     """
     try:
-        data = rp.decode(msg.data, 'zones')
+        data = codec.decode(msg, 'zones')
         zoning = rp.check_zones(data, pipe_map)
         if kept is not None and data['checksum'] != kept['checksum']:
             raise rp.ProtocolError('a second, different zone table')
@@ -331,14 +332,14 @@ def check_plan_message(diag, msg, n_uavs, n_cells, kept, want=None):
     Return the plan to keep after ``msg`` on /booby/plan: the first valid one counts.
 
     Once a plan is kept, later samples (central_control repeats it) are not decoded.
-    A payload that is not a plan of this fleet and map (:func:`ros_protocol.check_plan`),
+    A payload that is not a plan of this fleet and map (:func:`protocol.checks.check_plan`),
     or whose checksum is not ``want`` (the zone table's ``plan_checksum``, if known), is
     rejected (counted in ``diag``).
     """
     if kept is not None:
         return kept
     try:
-        data = rp.check_plan(rp.decode(msg.data, 'plan'), n_uavs, n_cells)
+        data = rp.check_plan(codec.decode(msg, 'plan'), n_uavs, n_cells)
         if want is not None and data['checksum'] != want:
             raise rp.ProtocolError('not the plan the zone table names (forged?)')
     except rp.ProtocolError as exc:

@@ -7,16 +7,16 @@ it); each UAV gets, on ``/booby/<uav>/turn``, the entries up to its own turn tha
 has not had when the turn is opened: a batch on /booby/log counts as had by every
 reachable UAV (its process reads /booby/log), so a turn message holds only the few
 entries since the last batch. Payloads stay below one UDP datagram
-(``rp.encode_log_chunks``). A reader that missed entries asks on
+(``rp.chunks``). A reader that missed entries asks on
 ``/booby/log_request`` for a replay from a seq; a UAV that does not answer its turn
 gets again what it has not acknowledged (:meth:`LogFanout.resend`).
 """
 
 import time
 
-from std_msgs.msg import String
-
+from . import codec
 from .diagnostics import guarded
+from .log_codec import batch, entry_message
 from .. import ros_protocol as rp
 
 
@@ -32,17 +32,19 @@ class LogFanout:
 
     def __init__(self, node, names, log_period):
         self.log_period = float(log_period)
-        self.log_pub = node.create_publisher(String, rp.TOPIC_LOG, rp.qos('ordered'))
-        self.turn_pubs = [node.create_publisher(String, rp.turn_topic(name), rp.qos('ordered'))
+        batch = codec.topic_class('log')
+        self.log_pub = node.create_publisher(batch, rp.TOPIC_LOG, rp.qos('ordered'))
+        self.turn_pubs = [node.create_publisher(batch, rp.turn_topic(name), rp.qos('ordered'))
                           for name in names]
-        self.encoded = []                  # JSON text of every entry, by seq
+        self.encoded = []                  # (LogEntry message, JSON size) of every entry
         self.cursor = [0] * len(names)     # per UAV: entries sent to it (or to its process)
         self.process = [None] * len(names)  # per UAV: the process log it says it is in
         self.acked = [0] * len(names)      # per UAV: entries it surely applied
         self.log_cursor = 0                # entries published on /booby/log
         self._t_log = 0.0
         self.node = node
-        node.create_subscription(String, rp.TOPIC_LOG_REQUEST, self.on_log_request,
+        node.create_subscription(codec.topic_class('log_request'), rp.TOPIC_LOG_REQUEST,
+                                 self.on_log_request,
                                  rp.qos('ordered', depth=100))
 
     @property
@@ -54,14 +56,14 @@ class LogFanout:
         """Return the number of entries."""
         return len(self.encoded)
 
-    def append(self, text):
-        """Add one log entry, encoded (``rp.encode_entry``; its ``seq`` is its index)."""
-        self.encoded.append(text)
+    def append(self, entry, text):
+        """Add one log entry (its ``seq`` is its index) and its JSON ``text`` (its size)."""
+        self.encoded.append((entry_message(entry), len(text)))
 
     @staticmethod
     def _publish(pub, encoded):
-        for text in rp.encode_log_chunks(encoded):
-            pub.publish(String(data=text))
+        for part in rp.chunks([size for _, size in encoded]):
+            pub.publish(batch([msg for msg, _ in encoded[part]]))
 
     def send_turn(self, uav):
         """
@@ -117,10 +119,8 @@ class LogFanout:
     def on_log_request(self, msg):
         """Replay the published log from a seq on /booby/log (a reader missed entries)."""
         try:
-            data = rp.decode(msg.data, 'log_request')
-            start = rp._int(data['from'], 'from')
-            if start < 0:
-                raise rp.ProtocolError(f'from {start} < 0')
+            data = codec.decode(msg, 'log_request')
+            start = rp.check_log_request(data)
         except rp.ProtocolError as exc:
             self.diag.reject('malformed', f'log request: {exc}')
             return
@@ -134,7 +134,7 @@ class LogFanout:
     def repeat_last(self):
         """Publish the last entry again on /booby/log (a lost end has no later one to show it)."""
         if self.encoded:
-            self.log_pub.publish(String(data=rp.encode_log(self.encoded[-1:])))
+            self._publish(self.log_pub, self.encoded[-1:])
 
     def behind(self, uavs):
         """Return those of ``uavs`` that have not acknowledged every entry."""

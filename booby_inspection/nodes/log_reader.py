@@ -2,6 +2,7 @@
 
 import time
 
+from . import codec
 from .. import ros_protocol as rp
 
 
@@ -37,7 +38,7 @@ class LogReader:
 
     def add(self, msg, what, count_dups=True):
         """
-        Decode a ``log`` payload (a std_msgs/String) and buffer its entries.
+        Decode a ``log`` payload (a LogBatch message) and buffer its entries.
 
         :param count_dups: count entries seen already as rejected input (not when they
             normally come on several topics).
@@ -101,4 +102,4 @@ class LogReader:
         if now - self.t_progress < patience or now - self._t_request < patience:
             return None
         self._t_request = now
-        return rp.encode('log_request', node=self.name, **{'from': self.next_seq})
+        return codec.message('log_request', node=self.name, **{'from': self.next_seq})

@@ -23,9 +23,9 @@ import os
 import time
 
 from rclpy.node import Node
-from std_msgs.msg import String
 
-from .conversions import metrics_data
+from . import codec
+from .conversions import metrics_message
 from .diagnostics import check_zones_message, Diagnostics, guarded
 from .latched import LatchedSamples
 from .log_reader import LogReader
@@ -83,15 +83,21 @@ class MetricsNode(Node):
         self.world_wall = None       # s the world took from start to end (its end entry)
         self.t_summary = None
 
-        self.metrics_pub = self.create_publisher(String, rp.TOPIC_METRICS, rp.qos('latched'))
-        self.ready_pub = self.create_publisher(String, rp.TOPIC_READY, rp.qos('latched'))
-        self.request_pub = self.create_publisher(String, rp.TOPIC_LOG_REQUEST,
+        self.metrics_pub = self.create_publisher(codec.topic_class('metrics'), rp.TOPIC_METRICS,
+                                                 rp.qos('latched'))
+        self.ready_pub = self.create_publisher(codec.topic_class('ready'), rp.TOPIC_READY,
+                                               rp.qos('latched'))
+        self.request_pub = self.create_publisher(codec.topic_class('log_request'),
+                                                 rp.TOPIC_LOG_REQUEST,
                                                  rp.qos('ordered', depth=100))
-        self.create_subscription(String, rp.TOPIC_LOG, self.on_log, rp.qos('ordered'))
-        self.create_subscription(String, rp.TOPIC_DETECTIONS, self.on_detection,
+        self.create_subscription(codec.topic_class('log'), rp.TOPIC_LOG, self.on_log,
                                  rp.qos('ordered'))
-        self.create_subscription(String, rp.TOPIC_SUMMARY, self.on_summary, rp.qos('latched'))
-        self.create_subscription(String, rp.TOPIC_ZONES, self.on_zones,
+        self.create_subscription(codec.topic_class('detections'), rp.TOPIC_DETECTIONS,
+                                 self.on_detection,
+                                 rp.qos('ordered'))
+        self.create_subscription(codec.topic_class('summary'), rp.TOPIC_SUMMARY, self.on_summary,
+                                 rp.qos('latched'))
+        self.create_subscription(codec.topic_class('zones'), rp.TOPIC_ZONES, self.on_zones,
                                  rp.qos('latched', depth=rp.LATCHED_READER_DEPTH))
         self.latched = LatchedSamples(self)     # its ready (once it has the zones) again
         steady = steady_clock()
@@ -107,7 +113,7 @@ class MetricsNode(Node):
         if request is not None:
             self.get_logger().info(f'asking the world to replay the log from '
                                    f'{self.reader.next_seq}')
-            self.request_pub.publish(String(data=request))
+            self.request_pub.publish(request)
 
     # -- inputs --------------------------------------------------------------
     @guarded(rp.TOPIC_ZONES)
@@ -125,8 +131,8 @@ class MetricsNode(Node):
         if self.zones is not None and first:
             self.planning_s = float(self.zones['planning_s'])
             self.reader.zone_k = self.zones['zoning'].k
-            self.latched.publish(self.ready_pub, String(data=rp.encode(
-                'ready', node='metrics', checksum=self.zones['checksum'])))
+            self.latched.publish(self.ready_pub, codec.message(
+                'ready', node='metrics', checksum=self.zones['checksum']))
 
     @guarded(rp.TOPIC_LOG)
     def on_log(self, msg):
@@ -155,7 +161,7 @@ class MetricsNode(Node):
         if data is None:
             return
         try:
-            cell = rp.check_cell(data['cell'], self.map.n_cells)
+            cell, t = rp.check_detection(data, self.map.n_cells)
         except rp.ProtocolError as exc:
             self.diag.reject('invalid', f'detection: {exc}')
             return
@@ -165,7 +171,7 @@ class MetricsNode(Node):
         if cell in self.heard:
             self.diag.reject('duplicate', f'second detection of cell {cell}')
             return
-        self.heard[cell] = (float(rp._num(data['t'], 't')), self.names.index(data['uav']))
+        self.heard[cell] = (t, self.names.index(data['uav']))
 
     @guarded(rp.TOPIC_SUMMARY)
     def on_summary(self, msg):
@@ -217,8 +223,8 @@ class MetricsNode(Node):
     def publish(self, final=False):
         """Publish the metrics (latched JSON): progress, or the final ones (non-blocking)."""
         result = self.result if final else self.build_result()
-        self.metrics_pub.publish(String(data=metrics_data(
-            result, final, self.result_file or '', self.diag.rejected)))
+        self.metrics_pub.publish(metrics_message(
+            result, final, self.result_file or '', self.diag.rejected))
 
     def tick(self):
         """Steady 0.5 s timer: a progress report while the mission runs."""

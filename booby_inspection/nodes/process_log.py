@@ -38,8 +38,8 @@ replica's lock) stalls the process's log, and with it the other UAVs of the proc
 from itertools import takewhile
 import threading
 
-from std_msgs.msg import String
 
+from . import codec
 from .diagnostics import check_plan_message, check_zones_message, guarded
 from .log_reader import LogReader
 from .runtime import steady_clock
@@ -98,13 +98,15 @@ class ProcessLog:
         self.map = self.config = self.names = None
         self.resume = Wake(host, self.pump)
         deep = rp.qos('latched', depth=rp.LATCHED_READER_DEPTH)     # outlasts a burst
-        host.create_subscription(String, rp.TOPIC_ZONES, self.on_zones, deep)
-        host.create_subscription(String, rp.TOPIC_ROLES, self.on_roles, deep)
-        host.create_subscription(String, rp.TOPIC_PLAN, self.on_plan, deep)
-        self.log_sub = host.create_subscription(String, rp.TOPIC_LOG, self.on_log,
+        host.create_subscription(codec.topic_class('zones'), rp.TOPIC_ZONES, self.on_zones, deep)
+        host.create_subscription(codec.topic_class('roles'), rp.TOPIC_ROLES, self.on_roles, deep)
+        host.create_subscription(codec.topic_class('plan'), rp.TOPIC_PLAN, self.on_plan, deep)
+        self.log_sub = host.create_subscription(codec.topic_class('log'), rp.TOPIC_LOG,
+                                                self.on_log,
                                                 rp.qos('ordered'))
         self.turn_subs = {}
-        self.request_pub = host.create_publisher(String, rp.TOPIC_LOG_REQUEST,
+        self.request_pub = host.create_publisher(codec.topic_class('log_request'),
+                                                 rp.TOPIC_LOG_REQUEST,
                                                  rp.qos('ordered', depth=100))
         host.create_timer(PATIENCE / 2, self.check_gap, clock=steady_clock())
 
@@ -118,7 +120,8 @@ class ProcessLog:
                                     max_gap=MAX_GAP, name=self.host.get_name())
         self.members[member.me] = member
         self.turn_subs[member.me] = self.host.create_subscription(
-            String, rp.turn_topic(member.name), lambda msg, u=member.me: self.on_turn(msg, u),
+            codec.topic_class('turn'), rp.turn_topic(member.name),
+            lambda msg, u=member.me: self.on_turn(msg, u),
             rp.qos('ordered'))
 
     @property
@@ -150,7 +153,7 @@ class ProcessLog:
     def on_roles(self, msg):
         """central_control's role table; the initial assignment builds the replica."""
         try:
-            data = rp.decode(msg.data, 'roles')
+            data = codec.decode(msg, 'roles')
         except rp.ProtocolError as exc:
             self.diag.reject('malformed', f'{rp.TOPIC_ROLES}: {exc}')
             return
@@ -234,7 +237,7 @@ class ProcessLog:
             return
         request = self.reader.replay_request(self.reader.gap, PATIENCE)
         if request is not None:
-            self.request_pub.publish(String(data=request))
+            self.request_pub.publish(request)
 
     def pump(self):
         """Apply the entries that are next in order, up to a member's turn (host thread)."""

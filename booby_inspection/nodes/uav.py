@@ -40,8 +40,8 @@ import dataclasses
 import time
 
 from rclpy.node import Node
-from std_msgs.msg import String
 
+from . import codec
 from .diagnostics import Diagnostics, guarded, Watchdog
 from .latched import LatchedSamples
 from .parameters import (declare_fleet, declare_mission_config, declare_param,
@@ -121,12 +121,13 @@ class UavNode(Node):
         self.n_beats = 0
 
         latched, tele = rp.qos('latched'), rp.qos('telemetry')
-        self.decision_pub = self.create_publisher(String, rp.decision_topic(self.name),
-                                                  rp.qos('ordered'))
-        self.claim_pub = self.create_publisher(String, rp.claim_topic(self.name),
-                                               rp.qos('ordered'))
-        self.beat_pub = self.create_publisher(String, rp.heartbeat_topic(self.name), tele)
-        self.ready_pub = self.create_publisher(String, rp.TOPIC_READY, latched)
+        self.decision_pub = self.create_publisher(codec.topic_class('decision'),
+                                                  rp.decision_topic(self.name), rp.qos('ordered'))
+        self.claim_pub = self.create_publisher(codec.topic_class('claim'),
+                                               rp.claim_topic(self.name), rp.qos('ordered'))
+        self.beat_pub = self.create_publisher(codec.topic_class('heartbeat'),
+                                              rp.heartbeat_topic(self.name), tele)
+        self.ready_pub = self.create_publisher(codec.topic_class('ready'), rp.TOPIC_READY, latched)
         self.latched = LatchedSamples(self)     # its ready again until the log begins
         self.inbox = deque()         # the process log's events for this UAV, in order
         self.wake = Wake(self, self.on_inbox)
@@ -158,9 +159,8 @@ class UavNode(Node):
         if self.silent:
             return
         self.n_beats += 1
-        self.beat_pub.publish(String(data=rp.encode('heartbeat', uav=self.name,
-                                                    n=self.n_beats, seq=self.log.next_seq,
-                                                    log=self.log.name)))
+        self.beat_pub.publish(codec.message('heartbeat', uav=self.name, n=self.n_beats,
+                                            seq=self.log.next_seq, log=self.log.name))
 
     @property
     def zones(self):
@@ -248,8 +248,8 @@ class UavNode(Node):
         self.ready_sent = True
         plan = self.log.plan
         plan = {'plan': plan['checksum']} if plan else {}
-        self.latched.publish(self.ready_pub, String(data=rp.encode(
-            'ready', node='uav', uav=self.name, checksum=self.zones['checksum'], **plan)))
+        self.latched.publish(self.ready_pub, codec.message(
+            'ready', node='uav', uav=self.name, checksum=self.zones['checksum'], **plan))
 
     # -- the log -------------------------------------------------------------
     def apply(self, entry):
@@ -284,7 +284,7 @@ class UavNode(Node):
         fields = decision.fields()
         if ahead:           # the mates asked next, answered with this turn (one message)
             fields['ahead'] = [dict(d.fields(), uav=self.names[d.uav]) for d in ahead]
-        msg = String(data=rp.encode('decision', uav=self.name, **fields))
+        msg = codec.message('decision', uav=self.name, **fields)
         sent = [(self.decision_pub, msg)]
         if rp.claims_zone(decision.ops):
             sent.append((self.claim_pub, msg))     # central_control arbitrates zone claims

@@ -28,8 +28,8 @@ import time
 
 import numpy as np
 from rclpy.node import Node
-from std_msgs.msg import String
 
+from . import codec
 from .diagnostics import Diagnostics, guarded
 from .log_fanout import LogFanout
 from .parameters import (declare_fleet, declare_mission_config, declare_params, is_real_time,
@@ -98,7 +98,8 @@ class WorldNode(Node):
                                     p.coverage_every, publish_clock=not self.realtime)
         self.intake = FleetIntake(self, arrivals=self.realtime)
         self.verdict_sub = self.intake.verdict_sub
-        self.create_subscription(String, rp.TOPIC_METRICS, self.on_metrics, rp.qos('latched'))
+        self.create_subscription(codec.topic_class('metrics'), rp.TOPIC_METRICS, self.on_metrics,
+                                 rp.qos('latched'))
 
         self.metrics_final = False
         self.started = None          # wall time of the start (monotonic)
@@ -249,7 +250,7 @@ class WorldNode(Node):
         texts = [rp.encode_entry(entry) for entry in new]      # encoded once, for both
         self.journal.entries(texts, first)          # on disk before it is published
         for entry, text in zip(new, texts):
-            self.fanout.append(text)
+            self.fanout.append(entry, text)
             if entry.get('arrival'):
                 self.display.arrived(entry['arrival'], entry['t'], self.engine.world)
 

@@ -4,11 +4,11 @@ import math
 import time
 
 from rosgraph_msgs.msg import Clock
-from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
-from .conversions import (clock_message, coverage_values, detection_data, grid_message,
-                          markers_message, summary_data)
+from . import codec
+from .conversions import (clock_message, coverage_values, detection_message, grid_message,
+                          markers_message, summary_message)
 from .runtime import wait_acked
 from .tf_frames import publish_static_map_frame
 from .. import ros_protocol as rp
@@ -45,11 +45,13 @@ class WorldDisplay:
         self.coverage_every = int(coverage_every)
         self.clock_pub = node.create_publisher(Clock, rp.TOPIC_CLOCK, rp.qos('clock')) \
             if publish_clock else None
-        self.det_pub = node.create_publisher(String, rp.TOPIC_DETECTIONS, rp.qos('ordered'))
+        self.det_pub = node.create_publisher(codec.topic_class('detections'), rp.TOPIC_DETECTIONS,
+                                             rp.qos('ordered'))
         self.cov_pub = node.create_publisher(type(grid_message(self.map, [0])),
                                              rp.TOPIC_COVERAGE, rp.qos('latched'))
         self.marker_pub = node.create_publisher(MarkerArray, rp.TOPIC_MARKERS, rp.qos('latched'))
-        self.summary_pub = node.create_publisher(String, rp.TOPIC_SUMMARY, rp.qos('latched'))
+        self.summary_pub = node.create_publisher(codec.topic_class('summary'), rp.TOPIC_SUMMARY,
+                                                 rp.qos('latched'))
         self.map_frame_pub = publish_static_map_frame(node)     # /tf_static world -> map
         self.found_cells = []
         self.n_arrivals = 0
@@ -74,9 +76,9 @@ class WorldDisplay:
         if arrival['defect']:
             cell = int(arrival['cell'])
             self.found_cells.append(cell)
-            self.det_pub.publish(String(data=detection_data(
+            self.det_pub.publish(detection_message(
                 self.map, self.names[arrival['uav']], arrival['uav'], cell, t,
-                len(self.found_cells), self.n_defects)))
+                len(self.found_cells), self.n_defects))
         if self.n_arrivals % self.coverage_every == 0:
             self.coverage(world)
         wall = time.monotonic()
@@ -100,7 +102,7 @@ class WorldDisplay:
             restarted world counts those since its restart: the journal does not say).
 
         """
-        self.summary_pub.publish(String(data=summary_data(result)))
+        self.summary_pub.publish(summary_message(result))
         lost = [f'{t.name} at {t.lost_at:.1f} s' for t in result.tours if t.lost_at is not None]
         per_turn = 1e3 / max(1, n_turns)
         self.logger.info(

@@ -14,8 +14,7 @@ against the leg. Everything else is rejected and counted in /diagnostics.
 
 import time
 
-from std_msgs.msg import String
-
+from . import codec
 from .diagnostics import check_sender, guarded
 from .. import ros_protocol as rp
 from ..core.flights import FlightReportError
@@ -38,17 +37,18 @@ class FleetIntake:
         self.last_report = {}           # uav -> (cell, wall) of its last accepted report
         self.ahead = {}                 # turn seq -> (uav, payload): answers ahead held
         for u, name in enumerate(world.names):
-            world.create_subscription(String, rp.decision_topic(name),
+            world.create_subscription(codec.topic_class('decision'), rp.decision_topic(name),
                                       lambda msg, u=u: self.on_decision(msg, u),
                                       rp.qos('ordered'))
-            world.create_subscription(String, rp.heartbeat_topic(name),
+            world.create_subscription(codec.topic_class('heartbeat'), rp.heartbeat_topic(name),
                                       lambda msg, u=u: self.on_heartbeat(msg, u),
                                       rp.qos('telemetry', depth=50))
             if arrivals:
-                world.create_subscription(String, rp.arrival_topic(name),
+                world.create_subscription(codec.topic_class('arrival'), rp.arrival_topic(name),
                                           lambda msg, u=u: self.on_arrival(msg, u),
                                           rp.qos('ordered'))
-        self.verdict_sub = world.create_subscription(String, rp.TOPIC_VERDICTS, self.on_verdict,
+        self.verdict_sub = world.create_subscription(codec.topic_class('verdicts'),
+                                                     rp.TOPIC_VERDICTS, self.on_verdict,
                                                      rp.qos('ordered'))
 
     @property
@@ -131,12 +131,7 @@ class FleetIntake:
             return None
         item = held[1]
         name = self.world.names[uav]
-        try:
-            rp.check_fields(item, 'decision')
-        except rp.ProtocolError as exc:
-            self.diag.reject('invalid', f'answer ahead for {name} at turn {seq}: {exc}')
-            item = None
-        if item is None or not check_sender(self.diag, item, name, 'answer ahead'):
+        if not check_sender(self.diag, item, name, 'answer ahead'):
             self.ahead = {}
             return None
         if item.get('turn') != seq:
@@ -186,8 +181,7 @@ class FleetIntake:
             self.diag.reject('early', f'arrival of {data["uav"]} before the mission started')
             return
         try:
-            cell = rp.check_cell(data['cell'], world.map.n_cells)
-            wall, x, y = (float(rp._num(data[k], k)) for k in ('wall', 'x', 'y'))
+            cell, wall, x, y = rp.check_arrival(data, world.map.n_cells)
             if self.last_report.get(u) == (cell, wall):
                 self.diag.reject('duplicate', f'arrival of {data["uav"]} at {cell} again')
                 return

@@ -5,6 +5,7 @@ import re
 
 from booby_inspection.cli import main
 from booby_inspection.core.result import MissionResult
+from booby_inspection.nodes import codec
 from booby_inspection.recording import topics as mt
 from booby_inspection.recording.bag import bag_counts, BagWriter, read_messages, typestore
 import numpy as np
@@ -58,7 +59,7 @@ def test_run_record_writes_the_mission_topics_and_replay_draws_it(tmp_path, caps
     assert stamps == sorted(stamps) and stamps[-1] == round(result.makespan * 1e9)
     assert sum(1 for v in last['/booby/coverage'].data if v == 100) == result.n_cells
     assert len(last['/booby/detection_markers'].markers[0].points) == 30
-    assert json.loads(last['/booby/metrics'].data)['final'] is True
+    assert last['/booby/metrics'].final is True and last['/booby/metrics'].v == 1
     for tour in result.tours:                   # the last path has every arrival
         xy = [(p.pose.position.x, p.pose.position.y) for p in last[f'/{tour.name}/path'].poses]
         assert len(xy) == len(tour.cells)
@@ -68,6 +69,10 @@ def test_run_record_writes_the_mission_topics_and_replay_draws_it(tmp_path, caps
     with open(bag / 'bag.mcap', 'rb') as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         poses = [m for _, _, _, m in reader.iter_decoded_messages(topics=['/cf1/pose'])]
+    with open(bag / 'bag.mcap', 'rb') as f:      # a booby_interfaces type: its schema is in
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        found = [m for _, _, _, m in reader.iter_decoded_messages(topics=['/booby/detections'])]
+    assert [d.found for d in found] == list(range(1, len(result.defects) + 1))
     assert len(poses) == len(result.tours[0].cells)
     # replay from the bag: a GIF, and a frame showing coverage part-way
     gif, still = tmp_path / 'm.gif', tmp_path / 'f.png'
@@ -86,7 +91,7 @@ def test_run_record_writes_the_mission_topics_and_replay_draws_it(tmp_path, caps
 
 
 def test_the_foxglove_layout_shows_mission_topics(repo_root):
-    from booby_inspection.recording.layout import DETECTIONS_SCRIPT, layout_json
+    from booby_inspection.recording.layout import layout_json
     text = (repo_root / 'config' / 'foxglove_layout.json').read_text()
     assert text == layout_json([f'cf{i}' for i in range(1, 9)])    # the generated one
     layout = json.loads(text)
@@ -108,11 +113,13 @@ def test_the_foxglove_layout_shows_mission_topics(repo_root):
     plotted = {s['value'].rsplit('.', 1)[0] for p in panels(layout['content'])
                if p['panelType'] == 'Plot' for s in p['config']['paths']}
     known = mt.mission_topics([f'cf{i}' for i in range(1, 9)])
-    assert '/cf1/battery' in plotted and DETECTIONS_SCRIPT in plotted
-    assert (shown | plotted) - {DETECTIONS_SCRIPT} <= set(known)
-    script = layout['userScripts']['detections']['sourceCode']
-    assert '"/booby/detections"' in script and f'"{DETECTIONS_SCRIPT}"' in script
-    assert 'found: d.found' in script     # a field the detection payload has
+    assert '/cf1/battery' in plotted and '/booby/detections' in plotted
+    assert shown | plotted <= set(known)
+    fields = {s['value'].rsplit('.', 1)[1] for p in panels(layout['content'])
+              if p['panelType'] == 'Plot' for s in p['config']['paths']
+              if s['value'].startswith('/booby/detections.')}
+    from booby_interfaces.msg import Detection      # fields the message has
+    assert fields == {'found', 'total'} <= set(Detection.get_fields_and_field_types())
 
 
 def _result_file(tmp_path):
@@ -151,10 +158,10 @@ def test_recorder_gets_latched_samples_sent_before_it_and_best_effort_telemetry(
     from booby_inspection.nodes.conversions import pose_message
     from booby_inspection.nodes.recorder import RecorderNode
     from rclpy.executors import SingleThreadedExecutor
-    from std_msgs.msg import String
     talker = rclpy.create_node('talker', context=ros_context)
-    status = talker.create_publisher(String, '/booby/cf1/status', rp.qos('latched'))
-    status.publish(String(data='before the recorder'))
+    status = talker.create_publisher(codec.topic_class('status'), '/booby/cf1/status',
+                                     rp.qos('latched'))
+    status.publish(codec.message('uav_status', uav='cf1', role='idle', zone=-1, mode='default'))
     pose = talker.create_publisher(type(pose_message(0, 0, 0, 0)), '/cf1/pose',
                                    rp.qos('telemetry'))
     writer = BagWriter(str(tmp_path / 'b'))

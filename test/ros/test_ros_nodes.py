@@ -1,6 +1,5 @@
 """Node logic with real rclpy nodes in one process (injected dependencies, deadlines)."""
 
-import json
 import time
 
 from booby_inspection import ros_protocol as rp
@@ -10,6 +9,7 @@ from booby_inspection.core.map_io import load_map
 from booby_inspection.core.planners.booby import BoobyPolicy
 from booby_inspection.core.result import MissionResult, TIMING_METRICS
 from booby_inspection.core.simulator import Simulator
+from booby_inspection.nodes import codec
 from booby_inspection.nodes.central_control import CentralControlNode
 from booby_inspection.nodes.diagnostics import Diagnostics
 from booby_inspection.nodes.metrics import MetricsNode
@@ -17,6 +17,7 @@ from booby_inspection.nodes.process_log import ProcessLog
 from booby_inspection.nodes.runtime import make_executor, wait_acked
 from booby_inspection.nodes.uav import UavNode
 from booby_inspection.nodes.world import WorldNode
+from booby_interfaces.msg import LogEntry
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import pytest
@@ -113,8 +114,9 @@ def central_and_verdicts(ros_context):
                                  context=ros_context)
     verdicts = []
     probe = rclpy.create_node('probe', context=ros_context)
-    probe.create_subscription(String, rp.TOPIC_VERDICTS, lambda m: verdicts.append(
-        json.loads(m.data)), rp.qos('ordered'))
+    probe.create_subscription(codec.topic_class('verdicts'), rp.TOPIC_VERDICTS,
+                              lambda m: verdicts.append(codec.decode(m, 'verdict')),
+                              rp.qos('ordered'))
     executor = make_executor(ros_context)
     executor.add_node(central)
     executor.add_node(probe)
@@ -186,7 +188,13 @@ def decision(uav, turn, target, ops=(), status=('primary', 0), **extra):
     fields = {'uav': uav, 'turn': turn, 'target': target, 'ops': list(ops),
               'status': list(status), 'decide_s': 1e-5}
     fields.update(extra)
-    return String(data=rp.encode('decision', **fields))
+    return codec.message('decision', **fields)
+
+
+def other_version(msg):
+    """Return ``msg`` as a payload of another protocol version (refused as malformed)."""
+    msg.v = rp.VERSION + 1
+    return msg
 
 
 def test_world_rejects_bad_decisions(started_world):
@@ -200,8 +208,8 @@ def test_world_rejects_bad_decisions(started_world):
                               & (world.engine.world.reserved_by < 0))[0])
     assert seq == 4 and held in (0, 5) and world.diag.rejected == 0
     cases = [       # (payload, the UAV whose topic it came on, the reason)
-        (String(data='{oops'), me, 'malformed'),
-        (String(data=json.dumps({'v': 2, 'type': 'decision'})), me, 'malformed'),
+        (other_version(decision(names[me], seq, free)), me, 'malformed'),
+        (decision(names[me], seq, free, ops=[['inspected', me]]), me, 'invalid'),  # no UAV op
         (decision('cf9', seq, free), me, 'impersonation'),         # no such UAV
         (decision(names[other], seq, free), me, 'impersonation'),  # another's name
         (decision(names[other], seq, free), other, 'duplicate'),   # not its turn
@@ -220,8 +228,8 @@ def test_world_rejects_bad_decisions(started_world):
     claim = decision(names[me], seq, free, ops=[['role', me, 'primary', 2]])
     world.intake.on_decision(claim, me)
     assert world.candidate is not None and world.open[:2] == (seq, me)  # awaits a verdict
-    world.intake.on_verdict(String(data=rp.encode('verdict', turn=seq, uav=names[me], ok=False,
-                                                  reason='zone 2 has a primary')))
+    world.intake.on_verdict(codec.message('verdict', turn=seq, uav=names[me], ok=False,
+                                          reason='zone 2 has a primary'))
     assert world.open[:2] == (seq, me) and world.diag.counts['claim'] == 1
     world.intake.on_decision(decision(names[me], seq, free), me)
     accepted = world.mission.entries[seq + 1]
@@ -243,20 +251,20 @@ def test_central_control_arbitrates_claims(central_and_verdicts):
     assert board.check_claim([('role', other, 'primary', free[0])]) == ''
     assert board.check_claim([('role', holder, 'primary', held[0])]) == ''
     # a turn for `other`, then its two claims: one valid, one on a held zone
-    central.on_log(String(data=rp.encode('log', entries=[
-        {'seq': 0, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}])))
+    central.on_log(codec.message('log', entries=[
+        {'seq': 0, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}]))
     central.on_decision(decision(names[other], 0, 1,
                                  ops=[['role', other, 'primary', held[0]]]), other)
-    central.on_log(String(data=rp.encode('log', entries=[
-        {'seq': 1, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}])))
+    central.on_log(codec.message('log', entries=[
+        {'seq': 1, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}]))
     central.on_decision(decision(names[other], 1, 1,
                                  ops=[['role', other, 'primary', free[0]]]), other)
-    central.on_decision(String(data='garbage'), other)
+    central.on_decision(other_version(decision(names[other], 1, 1)), other)
     central.on_decision(decision('cf77', 1, 1, ops=[['role', 0, 'primary', 0]]), 0)
     central.on_decision(decision(names[other], 0, 1,       # stale turn
                                  ops=[['role', other, 'primary', free[0]]]), other)
-    central.on_log(String(data=rp.encode('log', entries=[
-        {'seq': 1, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}])))
+    central.on_log(codec.message('log', entries=[
+        {'seq': 1, 'kind': 'turn', 'uav': other, 't': 0.0, 'arrival': None}]))
     assert spin_until(executor, lambda: len(verdicts) >= 2, 10)
     assert [v['ok'] for v in verdicts] == [False, True]
     assert central.diag.counts == {'claim': 1, 'invalid': 1, 'impersonation': 1,
@@ -274,14 +282,14 @@ def test_uav_rejects_bad_log_input(ros_context):
     executor.add_node(uav)
     try:
         assert spin_until(executor, lambda: uav.replica is not None, 10)
-        uav.log.on_turn(String(data='{"v": 1, "type": "log"'), 0)
-        uav.log.on_turn(String(data=rp.encode('log', entries='nope')), 0)
-        uav.log.on_turn(String(data=rp.encode('log', entries=[{'kind': 'turn'}])), 0)
+        uav.log.on_turn(other_version(codec.message('log', entries=[])), 0)
+        uav.log.on_turn(codec.message('log', entries=[LogEntry(seq=0, kind='turn', uav=7)]), 0)
+        uav.log.on_turn(codec.message('log', entries=[LogEntry(seq=0, kind='arrived')]), 0)
         assert uav.diag.counts == {'malformed': 3}
-        uav.log.on_turn(String(data=rp.encode('log', entries=[
-            {'seq': 0, 'kind': 'turn', 'uav': 1, 't': 0.0, 'arrival': None}])), 0)
-        uav.log.on_turn(String(data=rp.encode('log', entries=[
-            {'seq': 0, 'kind': 'turn', 'uav': 1, 't': 0.0, 'arrival': None}])), 0)
+        uav.log.on_turn(codec.message('log', entries=[
+            {'seq': 0, 'kind': 'turn', 'uav': 1, 't': 0.0, 'arrival': None}]), 0)
+        uav.log.on_turn(codec.message('log', entries=[
+            {'seq': 0, 'kind': 'turn', 'uav': 1, 't': 0.0, 'arrival': None}]), 0)
         assert uav.diag.counts['duplicate'] == 1 and uav.log.reader.next_seq == 1
         assert not uav.finished
         with pytest.raises(Exception, match='not among'):
@@ -409,9 +417,9 @@ def test_a_second_or_malformed_zone_table_is_refused_by_every_node(fleet_nodes):
     labels = [int(v) for v in (np.arange(pipe_map.n_cells) % 2)]     # another valid table
     other = {'map': pipe_map.name, 'n_cells': pipe_map.n_cells, 'k': 2, 'labels': labels,
              'seed': 9, 'checksum': rp.labels_checksum(labels), 'planning_s': 0.5}
-    forged = [String(data=rp.encode('zones', **other)),
-              String(data=rp.encode('zones', **dict(other, k='2'))),
-              String(data=rp.encode('zones', **dict(other, planning_s=None)))]
+    forged = [codec.message('zones', **other),
+              codec.message('zones', **dict(other, k=3)),                # not its labels' k
+              codec.message('zones', **dict(other, planning_s=float('nan')))]
     for node, handler in ((uav, uav.log.on_zones), (world, world.gate.on_zones),
                           (metrics, metrics.on_zones)):
         for msg in forged:
@@ -452,9 +460,9 @@ def test_central_control_judges_a_claim_even_after_an_entry_it_cannot_apply(
     central.on_decision(decision(names[other], 0, 1,
                                  ops=[['role', other, 'primary', free]]), other)
     # its turn entry carries an arrival at a cell nobody reserved: it cannot be applied
-    central.on_log(String(data=rp.encode('log', entries=[
+    central.on_log(codec.message('log', entries=[
         {'seq': 0, 'kind': 'turn', 'uav': other, 't': 0.0,
-         'arrival': {'uav': other, 'cell': 3, 'defect': False}}])))
+         'arrival': {'uav': other, 'cell': 3, 'defect': False}}]))
     assert central.diag.counts.get('violation') == 1
     assert spin_until(executor, lambda: verdicts, 10)
     assert verdicts[0]['turn'] == 0 and verdicts[0]['ok']

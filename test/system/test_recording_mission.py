@@ -92,11 +92,11 @@ def test_recorded_bag_holds_every_published_message_and_foxglove_serves_it(
     last = {}        # the last sample of every latched topic is the mission's final state
     for topic, _, msg in read_messages(str(bag), None):
         last[topic] = msg
-    assert json.loads(last['/booby/metrics'].data)['final'] is True
+    assert last['/booby/metrics'].final is True
     assert len(last['/booby/detection_markers'].markers[0].points) == 30
-    assert json.loads(last['/booby/world_summary'].data)['type'] == 'summary'
+    assert json.loads(last['/booby/world_summary'].result_json)['n_cells'] == 195
     for name in ('cf1', 'cf2', 'cf3', 'cf4'):
-        assert json.loads(last[f'/booby/{name}/status'].data)['role'] == 'done'
+        assert last[f'/booby/{name}/status'].role == 'done'
     # tf: world -> map once (static), and world -> each UAV with each of its poses
     static = last['/tf_static'].transforms
     assert [(t.header.frame_id, t.child_frame_id) for t in static] == [('world', 'map')]

@@ -1,7 +1,6 @@
 """minmax flown by the ROS nodes: the same mission as in-process, a plan nobody can forge."""
 
 import copy
-import json
 import subprocess
 
 from booby_inspection import ros_protocol as rp
@@ -9,6 +8,7 @@ from booby_inspection.core.planners.minmax import MinmaxPolicy
 from booby_inspection.core.published_plan import plan_checksum
 from booby_inspection.core.result import MissionResult
 from booby_inspection.core.simulator import Simulator
+from booby_inspection.nodes import codec
 from booby_inspection.nodes.central_control import CentralControlNode
 from booby_inspection.nodes.metrics import MetricsNode
 from booby_inspection.nodes.runtime import make_executor
@@ -17,7 +17,6 @@ from booby_inspection.nodes.world import WorldNode
 from fault_nodes import FaultyUav
 import pytest
 from rclpy.parameter import Parameter
-from std_msgs.msg import String
 from test_ros_mission import fault_runner_cmd
 from test_ros_nodes import assert_same_mission, mission, spin_until
 from test_uav_loss import LoseAtDecision
@@ -110,20 +109,23 @@ def test_a_forged_or_invalid_plan_is_refused(ros_context):
     uav = UavNode(uav_name='cf1', **kw)
     try:
         sent = {pub.topic_name: msg for pub, msg in central.latched.samples.items()}
-        real = json.loads(sent[rp.TOPIC_PLAN].data)
-        zones = json.loads(sent[rp.TOPIC_ZONES].data)
+        real = codec.decode(sent[rp.TOPIC_PLAN], 'plan')
+        del real['v'], real['type']
+        zones = codec.decode(sent[rp.TOPIC_ZONES], 'zones')
         assert zones['planner'] == 'minmax' and zones['plan_checksum'] == real['checksum']
         forged = copy.deepcopy(real)        # valid and self-consistent, but not central's
         forged['plans'][0], forged['plans'][1] = forged['plans'][1], forged['plans'][0]
         forged['swaps'][0], forged['swaps'][1] = forged['swaps'][1], forged['swaps'][0]
         forged['checksum'] = plan_checksum(forged)
         bad = dict(real, plans=real['plans'][:1])
-        uav.log.on_plan(String(data=json.dumps(forged)))    # before the zone table: kept...
+        uav.log.on_plan(codec.message('plan', **forged))    # before the zone table: kept...
         uav.log.on_zones(sent[rp.TOPIC_ZONES])
         uav.log.on_roles(sent[rp.TOPIC_ROLES])
         assert uav.log.replica is None and uav.diag.counts.get('malformed') == 1  # ...then refused
-        for text in (json.dumps(bad), '{"v": 1, "type": "plan"}', json.dumps(forged)):
-            uav.log.on_plan(String(data=text))
+        params = codec.message('plan', **real)
+        params.params_json = '{"tours": '               # not JSON
+        for msg in (codec.message('plan', **bad), params, codec.message('plan', **forged)):
+            uav.log.on_plan(msg)
         assert uav.log.replica is None and uav.diag.counts['malformed'] == 4
         uav.log.on_plan(sent[rp.TOPIC_PLAN])
         assert uav.log.replica is not None and uav.log.replica.team.policy.plans == real['plans']
@@ -180,7 +182,7 @@ def test_multiprocess_minmax_mission_equals_in_process(ros_domain_id, tmp_path, 
 
 @pytest.mark.parametrize('planner, bad', [
     ('minmax', [{'ops': [['withdraw', 0]]}, {'status': ['idle', -1]}]),
-    ('booby', [{'status': ['idle', -1], 'swap': 1}, {}])])     # {}: a null status
+    ('booby', [{'status': ['idle', -1], 'swap': True, 'target': -1}, {}])])  # {}: null status
 def test_the_world_refuses_decisions_that_do_not_fit_its_planner(ros_context, planner, bad):
     cfg, pipe_map, defects, names = mission('small', 2)
     world = WorldNode(config=cfg, pipe_map=pipe_map, defect_cells=defects, uav_names=names,
@@ -193,13 +195,13 @@ def test_the_world_refuses_decisions_that_do_not_fit_its_planner(ros_context, pl
         for fields in bad:
             payload = dict({'uav': names[me], 'turn': seq, 'target': 0, 'ops': [],
                             'status': None, 'decide_s': 0.0}, **fields)
-            world.intake.on_decision(String(data=rp.encode('decision', **payload)), me)
+            world.intake.on_decision(codec.message('decision', **payload), me)
         assert world.diag.counts.get('invalid') == len(bad), world.diag.counts
         assert world.open[:2] == (seq, me)
         ok = {'status': None} if planner == 'minmax' else {'status': ['idle', -1]}
-        world.intake.on_decision(String(data=rp.encode(
+        world.intake.on_decision(codec.message(
             'decision', uav=names[me], turn=seq, target=0, ops=[], decide_s=0.0, swap=True,
-            **ok)), me)
+            **ok), me)
         assert world.mission.entries[seq + 1]['swap'] is True     # the planned swap is taken
     finally:
         world.destroy_node()
