@@ -24,8 +24,6 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from .. import ros_protocol as rp
 
-TOPIC_TF, TOPIC_TF_STATIC, FRAME_MAP = rp.TOPIC_TF, rp.TOPIC_TF_STATIC, rp.FRAME_MAP
-
 TF_QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
                     reliability=ReliabilityPolicy.RELIABLE,
                     durability=DurabilityPolicy.VOLATILE)
@@ -68,7 +66,7 @@ def transforms(stamp, children: Iterable[Tuple[str, float, float, float]],
 def tf_publisher(node):
     """Return a ``/tf`` publisher of ``node`` (tf2's QoS)."""
     from tf2_msgs.msg import TFMessage
-    return node.create_publisher(TFMessage, TOPIC_TF, TF_QOS)
+    return node.create_publisher(TFMessage, rp.TOPIC_TF, TF_QOS)
 
 
 def publish_static_map_frame(node):
@@ -80,6 +78,6 @@ def publish_static_map_frame(node):
     if not tf_available():
         return None
     from tf2_msgs.msg import TFMessage
-    pub = node.create_publisher(TFMessage, TOPIC_TF_STATIC, TF_STATIC_QOS)
-    pub.publish(transforms(node.get_clock().now().to_msg(), [(FRAME_MAP, 0.0, 0.0, 0.0)]))
+    pub = node.create_publisher(TFMessage, rp.TOPIC_TF_STATIC, TF_STATIC_QOS)
+    pub.publish(transforms(node.get_clock().now().to_msg(), [(rp.FRAME_MAP, 0.0, 0.0, 0.0)]))
     return pub
