@@ -14,7 +14,7 @@ import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from test_replica import relay
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 MSG = REPO / 'interfaces' / 'booby_interfaces' / 'msg'
 
 PAYLOADS = {

@@ -144,8 +144,8 @@ def _waits_from(cfg, pipe_map, defects, names, uav):
     return len(choices), max(i for i, c in enumerate(choices) if c != WAIT) + 3
 
 
-def test_a_member_whose_turns_its_mates_answer_ahead_is_not_needed(ros_domain_id, tmp_path,
-                                                                  repo_root):
+def test_a_member_whose_turns_its_mates_answer_ahead_is_not_needed(
+        ros_domain_id, tmp_path, repo_root):
     """
     cf4's last turns, all WAITs, are answered ahead by its mates: a fault due there never comes.
 
