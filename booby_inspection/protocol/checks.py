@@ -13,11 +13,16 @@ is that of its labels). Each check returns the checked value or raises
 
 import hashlib
 import math
-from typing import Any, Dict, List, Mapping, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..core.zoning import zoning_from_labels as _zoning_from_labels
+
+if TYPE_CHECKING:       # annotations only
+    from ..core.pipe_map import PipeMap
+    from ..core.zoning import Zoning
 
 ROLES = ('primary', 'secondary', 'temporary', 'idle', 'done', 'none')
 WAIT, FINISH = -1, -2
@@ -87,7 +92,7 @@ def check_ops(ops: List[list], uav: int, k: int) -> List[tuple]:
     return out
 
 
-def check_status(status) -> Any:
+def check_status(status: Optional[Sequence[Any]]) -> Any:
     """Check a decision's ``status``: [role, zone] with a known role, or None; returns it."""
     if status is not None and status[0] not in ROLES:
         raise ProtocolError(f'bad status {status!r:.40}')
@@ -191,12 +196,12 @@ def check_entry(entry: Dict[str, Any], n_uavs: int, n_cells: int, k: int) -> Dic
     return entry
 
 
-def labels_checksum(labels) -> str:
+def labels_checksum(labels: ArrayLike) -> str:
     """SHA-256 (hex, first 16 chars) of a zone label array, to check replicas agree."""
     return hashlib.sha256(np.asarray(labels, dtype=np.int32).tobytes()).hexdigest()[:16]
 
 
-def zoning_from_labels(pipe_map, labels: Sequence[int]):
+def zoning_from_labels(pipe_map: 'PipeMap', labels: Sequence[int]) -> 'Zoning':
     """Return the core Zoning of published zone ``labels``; ProtocolError if they are invalid."""
     try:
         return _zoning_from_labels(pipe_map, np.asarray(labels, dtype=np.int64))
@@ -204,7 +209,7 @@ def zoning_from_labels(pipe_map, labels: Sequence[int]):
         raise ProtocolError(f'zone table: {exc}') from None
 
 
-def check_zones(data: Dict[str, Any], pipe_map):
+def check_zones(data: Dict[str, Any], pipe_map: 'PipeMap') -> 'Zoning':
     """
     Check a zone table (Zones) against ``pipe_map``; return its Zoning.
 
@@ -269,7 +274,8 @@ def check_plan(data: Mapping[str, Any], n_uavs: int, n_cells: int) -> Mapping[st
 def check_arrival(data: Mapping[str, Any], n_cells: int) -> Tuple[int, float, float, float]:
     """Check an arrival report (ArrivalReport); return (cell, wall s, x m, y m)."""
     cell = check_cell(data['cell'], n_cells)
-    return (cell,) + tuple(_finite(data[k], k) for k in ('wall', 'x', 'y'))
+    wall, x, y = (float(_finite(data[k], k)) for k in ('wall', 'x', 'y'))
+    return cell, wall, x, y
 
 
 def check_detection(data: Mapping[str, Any], n_cells: int) -> Tuple[int, float]:
@@ -282,4 +288,4 @@ def check_detection(data: Mapping[str, Any], n_cells: int) -> Tuple[int, float]:
 
 def check_log_request(data: Mapping[str, Any]) -> int:
     """Check a replay request (LogRequest); return the seq to replay from."""
-    return data['from']
+    return int(data['from'])
