@@ -43,7 +43,7 @@ class Airspace:
 
     def __init__(self, model: SeparationModel, n_uavs: int, piece: float = 1.0,
                  transit: float = 20.0):
-        self.model = model
+        self.model = model.planned()     # the clearances the plan keeps: with the margin
         self.piece = float(piece)
         self.transit = float(transit)
         self.layers = model.layers if model.enabled else 1
@@ -53,13 +53,27 @@ class Airspace:
         self._hover: List[Optional[np.ndarray]] = [None] * n_uavs   # scaled (3,)
         self._arrive = [0.0] * n_uavs                               # s, at the hover point
 
-    def path(self, points: Sequence[Sequence[float]], layer: int) -> np.ndarray:
+    def path(self, points: Sequence[Sequence[float]], layer: int, up: bool = False,
+             down: bool = False) -> np.ndarray:
         """
         Return the 3-D polyline (k, 3), m, of a leg through 2-D ``points`` at ``layer``.
 
         Layer 0 flies at the inspection altitude; layer k climbs at the start, descends
-        at the end and at a swap pad between (and climbs again from it).
+        at the end and at a swap pad between (and climbs again from it). With take-offs
+        in the model (``takeoff_s`` > 0), ``up``: it takes off from the floor at the
+        first point, ``down``: it lands on the floor at the last.
         """
+        path = self._cruise(points, layer)
+        if self.model.columns and (up or down):
+            floor = self.model.floor
+            parts = [[[path[0][0], path[0][1], floor]]] if up else []
+            parts.append(path)
+            if down:
+                parts.append([[path[-1][0], path[-1][1], floor]])
+            path = np.vstack(parts)
+        return path
+
+    def _cruise(self, points, layer):
         z0, m = self.model.altitude, self.model
         pts = [np.asarray(p, dtype=float) for p in points]
         if layer == 0:
@@ -93,28 +107,28 @@ class Airspace:
         return np.concatenate(a), np.concatenate(b), np.concatenate(s)
 
     def plan(self, uav: int, points: Sequence[Sequence[float]], now: float,
-             speed: float, home: bool = False) -> Tuple[np.ndarray, float]:
+             speed: float, home: bool = False, up: bool = False) -> Tuple[np.ndarray, float]:
         """
         Return ``(path, t_depart)``: the leg's 3-D path (m) and when it may leave (s).
 
         Changes nothing (:meth:`commit` does). Separation off: layer 0, leaving ``now``.
-        ``home``: the leg lands at its end (no hover there). Non-blocking; O(held pieces
-        near the leg).
+        ``home``: the leg lands at its end (no hover there); ``up``: it takes off from its
+        start (on its pad). Non-blocking; O(held pieces near the leg).
         """
         if not self.model.enabled:
-            return self.path(points, 0), float(now)
+            return self.path(points, 0, up, home), float(now)
         best = None
         held = self._held(uav, now)
-        flat = self.path(points, 0)
+        flat = self._cruise(points, 0)
         first = 1 if self.layers > 1 and _length(flat) > self.transit else 0
         for layer in list(range(first, self.layers)) + list(range(first)):
             if best is not None and layer < first:
                 break                   # a transit leg at layer 0 only if none above can
-            path = self.path(points, layer)
+            path = self.path(points, layer, up, home)
             leave = self._earliest(path, held, now, speed, home)
             if math.isinf(leave):
                 continue
-            arrive = leave + _length(path) / speed
+            arrive = leave + float(self.model.times(path, speed)[-1])
             if best is None or arrive < best[0] - 1e-9:
                 best = (arrive, path, leave)
         if best is None:
@@ -156,6 +170,7 @@ class Airspace:
         m, margin = self.model, self.model.time_margin
         a, b, s0 = self.pieces(path)               # cut in m, checked in scaled units
         s1 = np.concatenate([s0[1:], [_length(path)]])
+        t0, t1 = self._clock(path, s0, speed), self._clock(path, s1, speed)
         a, b = m.scale(a), m.scale(b)
         end = b[-1]
         limit = m.threshold
@@ -168,7 +183,7 @@ class Airspace:
                 d = segment_distances(a[:, None], b[:, None], h[None], h[None])
                 i, k = np.nonzero(d < limit)
                 if i.size:      # pass before it arrives, or never
-                    bans.append(np.stack([arrive[near][k] - s1[i] / speed - margin,
+                    bans.append(np.stack([arrive[near][k] - t1[i] - margin,
                                           np.full(i.size, math.inf)], axis=1))
         if len(segs):
             box_lo = np.minimum(segs[:, 0], segs[:, 1])
@@ -179,11 +194,11 @@ class Airspace:
                 d = segment_distances(a[:, None], b[:, None], c[None, :, 0], c[None, :, 1])
                 i, k = np.nonzero(d < limit)       # (my piece, held piece) too close
                 if i.size:
-                    bans.append(np.stack([enter[near][k] - s1[i] / speed - margin,
-                                          release[near][k] - s0[i] / speed], axis=1))
+                    bans.append(np.stack([enter[near][k] - t1[i] - margin,
+                                          release[near][k] - t0[i]], axis=1))
                 hover = segment_distances(end, end, c[:, 0], c[:, 1]) < limit
                 if hover.any() and not home:  # my hover at the end: arrive only once they are gone
-                    total = _length(path) / speed
+                    total = float(t1[-1])
                     bans.append(np.stack([np.full(int(hover.sum()), -math.inf),
                                           release[near][hover] - total], axis=1))
         if not bans:
@@ -199,7 +214,7 @@ class Airspace:
                 return t
 
     def plan_via(self, uav: int, here, pad, goal, now: float,
-                 speed: float) -> Tuple[np.ndarray, float, float, int]:
+                 speed: float, up: bool = False) -> Tuple[np.ndarray, float, float, int]:
         """
         Plan a leg through the UAV's pad (a battery swap), each half on its own.
 
@@ -207,9 +222,9 @@ class Airspace:
         :returns: ``(path, t_depart, pause, pad_index)``: the whole 3-D path (m), when it
             leaves (s), the s it stays on the pad, the pad's index in the path.
         """
-        out, leave = self.plan(uav, [here, pad], now, speed, home=True)
-        landed = leave + _length(out) / speed
-        back, again = self.plan(uav, [pad, goal], landed, speed)
+        out, leave = self.plan(uav, [here, pad], now, speed, home=True, up=up)
+        landed = leave + float(self.model.times(out, speed)[-1])
+        back, again = self.plan(uav, [pad, goal], landed, speed, up=True)
         return np.vstack([out, back[1:]]), leave, again - landed, len(out) - 1
 
     def commit(self, uav: int, path: np.ndarray, now: float, t_depart: float, speed: float,
@@ -217,23 +232,32 @@ class Airspace:
         """
         Hold ``path`` (m) for ``uav``, decided at ``now``, leaving at ``t_depart`` (s).
 
-        Each piece is held from when the UAV enters it at ``speed`` (m/s; the first from
+        Each piece is held from when the UAV enters it at ``speed`` (m/s; climbs and take-offs
+        as :meth:`~.separation.SeparationModel.times` says; the first from
         ``now``: it waits there) until it has passed it plus the margin; the end point
         (unless ``home``: it lands) from the arrival until the UAV's next leg. ``pause`` s
         on the pad at path index ``pause_at`` delay the pieces after it.
         """
         a, b, s0 = self.pieces(path)
         s1 = np.concatenate([s0[1:], [_length(path)]])
+        t0, t1 = self._clock(path, s0, speed), self._clock(path, s1, speed)
         if pause_at >= 0 and pause > 0:
             at = _length(path[:pause_at + 1])
-            later = np.where(s0 >= at - 1e-9, pause * speed, 0.0)
-            s0, s1 = s0 + later, s1 + later
+            later = np.where(s0 >= at - 1e-9, pause, 0.0)
+            t0, t1 = t0 + later, t1 + later
         self._pieces[uav] = np.stack([self.model.scale(a), self.model.scale(b)], axis=1)
-        self._enter[uav] = float(t_depart) + s0 / speed
-        self._enter[uav][0] = min(float(now), float(t_depart))
-        self._release[uav] = float(t_depart) + s1 / speed + self.model.time_margin
+        self._enter[uav] = float(t_depart) + t0
+        if path[0][2] > self.model.floor + 1e-9:    # it waits in the air (on its pad: down)
+            self._enter[uav][0] = min(float(now), float(t_depart))
+        self._release[uav] = float(t_depart) + t1 + self.model.time_margin
         self._hover[uav] = None if home else self.model.scale(path[-1])
-        self._arrive[uav] = float(t_depart) + _length(path) / speed + max(0.0, pause)
+        self._arrive[uav] = (float(t_depart) + float(self.model.times(path, speed)[-1]) +
+                             max(0.0, pause))
+
+    def _clock(self, path, s, speed):
+        """Return the s after departure at which a leg along ``path`` is ``s`` m along it."""
+        d = np.linalg.norm(np.diff(path, axis=0), axis=1)
+        return np.interp(s, np.concatenate([[0.0], np.cumsum(d)]), self.model.times(path, speed))
 
     def clear(self, uav: int) -> None:
         """Release everything ``uav`` holds (it is lost: no longer flying)."""

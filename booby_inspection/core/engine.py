@@ -174,11 +174,11 @@ class MissionEngine:
         self.pad_xy = (np.asarray(pads, dtype=float).reshape(n, 2) if pads is not None else
                        mission_pads(pipe_map, self.depot_xy, n, config))
         if sep.enabled:
-            check_pads(self.pad_xy, sep.clearance_xy, pipe_map.xy, self.names)
+            check_pads(self.pad_xy, sep.planned().clearance_xy, pipe_map.xy, self.names)
         self.airspace = Airspace(sep, n)
         # the battery rule keeps what the airspace may cost on the way to a pad (holds,
         # climbs): separation_reserve s of flight; the planners plan with it
-        self._rule = planning_energy(config, share=0.5)
+        self._rule = planning_energy(config, share=0.5, columns=1)
         self._planning = planning_energy(config, float(np.max(np.hypot(
             *(self.pad_xy - self.depot_xy).T))))
         self.record = MissionRecord(pipe_map, self.depot, em, self.names, self.pad_xy, sep)
@@ -451,8 +451,9 @@ class MissionEngine:
         if relaunch:
             self.done[uav] = False
         self.energy[uav] = energy
-        t_arrive = leave + em.flight_time(dist) + pause + em.dwell
-        leg = Leg(uav, cell, dist, em.energy(dist) + em.rate * em.dwell + hover, leave,
+        extra = self.airspace.model.extra_s(path, em.speed)    # climbs, take-off, landing
+        t_arrive = leave + em.flight_time(dist) + extra + pause + em.dwell
+        leg = Leg(uav, cell, dist, em.energy(dist) + em.rate * (em.dwell + extra) + hover, leave,
                   t_arrive, energy, via_depot, relaunch, path=_points(path), hover=hover,
                   pause=pause, pause_at=pause_at)
         self.airspace.commit(uav, path, self.clock, leave, em.speed, pause=pause,
@@ -474,12 +475,13 @@ class MissionEngine:
         path, leave = self.airspace.plan(uav, [here, pad], now, em.speed, home=True)
         dist = float(np.hypot(*(here - pad))) + float(np.abs(np.diff(path[:, 2])).sum())
         hover = 0.0 if self.fleet.cell[uav] < 0 else em.rate * (leave - now)
-        self.home_at[uav] = leave + em.flight_time(dist)
+        extra = self.airspace.model.extra_s(path, em.speed)    # climbs and the landing
+        self.home_at[uav] = leave + em.flight_time(dist) + extra
         self.airspace.commit(uav, path, now, leave, em.speed, home=True)
         self.fleet.cell[uav] = -1
         self.done[uav] = True
         self.waiting.discard(uav)
-        self.energy[uav] -= hover + em.energy(dist)     # what is left on landing
+        self.energy[uav] -= hover + em.energy(dist) + em.rate * extra  # left on landing
         if self.energy[uav] < -1e-6:
             raise WorldRuleError(f'UAV {uav} battery would run empty on its way home holding '
                                  f'for the airspace ({hover:.1f} J hovered): raise '

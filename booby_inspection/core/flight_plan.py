@@ -22,7 +22,8 @@ def plan_flight(em, rule, airspace, uav: int, here, pad, goal, start: float, lef
 
     :param em: the flown EnergyModel; ``rule``: the battery rule's (its reserve keeps
         the separation's share).
-    :param left: J in the battery now; ``landed``: on its pad (holding there is free).
+    :param left: J in the battery now; ``landed``: on its pad (holding there is free; it
+        takes off first).
     :param swap: a planned swap at the pad first.
     :returns: ``(via pad, distance m, J left after the dwell, path, t_depart s, J
         hovered, s paused on the pad, the pad's path index)``.
@@ -30,28 +31,33 @@ def plan_flight(em, rule, airspace, uav: int, here, pad, goal, start: float, lef
     :raises ConfigError: if ``goal`` is beyond a full battery's range from the pad.
     """
     via_depot, dist = rule.plan_move(here, goal, pad, left, swap)
+    clock = airspace.model      # the leg's time: climbs and take-offs beyond length / speed
     pause, pause_at = 0.0, -1
     if not via_depot:
-        path, leave = airspace.plan(uav, [here, goal], start, em.speed)
+        path, leave = airspace.plan(uav, [here, goal], start, em.speed, up=landed)
         hover = 0.0 if landed else em.rate * (leave - start)
         climb = float(np.abs(np.diff(path[:, 2])).sum())
-        energy = left - hover - em.energy(dist + climb)
+        energy = left - hover - em.energy(dist + climb) - em.rate * clock.extra_s(path, em.speed)
         back = em.energy(float(np.hypot(*(goal - pad)))) + rule.reserve + em.rate * em.dwell
         if (hover or climb) and energy + 1e-9 < back:
             # the hold or the climb would break the battery rule: swap at the pad first
             via_depot = True
             dist = float(np.hypot(*(here - pad)) + np.hypot(*(goal - pad)))
     if via_depot:
-        path, leave, pause, pause_at = airspace.plan_via(uav, here, pad, goal, start, em.speed)
+        path, leave, pause, pause_at = airspace.plan_via(uav, here, pad, goal, start, em.speed,
+                                                         up=landed)
         hover = 0.0 if landed else em.rate * (leave - start)
         up = float(np.abs(np.diff(path[:pause_at + 1, 2])).sum())
         climb = float(np.abs(np.diff(path[:, 2])).sum())
         out = float(np.hypot(*(here - pad)))
-        if left - hover - em.energy(out + up) < -1e-6:
+        out_s = clock.extra_s(path[:pause_at + 1], em.speed)
+        back_s = clock.extra_s(path[pause_at:], em.speed)
+        if left - hover - em.energy(out + up) - em.rate * out_s < -1e-6:
             raise WorldRuleError(f'UAV {uav} battery would run empty holding for the '
                                  f'airspace ({hover:.1f} J hovered): raise '
                                  'separation_reserve')
-        energy = em.capacity - em.energy(float(np.hypot(*(goal - pad))) + climb - up)
+        energy = em.capacity - em.energy(float(np.hypot(*(goal - pad))) + climb - up) - \
+            em.rate * back_s
     energy -= em.rate * em.dwell
     if energy < -1e-6:
         raise WorldRuleError(f'UAV {uav} battery below zero ({energy:.3f} J)')

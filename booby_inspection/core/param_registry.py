@@ -152,12 +152,26 @@ PARAMS: Tuple[Param, ...] = (
              'passed it (how late a robot may be)', lo=0.0, hi=60.0, unit='s'),
     _mission('separation_reserve', 20.0, 'flight time the battery rule keeps for the '
              "airspace's holds and climbs", lo=0.0, hi=600.0, unit='s'),
-    _mission('inspection_altitude', 1.0, 'hover and cruise altitude, under the pipes',
-             lo=0.0, unit='m'),
+    Param('inspection_altitude', 1.0, 'hover and cruise altitude, under the pipes (the '
+          "robots' flight altitude)", (MISSION, 'lander'), read_only=True, lo=0.0, unit='m'),
     _mission('airspace_floor', 0.0, 'the floor (the pads are on it)', unit='m'),
     _mission('airspace_ceiling', 2.5, 'the highest altitude allowed; crossing layers '
              '(separation_threshold x separation_radius_z apart) fit between the inspection '
              'altitude and the ceiling', unit='m'),
+    _mission('separation_position_margin', 0.05, 'how far a robot may be off its planned '
+             'position: added to the clearances the plan keeps (side by side and between '
+             'crossing layers; the flown check uses the ellipsoid itself)', lo=0.0, hi=1.0,
+             unit='m', note='a Crazyflie under motion capture holds its setpoint within about '
+             '2 cm hovering and several cm while it flies; the stand-in robots of the '
+             'real-time test run up to a few cm behind their commanded path'),
+    Param('takeoff_duration', 2.0, 'take-off and landing time from and to a pad (the '
+          "plan's and the robot's: crazyswarm takeoff / land); 0: instant, at the "
+          "inspection altitude (the paper's model)", (MISSION, 'lander'), read_only=True,
+          lo=0.0, unit='s'),
+    _mission('climb_speed', 1.0, 'vertical speed: the crossing layers climb and descend at '
+             'the smaller of it and speed; a take-off or landing lasts at least the altitude '
+             'over it (the stand-in robots fly at most this fast vertically)', lo=0.0,
+             above=True, unit='m/s'),
     _mission('pad_spacing', 0.5, 'distance between the pads laid out around the depot cell, '
              "one per UAV; 0 (only with separation false): all at the depot, the paper's model",
              lo=0.0, unit='m'),
@@ -235,8 +249,6 @@ PARAMS: Tuple[Param, ...] = (
           'uav_<name> node each)', ('uav',), own=True,
           note='nodes/uav_group.py; per-UAV parameters then take the node-name form '
           '`-p uav_cf2:NAME:=VALUE`'),
-    Param('altitude', 1.0, 'flight altitude above the pipes', ('uav', 'lander'), lo=0.0,
-          unit='m'),
     Param('heartbeat_period', 0.2, 'wall s between heartbeats on /booby/<uav>/heartbeat',
           ('uav',), lo=0.01, note='sent by a watchdog thread beside the executors, one per uav '
           'process for all its UAVs, so a long callback does not silence them'),
@@ -251,8 +263,6 @@ PARAMS: Tuple[Param, ...] = (
           'duration...', ('uav',), lo=1.0),
     Param('go_to_timeout_margin', 3.0, '...plus this many s (then this UAV leaves the mission)',
           ('uav',), lo=0.0),
-    Param('takeoff_duration', 2.0, 'crazyswarm: take-off and landing time', ('uav', 'lander'),
-          lo=0.1, unit='s'),
     Param('report_period', 0.5, 'crazyswarm: wall s between repeats of an arrival report the '
           'world has not shown yet', ('uav',), lo=0.05),
     Param('battery_margin', 100.0, 'crazyswarm: J kept beyond the flight home and the reserve; '
@@ -268,8 +278,6 @@ PARAMS: Tuple[Param, ...] = (
     # -- crazyflie_server (the stand-in) ---------------------------------------------------
     Param('max_speed', 2.0, 'horizontal speed limit of the robots', ('crazyflie_server',),
           lo=0.01, unit='m/s'),
-    Param('climb_speed', 1.0, 'take-off and landing speed', ('crazyflie_server',), lo=0.01,
-          unit='m/s'),
     Param('physics_rate', 50.0, 'robot model steps per s', ('crazyflie_server',), lo=1.0),
     Param('pose_rate', 20.0, '/<cf>/pose messages per s and robot', ('crazyflie_server',),
           lo=0.1),

@@ -71,7 +71,8 @@ class MissionRecord:
                           float(leg.hover), up, climb - up])
         if leg.path:
             self.tracks[uav].leg(leg.t_depart, leg.path, self.energy_model.speed,
-                                 leg.t_arrive, leg.home, leg.pause, leg.pause_at)
+                                 leg.t_arrive, leg.home, leg.pause, leg.pause_at,
+                                 clock=self.separation)
         if leg.home:
             tour.return_distance = float(leg.distance)
             return

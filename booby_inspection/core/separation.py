@@ -47,6 +47,12 @@ class SeparationModel:
         off): every UAV at the depot, the paper's model.
     :ivar reserve_s: s of flight the battery rule keeps on top of the flight to the pad,
         for the holds (hovering in place) and climbs on the way there.
+    :ivar margin: m a robot may be off its planned position: the plan keeps
+        ``clearance + margin`` (:meth:`planned`); the flown check the ellipsoid itself.
+    :ivar takeoff_s: s of a take-off from, or a landing on, a pad (0: instant at the
+        inspection altitude, the paper's model: no take-off or landing in the paths).
+    :ivar climb_speed: m/s vertical: a crossing layer's climb and descent fly at the
+        smaller of it and the mission speed; a take-off lasts at least its height over it.
 
     """
 
@@ -60,6 +66,9 @@ class SeparationModel:
     time_margin: float = 0.5
     pad_spacing: float = 0.5
     reserve_s: float = 20.0
+    margin: float = 0.0
+    takeoff_s: float = 0.0
+    climb_speed: float = math.inf
 
     def __post_init__(self):
         """Check the parameters."""
@@ -74,6 +83,9 @@ class SeparationModel:
                               f'needs one (ceiling >= {self.layer_z(1):.2f} m)')
         if not self.reserve_s >= 0:
             raise ConfigError('separation_reserve must be >= 0 s')
+        if not (self.margin >= 0 and self.takeoff_s >= 0 and self.climb_speed > 0):
+            raise ConfigError('separation_position_margin and takeoff_duration must be >= 0, '
+                              'climb_speed > 0')
         if not self.time_margin >= 0:
             raise ConfigError('separation_time_margin must be >= 0 s')
         if not (self.pad_spacing >= self.clearance_xy or (
@@ -88,7 +100,62 @@ class SeparationModel:
                    radius_z=cfg.separation_radius_z, threshold=cfg.separation_threshold,
                    altitude=cfg.inspection_altitude, floor=cfg.airspace_floor,
                    ceiling=cfg.airspace_ceiling, time_margin=cfg.separation_time_margin,
-                   pad_spacing=cfg.pad_spacing, reserve_s=cfg.separation_reserve)
+                   pad_spacing=cfg.pad_spacing, reserve_s=cfg.separation_reserve,
+                   margin=cfg.separation_position_margin, takeoff_s=cfg.takeoff_duration,
+                   climb_speed=cfg.climb_speed)
+
+    def planned(self) -> 'SeparationModel':
+        """
+        Return the model the plan keeps: each clearance ``margin`` m wider (no margin).
+
+        The radii grow by ``margin / threshold``, so side by side the plan keeps
+        ``threshold x radius_xy + margin`` and its crossing layers are
+        ``threshold x radius_z + margin`` apart (rounded up to the cm).
+        """
+        grow = self.margin / self.threshold
+        return replace(self, radius_xy=self.radius_xy + grow, radius_z=self.radius_z + grow,
+                       margin=0.0)
+
+    @property
+    def columns(self) -> bool:
+        """Return whether the paths take off from and land on the pads (``takeoff_s`` > 0)."""
+        return self.takeoff_s > 0
+
+    def column_s(self) -> float:
+        """Return the s of a take-off from the floor to the inspection altitude (or a landing)."""
+        return max(self.takeoff_s, (self.altitude - self.floor) / self.climb_speed)
+
+    def times(self, path, speed: float) -> np.ndarray:
+        """
+        Return the s from the start at which a leg flown along ``path`` (k, 3; m) is at each point.
+
+        Horizontal at ``speed`` m/s; a vertical segment at the smaller of ``speed`` and
+        ``climb_speed``; one from or to the floor (a take-off or a landing) in
+        :meth:`column_s`. A path without vertical segments: its length over ``speed``,
+        bit for bit. Non-blocking.
+        """
+        path = np.asarray(path, dtype=float).reshape(-1, 3)
+        d = np.diff(path, axis=0)
+        steps = np.sqrt(np.einsum('ij,ij->i', d, d))
+        flat = np.hypot(d[:, 0], d[:, 1])
+        up = (flat < 1e-9) & (np.abs(d[:, 2]) > 1e-9)
+        if not up.any():
+            return np.concatenate([[0.0], np.cumsum(steps)]) / speed
+        seg = steps / speed
+        seg[up] = np.abs(d[up, 2]) / min(speed, self.climb_speed)
+        ground = up & (np.minimum(path[:-1, 2], path[1:, 2]) <= self.floor + 1e-9)
+        seg[ground] = self.column_s() * np.abs(d[ground, 2]) / (self.altitude - self.floor)
+        return np.concatenate([[0.0], np.cumsum(seg)])
+
+    def extra_s(self, path, speed: float) -> float:
+        """Return the s a leg along ``path`` takes beyond its length over ``speed`` (climbs)."""
+        path = np.asarray(path, dtype=float).reshape(-1, 3)
+        if len(path) < 2:
+            return 0.0
+        t = self.times(path, speed)[-1]
+        steps = np.linalg.norm(np.diff(path, axis=0), axis=1)
+        extra = float(t - steps.sum() / speed)
+        return extra if abs(extra) > 1e-12 else 0.0
 
     @property
     def radii(self) -> np.ndarray:
@@ -119,7 +186,8 @@ class SeparationModel:
         return np.asarray(points, dtype=float) / self.radii
 
 
-def planning_energy(config, pad_offset: float = 0.0, share: float = 1.0) -> EnergyModel:
+def planning_energy(config, pad_offset: float = 0.0, share: float = 1.0,
+                    columns: int = 2) -> EnergyModel:
     """
     Return the EnergyModel of a battery rule of a MissionConfig.
 
@@ -130,10 +198,15 @@ def planning_energy(config, pad_offset: float = 0.0, share: float = 1.0) -> Ener
     and, with ``pad_offset`` (m, depot to the farthest pad), ``2 * pad_offset`` m more
     (they count from the depot, a trip from and to a pad is at most that longer): the
     other half absorbs the holds and climbs on the way, so a trip a planner plans the
-    engine's rule flies as planned.
+    engine's rule flies as planned. It also keeps ``columns`` take-offs or landings
+    (:meth:`SeparationModel.column_s` each, hovering): the planners' trip has both, the
+    engine's way to the pad its landing.
     """
     em = EnergyModel.from_config(config)
     extra = em.energy(2.0 * float(pad_offset))
+    sep = SeparationModel.from_config(config)
+    if sep.columns:
+        extra += columns * em.rate * sep.column_s()
     if config.separation:
         extra += share * em.rate * float(config.separation_reserve)
     return replace(em, reserve=em.reserve + extra) if extra else em

@@ -33,19 +33,25 @@ class Track:
         self.p.append(tuple(float(v) for v in p))
 
     def leg(self, t_depart: float, path: Sequence[Sequence[float]], speed: float,
-            t_arrive: float, home: bool, pause: float = 0.0, pause_at: int = -1) -> None:
+            t_arrive: float, home: bool, pause: float = 0.0, pause_at: int = -1,
+            clock: Optional[SeparationModel] = None) -> None:
         """
         Add a leg flown along ``path`` from ``t_depart`` (s) until ``t_arrive`` (s).
 
         ``pause`` s landed on the pad at ``path[pause_at]`` (a swap leg's wait) are not
-        airborne.
+        airborne. ``clock``: the model whose :meth:`~.separation.SeparationModel.times`
+        times the climbs and take-offs (None: the whole path at ``speed``); a UAV on the
+        floor (a take-off's start, a landing's end) is not airborne.
         """
         path = np.asarray(path, dtype=float).reshape(-1, 3)
         if self.t and t_depart > self.t[-1]:
             self._knot(t_depart, self.p[-1], self.flying)       # hovering, or on its pad
         self.flying = True
         steps = np.linalg.norm(np.diff(path, axis=0), axis=1)
-        times = t_depart + np.concatenate([[0.0], np.cumsum(steps)]) / speed
+        if clock is None:
+            times = t_depart + np.concatenate([[0.0], np.cumsum(steps)]) / speed
+        else:
+            times = t_depart + clock.times(path, speed)
         if pause_at >= 0 and pause > 0:
             times[pause_at + 1:] += pause
         for k, (t, p) in enumerate(zip(times, path)):

@@ -94,7 +94,7 @@ class CrazyflieServer(Node):
         pipe_map = pipe_map if pipe_map is not None else load_mission_map(self.config)
         self.names = list(names) if names else declare_fleet(self, int(self.config.uavs))
         home = tuple(float(v) for v in pipe_map.cell_to_xy(*self.config.depot))
-        params = RobotParams(max_speed=p.max_speed, climb_speed=p.climb_speed,
+        params = RobotParams(max_speed=p.max_speed, climb_speed=self.config.climb_speed,
                              capacity=self.config.battery_capacity,
                              energy_rate=self.config.energy_rate)
         pads = robot_pads(self.config, pipe_map, self.names)    # each robot on its own pad

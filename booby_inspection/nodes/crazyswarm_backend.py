@@ -18,6 +18,7 @@ cell's arrival is reported. The types come from
 from dataclasses import dataclass
 import math
 import time
+from typing import Callable, Optional
 
 from geometry_msgs.msg import PoseStamped
 from rclpy.qos import qos_profile_sensor_data
@@ -40,6 +41,10 @@ class CrazyswarmSettings:
     :ivar timeout_factor: a go_to fails after this many times its duration...
     :ivar timeout_margin: ...plus this many s.
     :ivar takeoff_duration: take-off and landing time.
+    :ivar floor: the pads' altitude (m): a planned path's point there is a landing.
+    :ivar clock: callable(path) -> the plan's s at each point of a path (k, 3; m) from its
+        departure (SeparationModel.times): a go_to lasts what the plan says (None: its
+        distance over ``speed``).
 
     """
 
@@ -49,6 +54,8 @@ class CrazyswarmSettings:
     timeout_factor: float = 2.0
     timeout_margin: float = 3.0
     takeoff_duration: float = 2.0
+    floor: float = 0.0
+    clock: Optional[Callable] = None
 
     def __post_init__(self):
         """Refuse impossible values."""
@@ -161,14 +168,32 @@ class CrazyswarmBackend(FlightBackend):
         on, and lands at the end of a ``return`` (the flight home).
         """
         points = [tuple(float(v) for v in p) for p in flight['path']]
+        clock = self.settings.clock
+        times = clock(points) if clock else None       # the plan's s at each point
+        floor = self.settings.floor + 1e-6
         wait = ('wait_until', float(flight.get('epoch_depart', 0.0)))
-        steps = [wait] + self._up(points[0][2])         # a robot on the pad waits there
+        steps = [wait] + (self._up(points[0][2]) if points[0][2] > floor else [])
+        pause_at, landed = int(flight.get('pause_at', -1)), False
         for i, point in enumerate(points[1:], 1):
-            steps.append(('go_to', point))
-            if i == int(flight.get('pause_at', -1)):
-                steps += [('land', None), ('wait_for', float(flight.get('pause', 0.0))),
-                          ('take_off', point[2])]
-        self._start(steps + ([('land', None)] if flight.get('return') else []))
+            if point[2] <= floor:                       # the plan's landing on the pad
+                steps.append(('land', None))
+            elif points[i - 1][2] <= floor:             # ... and its take-off from it
+                steps.append(('take_off', point[2]))
+            elif times is not None:                     # in the plan's time (climbs)
+                steps.append(('go_to', point + (float(times[i] - times[i - 1]),)))
+            else:
+                steps.append(('go_to', point))
+            landed = point[2] <= floor
+            if i == pause_at:     # on the pad until the plan's time to take off again
+                pause = float(flight.get('pause', 0.0))
+                up_at = float(flight.get('epoch_depart', 0.0)) + pause + (
+                    float(times[i]) if times is not None else 0.0)
+                wait_for = [('wait_for', pause) if times is None else ('wait_until', up_at)]
+                steps += wait_for if landed else [('land', None)] + wait_for + [
+                    ('take_off', point[2])]
+        if flight.get('return') and not landed:
+            steps.append(('land', None))
+        self._start(steps)
 
     def _up(self, z):
         """Return the take-off step a leg needs first if the robot is on the ground."""
@@ -281,12 +306,13 @@ class CrazyswarmBackend(FlightBackend):
                 s.timeout_margin
             return
         if kind == 'go_to':
-            x, y, z = arg
-            duration = max(MIN_DURATION, math.dist((st.x, st.y, st.z), arg) / s.speed)
+            x, y, z = arg[:3]
+            duration = max(MIN_DURATION, arg[3] if len(arg) > 3 else
+                           math.dist((st.x, st.y, st.z), arg[:3]) / s.speed)
             from geometry_msgs.msg import Point
             self._call('go_to', relative=False, goal=Point(x=x, y=y, z=z), yaw=0.0,
                        duration=_duration(duration))
-            st.goal, st.mode = arg, 'flying'
+            st.goal, st.mode = arg[:3], 'flying'
         elif kind == 'land':
             self._call('land', height=0.0, duration=_duration(duration))
         else:
@@ -301,7 +327,7 @@ class CrazyswarmBackend(FlightBackend):
         if kind in ('wait_until', 'wait_for'):
             return time.time() >= self._wait_end
         if kind == 'go_to':
-            return math.dist((st.x, st.y, st.z), arg) <= self.settings.tolerance
+            return math.dist((st.x, st.y, st.z), arg[:3]) <= self.settings.tolerance
         if kind == 'land':          # on the ground, motors idle (if /status says: else pose)
             return self._down() and self.flying is not True
         return st.z >= arg - self.settings.tolerance

@@ -31,7 +31,8 @@ def main(args=None):
     node = rclpy.create_node('lander')
     try:
         p = declare_params(node, PARAMS)
-        settings = CrazyswarmSettings(altitude=p.altitude, takeoff_duration=p.takeoff_duration)
+        settings = CrazyswarmSettings(altitude=p.inspection_altitude,
+                                      takeoff_duration=p.takeoff_duration)
         backends = {name: CrazyswarmBackend(node, name, (0.0, 0.0), 1.0, settings,
                                             lambda *a: None, lambda *a: None)
                     for name in p.robots if name}
@@ -44,7 +45,7 @@ def main(args=None):
         executor.remove_node(node)
         ok = True
         for name, backend in backends.items():
-            backend.took_off = p.altitude        # it may be flying: bring it down
+            backend.took_off = p.inspection_altitude        # it may be flying: bring it down
             backend.ground_z = 0.0               # its first pose here may be in the air
             done = backend.shutdown()
             ok = ok and done in ('landed', 'nothing')

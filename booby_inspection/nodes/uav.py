@@ -91,7 +91,7 @@ class UavNode(Node):
                                                             default=name or 'cf1'))
         self.config = config or declare_mission_config(self)
         self.p = p = declare_params(self, PARAMS)
-        self.altitude = p.altitude
+        self.altitude = self.config.inspection_altitude
         self.map = pipe_map if pipe_map is not None else load_mission_map(self.config)
         self.n = int(self.config.uavs)
         self.names = list(uav_names) if uav_names else declare_fleet(self, self.n)

@@ -34,11 +34,14 @@ def make_backend(node):
         return SimFlightBackend(node, node.name, node.depot_xy, node.config.battery_capacity,
                                 node.on_flight)
     from .crazyswarm_backend import CrazyswarmBackend, CrazyswarmSettings
-    p = node.p
+    from ..core.separation import SeparationModel
+    p, cfg = node.p, node.config
+    sep = SeparationModel.from_config(cfg)      # the plan's clock: climbs, take-offs
     settings = CrazyswarmSettings(
-        altitude=p.altitude, speed=node.config.speed, tolerance=p.arrival_tolerance,
+        altitude=cfg.inspection_altitude, speed=cfg.speed, tolerance=p.arrival_tolerance,
         timeout_factor=p.go_to_timeout_factor, timeout_margin=p.go_to_timeout_margin,
-        takeoff_duration=p.takeoff_duration)
+        takeoff_duration=cfg.takeoff_duration, floor=cfg.airspace_floor,
+        clock=lambda path: sep.times(path, cfg.speed))
     node.flight = RealTimeFlight(node)
     return CrazyswarmBackend(node, node.name, node.depot_xy, node.config.battery_capacity,
                              settings, node.flight.arrived, node.flight.failed)
@@ -122,7 +125,7 @@ class RealTimeFlight:
         if st.mode != 'landed' and energy.must_return(left, (st.x, st.y), node.depot_xy,
                                                       node.p.battery_margin, rate,
                                                       self.extra_s()):
-            backend.return_home(node.depot_xy, node.p.altitude)
+            backend.return_home(node.depot_xy, node.config.inspection_altitude)
             node.go_silent(5, f'measured battery {100 * backend.battery():.0f} % no longer holds '
                               'the flight home plus the reserve: going home, leaving the mission',
                            linger=True)
@@ -142,7 +145,7 @@ class RealTimeFlight:
 
     def extra_s(self):
         """Return the s in the air the way home takes beyond the flight: landing, noticing."""
-        return self.node.p.takeoff_duration + 2 * self.node.p.report_period
+        return self.node.config.takeoff_duration + 2 * self.node.p.report_period
 
     def drain_rate(self, left, flying, window=6.0):
         """

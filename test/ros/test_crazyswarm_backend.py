@@ -1,5 +1,6 @@
 """The Crazyswarm2 backend against the stand-in crazyflie_server, in one process over DDS."""
 
+import dataclasses
 import math
 import threading
 import time
@@ -25,10 +26,10 @@ def server_and_backends(ros_context, tmp_path):
     """Return (server, {name: backend}, events, executor): the stand-in and two backends."""
     from booby_inspection.crazyflie_standin.server import CrazyflieServer
     cfg, pipe_map, _, names = mission('small', 2)
+    cfg = dataclasses.replace(cfg, climb_speed=2.0)     # the robots' (and plans') vertical m/s
     server = CrazyflieServer(config=cfg, pipe_map=pipe_map, names=names, context=ros_context,
                              parameter_overrides=[
                                  Parameter('max_speed', value=4.0),
-                                 Parameter('climb_speed', value=2.0),
                                  Parameter('faults', value='cf2:drop@1.5'),
                                  Parameter('trace_file', value=str(tmp_path / 'trace.csv'))])
     host = rclpy.create_node('backends', context=ros_context)

@@ -32,11 +32,8 @@ pytest.importorskip('crazyflie_interfaces', reason='build it: scripts/build_inte
 
 SPEED = 4.0         # m/s, the mission's and the robots' top speed
 TOLERANCE = 0.1     # m, arrival_tolerance (config/crazyswarm.yaml)
-# Until the mission deconflicts its airspace (issue 26: a pad per robot, reserved legs) its
-# robots share the depot and cross, and the stand-in crashes robots that touch: these tests
-# check other things, so their robots fly through each other, as before the crash model.
-# test_realtime_separation checks the separation with crashes on (red until then).
-NO_CRASHES = ('--node-param', 'crazyflie_server:crashes:=false')
+# Every real-time mission here flies with the stand-in's crashes on (its default): a robot
+# that comes inside another's ellipsoid falls, so a deconfliction bug turns them red.
 
 
 def read_trace(path):
@@ -86,7 +83,7 @@ def fly_real_time(ros_domain_id, tmp_path, repo_root, *server_params, fleet=()):
                      '--node-param', f'all:speed:={SPEED}',
                      '--node-param', f'crazyflie_server:max_speed:={SPEED}',
                      '--node-param', f'crazyflie_server:trace_file:={trace_file}',
-                     *NO_CRASHES, *extra)
+                     *extra)
     t0 = time.monotonic()
     proc = subprocess.run(cmd, cwd=repo_root, capture_output=True, text=True, timeout=240)
     wall = time.monotonic() - t0
@@ -165,7 +162,7 @@ def test_an_aborted_mission_lands_every_robot(ros_domain_id, tmp_path, repo_root
     cmd = runner_cmd(ros_domain_id, tmp_path, '--backend', 'crazyswarm', '--map',
                      'maps/small_floor.yaml', '--depot', '30', '26', '--uavs', '3',
                      '--severity', 'simple', '--no-png', '--node-param', 'all:speed:=1.0',
-                     '--node-param', f'crazyflie_server:trace_file:={trace_file}', *NO_CRASHES)
+                     '--node-param', f'crazyflie_server:trace_file:={trace_file}')
     proc = subprocess.Popen(cmd, cwd=repo_root, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
     try:
@@ -187,13 +184,14 @@ def test_an_aborted_mission_lands_every_robot(ros_domain_id, tmp_path, repo_root
 
 def test_battery_swaps_in_real_time_and_the_guard_lets_them_happen(
         ros_domain_id, tmp_path, repo_root):
-    # a 180 J battery (55 m of flight at 4 m/s beyond the reserve): the UAVs must swap at
-    # the depot on the way; the plan's reserve (100 J) covers what the battery guard keeps
-    # (50 J + landing and noticing), so at the model's drain it lets every swap happen
-    fleet = ('battery_capacity:=180.0', 'battery_reserve:=100.0', 'battery_margin:=50.0',
-             'takeoff_duration:=0.5')
+    # a 300 J battery (about 50 m of flight at 4 m/s beyond the reserves: 100 J, the
+    # separation's 20 s = 116 J, a take-off and a landing): the UAVs must swap at their pads
+    # on the way; the plan's reserve (100 J) covers what the battery guard keeps (50 J +
+    # noticing), so at the model's drain it lets every swap happen
+    fleet = ('battery_capacity:=300.0', 'battery_reserve:=100.0', 'battery_margin:=50.0',
+             'takeoff_duration:=0.5', 'climb_speed:=2.0')
     result, logs, trace, start, wall, (cfg, pipe_map, names) = fly_real_time(
-        ros_domain_id, tmp_path, repo_root, 'climb_speed:=2.0', fleet=fleet)
+        ros_domain_id, tmp_path, repo_root, fleet=fleet)
     assert all(t.lost_at is None for t in result.tours), [t.lost_at for t in result.tours]
     assert sum(t.swaps for t in result.tours) >= 2
     assert not any('measured battery' in text for text in logs.values())
@@ -220,7 +218,7 @@ def test_a_killed_uav_process_gets_its_robot_landed(ros_domain_id, tmp_path, rep
     cmd = runner_cmd(ros_domain_id, tmp_path, '--backend', 'crazyswarm', '--map',
                      'maps/small_floor.yaml', '--uavs', '3', '--severity', 'simple', '--no-png',
                      '--uav-processes', str(processes), '--node-param', 'all:speed:=2.0',
-                     '--node-param', f'crazyflie_server:trace_file:={trace_file}', *NO_CRASHES)
+                     '--node-param', f'crazyflie_server:trace_file:={trace_file}')
     victims, needle = ((['cf2'], 'uav_name:=cf2 ') if processes == 3 else
                        (['cf1', 'cf2'], 'uav_names:=[cf1,cf2] '))
     proc = subprocess.Popen(cmd, cwd=repo_root, stdout=subprocess.PIPE,

@@ -132,9 +132,11 @@ def test_dwell_time_delays_detection_and_costs_energy():
 
 # -- UAV loss (failure schedule) ----------------------------------------------
 def test_lost_uav_stops_and_its_reserved_cell_is_flown_by_another():
-    # Two UAVs on the line; UAV1 dies at t = 0.6 s on its way to c1 (arrival 1.0 s).
+    # Two UAVs on the line; UAV1 dies at t = 0.6 s on its way to c1 (arrival 1.0 s; worked
+    # by hand with instant take-offs).
     pipe_map = line_of_five()
-    result = run_mission(pipe_map, (0, 0), [1], OpportunisticPolicy(), MissionConfig(uavs=2),
+    result = run_mission(pipe_map, (0, 0), [1], OpportunisticPolicy(),
+                         MissionConfig(uavs=2, takeoff_duration=0.0),
                          failures={1: 0.6}, loss_detection_delay=0.5)
     a, b = result.tours
     assert b.lost_at == pytest.approx(0.6) and b.cells == []
