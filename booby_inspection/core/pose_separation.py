@@ -1,15 +1,12 @@
 """
 Separation measured from the robots' own positions: closest approach and conflicts (ROS-free).
 
-The rule is Crazyswarm2's ``check_ellipsoid_collisions`` (``crazyflie_py/util.py``): every
-robot is an axis-aligned ellipsoid of radii (rx, ry, rz) m; two robots conflict when the
-distance between their centres, each axis divided by its radius (the *scaled distance*),
-is below ``threshold`` (1.97: the ellipsoids, each of those radii, overlap; 2 would be
-touching). The default radii, (0.125, 0.125, 0.375) m, are the ones Crazyswarm's own
-collision-avoidance demo and its tests pass to that check
-(``ros_ws/src/crazyswarm/scripts/collisionAvoidance.py``: ``xy_radius = 0.125``, z 3 times
-that; ``test_collisionAvoidance.py``: ``RADII``): a tall ellipsoid, for the downwash below
-a Crazyflie.
+The rule is the core's separation model (:class:`~.separation.SeparationModel`, one place
+for it): Crazyswarm2's ``check_ellipsoid_collisions`` by default, every robot an
+axis-aligned ellipsoid of radii (rx, ry, rz) m, two robots in conflict when the distance
+between their centres, each axis divided by its radius (the *scaled distance*), is below
+``threshold``; the closest approach of a step is
+:func:`~.separation.closest_approach`'s.
 
 Only airborne robots conflict (both higher than ``airborne_z``): robots on the ground are
 parked. Between two samples a robot moves on a straight line (the stand-in's robots do;
@@ -28,8 +25,11 @@ from typing import Dict, List, Mapping, Sequence, Tuple
 
 import numpy as np
 
-CRAZYSWARM2_RADII = (0.125, 0.125, 0.375)    # m, x y z (crazyswarm scripts, see above)
-CRAZYSWARM2_THRESHOLD = 1.97                 # scaled distance (crazyflie_py util.py)
+from .separation import closest_approach, SeparationModel
+
+_DEFAULT = SeparationModel()
+CRAZYSWARM2_RADII = tuple(float(v) for v in _DEFAULT.radii)  # m, x y z (the model's defaults)
+CRAZYSWARM2_THRESHOLD = _DEFAULT.threshold                   # scaled distance
 AIRBORNE_Z = 0.05                            # m: lower than this a robot is on the ground
 # Where a real-time mission's result file carries it: result.json "metrics" -> this key.
 RESULT_KEY = 'separation_from_poses'
@@ -39,13 +39,11 @@ def mission_rule(config) -> Tuple[Tuple[float, float, float], float]:
     """
     Return (radii (x, y, z) m, threshold) of a mission's separation rule.
 
-    The mission config's ``separation_radius_xy``, ``separation_radius_z`` and
-    ``separation_threshold`` (the core's separation model) where it has them, else
-    Crazyswarm2's (:data:`CRAZYSWARM2_RADII`, :data:`CRAZYSWARM2_THRESHOLD`).
+    The core's :class:`~.separation.SeparationModel` of the MissionConfig (its
+    ``separation_radius_xy``, ``separation_radius_z`` and ``separation_threshold``).
     """
-    rxy = float(getattr(config, 'separation_radius_xy', CRAZYSWARM2_RADII[0]))
-    rz = float(getattr(config, 'separation_radius_z', CRAZYSWARM2_RADII[2]))
-    return (rxy, rxy, rz), float(getattr(config, 'separation_threshold', CRAZYSWARM2_THRESHOLD))
+    model = SeparationModel.from_config(config)
+    return tuple(float(v) for v in model.radii), float(model.threshold)
 
 
 def _radii(radii: Sequence[float]) -> np.ndarray:
@@ -60,14 +58,10 @@ def segment_minimum(d0: np.ndarray, d1: np.ndarray) -> np.ndarray:
     Return the least norm along each straight segment ``d0[i]`` -> ``d1[i]`` (n x 3 arrays).
 
     For relative positions (scaled or in m) at both ends of a time step, this is the
-    closest the pair came during that step.
+    closest the pair came during that step (:func:`~.separation.closest_approach`).
     """
     d0, d1 = np.atleast_2d(d0), np.atleast_2d(d1)
-    v = d1 - d0
-    vv = np.einsum('ij,ij->i', v, v)
-    t = np.where(vv > 0, -np.einsum('ij,ij->i', d0, v) / np.where(vv > 0, vv, 1.0), 0.0)
-    t = np.clip(t, 0.0, 1.0)
-    return np.linalg.norm(d0 + t[:, None] * v, axis=1)
+    return closest_approach(d0, d1, np.zeros_like(d0), np.zeros_like(d1))[0]
 
 
 def colliding_pairs(before: Mapping[str, Sequence[float]], after: Mapping[str, Sequence[float]],

@@ -210,7 +210,7 @@ class CrazyswarmBackend(FlightBackend):
     def land(self):
         """Land where it is (non-blocking)."""
         self.steps, self.deadline = [], None
-        self._call('land', height=0.0, duration=_duration(self.settings.takeoff_duration))
+        self._call('land', height=0.0, duration=_duration(self._land_s()))
         self._state.mode, self._state.goal = 'landed', None
 
     def idle(self):
@@ -230,8 +230,8 @@ class CrazyswarmBackend(FlightBackend):
         Land the aircraft before the node goes away; emergency stop if landing fails.
 
         Blocks until the robot is down (near the ground it took off from, its motors idle)
-        or ``timeout_s`` (default: the landing time + 1.5 s, inside the runner's 5 s of
-        grace) passed; a second signal meanwhile sends the emergency stop at once. The
+        or ``timeout_s`` (default: the landing time + 1 s, inside the runner's 5 s of
+        grace from the highest crossing layer) passed; a second signal meanwhile sends the emergency stop at once. The
         node's context must still be up. Returns what was done: 'landed', 'emergency',
         'emergency (not sent: no server)' or 'nothing'.
         """
@@ -239,12 +239,12 @@ class CrazyswarmBackend(FlightBackend):
         if self.took_off is None or (self._down() and self.flying is not True):
             return 'nothing'
         from rclpy.executors import SingleThreadedExecutor
+        land_s = self._land_s()
         if timeout_s is None:
-            timeout_s = self.settings.takeoff_duration + 1.5
+            timeout_s = land_s + 1.0
         self.steps, self.deadline = [('land', None)], None
         st.goal = None
-        future = self._call('land', height=0.0,
-                            duration=_duration(self.settings.takeoff_duration))
+        future = self._call('land', height=0.0, duration=_duration(land_s))
         previous = self.node.executor
         executor = SingleThreadedExecutor(context=self.node.context)
         try:
@@ -275,6 +275,19 @@ class CrazyswarmBackend(FlightBackend):
         if self._call('emergency') is None:
             return 'emergency (not sent: no server)'
         return 'emergency'
+
+    def _land_s(self):
+        """
+        Return the s a landing from the current height takes: every robot descends alike.
+
+        ``takeoff_duration`` from the inspection altitude, proportionally longer from a
+        crossing layer: robots landing in place at once (the end of a mission, an abort)
+        all descend at one speed, so one above another keeps its vertical gap.
+        """
+        s = self.settings
+        ground = self.ground_z if self.ground_z is not None else s.floor
+        height = max(0.0, self._state.z - ground)
+        return max(MIN_DURATION, s.takeoff_duration * height / max(s.altitude - s.floor, 1e-3))
 
     def _down(self):
         ground = self.ground_z if self.ground_z is not None else 0.0
@@ -314,6 +327,7 @@ class CrazyswarmBackend(FlightBackend):
                        duration=_duration(duration))
             st.goal, st.mode = arg[:3], 'flying'
         elif kind == 'land':
+            duration = self._land_s()
             self._call('land', height=0.0, duration=_duration(duration))
         else:
             if self.took_off is None:

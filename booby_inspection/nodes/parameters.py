@@ -122,14 +122,10 @@ def robot_pads(config, pipe_map, names):
     """
     Return {robot: (x, y) m} of each robot's pad: where it stands, swaps and lands.
 
-    The core's pads (``core.pads.mission_pads``, the engine's own) where the core has
-    them, else the depot for every robot (a core without pads: the fleet shares the
-    depot). The stand-in server puts its robots there; a real-time uav flies home there.
+    The core's pads (``core.pads.mission_pads``, the engine's own). The stand-in server
+    puts its robots there; a real-time uav flies home there.
     """
+    from ..core.pads import mission_pads
     depot = tuple(float(v) for v in pipe_map.cell_to_xy(*config.depot))
-    try:
-        from ..core.pads import mission_pads
-    except ImportError:
-        return {name: depot for name in names}
     pads = mission_pads(pipe_map, depot, len(names), config)
     return {name: (float(x), float(y)) for name, (x, y) in zip(names, pads)}

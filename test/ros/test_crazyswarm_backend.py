@@ -160,7 +160,8 @@ class _FakeUavNode:
         from types import SimpleNamespace
         from booby_inspection.core.energy import EnergyModel
         self.name = 'cf1'
-        self.p = SimpleNamespace(report_period=0.5, takeoff_duration=2.0, battery_margin=10.0)
+        self.p = SimpleNamespace(report_period=0.5, battery_margin=10.0)
+        self.config = SimpleNamespace(takeoff_duration=2.0)
         self.energy = EnergyModel(capacity=1000.0, rate=5.0, speed=1.0, reserve=100.0)
         self.warnings = []
         self.get_logger = lambda: SimpleNamespace(warning=self.warnings.append)

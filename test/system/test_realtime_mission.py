@@ -167,7 +167,7 @@ def test_an_aborted_mission_lands_every_robot(ros_domain_id, tmp_path, repo_root
                             stderr=subprocess.STDOUT, text=True)
     try:
         assert _wait_for_start(proc, tmp_path), _finish(proc)
-        time.sleep(3.0)                          # airborne, flying their first legs
+        time.sleep(5.0)     # airborne, flying their first legs (a take-off lasts 2 s)
         os.kill(_child(proc, 'nodes.world'), signal.SIGKILL)
         out = _finish(proc)
     finally:
@@ -184,11 +184,11 @@ def test_an_aborted_mission_lands_every_robot(ros_domain_id, tmp_path, repo_root
 
 def test_battery_swaps_in_real_time_and_the_guard_lets_them_happen(
         ros_domain_id, tmp_path, repo_root):
-    # a 300 J battery (about 50 m of flight at 4 m/s beyond the reserves: 100 J, the
-    # separation's 20 s = 116 J, a take-off and a landing): the UAVs must swap at their pads
-    # on the way; the plan's reserve (100 J) covers what the battery guard keeps (50 J +
-    # noticing), so at the model's drain it lets every swap happen
-    fleet = ('battery_capacity:=300.0', 'battery_reserve:=100.0', 'battery_margin:=50.0',
+    # a 250 J battery beyond the reserves (100 J, the separation's 20 s = 116 J, a take-off
+    # and a landing) holds a few seconds of flight at 4 m/s: the UAVs must swap at their pads
+    # on the way (4 swaps in-process); the plan's reserve (100 J) covers what the battery
+    # guard keeps (50 J + noticing), so at the model's drain it lets every swap happen
+    fleet = ('battery_capacity:=250.0', 'battery_reserve:=100.0', 'battery_margin:=50.0',
              'takeoff_duration:=0.5', 'climb_speed:=2.0')
     result, logs, trace, start, wall, (cfg, pipe_map, names) = fly_real_time(
         ros_domain_id, tmp_path, repo_root, fleet=fleet)

@@ -1,6 +1,6 @@
 """core.pose_separation: Crazyswarm2's ellipsoid rule over steps and time-stamped traces."""
 
-from types import SimpleNamespace
+import dataclasses
 
 from booby_inspection.core.config import MissionConfig
 from booby_inspection.core.pose_separation import (colliding_pairs, CRAZYSWARM2_RADII,
@@ -53,10 +53,9 @@ def test_trace_separation_counts_conflicts_per_pair_and_the_closest_approach():
     assert trace_separation({'a': still, 'g': ground})['closest_m'] is None
 
 
-def test_the_rule_is_the_missions_where_its_config_has_one():
-    assert mission_rule(object()) == ((0.125, 0.125, 0.375), 1.97)     # no rule of its own
+def test_the_rule_is_the_missions():
     defaults = MissionConfig()
-    assert mission_rule(defaults) == ((0.125, 0.125, 0.375), 1.97)     # the core's, if any
-    cfg = SimpleNamespace(separation_radius_xy=0.2, separation_radius_z=0.5,
-                          separation_threshold=1.5)
+    assert mission_rule(defaults) == ((0.125, 0.125, 0.375), 1.97)     # the core's model
+    cfg = dataclasses.replace(defaults, separation_radius_xy=0.2, separation_radius_z=0.5,
+                              separation_threshold=1.5)
     assert mission_rule(cfg) == ((0.2, 0.2, 0.5), 1.5)
