@@ -28,10 +28,10 @@ from booby_inspection.core.simulator import Simulator
 from booby_inspection.evaluation.runner import mission_params
 
 
-def fly(planner, uavs, severity, seed, map_path, separation):
-    """Fly one mission; return its metrics and timings (dict). Blocks."""
-    flat = mission_params(None, {'separation': separation}, uavs=uavs, severity=severity,
-                          seed=seed, map=map_path)
+def fly(planner, uavs, severity, seed, map_path, separation, overrides=None):
+    """Fly one mission (``overrides``: {mission key: value}); return its metrics (dict)."""
+    flat = mission_params(None, {**(overrides or {}), 'separation': separation}, uavs=uavs,
+                          severity=severity, seed=seed, map=map_path)
     config = MissionConfig.from_params(flat)
     setup = load_mission(config)
     sim = Simulator(setup.map, setup.depot, setup.scenario.defects, make_planner(planner, flat),
@@ -51,6 +51,18 @@ def fly(planner, uavs, severity, seed, map_path, separation):
             'check_s': check, 'swaps': m['battery_swaps']}
 
 
+def _value(key, text):
+    """Return (key, the value of ``text``: bool, int, float or the text itself)."""
+    if text.lower() in ('true', 'false'):
+        return key, text.lower() == 'true'
+    for kind in (int, float):
+        try:
+            return key, kind(text)
+        except ValueError:
+            pass
+    return key, text
+
+
 def _pct(before, after):
     return f'{100.0 * (after - before) / before:+.1f} %' if before else ''
 
@@ -64,15 +76,19 @@ def main(argv=None):
     ap.add_argument('--severity', default='advanced')
     ap.add_argument('--seed', type=int, default=1)
     ap.add_argument('--map', default=None, help="nav2 map YAML (default: the config's)")
+    ap.add_argument('--set', nargs='+', default=[], metavar='KEY=VALUE',
+                    help='mission parameters for both runs, e.g. '
+                    'separation_position_margin=0.02 (a number or true / false)')
     args = ap.parse_args(argv)
+    overrides = dict(_value(*item.split('=', 1)) for item in args.set)
     head = (f'{"planner":<7} {"U":>3} {"sep":<4} {"closest m":>9} {"frac":>5} {"confl":>5} '
             f'{"makespan s":>10} {"":>8} {"distance m":>10} {"":>8} {"mean det s":>10} '
             f'{"":>8} {"swaps":>5} {"plan us":>8} {"engine us":>9} {"check s":>7}')
     print(head)
     for planner in args.planners:
         for uavs in args.uavs:
-            off = fly(planner, uavs, args.severity, args.seed, args.map, False)
-            on = fly(planner, uavs, args.severity, args.seed, args.map, True)
+            off = fly(planner, uavs, args.severity, args.seed, args.map, False, overrides)
+            on = fly(planner, uavs, args.severity, args.seed, args.map, True, overrides)
             for label, r in (('off', off), ('on', on)):
                 d = (lambda k: _pct(off[k], r[k])) if r is on else (lambda k: '')
                 print(f'{planner:<7} {uavs:>3} {label:<4} {r["closest"]:>9.3f} '

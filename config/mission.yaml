@@ -29,7 +29,7 @@
     separation_threshold: 1.97         # conflict below this distance scaled by the radii
     separation_time_margin: 0.5        # s a leg's airspace stays held after it is passed
     separation_reserve: 20.0           # s of hover kept in the battery for holds and climbs
-    separation_position_margin: 0.05   # m a robot may be off its path: added to the planned clearances
+    separation_position_margin: 0.03   # m a robot may be off its path: added to the planned clearances
     inspection_altitude: 1.0           # m, hover and cruise altitude under the pipes (the robots' too)
     takeoff_duration: 2.0              # s, a take-off from / landing on a pad (planned and flown)
     climb_speed: 1.0                   # m/s, vertical speed of climbs, take-offs and landings

@@ -158,7 +158,7 @@ PARAMS: Tuple[Param, ...] = (
     _mission('airspace_ceiling', 2.5, 'the highest altitude allowed; crossing layers '
              '(separation_threshold x separation_radius_z apart) fit between the inspection '
              'altitude and the ceiling', unit='m'),
-    _mission('separation_position_margin', 0.05, 'how far a robot may be off its planned '
+    _mission('separation_position_margin', 0.03, 'how far a robot may be off its planned '
              'position: added to the clearances the plan keeps (side by side and between '
              'crossing layers; the flown check uses the ellipsoid itself)', lo=0.0, hi=1.0,
              unit='m', note='a Crazyflie under motion capture holds its setpoint within about '
