@@ -232,8 +232,8 @@ class CrazyswarmBackend(FlightBackend):
         Blocks until the robot is down (near the ground it took off from, its motors idle)
         or ``timeout_s`` (default: the landing time + 1 s, inside the runner's 5 s of
         grace from the highest crossing layer) passed; a second signal meanwhile sends the
-        emergency stop at once. The node's context must still be up. Returns what was done: 'landed', 'emergency',
-        'emergency (not sent: no server)' or 'nothing'.
+        emergency stop at once. The node's context must still be up. Returns what was done:
+        'landed', 'emergency', 'emergency (not sent: no server)' or 'nothing'.
         """
         st = self._state
         if self.took_off is None or (self._down() and self.flying is not True):
