@@ -9,6 +9,10 @@
     go_to_timeout_margin: 3.0      # ... + 3 s: the robot lands, the UAV leaves the mission
     report_period: 0.5             # uav: repeat an arrival report the world has not shown
     battery_margin: 100.0          # uav: J the battery guard keeps beyond the way home
+    # How late a robot may be on its path (a mission parameter, 0.5 s in simulation): real
+    # robots leave after the decision has travelled world -> uav and follow their poses; on a
+    # loaded 2-core host the stand-ins ran more than 0.5 s late (two crashes in one run).
+    separation_time_margin: 1.0
     # The flight altitude (inspection_altitude), take-off time (takeoff_duration) and climb
     # speed are mission parameters (config/mission.yaml): the plan flies them too.
     # The plan's reserve beyond the flight home (a mission parameter): what a real aircraft

@@ -42,6 +42,9 @@ class CrazyswarmSettings:
     :ivar timeout_margin: ...plus this many s.
     :ivar takeoff_duration: take-off and landing time.
     :ivar floor: the pads' altitude (m): a planned path's point there is a landing.
+    :ivar waypoint_tolerance: m, a planned path's point before its goal is passed this
+        close (half the plan's ``separation_position_margin``: a climb left ``tolerance``
+        short would cross under a crossing layer).
     :ivar clock: callable(path) -> the plan's s at each point of a path (k, 3; m) from its
         departure (SeparationModel.times): a go_to lasts what the plan says (None: its
         distance over ``speed``).
@@ -55,6 +58,7 @@ class CrazyswarmSettings:
     timeout_margin: float = 3.0
     takeoff_duration: float = 2.0
     floor: float = 0.0
+    waypoint_tolerance: float = 0.015
     clock: Optional[Callable] = None
 
     def __post_init__(self):
@@ -111,6 +115,7 @@ class CrazyswarmBackend(FlightBackend):
         self.deadline = None        # wall time by which the current go_to must arrive
         self.arrivals = 0
         self._wait_end = 0.0        # wall s the current hold of a leg ends
+        self._step_end = 0.0        # monotonic s the current step's planned duration ends
         node.create_subscription(PoseStamped, f'/{name}/pose', self._on_pose,
                                  qos_profile_sensor_data)
         node.create_subscription(Status, f'/{name}/status', self._on_status,
@@ -180,7 +185,9 @@ class CrazyswarmBackend(FlightBackend):
             elif points[i - 1][2] <= floor:             # ... and its take-off from it
                 steps.append(('take_off', point[2]))
             elif times is not None:                     # in the plan's time (climbs)
-                steps.append(('go_to', point + (float(times[i] - times[i - 1]),)))
+                close = self.settings.waypoint_tolerance if i < len(points) - 1 else \
+                    self.settings.tolerance
+                steps.append(('go_to', point + (float(times[i] - times[i - 1]), close)))
             else:
                 steps.append(('go_to', point))
             landed = point[2] <= floor
@@ -335,16 +342,29 @@ class CrazyswarmBackend(FlightBackend):
             else:
                 self._call('takeoff', height=arg, duration=_duration(duration))
             st.mode = 'flying'
+        self._step_end = time.monotonic() + duration
         self.deadline = time.monotonic() + s.timeout_factor * duration + s.timeout_margin
 
     def _done(self, kind, arg, st):
+        """
+        Whether step ``kind`` is done at state ``st``.
+
+        A planned path's point before its goal (a take-off, a climb) is passed within
+        ``waypoint_tolerance``, or within ``tolerance`` once its planned time is over (a
+        real robot settling a few cm off goes on, late at most the pose latency).
+        """
         if kind in ('wait_until', 'wait_for'):
             return time.time() >= self._wait_end
-        if kind == 'go_to':
-            return math.dist((st.x, st.y, st.z), arg[:3]) <= self.settings.tolerance
         if kind == 'land':          # on the ground, motors idle (if /status says: else pose)
             return self._down() and self.flying is not True
-        return st.z >= arg - self.settings.tolerance
+        tol = self.settings.tolerance
+        if kind == 'go_to':
+            close = arg[4] if len(arg) > 4 else tol
+            off = math.dist((st.x, st.y, st.z), arg[:3])
+        else:                       # take_off: to height arg
+            close = self.settings.waypoint_tolerance if self.settings.clock else tol
+            off = max(0.0, arg - st.z)
+        return off <= close or (off <= tol and time.monotonic() >= self._step_end)
 
     def _on_pose(self, msg):
         """Follow /<cf>/pose: the position; then the leg."""

@@ -41,6 +41,7 @@ def make_backend(node):
         altitude=cfg.inspection_altitude, speed=cfg.speed, tolerance=p.arrival_tolerance,
         timeout_factor=p.go_to_timeout_factor, timeout_margin=p.go_to_timeout_margin,
         takeoff_duration=cfg.takeoff_duration, floor=cfg.airspace_floor,
+        waypoint_tolerance=max(0.005, 0.5 * cfg.separation_position_margin),
         clock=lambda path: sep.times(path, cfg.speed))
     node.flight = RealTimeFlight(node)
     return CrazyswarmBackend(node, node.name, node.depot_xy, node.config.battery_capacity,
