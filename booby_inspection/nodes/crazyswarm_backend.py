@@ -24,6 +24,7 @@ from geometry_msgs.msg import PoseStamped
 from rclpy.qos import qos_profile_sensor_data
 
 from .flight_backend import FlightBackend, FlightState
+from .flight_steps import path_steps
 from ..core import battery as lipo
 
 LANDED_Z = 0.03     # m: a robot this close to the ground it stood on before take-off is down
@@ -172,35 +173,7 @@ class CrazyswarmBackend(FlightBackend):
         then), lands on the pad at ``path[pause_at]`` and stays ``pause`` s before it goes
         on, and lands at the end of a ``return`` (the flight home).
         """
-        points = [tuple(float(v) for v in p) for p in flight['path']]
-        clock = self.settings.clock
-        times = clock(points) if clock else None       # the plan's s at each point
-        floor = self.settings.floor + 1e-6
-        wait = ('wait_until', float(flight.get('epoch_depart', 0.0)))
-        steps = [wait] + (self._up(points[0][2]) if points[0][2] > floor else [])
-        pause_at, landed = int(flight.get('pause_at', -1)), False
-        for i, point in enumerate(points[1:], 1):
-            if point[2] <= floor:                       # the plan's landing on the pad
-                steps.append(('land', None))
-            elif points[i - 1][2] <= floor:             # ... and its take-off from it
-                steps.append(('take_off', point[2]))
-            elif times is not None:                     # in the plan's time (climbs)
-                close = self.settings.waypoint_tolerance if i < len(points) - 1 else \
-                    self.settings.tolerance
-                steps.append(('go_to', point + (float(times[i] - times[i - 1]), close)))
-            else:
-                steps.append(('go_to', point))
-            landed = point[2] <= floor
-            if i == pause_at:     # on the pad until the plan's time to take off again
-                pause = float(flight.get('pause', 0.0))
-                up_at = float(flight.get('epoch_depart', 0.0)) + pause + (
-                    float(times[i]) if times is not None else 0.0)
-                wait_for = [('wait_for', pause) if times is None else ('wait_until', up_at)]
-                steps += wait_for if landed else [('land', None)] + wait_for + [
-                    ('take_off', point[2])]
-        if flight.get('return') and not landed:
-            steps.append(('land', None))
-        self._start(steps)
+        self._start(path_steps(flight, self.settings, self._state.mode == 'landed'))
 
     def _up(self, z):
         """Return the take-off step a leg needs first if the robot is on the ground."""
