@@ -163,7 +163,8 @@ PARAMS: Tuple[Param, ...] = (
              'crossing layers; the flown check uses the ellipsoid itself)', lo=0.0, hi=1.0,
              unit='m', note='a Crazyflie under motion capture holds its setpoint within about '
              '2 cm hovering and several cm while it flies; the stand-in robots of the '
-             'real-time test run up to a few cm behind their commanded path'),
+             'real-time test fly a median 1 mm, p99 1.2 cm, at most 3.7 cm off their path '
+             '(docs/crazyswarm.md)'),
     Param('takeoff_duration', 2.0, 'take-off and landing time from and to a pad (the '
           "plan's and the robot's: crazyswarm takeoff / land); 0: instant, at the "
           "inspection altitude (the paper's model)", (MISSION, 'lander'), read_only=True,
