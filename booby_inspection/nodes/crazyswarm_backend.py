@@ -18,11 +18,13 @@ cell's arrival is reported. The types come from
 from dataclasses import dataclass
 import math
 import time
+from typing import Callable, Optional
 
 from geometry_msgs.msg import PoseStamped
 from rclpy.qos import qos_profile_sensor_data
 
 from .flight_backend import FlightBackend, FlightState
+from .flight_steps import path_steps
 from ..core import battery as lipo
 
 LANDED_Z = 0.03     # m: a robot this close to the ground it stood on before take-off is down
@@ -40,6 +42,13 @@ class CrazyswarmSettings:
     :ivar timeout_factor: a go_to fails after this many times its duration...
     :ivar timeout_margin: ...plus this many s.
     :ivar takeoff_duration: take-off and landing time.
+    :ivar floor: the pads' altitude (m): a planned path's point there is a landing.
+    :ivar waypoint_tolerance: m, a planned path's point before its goal is passed this
+        close (half the plan's ``separation_position_margin``: a climb left ``tolerance``
+        short would cross under a crossing layer).
+    :ivar clock: callable(path) -> the plan's s at each point of a path (k, 3; m) from its
+        departure (SeparationModel.times): a go_to lasts what the plan says (None: its
+        distance over ``speed``).
 
     """
 
@@ -49,6 +58,9 @@ class CrazyswarmSettings:
     timeout_factor: float = 2.0
     timeout_margin: float = 3.0
     takeoff_duration: float = 2.0
+    floor: float = 0.0
+    waypoint_tolerance: float = 0.015
+    clock: Optional[Callable] = None
 
     def __post_init__(self):
         """Refuse impossible values."""
@@ -104,6 +116,7 @@ class CrazyswarmBackend(FlightBackend):
         self.deadline = None        # wall time by which the current go_to must arrive
         self.arrivals = 0
         self._wait_end = 0.0        # wall s the current hold of a leg ends
+        self._step_end = 0.0        # monotonic s the current step's planned duration ends
         node.create_subscription(PoseStamped, f'/{name}/pose', self._on_pose,
                                  qos_profile_sensor_data)
         node.create_subscription(Status, f'/{name}/status', self._on_status,
@@ -160,15 +173,7 @@ class CrazyswarmBackend(FlightBackend):
         then), lands on the pad at ``path[pause_at]`` and stays ``pause`` s before it goes
         on, and lands at the end of a ``return`` (the flight home).
         """
-        points = [tuple(float(v) for v in p) for p in flight['path']]
-        wait = ('wait_until', float(flight.get('epoch_depart', 0.0)))
-        steps = [wait] + self._up(points[0][2])         # a robot on the pad waits there
-        for i, point in enumerate(points[1:], 1):
-            steps.append(('go_to', point))
-            if i == int(flight.get('pause_at', -1)):
-                steps += [('land', None), ('wait_for', float(flight.get('pause', 0.0))),
-                          ('take_off', point[2])]
-        self._start(steps + ([('land', None)] if flight.get('return') else []))
+        self._start(path_steps(flight, self.settings, self._state.mode == 'landed'))
 
     def _up(self, z):
         """Return the take-off step a leg needs first if the robot is on the ground."""
@@ -185,7 +190,7 @@ class CrazyswarmBackend(FlightBackend):
     def land(self):
         """Land where it is (non-blocking)."""
         self.steps, self.deadline = [], None
-        self._call('land', height=0.0, duration=_duration(self.settings.takeoff_duration))
+        self._call('land', height=0.0, duration=_duration(self._land_s()))
         self._state.mode, self._state.goal = 'landed', None
 
     def idle(self):
@@ -205,21 +210,21 @@ class CrazyswarmBackend(FlightBackend):
         Land the aircraft before the node goes away; emergency stop if landing fails.
 
         Blocks until the robot is down (near the ground it took off from, its motors idle)
-        or ``timeout_s`` (default: the landing time + 1.5 s, inside the runner's 5 s of
-        grace) passed; a second signal meanwhile sends the emergency stop at once. The
-        node's context must still be up. Returns what was done: 'landed', 'emergency',
-        'emergency (not sent: no server)' or 'nothing'.
+        or ``timeout_s`` (default: the landing time + 1.4 s, inside the runner's 5 s of
+        grace from the highest crossing layer) passed; a second signal meanwhile sends the
+        emergency stop at once. The node's context must still be up. Returns what was done:
+        'landed', 'emergency', 'emergency (not sent: no server)' or 'nothing'.
         """
         st = self._state
         if self.took_off is None or (self._down() and self.flying is not True):
             return 'nothing'
         from rclpy.executors import SingleThreadedExecutor
+        land_s = self._land_s()
         if timeout_s is None:
-            timeout_s = self.settings.takeoff_duration + 1.5
+            timeout_s = land_s + 1.4
         self.steps, self.deadline = [('land', None)], None
         st.goal = None
-        future = self._call('land', height=0.0,
-                            duration=_duration(self.settings.takeoff_duration))
+        future = self._call('land', height=0.0, duration=_duration(land_s))
         previous = self.node.executor
         executor = SingleThreadedExecutor(context=self.node.context)
         try:
@@ -251,6 +256,19 @@ class CrazyswarmBackend(FlightBackend):
             return 'emergency (not sent: no server)'
         return 'emergency'
 
+    def _land_s(self):
+        """
+        Return the s a landing from the current height takes: every robot descends alike.
+
+        ``takeoff_duration`` from the inspection altitude, proportionally longer from a
+        crossing layer: robots landing in place at once (the end of a mission, an abort)
+        all descend at one speed, so one above another keeps its vertical gap.
+        """
+        s = self.settings
+        ground = self.ground_z if self.ground_z is not None else s.floor
+        height = max(0.0, self._state.z - ground)
+        return max(MIN_DURATION, s.takeoff_duration * height / max(s.altitude - s.floor, 1e-3))
+
     def _down(self):
         ground = self.ground_z if self.ground_z is not None else 0.0
         return self._state.z <= ground + LANDED_Z
@@ -281,13 +299,15 @@ class CrazyswarmBackend(FlightBackend):
                 s.timeout_margin
             return
         if kind == 'go_to':
-            x, y, z = arg
-            duration = max(MIN_DURATION, math.dist((st.x, st.y, st.z), arg) / s.speed)
+            x, y, z = arg[:3]
+            duration = max(MIN_DURATION, arg[3] if len(arg) > 3 else
+                           math.dist((st.x, st.y, st.z), arg[:3]) / s.speed)
             from geometry_msgs.msg import Point
             self._call('go_to', relative=False, goal=Point(x=x, y=y, z=z), yaw=0.0,
                        duration=_duration(duration))
-            st.goal, st.mode = arg, 'flying'
+            st.goal, st.mode = arg[:3], 'flying'
         elif kind == 'land':
+            duration = self._land_s()
             self._call('land', height=0.0, duration=_duration(duration))
         else:
             if self.took_off is None:
@@ -295,16 +315,29 @@ class CrazyswarmBackend(FlightBackend):
             else:
                 self._call('takeoff', height=arg, duration=_duration(duration))
             st.mode = 'flying'
+        self._step_end = time.monotonic() + duration
         self.deadline = time.monotonic() + s.timeout_factor * duration + s.timeout_margin
 
     def _done(self, kind, arg, st):
+        """
+        Whether step ``kind`` is done at state ``st``.
+
+        A planned path's point before its goal (a take-off, a climb) is passed within
+        ``waypoint_tolerance``, or within ``tolerance`` once its planned time is over (a
+        real robot settling a few cm off goes on, late at most the pose latency).
+        """
         if kind in ('wait_until', 'wait_for'):
             return time.time() >= self._wait_end
-        if kind == 'go_to':
-            return math.dist((st.x, st.y, st.z), arg) <= self.settings.tolerance
         if kind == 'land':          # on the ground, motors idle (if /status says: else pose)
             return self._down() and self.flying is not True
-        return st.z >= arg - self.settings.tolerance
+        tol = self.settings.tolerance
+        if kind == 'go_to':
+            close = arg[4] if len(arg) > 4 else tol
+            off = math.dist((st.x, st.y, st.z), arg[:3])
+        else:                       # take_off: to height arg
+            close = self.settings.waypoint_tolerance if self.settings.clock else tol
+            off = max(0.0, arg - st.z)
+        return off <= close or (off <= tol and time.monotonic() >= self._step_end)
 
     def _on_pose(self, msg):
         """Follow /<cf>/pose: the position; then the leg."""
