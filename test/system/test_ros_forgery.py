@@ -80,7 +80,9 @@ def test_a_foreign_process_on_the_domain_changes_nothing(ros_domain_id, tmp_path
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         time.sleep(1.0)             # it floods from before the mission's first node
-        done = subprocess.run(runner_cmd(ros_domain_id, tmp_path, *SMALL),
+        # start-delay 3 s: every node hears the forger before the mission starts (SMALL's 0 s
+        # let a quiet host fly the whole mission before the nodes had discovered it)
+        done = subprocess.run(runner_cmd(ros_domain_id, tmp_path, *SMALL, '--start-delay', '3'),
                               capture_output=True, text=True, timeout=150)
     finally:
         forger.send_signal(signal.SIGINT)
