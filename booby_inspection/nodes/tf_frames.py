@@ -14,22 +14,19 @@ The frame tree (docs/crazyswarm.md "tf frames"):
   real-time mission the robots' server publishes them (Crazyswarm2's does, and so does the
   stand-in); in a simulated one each uav node, with its ``/<uav>/pose``.
 
-QoS as tf2's broadcasters: ``/tf`` reliable, volatile, keep-last 100; ``/tf_static``
-reliable, transient local, keep-last 1 (the ``latched`` class of ``ros_protocol.qos``).
+QoS as tf2's broadcasters: ``/tf`` reliable, volatile, keep-last 100 (the ``ordered``
+class of ``ros_protocol.qos`` at depth 100); ``/tf_static`` reliable, transient local,
+keep-last 1 (``latched``).
 """
 
 from typing import Iterable, Tuple
 
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-
 from .. import ros_protocol as rp
+from ..protocol.topics import topic
 
-TF_QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
-                    reliability=ReliabilityPolicy.RELIABLE,
-                    durability=DurabilityPolicy.VOLATILE)
-TF_STATIC_QOS = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
-                           reliability=ReliabilityPolicy.RELIABLE,
-                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# the topic table's QoS classes; /tf keeps tf2's depth of 100
+TF_QOS = rp.qos(topic('tf').qos, depth=100)
+TF_STATIC_QOS = rp.qos(topic('tf_static').qos)
 
 
 def tf_available() -> bool:
