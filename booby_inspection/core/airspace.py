@@ -169,8 +169,8 @@ class Airspace:
         segs, enter, release, hovers, arrive = held
         m, margin = self.model, self.model.time_margin
         a, b, s0 = self.pieces(path)               # cut in m, checked in scaled units
-        s1 = np.concatenate([s0[1:], [_length(path)]])
-        t0, t1 = self._clock(path, s0, speed), self._clock(path, s1, speed)
+        t = self._clock(path, np.append(s0, _length(path)), speed)
+        t0, t1 = t[:-1], t[1:]                     # each piece's entry and exit
         a, b = m.scale(a), m.scale(b)
         end = b[-1]
         limit = m.threshold
@@ -196,11 +196,12 @@ class Airspace:
                 if i.size:
                     bans.append(np.stack([enter[near][k] - t1[i] - margin,
                                           release[near][k] - t0[i]], axis=1))
-                hover = segment_distances(end, end, c[:, 0], c[:, 1]) < limit
-                if hover.any() and not home:  # my hover at the end: arrive only once they are gone
-                    total = float(t1[-1])
-                    bans.append(np.stack([np.full(int(hover.sum()), -math.inf),
-                                          release[near][hover] - total], axis=1))
+                if not home:    # my hover at the end: arrive only once they are gone
+                    hover = segment_distances(end, end, c[:, 0], c[:, 1]) < limit
+                    if hover.any():
+                        total = float(t1[-1])
+                        bans.append(np.stack([np.full(int(hover.sum()), -math.inf),
+                                              release[near][hover] - total], axis=1))
         if not bans:
             return float(now)
         bans = np.concatenate(bans)
@@ -239,8 +240,8 @@ class Airspace:
         on the pad at path index ``pause_at`` delay the pieces after it.
         """
         a, b, s0 = self.pieces(path)
-        s1 = np.concatenate([s0[1:], [_length(path)]])
-        t0, t1 = self._clock(path, s0, speed), self._clock(path, s1, speed)
+        t = self._clock(path, np.append(s0, _length(path)), speed)
+        t0, t1 = t[:-1], t[1:]                     # each piece's entry and exit
         if pause_at >= 0 and pause > 0:
             at = _length(path[:pause_at + 1])
             later = np.where(s0 >= at - 1e-9, pause, 0.0)
@@ -265,16 +266,5 @@ class Airspace:
         self._hover[uav] = None
 
 
-def _segments(points):
-    if len(points) == 1:
-        points = np.vstack([points, points])
-    return np.stack([points[:-1], points[1:]], axis=1)
-
-
 def _length(path):
     return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
-
-
-def path_length(path: np.ndarray) -> float:
-    """Return the length (m) of a 3-D polyline (k, 3)."""
-    return _length(np.asarray(path, dtype=float))

@@ -47,8 +47,8 @@ class Track:
         if self.t and t_depart > self.t[-1]:
             self._knot(t_depart, self.p[-1], self.flying)       # hovering, or on its pad
         self.flying = True
-        steps = np.linalg.norm(np.diff(path, axis=0), axis=1)
         if clock is None:
+            steps = np.linalg.norm(np.diff(path, axis=0), axis=1)
             times = t_depart + np.concatenate([[0.0], np.cumsum(steps)]) / speed
         else:
             times = t_depart + clock.times(path, speed)

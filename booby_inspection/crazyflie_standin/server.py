@@ -179,7 +179,8 @@ class CrazyflieServer(Node):
         """Physics timer: advance every robot by the wall time since the last step."""
         now = time.monotonic()
         dt, self._t_step = now - self._t_step, now
-        before = {name: (r.x, r.y, r.z) for name, r in self.robots.items() if not r.dropped}
+        before = ({name: (r.x, r.y, r.z) for name, r in self.robots.items() if not r.dropped}
+                  if self.p.crashes else None)      # for the crash check along the step
         for name, robot in self.robots.items():
             fault = self.faults.get(name)
             if fault and name in self.took_off and now - self.took_off[name] >= fault[1]:

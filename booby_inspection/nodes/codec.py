@@ -8,6 +8,7 @@ payload's fields; :func:`decode` turns a received one back into the dict the che
 unset), so the rules stay testable without rclpy. Mission log entries: ``log_codec.py``.
 """
 
+import functools
 import importlib
 import math
 from typing import Any, Callable, Dict
@@ -23,8 +24,9 @@ KIND_TOPIC = {'zones': 'zones', 'roles': 'roles', 'plan': 'plan', 'ready': 'read
               'arrival': 'arrival'}
 
 
+@functools.lru_cache(maxsize=None)
 def msg_class(msgtype: str):
-    """Return the rclpy class of message type ``pkg/msg/Type`` (imports its package)."""
+    """Return the rclpy class of message type ``pkg/msg/Type`` (imports its package, once)."""
     package, _, name = msgtype.split('/')
     return getattr(importlib.import_module(f'{package}.msg'), name)
 

@@ -25,6 +25,7 @@ from rclpy.event_handler import SubscriptionEventCallbacks, UnsupportedEventType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from .codec import msg_class
 from .parameters import declare_fleet, declare_mission_config, declare_params, node_params
 from .runtime import run_node, steady_clock
 from ..recording import topics as mt
@@ -43,13 +44,6 @@ def reader_qos(kind: str) -> QoSProfile:
         reliability=ReliabilityPolicy.BEST_EFFORT if best_effort else ReliabilityPolicy.RELIABLE,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if kind == 'latched'
         else DurabilityPolicy.VOLATILE)
-
-
-def message_class(msgtype):
-    """Return the rclpy message class of rosbag2 type ``pkg/msg/Type`` (imports it)."""
-    import importlib
-    package, _, name = msgtype.split('/')
-    return getattr(importlib.import_module(f'{package}.msg'), name)
 
 
 class RecorderNode(Node):
@@ -103,7 +97,7 @@ class RecorderNode(Node):
         """Subscribe to ``topic`` (rosbag2 type ``msgtype``) raw, with the QoS for ``kind``."""
         if topic in self._subs:
             return
-        msg_class = message_class(msgtype)
+        cls = msg_class(msgtype)
         for sink in self.sinks:
             sink.add_topic(topic, msgtype, kind)
         self.received[topic] = 0
@@ -120,9 +114,9 @@ class RecorderNode(Node):
         try:
             events = SubscriptionEventCallbacks(message_lost=lost)
             self._subs[topic] = self.create_subscription(
-                msg_class, topic, callback, reader_qos(kind), raw=True, event_callbacks=events)
+                cls, topic, callback, reader_qos(kind), raw=True, event_callbacks=events)
         except UnsupportedEventTypeError:        # an RMW without the message-lost event
-            self._subs[topic] = self.create_subscription(msg_class, topic, callback,
+            self._subs[topic] = self.create_subscription(cls, topic, callback,
                                                          reader_qos(kind), raw=True)
 
     def discover(self):

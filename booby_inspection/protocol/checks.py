@@ -18,6 +18,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, TYPE_CHE
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..core.policy import FINISH, WAIT
 from ..core.zoning import zoning_from_labels as _zoning_from_labels
 
 if TYPE_CHECKING:       # annotations only
@@ -25,7 +26,6 @@ if TYPE_CHECKING:       # annotations only
     from ..core.zoning import Zoning
 
 ROLES = ('primary', 'secondary', 'temporary', 'idle', 'done', 'none')
-WAIT, FINISH = -1, -2
 ENTRY_KINDS = ('turn', 'decision', 'gone', 'lost', 'end')
 MAX_T = 1e12        # s: a sim or wall time beyond this is not one of a mission
 

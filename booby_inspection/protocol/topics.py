@@ -127,9 +127,9 @@ def msg_type(key: str) -> str:
 
 def mission_topics(names: Iterable[str]) -> Dict[str, Tuple[str, str]]:
     """Return every topic of a mission flown by UAVs ``names``: topic -> (type, QoS class)."""
-    out = {t.name: (t.msgtype, t.qos) for t in TABLE if not t.per_uav}
+    out = global_topics()
     for uav in names:
-        out.update({t.of(uav): (t.msgtype, t.qos) for t in TABLE if t.per_uav})
+        out.update(uav_topics(uav))
     return out
 
 
