@@ -54,7 +54,8 @@ def mission_pads(pipe_map, depot_xy: ArrayLike, n_uavs: int, config) -> np.ndarr
     """Return the simulated fleet's (U, 2) pads (m) of a MissionConfig (:func:`layout_pads`)."""
     from .separation import SeparationModel
     sep = SeparationModel.from_config(config)
-    return layout_pads(depot_xy, n_uavs, sep.pad_spacing, pipe_map.xy, sep.clearance_xy)
+    return layout_pads(depot_xy, n_uavs, sep.pad_spacing, pipe_map.xy,
+                       sep.planned().clearance_xy)  # the clearance check_pads asks for
 
 
 def check_pads(pads: np.ndarray, clearance: float, cell_xy: Optional[np.ndarray] = None,

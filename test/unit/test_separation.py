@@ -137,3 +137,20 @@ def test_airspace_holds_or_lifts_a_crossing_leg():
              _track((0.0, two.path([(-5, 1.0), (5, -1.0)], 1), False)),
              _track((wait, crossing, False))]
     assert separation_summary(flown, SeparationModel())['conflicts'] == 0
+
+
+@settings(max_examples=25, deadline=None)
+@given(spacing=st.floats(0.28, 0.7), seed=st.integers(0, 50))
+def test_laid_out_pads_pass_the_engines_own_pad_check(spacing, seed):
+    # mission_pads lays pads out with the clearance the engine then checks (the planned
+    # one, margin included), so a layout is never refused by its own check
+    import dataclasses
+    from booby_inspection.core.config import MissionConfig
+    from booby_inspection.core.pads import mission_pads
+    from booby_inspection.core.separation import SeparationModel
+    from maps_for_tests import line_map
+    pipe_map, depot = line_map(seed)[:2]
+    cfg = dataclasses.replace(MissionConfig(), pad_spacing=spacing)
+    depot_xy = pipe_map.cell_to_xy(*depot)
+    pads = mission_pads(pipe_map, depot_xy, 8, cfg)
+    check_pads(pads, SeparationModel.from_config(cfg).planned().clearance_xy, pipe_map.xy)
