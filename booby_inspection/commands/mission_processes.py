@@ -17,7 +17,9 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 from .mission_spec import node_command
 
-STOP_STEPS = ((signal.SIGINT, 5.0), (signal.SIGTERM, 3.0), (signal.SIGKILL, 2.0))
+# SIGINT's 8 s: a uav node lands its robot on the way out, from the highest crossing layer
+# in about 2 x takeoff_duration (crazyswarm_backend.shutdown: that plus 3 s at most)
+STOP_STEPS = ((signal.SIGINT, 8.0), (signal.SIGTERM, 3.0), (signal.SIGKILL, 2.0))
 
 
 def _pdeathsig():

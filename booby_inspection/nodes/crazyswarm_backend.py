@@ -210,8 +210,8 @@ class CrazyswarmBackend(FlightBackend):
         Land the aircraft before the node goes away; emergency stop if landing fails.
 
         Blocks until the robot is down (near the ground it took off from, its motors idle)
-        or ``timeout_s`` (default: the landing time + 1.4 s, inside the runner's 5 s of
-        grace from the highest crossing layer) passed; a second signal meanwhile sends the
+        or ``timeout_s`` (default: the landing time + 3 s, for a stand-in or a radio late under
+        load; inside the runner's 8 s of grace from the highest crossing layer) passed; a second signal meanwhile sends the
         emergency stop at once. The node's context must still be up. Returns what was done:
         'landed', 'emergency', 'emergency (not sent: no server)' or 'nothing'.
         """
@@ -221,7 +221,7 @@ class CrazyswarmBackend(FlightBackend):
         from rclpy.executors import SingleThreadedExecutor
         land_s = self._land_s()
         if timeout_s is None:
-            timeout_s = land_s + 1.4
+            timeout_s = land_s + 3.0
         self.steps, self.deadline = [('land', None)], None
         st.goal = None
         future = self._call('land', height=0.0, duration=_duration(land_s))
