@@ -210,9 +210,10 @@ class CrazyswarmBackend(FlightBackend):
         Land the aircraft before the node goes away; emergency stop if landing fails.
 
         Blocks until the robot is down (near the ground it took off from, its motors idle)
-        or ``timeout_s`` (default: the landing time + 3 s, for a stand-in or a radio late under
-        load; inside the runner's 8 s of grace from the highest crossing layer) passed; a second signal meanwhile sends the
-        emergency stop at once. The node's context must still be up. Returns what was done:
+        or ``timeout_s`` (default: the landing time + 3 s, for a stand-in or a radio late
+        under load; inside the runner's 8 s of grace from the highest crossing layer)
+        passed; a second signal meanwhile sends the emergency stop at once. The node's
+        context must still be up. Returns what was done:
         'landed', 'emergency', 'emergency (not sent: no server)' or 'nothing'.
         """
         st = self._state
